@@ -1,0 +1,1 @@
+"""Shading models: parameter declarations, structural choices and the numpy twins of every GLSL model."""
