@@ -1,0 +1,162 @@
+"""GLSL assembly: a preprocessor that injects defines after `#version`, includes each file once, keeps line
+numbers right with `#line` and fails loudly; and a program cache keyed on a hashable configuration.
+
+Source-string numbers in `#line N S` index `Source.files`, so a driver message such as `3:17(5): error: ...` is
+translated back to `material/diffuse.glsl:17: error: ...` by `Source.translate_log`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable
+
+from . import SHADER_DIR
+from .errors import ShaderError
+
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
+_VERSION = re.compile(r"^\s*#\s*version\s+\d+")
+_LOG_LINE = re.compile(r"^(\d+):(\d+)(\(\d+\))?:?\s*(.*)$")
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+@dataclass
+class Source:
+    """Preprocessed GLSL text and the table mapping source-string numbers back to file names."""
+
+    text: str
+    files: list[str] = field(default_factory=list)
+
+    def translate_log(self, log: str) -> str:
+        """Rewrite `S:LINE(COL): msg` driver messages as `file:LINE: msg`."""
+        out = []
+        for line in log.splitlines():
+            m = _LOG_LINE.match(line.strip())
+            if m and int(m.group(1)) < len(self.files):
+                out.append(f"{self.files[int(m.group(1))]}:{m.group(2)}: {m.group(4)}")
+            elif line.strip():
+                out.append(line.strip())
+        return "\n".join(out)
+
+
+def _format_define(name: str, value: object) -> str:
+    if not _NAME.match(name):
+        raise ShaderError(f"invalid preprocessor define name {name!r}")
+    return f"#define {name} {value}"
+
+
+def preprocess(
+    entry: str,
+    defines: dict[str, object] | None = None,
+    prelude: Iterable[str] = (),
+    root: Path = SHADER_DIR,
+    reader: Callable[[Path], str] | None = None,
+) -> Source:
+    """Assemble `entry` (a path relative to `root`) into one GLSL string.
+
+    The entry must begin with `#version`; `defines` and then the `prelude` lines (generated declarations such as
+    uniforms) are injected right after it, followed by `#line` so the entry's own numbering is preserved.
+    Each `#include "file"` (relative to `root`) is expanded once; a second include of the same file expands to
+    nothing, a cycle or a missing file raises ShaderError naming the including file and line.
+    """
+    read = reader or (lambda p: p.read_text(encoding="utf-8"))
+    src = Source(text="")
+    included: set[str] = set()
+    out: list[str] = []
+
+    def file_id(name: str) -> int:
+        src.files.append(name)
+        return len(src.files) - 1
+
+    def load(name: str, where: str) -> list[str]:
+        path = (root / name).resolve()
+        try:
+            return read(path).splitlines()
+        except FileNotFoundError:
+            raise ShaderError(f"{where}: cannot include '{name}': no such file under {root.name}/") from None
+        except OSError as exc:
+            raise ShaderError(f"{where}: cannot read '{name}': {exc.strerror}") from None
+
+    def expand(name: str, lines: list[str], stack: tuple[str, ...], is_entry: bool) -> None:
+        fid = file_id(name)
+        start = 0
+        if is_entry:
+            if not lines or not _VERSION.match(lines[0]):
+                raise ShaderError(f"{name}:1: a shader entry point must start with #version")
+            out.append(lines[0])
+            out.extend(_format_define(k, v) for k, v in (defines or {}).items())
+            out.extend(prelude)
+            start = 1
+        out.append(f"#line {start + 1} {fid}")
+        for number, line in enumerate(lines[start:], start=start + 1):
+            m = _INCLUDE.match(line)
+            if m is None:
+                if _VERSION.match(line):
+                    raise ShaderError(f"{name}:{number}: #version is only allowed at the top of an entry point")
+                out.append(line)
+                continue
+            child = m.group(1)
+            if child in stack:
+                chain = " -> ".join(stack + (child,))
+                raise ShaderError(f"{name}:{number}: include cycle: {chain}")
+            if child in included:
+                out.append("")  # included once already: keep the line count
+                continue
+            included.add(child)
+            expand(child, load(child, f"{name}:{number}"), stack + (child,), False)
+            out.append(f"#line {number + 1} {fid}")
+
+    included.add(entry)
+    expand(entry, load(entry, "program"), (entry,), True)
+    src.text = "\n".join(out) + "\n"
+    return src
+
+
+def uniform_declarations(decls) -> list[str]:
+    """`uniform <type> u_<name>;` for each parameter declaration (see lookdev.params.Param)."""
+    return [f"uniform {p.glsl_type} {p.uniform};" for p in decls]
+
+
+class ProgramCache:
+    """Compiled programs keyed on (vertex entry, fragment entry, configuration key).
+
+    A value change never reaches this cache; a structural change looks its program up, compiling once.
+    `compile_count` lets tests assert that value changes did not recompile.
+    """
+
+    def __init__(self, ctx, root: Path = SHADER_DIR):
+        self.ctx = ctx
+        self.root = root
+        self.programs: dict[tuple, object] = {}
+        self.sources: dict[tuple, tuple[Source, Source]] = {}
+        self.compile_count = 0
+
+    def get(self, vertex: str, fragment: str, key: tuple, defines: dict, prelude: list[str]):
+        full_key = (vertex, fragment, key)
+        program = self.programs.get(full_key)
+        if program is None:
+            program, sources = self.build(vertex, fragment, defines, prelude)
+            self.programs[full_key] = program
+            self.sources[full_key] = sources
+        return program
+
+    def build(self, vertex: str, fragment: str, defines: dict, prelude: list[str]):
+        vs = preprocess(vertex, defines, prelude, root=self.root)
+        fs = preprocess(fragment, defines, prelude, root=self.root)
+        try:
+            program = self.ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
+        except Exception as exc:  # moderngl raises a plain Error carrying the driver log
+            log = str(exc)
+            stage, source = (vs, vertex) if "vertex_shader" in log.split("\n", 1)[0] else (fs, fragment)
+            raise ShaderError(f"compiling {source}:\n{stage.translate_log(log)}") from None
+        self.compile_count += 1
+        return program, (vs, fs)
+
+    def invalidate(self, changed_files: set[str]) -> list[tuple]:
+        """Drop the programs whose sources include any of `changed_files`; return their keys."""
+        dropped = []
+        for key, (vs, fs) in list(self.sources.items()):
+            if changed_files & (set(vs.files) | set(fs.files)):
+                dropped.append(key)
+        return dropped
