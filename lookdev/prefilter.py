@@ -1,0 +1,103 @@
+"""The prefiltered environment for specular image-based lighting and background blur.
+
+A latlong mip chain: level 0 is the sharp environment, level k (k >= 1) the environment convolved with the
+normalised Phong lobe (R.w)^p_k of power p_k = p0 / 4^k, at half the previous resolution. p0 is the power whose
+lobe is two level-0 texels wide (sigma = 1/sqrt(p) radians). A Blinn-Phong power s is looked up at p = s/4
+(shaders/env_specular.glsl); powers between levels interpolate trilinearly. The GPU builds it by filtered
+importance sampling; `reference_lobe_average` is the brute-force numpy twin the tests compare it with.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from . import latlong
+
+
+@dataclass(frozen=True)
+class ChainLayout:
+    width: int
+    height: int
+    levels: int          # number of mip levels, level 0 included
+    p0: float            # Phong power of level 0
+
+    def power(self, level: int) -> float:
+        return self.p0 / 4.0 ** level
+
+    @property
+    def max_lod(self) -> float:
+        return float(self.levels - 1)
+
+
+def chain_layout(width: int, height: int, min_width: int = 8) -> ChainLayout:
+    texel_angle = 2.0 * math.pi / width
+    p0 = 1.0 / (2.0 * texel_angle) ** 2
+    levels = 1
+    while width >> levels >= min_width:
+        levels += 1
+    return ChainLayout(width, height, levels, p0)
+
+
+def reference_lobe_average(radiance: np.ndarray, directions: np.ndarray, power: float) -> np.ndarray:
+    """Brute force: int L(w) max(0, R.w)^p dw / int max(0, R.w)^p dw over every texel, exact solid angles."""
+    h, w, _ = radiance.shape
+    dirs = latlong.texel_directions(h, w).reshape(-1, 3)
+    omega = np.repeat(latlong.texel_solid_angles(h, w), w)
+    rad = radiance.reshape(-1, 3).astype(np.float64)
+    cos = np.clip(np.asarray(directions, np.float64) @ dirs.T, 0.0, None)
+    weights = np.where(cos > 0, np.exp(power * np.log(np.maximum(cos, 1e-300))), 0.0) * omega
+    return (weights @ rad) / weights.sum(axis=1, keepdims=True)
+
+
+class PrefilteredEnvironment:
+    """GPU resources of one environment: the sanitised source texture and its prefiltered chain."""
+
+    SAMPLES = 64
+
+    def __init__(self, ctx, programs, radiance: np.ndarray):
+        h, w, _ = radiance.shape
+        self.ctx = ctx
+        self.layout = chain_layout(w, h)
+        self.source = ctx.texture((w, h), 3, np.ascontiguousarray(radiance, np.float32).tobytes(), dtype="f4")
+        self.source.repeat_x, self.source.repeat_y = True, False
+        self.source.build_mipmaps()
+        self.source.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        self.chain = ctx.texture((w, h), 3, self.source.read(), dtype="f4")
+        self.chain.build_mipmaps(0, self.layout.levels - 1)
+        self.chain.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        self.chain.repeat_x, self.chain.repeat_y = True, False
+        self._build(programs)
+
+    def _build(self, programs) -> None:
+        """Render each level k >= 1 into a scratch target and write it into mip level k of the chain.
+
+        moderngl cannot attach a mip level to a framebuffer, so each level takes a read-back (a few hundred
+        kilobytes in all); level 0 is the source radiance itself.
+        """
+        ctx = self.ctx
+        program = programs.get("fullscreen.vert", "prefilter.frag", ("prefilter",), {}, [])
+        vao = ctx.vertex_array(program, [])
+        self.source.use(0)
+        program["t_source"].value = 0
+        program["u_source_size"].value = (float(self.layout.width), float(self.layout.height))
+        program["u_samples"].value = self.SAMPLES
+        for level in range(1, self.layout.levels):
+            size = (max(1, self.layout.width >> level), max(1, self.layout.height >> level))
+            target = ctx.texture(size, 3, dtype="f4")
+            fbo = ctx.framebuffer(color_attachments=[target])
+            fbo.use()
+            ctx.viewport = (0, 0) + size
+            program["u_power"].value = self.layout.power(level)
+            vao.render(moderngl.TRIANGLES, vertices=3)
+            self.chain.write(fbo.read(components=3, dtype="f4"), level=level)
+            fbo.release()
+            target.release()
+        vao.release()
+
+    def release(self) -> None:
+        self.source.release()
+        self.chain.release()

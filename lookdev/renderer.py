@@ -1,0 +1,263 @@
+"""The renderer: draws a scene into a framebuffer it is given. It knows nothing of windows; the headless job
+(`lookdev.headless`) and the viewer (`lookdev.viewer`) are its two front doors.
+
+Passes: background (the environment, optionally blurred) -> surface (direct lights + IBL, linear HDR) ->
+display (exposure, tone mapping, sRGB). Work a scene does not need is not done: without an environment there is
+no SH projection, no prefiltering and no IBL code; the prefiltered chain is built the first time a program or
+the background needs it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from .camera import gl_matrix
+from .config import ShaderConfig, used_param_decls
+from .gl import headless_context
+from .prefilter import PrefilteredEnvironment
+from .shaderlib import ProgramCache, uniform_declarations
+from .shading.params import BY_NAME as PARAMS
+from .tonemap import tonemap_defines
+from .uniforms import write_uniforms
+
+NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
+_ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
+_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR = 0, 1, 2
+
+
+class EnvironmentResources:
+    """An environment's derived data, each computed on first use and kept."""
+
+    def __init__(self, ctx, programs: ProgramCache, env):
+        self.ctx, self.programs, self.env = ctx, programs, env
+        self._coeffs: dict[int, np.ndarray] = {}
+        self._rotated: dict[tuple[int, float], np.ndarray] = {}
+        self._prefiltered: PrefilteredEnvironment | None = None
+        self.sh_projections = 0
+
+    def sh(self, bands: int, rotation_deg: float) -> np.ndarray:
+        from . import sh
+
+        key = (bands, float(rotation_deg))
+        if key not in self._rotated:
+            if bands not in self._coeffs:
+                self._coeffs[bands] = sh.project(self.env.radiance, bands)
+                self.sh_projections += 1
+            self._rotated = {k: v for k, v in self._rotated.items() if k[0] != bands}  # keep one rotation
+            self._rotated[key] = sh.rotate_y(self._coeffs[bands], rotation_deg)
+        return self._rotated[key]
+
+    @property
+    def prefiltered(self) -> PrefilteredEnvironment:
+        if self._prefiltered is None:
+            self._prefiltered = PrefilteredEnvironment(self.ctx, self.programs, self.env.radiance)
+        return self._prefiltered
+
+    @property
+    def is_prefiltered(self) -> bool:
+        return self._prefiltered is not None
+
+    def release(self) -> None:
+        if self._prefiltered is not None:
+            self._prefiltered.release()
+
+
+class MeshBuffers:
+    def __init__(self, ctx, mesh):
+        self.mesh = mesh
+        data = np.hstack([mesh.positions, mesh.normals]).astype("f4")
+        self.vbo = ctx.buffer(data.tobytes())
+        self.ibo = ctx.buffer(np.ascontiguousarray(mesh.indices, np.uint32).tobytes())
+        self.vaos: dict[int, moderngl.VertexArray] = {}
+        self.ctx = ctx
+        scale = 1.0 / mesh.radius
+        model = np.eye(4)
+        model[:3, :3] *= scale
+        model[:3, 3] = -np.asarray(mesh.center) * scale
+        self.model = model
+
+    def vao(self, program) -> moderngl.VertexArray:
+        vao = self.vaos.get(program.glo)
+        if vao is None:
+            vao = self.ctx.vertex_array(program, [(self.vbo, "3f 3f", "in_position", "in_normal")],
+                                        index_buffer=self.ibo, index_element_size=4)
+            self.vaos[program.glo] = vao
+        return vao
+
+    def release(self) -> None:
+        for vao in self.vaos.values():
+            vao.release()
+        self.vbo.release()
+        self.ibo.release()
+
+
+@dataclass
+class PassTimes:
+    """Finish-fenced wall-clock milliseconds of each pass of the last measured frame."""
+
+    ms: dict[str, float] = field(default_factory=dict)
+
+
+class Renderer:
+    def __init__(self, ctx=None):
+        self.ctx = ctx or headless_context()
+        self.programs = ProgramCache(self.ctx)
+        self.mesh: MeshBuffers | None = None
+        self.env: EnvironmentResources | None = None
+        self._ambient_brdf = None
+        self._targets: dict[tuple[int, int], tuple] = {}
+        self._fullscreen = {}
+        self.last_times = PassTimes()
+
+    # -- resources ---------------------------------------------------------------------------------------
+    def set_mesh(self, mesh) -> None:
+        if self.mesh is not None:
+            self.mesh.release()
+        self.mesh = MeshBuffers(self.ctx, mesh)
+
+    def set_environment(self, env) -> None:
+        if self.env is not None:
+            self.env.release()
+        self.env = EnvironmentResources(self.ctx, self.programs, env) if env is not None else None
+
+    def ambient_brdf_texture(self):
+        if self._ambient_brdf is None:
+            from .shading.ambient_brdf import table
+
+            t = np.ascontiguousarray(table(), np.float32)
+            tex = self.ctx.texture((t.shape[1], t.shape[0]), 2, t.tobytes(), dtype="f4")
+            tex.repeat_x = tex.repeat_y = False
+            tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            self._ambient_brdf = tex
+        return self._ambient_brdf
+
+    def hdr_target(self, size: tuple[int, int]):
+        target = self._targets.get(size)
+        if target is None:
+            color = self.ctx.texture(size, 4, dtype="f4")
+            depth = self.ctx.depth_renderbuffer(size)
+            target = (color, self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth), depth)
+            self._targets = {size: target}  # one size at a time
+        return target
+
+    # -- configuration ----------------------------------------------------------------------------------
+    def frame_config(self, cfg: ShaderConfig, scene) -> ShaderConfig:
+        return cfg.specialise(has_env=self.env is not None, light_count=len(scene.lights),
+                              params=scene.params.values)
+
+    def surface_program(self, cfg: ShaderConfig):
+        return self.programs.get("surface.vert", "surface.frag", cfg.key(), cfg.defines(),
+                                 uniform_declarations(used_param_decls(cfg)))
+
+    def _fullscreen_program(self, fragment: str, key: tuple, defines: dict, decls):
+        return self.programs.get("fullscreen.vert", fragment, key, defines, uniform_declarations(decls))
+
+    # -- drawing -----------------------------------------------------------------------------------------
+    def render_hdr(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None,
+                   measure: bool = False):
+        """Draw background and surface into the linear HDR target of `size`; return the colour texture."""
+        cfg = self.frame_config(cfg or scene.shader_config(), scene)
+        color, fbo, _ = self.hdr_target(size)
+        fbo.use()
+        self.ctx.viewport = (0, 0) + size
+        times = {}
+        t0 = self._fence(measure)
+        aspect = size[0] / size[1]
+        view_proj = scene.camera.view_proj(aspect)
+        values = scene.params.values
+        if self.env is not None and scene.background:
+            fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+            self._draw_background(view_proj, values)
+        else:
+            fbo.clear(*NO_ENV_BACKGROUND, 1.0, depth=1.0)
+        t1 = self._fence(measure)
+        times["background"] = (t1 - t0) * 1e3
+        if self.mesh is not None:
+            self._draw_surface(cfg, scene, view_proj, values)
+        t2 = self._fence(measure)
+        times["surface"] = (t2 - t1) * 1e3
+        if measure:
+            self.last_times = PassTimes(times)
+        return color
+
+    def _fence(self, measure: bool) -> float:
+        if measure:
+            self.ctx.finish()
+        return time.perf_counter()
+
+    def _bind_environment(self, program, cfg_bands: int | None, values) -> None:
+        pre = self.env.prefiltered
+        pre.chain.use(_UNIT_ENV)
+        for name, value in (("t_env_prefiltered", _UNIT_ENV), ("u_env_p0", pre.layout.p0),
+                            ("u_env_max_lod", pre.layout.max_lod)):
+            if name in program:
+                program[name].value = value
+        if cfg_bands and "u_sh" in program:
+            from . import sh
+
+            coeffs = sh.prescaled(self.env.sh(cfg_bands, values["env_rotation"]))
+            program["u_sh"].value = [tuple(float(c) for c in row) for row in coeffs]
+
+    def _draw_background(self, view_proj, values) -> None:
+        program = self._fullscreen_program("background.frag", ("background",), {}, _ENV_PARAMS)
+        write_uniforms(program, _ENV_PARAMS, values)
+        program["u_inv_view_proj"].value = gl_matrix(np.linalg.inv(view_proj))
+        self._bind_environment(program, None, values)
+        self.ctx.disable(moderngl.DEPTH_TEST)
+        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+
+    def _draw_surface(self, cfg, scene, view_proj, values) -> None:
+        program = self.surface_program(cfg)
+        write_uniforms(program, used_param_decls(cfg), values)
+        program["u_model"].value = gl_matrix(self.mesh.model)
+        program["u_view_proj"].value = gl_matrix(view_proj)
+        if "u_camera_pos" in program:
+            program["u_camera_pos"].value = tuple(scene.camera.eye())
+        if cfg.light_count:
+            program["u_light_dir"].value = [tuple(l.unit()) for l in scene.lights]
+            if "u_light_weight" in program:
+                program["u_light_weight"].value = [float(l.weight) for l in scene.lights]
+        if cfg.has_env:
+            self._bind_environment(program, cfg.sh_bands, values)
+            if "t_ambient_brdf" in program:
+                self.ambient_brdf_texture().use(_UNIT_BRDF)
+                program["t_ambient_brdf"].value = _UNIT_BRDF
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.mesh.vao(program).render(moderngl.TRIANGLES)
+        self.ctx.disable(moderngl.DEPTH_TEST)
+
+    def _fullscreen_vao(self, program):
+        vao = self._fullscreen.get(program.glo)
+        if vao is None:
+            vao = self._fullscreen[program.glo] = self.ctx.vertex_array(program, [])
+        return vao
+
+    def display(self, hdr_texture, fbo, size, exposure: float, tonemap: str) -> None:
+        """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one)."""
+        program = self._fullscreen_program("tonemap.frag", ("tonemap", tonemap), tonemap_defines(tonemap), [])
+        fbo.use()
+        self.ctx.viewport = (0, 0) + size
+        hdr_texture.use(_UNIT_HDR)
+        program["t_hdr"].value = _UNIT_HDR
+        program["u_exposure"].value = float(exposure)
+        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+
+    def draw(self, scene, fbo, size, cfg: ShaderConfig | None = None, measure: bool = False) -> None:
+        """The whole frame into `fbo`: the one entry point both front doors call."""
+        hdr = self.render_hdr(scene, size, cfg, measure)
+        t0 = self._fence(measure)
+        self.display(hdr, fbo, size, scene.params["exposure"], scene.tonemap)
+        t1 = self._fence(measure)
+        if measure:
+            self.last_times.ms["display"] = (t1 - t0) * 1e3
+            self.last_times.ms["frame"] = sum(self.last_times.ms.values())
+
+    def read_hdr(self, size) -> np.ndarray:
+        """The linear HDR image of the last frame, exposure applied, float32 (h, w, 3), top row first."""
+        color, fbo, _ = self.hdr_target(size)
+        data = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(size[1], size[0], 3)
+        return data[::-1].copy()

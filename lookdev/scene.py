@@ -1,0 +1,233 @@
+"""What is rendered: mesh, environment, shader configuration, parameter values, lights, camera and view.
+
+Scenes and presets are TOML files; every key is validated, unknown keys are errors, and parameter values go
+through their declarations. Relative paths are resolved against the TOML file's folder; bare names select
+bundled assets (`mesh = "bunny"`, `environment = "studio"`).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import ASSET_DIR, HDRI_DIR
+from .camera import OrbitCamera
+from .config import CONFIGS, DEFAULT_CONFIG, MAX_LIGHTS, ShaderConfig, parse_config
+from .errors import LookdevError
+from .params import ParamValues
+from .shading.params import ALL as ALL_PARAMS
+from .tonemap import TONEMAPPERS
+
+DEFAULT_MESH = "shaderball"
+DEFAULT_ENV = "studio"
+MESH_EXTS = (".ply", ".obj", ".stl", ".glb", ".gltf", ".off")
+
+
+@dataclass
+class Light:
+    """A directional light: `direction` points from the surface towards the light (world space)."""
+
+    direction: tuple[float, float, float]
+    weight: float = 1.0
+
+    def unit(self) -> np.ndarray:
+        d = np.asarray(self.direction, np.float64)
+        return d / np.linalg.norm(d)
+
+
+@dataclass
+class Scene:
+    mesh: str = DEFAULT_MESH
+    environment: str | None = DEFAULT_ENV
+    config: str = DEFAULT_CONFIG
+    params: ParamValues = field(default_factory=lambda: ParamValues.defaults(ALL_PARAMS))
+    lights: list[Light] = field(default_factory=list)
+    camera: OrbitCamera = field(default_factory=OrbitCamera)
+    tonemap: str = "aces"
+    background: bool = True
+    width: int = 1280
+    height: int = 720
+    base_dir: Path = field(default_factory=Path.cwd)
+
+    def shader_config(self) -> ShaderConfig:
+        return parse_config(self.config)
+
+    def mesh_path(self) -> Path:
+        return resolve_asset(self.mesh, ASSET_DIR / "meshes", ".ply", self.base_dir, "mesh")
+
+    def environment_path(self) -> Path | None:
+        if self.environment is None:
+            return None
+        return resolve_asset(self.environment, HDRI_DIR, ".exr", self.base_dir, "environment")
+
+    def settings(self) -> dict[str, Any]:
+        """Everything that determines the image, for metadata stamps and reports."""
+        return {
+            "mesh": str(self.mesh),
+            "environment": str(self.environment) if self.environment else "none",
+            "config": self.config,
+            "params": {k: list(v) if isinstance(v, tuple) else v for k, v in self.params.values.items()},
+            "lights": [{"direction": list(l.direction), "weight": l.weight} for l in self.lights],
+            "camera": {"yaw": self.camera.yaw, "pitch": self.camera.pitch, "distance": self.camera.distance,
+                       "fov_y": self.camera.fov_y},
+            "tonemap": self.tonemap,
+            "background": self.background,
+            "size": [self.width, self.height],
+        }
+
+
+def resolve_asset(name: str, bundled_dir: Path, ext: str, base_dir: Path, what: str) -> Path:
+    candidate = Path(name).expanduser()
+    if not candidate.is_absolute():
+        candidate = base_dir / candidate
+    if candidate.exists():
+        return candidate
+    bundled = bundled_dir / f"{name}{ext}"
+    if "/" not in name and bundled.exists():
+        return bundled
+    known = sorted(p.stem for p in bundled_dir.glob(f"*{ext}"))
+    raise LookdevError(f"{what} '{name}' not found (neither a file nor a bundled {what}: {', '.join(known)})")
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise LookdevError(f"--size must be WIDTHxHEIGHT, for example 1280x720, got '{text}'") from None
+    check_size(w, h)
+    return w, h
+
+
+def check_size(w: int, h: int) -> None:
+    if not (1 <= w <= 8192 and 1 <= h <= 8192):
+        raise LookdevError(f"image size {w}x{h} is out of range: each side must be in [1, 8192]")
+
+
+_TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view"}
+_CAMERA_KEYS = {"yaw", "pitch", "distance", "fov_y"}
+_VIEW_KEYS = {"tonemap", "background", "width", "height"}
+
+
+def _check_keys(table: dict, allowed: set[str], where: str, path: Path) -> None:
+    unknown = set(table) - allowed
+    if unknown:
+        raise LookdevError(f"{path}: unknown key(s) {', '.join(sorted(unknown))} in {where}; "
+                           f"allowed: {', '.join(sorted(allowed))}")
+
+
+def read_toml(path: Path) -> dict:
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise LookdevError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise LookdevError(f"{path}: is a folder, not a TOML file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise LookdevError(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise LookdevError(f"{path}: not a text file") from None
+
+
+def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
+    """Apply a scene or preset table onto `scene` (presets hold a subset of the same keys)."""
+    _check_keys(data, _TOP_KEYS, "the top level", path)
+    base = path.parent
+    try:
+        if "mesh" in data:
+            scene.mesh = _string(data["mesh"], "mesh", path)
+            scene.base_dir = base
+        if "environment" in data:
+            env = _string(data["environment"], "environment", path)
+            scene.environment = None if env.lower() == "none" else env
+            scene.base_dir = base
+        if "config" in data:
+            scene.config = _string(data["config"], "config", path)
+            parse_config(scene.config)
+        params = data.get("params", {})
+        if not isinstance(params, dict):
+            raise LookdevError("[params] must be a table")
+        scene.params.update(params)
+        if "lights" in data:
+            scene.lights = [_light(entry, i) for i, entry in enumerate(_list(data["lights"], "lights"))]
+            if len(scene.lights) > MAX_LIGHTS:
+                raise LookdevError(f"at most {MAX_LIGHTS} lights, got {len(scene.lights)}")
+        camera = data.get("camera", {})
+        _check_keys(camera, _CAMERA_KEYS, "[camera]", path)
+        for key, value in camera.items():
+            setattr(scene.camera, key, _number(value, f"camera.{key}"))
+        view = data.get("view", {})
+        _check_keys(view, _VIEW_KEYS, "[view]", path)
+        if "tonemap" in view:
+            scene.tonemap = _choice(view["tonemap"], TONEMAPPERS, "view.tonemap")
+        if "background" in view:
+            if not isinstance(view["background"], bool):
+                raise LookdevError("view.background must be true or false")
+            scene.background = view["background"]
+        for key in ("width", "height"):
+            if key in view:
+                value = view[key]
+                if not isinstance(value, int) or isinstance(value, bool):
+                    raise LookdevError(f"view.{key} must be an integer")
+                setattr(scene, key, value)
+        check_size(scene.width, scene.height)
+    except LookdevError as exc:
+        if str(exc).startswith(str(path)):
+            raise
+        raise LookdevError(f"{path}: {exc}") from None
+    return scene
+
+
+def load_scene(path: str | Path, scene: Scene | None = None) -> Scene:
+    path = Path(path)
+    return apply_table(scene or Scene(), read_toml(path), path)
+
+
+def _string(value: Any, key: str, path: Path) -> str:
+    if not isinstance(value, str) or not value:
+        raise LookdevError(f"'{key}' must be a non-empty string")
+    return value
+
+
+def _number(value: Any, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise LookdevError(f"'{key}' must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _list(value: Any, key: str) -> list:
+    if not isinstance(value, list):
+        raise LookdevError(f"'{key}' must be an array of tables ([[{key}]])")
+    return value
+
+
+def _choice(value: Any, allowed, key: str) -> str:
+    if value not in allowed:
+        raise LookdevError(f"'{key}' must be one of {', '.join(allowed)}, got {value!r}")
+    return value
+
+
+def _light(entry: Any, index: int) -> Light:
+    if not isinstance(entry, dict):
+        raise LookdevError(f"lights[{index}] must be a table with 'direction' (and optional 'weight')")
+    unknown = set(entry) - {"direction", "weight"}
+    if unknown:
+        raise LookdevError(f"lights[{index}]: unknown key(s) {', '.join(sorted(unknown))}")
+    direction = entry.get("direction")
+    if not isinstance(direction, list) or len(direction) != 3:
+        raise LookdevError(f"lights[{index}].direction must be three numbers")
+    d = tuple(_number(v, f"lights[{index}].direction") for v in direction)
+    if np.linalg.norm(d) < 1e-8:
+        raise LookdevError(f"lights[{index}].direction must not be the zero vector")
+    weight = _number(entry.get("weight", 1.0), f"lights[{index}].weight")
+    if weight < 0:
+        raise LookdevError(f"lights[{index}].weight must be >= 0, got {weight:g}")
+    return Light(d, weight)
+
+
+def config_names() -> list[str]:
+    return list(CONFIGS)

@@ -1,0 +1,16 @@
+#version 450 core
+in vec3 in_position;
+in vec3 in_normal;
+
+uniform mat4 u_model;        // framing: centre and scale the mesh into the unit sphere
+uniform mat4 u_view_proj;
+
+out vec3 v_position;         // world space
+out vec3 v_normal;           // world space, not normalised (interpolated)
+
+void main() {
+    vec4 world = u_model * vec4(in_position, 1.0);
+    v_position = world.xyz;
+    v_normal = mat3(u_model) * in_normal;   // u_model is a uniform scale + translation: no inverse-transpose needed
+    gl_Position = u_view_proj * world;
+}
