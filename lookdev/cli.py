@@ -1,0 +1,265 @@
+"""The `lookdev` command line. Every user error prints `lookdev: error: ...` and exits with status 2."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .config import CONFIGS, parse_config, used_param_decls
+from .errors import LookdevError
+
+T_START = time.perf_counter()
+
+
+def _scene_from_args(args):
+    from .scene import Scene, load_scene, parse_size, resolve_asset  # noqa: F401
+
+    scene = load_scene(args.scene) if args.scene else Scene()
+    if args.preset:
+        from .presets import load_preset
+
+        load_preset(args.preset, scene)
+    if args.mesh:
+        scene.mesh, scene.base_dir = args.mesh, Path.cwd()
+        scene.mesh_path()
+    if args.env:
+        scene.environment = None if args.env.lower() == "none" else args.env
+        if scene.environment:
+            scene.base_dir = Path.cwd()
+            scene.environment_path()
+    if args.config:
+        parse_config(args.config)
+        scene.config = args.config
+    for assignment in args.set or []:
+        scene.params.set_text(assignment)
+    if args.size:
+        scene.width, scene.height = parse_size(args.size)
+    if args.tonemap:
+        scene.tonemap = args.tonemap
+    if args.no_background:
+        scene.background = False
+    return scene
+
+
+def cmd_render(args) -> int:
+    from .headless import render_to_file
+
+    scene = _scene_from_args(args)
+    out = Path(args.out)
+    result = render_to_file(scene, out, measure=bool(args.timings))
+    total = (time.perf_counter() - T_START) * 1e3
+    print(f"wrote {result.path} ({result.size[0]}x{result.size[1]}, {result.config}) on {result.renderer}; "
+          f"{total:.0f} ms from process start")
+    if args.timings:
+        report = {"renderer": result.renderer, "method": "finish-fenced wall clock (glFinish around each pass)",
+                  "frame_ms": result.timings_ms, "load_ms": result.load_ms, "process_ms": total}
+        _write_text_atomic(Path(args.timings), json.dumps(report, indent=2)) if args.timings != "-" else \
+            print(json.dumps(report, indent=2))
+    return 0
+
+
+def cmd_configs(args) -> int:
+    if args.json:
+        print(json.dumps({name: {"doc": doc, "choices": cfg.to_dict()} for name, (cfg, doc) in CONFIGS.items()},
+                         indent=2))
+    else:
+        width = max(map(len, CONFIGS))
+        for name, (_, doc) in CONFIGS.items():
+            print(f"{name:<{width}}  {doc}")
+    return 0
+
+
+def cmd_params(args) -> int:
+    cfg = parse_config(args.config)
+    decls = used_param_decls(cfg.specialise(has_env=True, light_count=1, params={}))
+    if args.json:
+        print(json.dumps([p.to_json() for p in decls], indent=2))
+    else:
+        for p in decls:
+            default = ",".join(f"{v:g}" for v in p.default) if p.kind == "color" else f"{p.default:g}"
+            scale = " log" if p.log else ""
+            print(f"{p.name:<16} {p.kind:<6} default {default:<16} range {p.range_text()}{scale}  {p.doc}")
+    return 0
+
+
+def cmd_sh(args) -> int:
+    from . import sh
+    from .environment import load_environment
+    from .scene import HDRI_DIR, resolve_asset
+
+    if not 1 <= args.bands <= 5:
+        raise LookdevError(f"--bands must be in [1, 5], got {args.bands}")
+    env = load_environment(resolve_asset(args.env, HDRI_DIR, ".exr", Path.cwd(), "environment"))
+    coeffs = sh.project(env.radiance, args.bands)
+    convention = ("real orthonormal SH of the world direction (x, y, z), +Y up (docs/conventions.md); radiance "
+                  "coefficients L_lm = integral of L(w) Y_lm(w) dw; ordered by l, then m from -l to l")
+    if args.json:
+        print(json.dumps({"environment": str(env.path), "bands": args.bands, "convention": convention,
+                          "fixed_texels": env.fixed, "coefficients": coeffs.tolist()}, indent=2))
+    else:
+        print(f"# {env.path}: {convention}")
+        i = 0
+        for l in range(args.bands):
+            for m in range(-l, l + 1):
+                r, g, b = coeffs[i]
+                print(f"L{l}{m:+d}  {r: .6f} {g: .6f} {b: .6f}")
+                i += 1
+    return 0
+
+
+def load_dirs(path: str) -> np.ndarray:
+    from .gpu_eval import check_dirs
+
+    p = Path(path)
+    if not p.is_file():
+        raise LookdevError(f"--dirs '{path}': no such file")
+    try:
+        data = np.load(p, allow_pickle=False)
+    except (ValueError, OSError, EOFError) as exc:
+        raise LookdevError(f"--dirs '{path}': not a readable .npy array ({exc})") from None
+    if not isinstance(data, np.ndarray) or not np.issubdtype(data.dtype, np.floating):
+        raise LookdevError(f"--dirs '{path}': must hold a float array of shape (n, 2, 3), got dtype {data.dtype}")
+    return check_dirs(data)
+
+
+def cmd_eval(args) -> int:
+    from .params import ParamValues
+    from .shading.params import ALL
+
+    cfg = parse_config(args.config)
+    dirs = load_dirs(args.dirs)
+    out = Path(args.out)
+    if out.suffix != ".npy":
+        raise LookdevError(f"--out '{out}' must end in .npy")
+    if not (out.parent if str(out.parent) else Path(".")).is_dir():
+        raise LookdevError(f"--out folder '{out.parent}' does not exist")
+    values = ParamValues.defaults(ALL)
+    for assignment in args.set or []:
+        values.set_text(assignment)
+    if args.reference:
+        from .shading.model import direct
+
+        n = np.tile([0.0, 0.0, 1.0], (len(dirs), 1))
+        result = direct(cfg, values.as_arrays(), n, dirs[:, 0], dirs[:, 1])
+    else:
+        from .gpu_eval import eval_direct
+
+        result = eval_direct(cfg, values.values, dirs)
+    _save_npy_atomic(out, np.asarray(result, np.float64))
+    print(f"wrote {out}: {len(dirs)} values from the {'numpy reference' if args.reference else 'GPU'}")
+    return 0
+
+
+def cmd_info(args) -> int:
+    import moderngl
+    import OpenImageIO
+    import trimesh
+
+    from .gl import headless_context, renderer_string
+
+    print(f"lookdev {__version__}")
+    print(f"python {sys.version.split()[0]}, numpy {np.__version__}, moderngl {moderngl.__version__}, "
+          f"OpenImageIO {OpenImageIO.__version__}, trimesh {trimesh.__version__}")
+    print(f"GL renderer: {renderer_string(headless_context())}")
+    return 0
+
+
+def _save_npy_atomic(path: Path, array: np.ndarray) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", suffix=".npy.tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.save(f, array)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    from .presets import write_text_atomic
+
+    write_text_atomic(path, text)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .tonemap import TONEMAPPERS
+
+    parser = argparse.ArgumentParser(prog="lookdev", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"lookdev {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def scene_options(p):
+        p.add_argument("scene_file", nargs="?", help="scene TOML file (the same as --scene)")
+        p.add_argument("--scene", help="scene TOML file; without it, the bundled default scene")
+        p.add_argument("--preset", help="material preset: a bundled name or a TOML file")
+        p.add_argument("--mesh", help="mesh file (OBJ, PLY, STL, glTF/GLB) or a bundled name")
+        p.add_argument("--env", help="environment (.exr, .hdr, LDR image), a bundled name, or 'none'")
+        p.add_argument("--config", help=f"shader configuration: {', '.join(CONFIGS)} "
+                                        "(NAME:choice=value,... overrides structural choices)")
+        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a parameter (repeatable)")
+        p.add_argument("--size", metavar="WxH", help="image size, for example 1280x720")
+        p.add_argument("--tonemap", choices=TONEMAPPERS)
+        p.add_argument("--no-background", action="store_true", help="hide the environment behind the mesh")
+
+    p = sub.add_parser("render", help="render a scene headlessly to PNG (sRGB) or EXR (linear)")
+    scene_options(p)
+    p.add_argument("--out", default="lookdev.png", help="output .png or .exr (default lookdev.png)")
+    p.add_argument("--timings", metavar="FILE", nargs="?", const="-",
+                   help="write per-pass frame times as JSON to FILE (or stdout)")
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("configs", help="list the shader configurations")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_configs)
+
+    p = sub.add_parser("params", help="print the parameter declarations a configuration uses")
+    p.add_argument("config")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_params)
+
+    p = sub.add_parser("sh", help="print the SH coefficients of an environment")
+    p.add_argument("env")
+    p.add_argument("--bands", type=int, default=3)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_sh)
+
+    p = sub.add_parser("eval", help="evaluate a configuration's direct lighting for direction pairs")
+    p.add_argument("config")
+    p.add_argument("--dirs", required=True, help="float .npy of shape (n, 2, 3): L and E with N = +z")
+    p.add_argument("--out", required=True, help="output .npy of shape (n, 3)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE")
+    p.add_argument("--reference", action="store_true", help="evaluate the numpy twin instead of the GPU")
+    p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("info", help="print versions and the GL renderer")
+    p.set_defaults(func=cmd_info)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "scene_file", None):
+        if args.scene:
+            parser.error("give the scene either as a positional argument or with --scene, not both")
+        args.scene = args.scene_file
+    try:
+        return args.func(args)
+    except LookdevError as exc:
+        print(f"lookdev: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("lookdev: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

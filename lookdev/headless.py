@@ -1,0 +1,119 @@
+"""The headless front door: an EGL context, the shared renderer, an offscreen framebuffer, an image on disk."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import LookdevError
+from .gl import headless_context, renderer_string
+from .renderer import Renderer
+from .scene import Scene
+
+OUTPUT_EXTS = (".png", ".exr")
+
+
+@dataclass
+class RenderResult:
+    path: Path
+    size: tuple[int, int]
+    renderer: str
+    config: str
+    timings_ms: dict[str, float]
+    load_ms: dict[str, float]
+
+
+def check_output_path(path: Path) -> None:
+    """Refuse an output before any work is done: wrong extension or a folder that does not exist."""
+    if path.suffix.lower() not in OUTPUT_EXTS:
+        raise LookdevError(f"output '{path}' must end in {' or '.join(OUTPUT_EXTS)} "
+                           "(.png: tone-mapped sRGB, .exr: linear float)")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise LookdevError(f"output folder '{parent}' does not exist")
+    if path.is_dir():
+        raise LookdevError(f"output '{path}' is a folder")
+
+
+def load_scene_assets(renderer: Renderer, scene: Scene, log=None) -> dict[str, float]:
+    """Load the scene's mesh and environment into `renderer`; return load times in ms."""
+    from .environment import load_environment
+    from .mesh import load_mesh
+
+    times = {}
+    t0 = time.perf_counter()
+    mesh = load_mesh(scene.mesh_path())
+    times["mesh"] = (time.perf_counter() - t0) * 1e3
+    renderer.set_mesh(mesh)
+    env_path = scene.environment_path()
+    if env_path is not None:
+        t0 = time.perf_counter()
+        env = load_environment(env_path)
+        times["environment"] = (time.perf_counter() - t0) * 1e3
+        if log and any(env.fixed.values()):
+            log(env.summary())
+        renderer.set_environment(env)
+    else:
+        renderer.set_environment(None)
+    return times
+
+
+def metadata(scene: Scene, renderer_name: str, cfg_label: str) -> dict[str, str]:
+    return {
+        "lookdev:version": __version__,
+        "lookdev:renderer": renderer_name,
+        "lookdev:config": scene.config,
+        "lookdev:config_label": cfg_label,
+        "lookdev:environment": str(scene.environment_path() or "none"),
+        "lookdev:mesh": str(scene.mesh_path()),
+        "lookdev:settings": json.dumps(scene.settings(), sort_keys=True),
+        "Software": f"lookdev {__version__}",
+    }
+
+
+def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> RenderResult:
+    from .imageio import write_exr_atomic, write_png_atomic
+
+    log = log or (lambda msg: print(msg, file=sys.stderr))
+    out = Path(out)
+    check_output_path(out)
+    cfg = scene.shader_config()
+    ctx = headless_context()
+    renderer = Renderer(ctx)
+    load_ms = load_scene_assets(renderer, scene, log)
+    size = (scene.width, scene.height)
+    ldr_tex = ctx.texture(size, 4)
+    fbo = ctx.framebuffer(color_attachments=[ldr_tex])
+    try:
+        renderer.draw(scene, fbo, size, cfg, measure=measure)
+        hdr = renderer.read_hdr(size)
+        check_image(hdr)
+        name = renderer_string(ctx)
+        meta = metadata(scene, name, renderer.frame_config(cfg, scene).label())
+        if out.suffix.lower() == ".exr":
+            write_exr_atomic(out, hdr * np.float32(2.0 ** scene.params["exposure"]), meta)
+        else:
+            rgb = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)[::-1]
+            write_png_atomic(out, np.ascontiguousarray(rgb), meta)
+    finally:
+        fbo.release()
+        ldr_tex.release()
+    return RenderResult(out, size, name, scene.config, dict(renderer.last_times.ms), load_ms)
+
+
+def check_image(hdr: np.ndarray) -> None:
+    """No NaN pixel reaches a file; a black image is reported, not written silently."""
+    bad = ~np.isfinite(hdr)
+    if bad.any():
+        count = int(bad.any(axis=-1).sum())
+        raise LookdevError(f"the render has {count} non-finite pixels; nothing was written "
+                           "(this is a bug in a shading model: please report the settings)")
+    if not hdr.any():
+        raise LookdevError("the render is black everywhere; nothing was written "
+                           "(check the exposure, the environment intensity and the lights)")
