@@ -1,8 +1,10 @@
 """GLSL assembly: a preprocessor that injects defines after `#version`, includes each file once, keeps line
 numbers right with `#line` and fails loudly; and a program cache keyed on a hashable configuration.
 
-Source-string numbers in `#line N S` index `Source.files`, so a driver message such as `3:17(5): error: ...` is
-translated back to `material/diffuse.glsl:17: error: ...` by `Source.translate_log`.
+Every `#line` carries the file in its line number as well as its source-string number: file k's line n is
+numbered `k * LINE_BASE + n`, because some drivers (Mesa) report source string 0 whatever `#line` says. A driver
+message such as `0:300017(5): error: ...` is translated back to `material/diffuse.glsl:17: error: ...` by
+`Source.translate_log`.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
 _VERSION = re.compile(r"^\s*#\s*version\s+\d+")
 _LOG_LINE = re.compile(r"^(\d+):(\d+)(\(\d+\))?:?\s*(.*)$")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+LINE_BASE = 100000
 
 
 @dataclass
@@ -33,8 +36,9 @@ class Source:
         out = []
         for line in log.splitlines():
             m = _LOG_LINE.match(line.strip())
-            if m and int(m.group(1)) < len(self.files):
-                out.append(f"{self.files[int(m.group(1))]}:{m.group(2)}: {m.group(4)}")
+            fid, number = divmod(int(m.group(2)), LINE_BASE) if m else (0, 0)
+            if m and fid < len(self.files):
+                out.append(f"{self.files[fid]}:{number}: {m.group(4)}")
             elif line.strip():
                 out.append(line.strip())
         return "\n".join(out)
@@ -88,7 +92,7 @@ def preprocess(
             out.extend(_format_define(k, v) for k, v in (defines or {}).items())
             out.extend(prelude)
             start = 1
-        out.append(f"#line {start + 1} {fid}")
+        out.append(f"#line {fid * LINE_BASE + start + 1} {fid}")
         for number, line in enumerate(lines[start:], start=start + 1):
             m = _INCLUDE.match(line)
             if m is None:
@@ -105,7 +109,7 @@ def preprocess(
                 continue
             included.add(child)
             expand(child, load(child, f"{name}:{number}"), stack + (child,), False)
-            out.append(f"#line {number + 1} {fid}")
+            out.append(f"#line {fid * LINE_BASE + number + 1} {fid}")
 
     included.add(entry)
     expand(entry, load(entry, "program"), (entry,), True)
