@@ -1,0 +1,65 @@
+"""The command line: every bad input gets a message naming the problem, exit status 2 and no traceback."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def lookdev(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "lookdev", *args], capture_output=True, text=True,
+                          cwd=cwd or ROOT, timeout=300)
+
+
+def assert_clean_error(result, message):
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    assert message in result.stderr, result.stderr
+
+
+def test_configs_and_params_listings():
+    result = lookdev("configs", "--json")
+    assert result.returncode == 0
+    assert "layered-bp-oren-nayar" in json.loads(result.stdout)
+    result = lookdev("params", "layered-bp-lambert", "--json")
+    names = [p["name"] for p in json.loads(result.stdout)]
+    assert "coat_ior" in names and "f0" not in names
+
+
+@pytest.mark.parametrize("args, message", [
+    (["render", "--mesh", "missing.obj", "--out", "{tmp}/a.png"], "mesh 'missing.obj' not found"),
+    (["render", "--env", "missing.exr", "--out", "{tmp}/a.png"], "environment 'missing.exr' not found"),
+    (["render", "--config", "nope", "--out", "{tmp}/a.png"], "unknown configuration 'nope'"),
+    (["render", "--set", "shininess=-3", "--out", "{tmp}/a.png"], "out of its range"),
+    (["render", "--set", "colour=1", "--out", "{tmp}/a.png"], "unknown parameter 'colour'"),
+    (["render", "--size", "big", "--out", "{tmp}/a.png"], "--size must be WIDTHxHEIGHT"),
+    (["render", "--out", "{tmp}/a.jpg"], "must end in .png or .exr"),
+    (["render", "--out", "{tmp}/no/such/dir/a.png"], "does not exist"),
+    (["render", "--scene", "{tmp}/missing.toml", "--out", "{tmp}/a.png"], "no such file"),
+    (["params", "nope"], "unknown configuration"),
+    (["sh", "missing.exr"], "not found"),
+    (["sh", "studio", "--bands", "9"], "--bands must be in [1, 5]"),
+    (["eval", "bp-lambert", "--dirs", "{tmp}/missing.npy", "--out", "{tmp}/o.npy"], "no such file"),
+    (["eval", "bp-lambert", "--dirs", "{tmp}/bad_shape.npy", "--out", "{tmp}/o.npy"], "shape (n, 2, 3)"),
+    (["eval", "bp-lambert", "--dirs", "{tmp}/not_npy.npy", "--out", "{tmp}/o.npy"], "not a readable .npy"),
+    (["eval", "bp-lambert", "--dirs", "{tmp}/nan.npy", "--out", "{tmp}/o.npy"], "NaN or Inf"),
+    (["eval", "bp-lambert", "--dirs", "{tmp}/ints.npy", "--out", "{tmp}/o.npy"], "float array"),
+])
+def test_bad_input_is_a_clean_error(tmp_path, args, message):
+    np.save(tmp_path / "bad_shape.npy", np.zeros((4, 3)))
+    np.save(tmp_path / "nan.npy", np.full((2, 2, 3), np.nan))
+    np.save(tmp_path / "ints.npy", np.zeros((2, 2, 3), np.int32))
+    (tmp_path / "not_npy.npy").write_text("hello")
+    result = lookdev(*[a.format(tmp=tmp_path) for a in args])
+    assert_clean_error(result, message)
+    assert not (tmp_path / "a.png").exists() and not (tmp_path / "o.npy").exists()
+
+
+def test_unknown_flag_is_an_argparse_error():
+    result = lookdev("render", "--frobnicate")
+    assert result.returncode == 2 and "unrecognized arguments" in result.stderr
