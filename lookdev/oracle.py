@@ -33,8 +33,10 @@ def sphere_hits(origin: np.ndarray, dirs: np.ndarray):
 
 
 def render_sphere(cfg: ShaderConfig, params: dict, camera, lights, size, irradiance_bands=None,
-                  env_specular=None, env_intensity: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Linear radiance (h, w, 3) of the unit sphere (0 where the ray misses) and the hit mask."""
+                  env_specular=None) -> tuple[np.ndarray, np.ndarray]:
+    """Linear radiance (h, w, 3) of the unit sphere (0 where the ray misses) and the hit mask.
+
+    irradiance_bands(n) -> (bands, n, 3) and env_specular(R, s) -> (n, 3) include the environment intensity."""
     from .shading.model import direct, ibl
 
     origin, dirs = camera_rays(camera, size)

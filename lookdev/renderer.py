@@ -199,7 +199,7 @@ class Renderer:
         if cfg_bands and "u_sh" in program:
             from . import sh
 
-            coeffs = sh.prescaled(self.env.sh(cfg_bands, values["env_rotation"]))
+            coeffs = sh.prescaled(self.env.sh(cfg_bands, values["env_rotation"])) * values["env_intensity"]
             program["u_sh"].value = [tuple(float(c) for c in row) for row in coeffs]
 
     def _draw_background(self, view_proj, values) -> None:
@@ -257,7 +257,7 @@ class Renderer:
             self.last_times.ms["frame"] = sum(self.last_times.ms.values())
 
     def read_hdr(self, size) -> np.ndarray:
-        """The linear HDR image of the last frame, exposure applied, float32 (h, w, 3), top row first."""
+        """The linear HDR image of the last frame (before exposure), float32 (h, w, 3), top row first."""
         color, fbo, _ = self.hdr_target(size)
         data = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(size[1], size[0], 3)
         return data[::-1].copy()
