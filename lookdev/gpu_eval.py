@@ -17,6 +17,7 @@ from .shaderlib import ProgramCache, preprocess, uniform_declarations
 from .uniforms import write_uniforms
 
 _WIDTH = 1024
+_FIRST_INPUT_UNIT = 8  # texture units below this are left to the caller's own samplers
 _caches: dict[int, ProgramCache] = {}
 
 
@@ -43,7 +44,7 @@ def _run(ctx, program, textures: dict[str, tuple[np.ndarray, tuple[int, int]]], 
     fbo = ctx.framebuffer(color_attachments=[target])
     uploaded = []
     try:
-        for unit, (name, (data, tex_size)) in enumerate(textures.items()):
+        for unit, (name, (data, tex_size)) in enumerate(textures.items(), start=_FIRST_INPUT_UNIT):
             comps = data.shape[-1] if data.ndim > 1 else 1
             tex = ctx.texture(tex_size, comps, np.ascontiguousarray(data, np.float32).tobytes(), dtype="f4")
             tex.filter = (moderngl.NEAREST, moderngl.NEAREST)

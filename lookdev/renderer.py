@@ -9,6 +9,7 @@ the background needs it.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from dataclasses import dataclass, field
 
@@ -112,6 +113,9 @@ class Renderer:
         self._targets: dict[tuple[int, int], tuple] = {}
         self._fullscreen = {}
         self.last_times = PassTimes()
+        # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
+        # manager wrapped around each pass; None costs nothing
+        self.timer = None
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
@@ -158,31 +162,50 @@ class Renderer:
 
     # -- drawing -----------------------------------------------------------------------------------------
     def render_hdr(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None,
-                   measure: bool = False):
-        """Draw background and surface into the linear HDR target of `size`; return the colour texture."""
+                   measure: bool = False, scissor: tuple[int, int, int, int] | None = None):
+        """Draw background and surface into the linear HDR target of `size`; return the colour texture.
+
+        `scissor` (x, y, w, h), in pixels of the image, limits the pixels drawn (and cleared); the rest of the
+        target is left as it was (the viewer's wipe draws each lane on its side of the line only)."""
         cfg = self.frame_config(cfg or scene.shader_config(), scene)
+        if self.env is not None and (scene.background or cfg.has_env):
+            self.env.prefiltered  # built (once) before any target is bound: building it binds its own targets
         color, fbo, _ = self.hdr_target(size)
         fbo.use()
         self.ctx.viewport = (0, 0) + size
+        self.ctx.scissor = scissor
         times = {}
         t0 = self._fence(measure)
         aspect = size[0] / size[1]
         view_proj = scene.camera.view_proj(aspect)
         values = scene.params.values
-        if self.env is not None and scene.background:
-            fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
-            self._draw_background(view_proj, values)
-        else:
-            fbo.clear(*NO_ENV_BACKGROUND, 1.0, depth=1.0)
+        with self._section("background"):
+            if self.env is not None and scene.background:
+                fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+                self._draw_background(view_proj, values)
+            else:
+                fbo.clear(*NO_ENV_BACKGROUND, 1.0, depth=1.0)
         t1 = self._fence(measure)
         times["background"] = (t1 - t0) * 1e3
-        if self.mesh is not None:
-            self._draw_surface(cfg, scene, view_proj, values)
+        with self._section("surface"):
+            if self.mesh is not None:
+                self._draw_surface(cfg, scene, view_proj, values)
+        self.ctx.scissor = None
         t2 = self._fence(measure)
         times["surface"] = (t2 - t1) * 1e3
         if measure:
             self.last_times = PassTimes(times)
         return color
+
+    def _section(self, name: str):
+        return self.timer.section(name) if self.timer is not None else contextlib.nullcontext()
+
+    def forget_program(self, program) -> None:
+        """Drop the vertex arrays built for `program` (hot reload replaced it); the caller releases it."""
+        for cache in (self._fullscreen, self.mesh.vaos if self.mesh is not None else {}):
+            vao = cache.pop(program.glo, None)
+            if vao is not None:
+                vao.release()
 
     def _fence(self, measure: bool) -> float:
         if measure:
@@ -236,21 +259,31 @@ class Renderer:
             vao = self._fullscreen[program.glo] = self.ctx.vertex_array(program, [])
         return vao
 
-    def display(self, hdr_texture, fbo, size, exposure: float, tonemap: str) -> None:
-        """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one)."""
+    def display(self, hdr_texture, fbo, size, exposure: float, tonemap: str, offset: tuple[int, int] = (0, 0),
+                scissor: tuple[int, int, int, int] | None = None) -> None:
+        """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one), the
+        image of `size` placed at `offset` (pixels, bottom-left origin) and limited to `scissor` (image pixels)."""
         program = self._fullscreen_program("tonemap.frag", ("tonemap", tonemap), tonemap_defines(tonemap), [])
         fbo.use()
-        self.ctx.viewport = (0, 0) + size
+        self.ctx.viewport = tuple(offset) + tuple(size)
+        if scissor is not None:
+            self.ctx.scissor = (offset[0] + scissor[0], offset[1] + scissor[1], scissor[2], scissor[3])
         hdr_texture.use(_UNIT_HDR)
         program["t_hdr"].value = _UNIT_HDR
         program["u_exposure"].value = float(exposure)
         self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+        if scissor is not None:
+            self.ctx.scissor = None
 
-    def draw(self, scene, fbo, size, cfg: ShaderConfig | None = None, measure: bool = False) -> None:
-        """The whole frame into `fbo`: the one entry point both front doors call."""
-        hdr = self.render_hdr(scene, size, cfg, measure)
+    def draw(self, scene, fbo, size, cfg: ShaderConfig | None = None, measure: bool = False,
+             offset: tuple[int, int] = (0, 0), scissor: tuple[int, int, int, int] | None = None) -> None:
+        """The whole frame into `fbo`: the one entry point both front doors call. The viewer passes `offset`
+        (where the image of `size` goes in a bigger framebuffer: a lane of a grid) and `scissor` (the part of
+        the image to draw: one side of a wipe); headless passes neither."""
+        hdr = self.render_hdr(scene, size, cfg, measure, scissor)
         t0 = self._fence(measure)
-        self.display(hdr, fbo, size, scene.params["exposure"], scene.tonemap)
+        with self._section("display"):
+            self.display(hdr, fbo, size, scene.params["exposure"], scene.tonemap, offset, scissor)
         t1 = self._fence(measure)
         if measure:
             self.last_times.ms["display"] = (t1 - t0) * 1e3
