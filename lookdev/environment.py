@@ -96,6 +96,7 @@ class Environment:
         radiance, fixed = sanitise(rgb)
         h, w, _ = radiance.shape
         lum = radiance.astype(np.float64) @ LUMINANCE
+        # mean radiance over the sphere: sum of texel values times exact solid angles / 4 pi (docs/conventions.md)
         mean = float((lum.sum(axis=1) @ latlong.texel_solid_angles(h, w)) / (4.0 * np.pi))
         return cls(radiance=radiance, name=name, path=path, fixed=fixed, max=float(lum.max()), mean=mean)
 

@@ -91,8 +91,8 @@ def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def smooth_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Area-weighted vertex normals over welded positions: (n, 3) float64 and the mask of valid rows."""
-    # Area weighting: sum over adjacent faces of (p1 - p0) x (p2 - p0), |.| = 2 area (Max 1999, "Weights for
-    # computing vertex normals from facet normals", the area-weighted variant)
+    # Area weighting: sum over adjacent faces of (p1 - p0) x (p2 - p0), |.| = 2 area (one of the weightings
+    # compared by Max 1999, "Weights for Computing Vertex Normals from Facet Normals", JGT 4(2))
     p = np.asarray(positions, dtype=np.float64)
     x, y, z = p[:, 0], p[:, 1], p[:, 2]
     i0, i1, i2 = faces[:, 0], faces[:, 1], faces[:, 2]

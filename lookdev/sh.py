@@ -10,7 +10,8 @@ exactly over each cell (for l = 0: the exact texel solid angle). The latlong gri
 basis is not separable on it directly; it is separable for the auxiliary basis B(d) = Y(P d) with
 P d = (-d.z, d.x, d.y) = (sin t cos p, sin t sin p, cos t) in latlong angles (t, p). Each band of B spans the same
 space as the band of Y, so the projection sums over p per row (cos(m p) and sin(m p) weights), then over rows
-(cell integrals of the associated Legendre functions), then maps each band with a fixed (2l+1)^2 matrix to the Y basis.
+(cell integrals of the associated Legendre functions), then maps each band to the Y basis with a fixed
+(2l+1)^2 matrix.
 """
 
 from __future__ import annotations
@@ -213,14 +214,16 @@ def a_hat_per_coeff(bands: int) -> np.ndarray:
 
 def prescaled(coeffs: np.ndarray) -> np.ndarray:
     """The array the renderer uploads to u_sh: Â_l L_lm, float32 (bands^2, 3)."""
-    # E(n) = sum Â_l L_lm Y_lm(n), Ramamoorthi and Hanrahan 2001 Eq. 7; the shader evaluates sum u_sh[k] Y_k(n)
+    # E(n) = sum Â_l L_lm Y_lm(n), Ramamoorthi and Hanrahan 2001 (equations.md §4);
+    # the shader then evaluates sum u_sh[k] Y_k(n)
     coeffs = np.asarray(coeffs, dtype=np.float64)
     return np.ascontiguousarray((a_hat_per_coeff(bands_of(coeffs))[:, None] * coeffs).astype(np.float32))
 
 
 def irradiance_bands(coeffs: np.ndarray, n) -> np.ndarray:
     """Per-band irradiance terms sum_m Â_l L_lm Y_lm(n): (bands, ..., 3) for normals (..., 3)."""
-    # Ramamoorthi and Hanrahan 2001, Eq. 7, split by band so that callers can scale bands (Oren-Nayar, §4)
+    # Ramamoorthi and Hanrahan 2001 (equations.md §4), split by band so that callers can scale bands
+    # individually (the Oren-Nayar DC and linear-band scales, equations.md §4 Eq 28-29)
     coeffs = np.asarray(coeffs, dtype=np.float64)
     bands = bands_of(coeffs)
     y = basis(n, bands)
@@ -234,7 +237,8 @@ def irradiance_bands(coeffs: np.ndarray, n) -> np.ndarray:
 
 def irradiance(coeffs: np.ndarray, n) -> np.ndarray:
     """Irradiance E(n) = sum Â_l L_lm Y_lm(n) for unit normals (..., 3) -> (..., 3)."""
-    # Ramamoorthi and Hanrahan 2001, "An Efficient Representation for Irradiance Environment Maps", Eq. 7
+    # Ramamoorthi and Hanrahan 2001, "An Efficient Representation for Irradiance Environment Maps"
+    # (equations.md §4)
     coeffs = np.asarray(coeffs, dtype=np.float64)
     return basis(n, bands_of(coeffs)) @ (a_hat_per_coeff(bands_of(coeffs))[:, None] * coeffs)
 
@@ -253,4 +257,5 @@ def min_irradiance(coeffs: np.ndarray, h: int = 64, w: int = 128) -> np.ndarray:
 
     Negative values flag SH ringing (a bright sun), which the renderer clamps; for diagnostics only.
     """
+    # E(n) of Ramamoorthi and Hanrahan 2001 (equations.md §4) at the texel-centre directions
     return irradiance(coeffs, latlong.texel_directions(h, w)).reshape(-1, 3).min(axis=0)

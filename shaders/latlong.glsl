@@ -11,12 +11,12 @@
 
 const float LATLONG_PI = 3.14159265358979;
 
-// docs/conventions.md "Latitude-longitude": inverse mapping; d need not be unit length
+// docs/conventions.md "Latitude-longitude": inverse mapping; d need not be unit length (not zero).
+// v = acos(d.y) / pi is computed as atan(|d.xz|, d.y) / pi, the same angle, accurate near the poles.
 vec2 latlong_uv(vec3 d) {
-    d = normalize(d);
     // atan(y, x) is undefined at x = y = 0 (the poles), where any u is right: use u = 0.5 as numpy does
     float phi = (d.x != 0.0 || d.z != 0.0) ? atan(d.x, -d.z) : 0.0;
-    return vec2(phi / (2.0 * LATLONG_PI) + 0.5, acos(clamp(d.y, -1.0, 1.0)) / LATLONG_PI);
+    return vec2(phi / (2.0 * LATLONG_PI) + 0.5, atan(length(d.xz), d.y) / LATLONG_PI);
 }
 
 // docs/conventions.md "Latitude-longitude": forward mapping, unit direction

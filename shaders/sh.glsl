@@ -1,7 +1,8 @@
 // Spherical-harmonic irradiance (Ramamoorthi and Hanrahan 2001, "An Efficient Representation for Irradiance
-// Environment Maps", Eq. 7): E(n) = sum_l sum_m Â_l L_lm Y_lm(n). The numpy twin is lookdev/sh.py.
+// Environment Maps"; equations.md section 4): E(n) = sum_l sum_m A_l L_lm Y_lm(n), A_l the clamped-cosine
+// constants (pi, 2pi/3, pi/4, 0, -pi/24). The numpy twin is lookdev/sh.py.
 //
-// u_sh holds the *irradiance-prescaled* coefficients Â_l * L_lm (RGB), index l*l + l + m, as returned by
+// u_sh holds the *irradiance-prescaled* coefficients A_l * L_lm (RGB), index l*l + l + m, as returned by
 // lookdev.sh.prescaled() and uploaded by the renderer; so each band term is a plain sum u_sh[k] * Y_k(n).
 // SH_BANDS (1..5) and SH_COEFFS (= SH_BANDS^2) are injected by the build; bands >= SH_BANDS are never compiled.
 // Only this file reads u_sh, so it declares it.
@@ -54,7 +55,7 @@ vec3 sh_band_2(vec3 n) {
 #endif
 
 #if SH_BANDS > 3
-// Band 3: Q_3^0 = (5z^3 - 3z)/2, Q_3^1 = (3/2)(5z^2 - 1), Q_3^2 = 15z, Q_3^3 = 15. Â_3 = 0, so the prescaled
+// Band 3: Q_3^0 = (5z^3 - 3z)/2, Q_3^1 = (3/2)(5z^2 - 1), Q_3^2 = 15z, Q_3^3 = 15. A_3 = 0, so the prescaled
 // band-3 coefficients are zero and SH_BANDS = 4 gives the irradiance of SH_BANDS = 3; the band is still summed so
 // that every one of the SH_COEFFS uploaded coefficients is used (and u_sh stays a full-size active uniform).
 vec3 sh_band_3(vec3 n) {
@@ -92,7 +93,7 @@ vec3 sh_band_4(vec3 n) {
 }
 #endif
 
-// Ramamoorthi and Hanrahan 2001, Eq. 7, one band: sum_m Â_l L_lm Y_lm(n); zero for l >= SH_BANDS
+// Ramamoorthi and Hanrahan 2001 (equations.md section 4), one band: sum_m A_l L_lm Y_lm(n); zero for l >= SH_BANDS
 vec3 sh_irradiance_band(int l, vec3 n) {
     n = normalize(n);
     if (l == 0) return sh_band_0();
@@ -111,7 +112,7 @@ vec3 sh_irradiance_band(int l, vec3 n) {
     return vec3(0.0);
 }
 
-// Ramamoorthi and Hanrahan 2001, Eq. 7: irradiance E(n) from the prescaled coefficients
+// Ramamoorthi and Hanrahan 2001 (equations.md section 4): irradiance E(n) from the prescaled coefficients
 vec3 sh_irradiance(vec3 n) {
     n = normalize(n);
     vec3 e = sh_band_0();

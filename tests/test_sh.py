@@ -76,8 +76,8 @@ def test_basis_constants_are_full_precision():
     b = sh.basis(d, 5)
     np.testing.assert_allclose(b[:, sh.index(3, 0)], math.sqrt(7 / (16 * math.pi)) * (5 * z**3 - 3 * z), rtol=1e-13,
                                atol=1e-15)
-    np.testing.assert_allclose(b[:, sh.index(4, 4)], 3 / 16 * math.sqrt(35 / math.pi) * (x**4 - 6 * x * x * y * y + y**4),
-                               rtol=1e-13, atol=1e-15)
+    y44 = 3 / 16 * math.sqrt(35 / math.pi) * (x**4 - 6 * x * x * y * y + y**4)
+    np.testing.assert_allclose(b[:, sh.index(4, 4)], y44, rtol=1e-13, atol=1e-15)
 
 
 def test_basis_is_orthonormal_for_five_bands():
