@@ -7,4 +7,4 @@ __version__ = "0.1.0"
 ROOT = Path(__file__).resolve().parent.parent
 SHADER_DIR = ROOT / "shaders"
 HDRI_DIR = ROOT / "hdri"
-ASSET_DIR = ROOT / "assets"
+ASSET_DIR = ROOT / "lookdev" / "assets"

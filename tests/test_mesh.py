@@ -4,12 +4,24 @@ import numpy as np
 import pytest
 import trimesh
 
+from conftest import SHARED_DATA
 from lookdev import ASSET_DIR
 from lookdev.errors import AssetError
 from lookdev.mesh import SUPPORTED, from_trimesh, load_mesh, smooth_normals, sphere
 
 MESHES = ASSET_DIR / "meshes"
 TRIANGLES = {"shaderball": 55742, "bunny": 3674, "teapot": 992, "suzanne": 15744}
+
+
+def mesh_file(name):
+    """Bundled meshes live in lookdev/assets/meshes; suzanne (no stated licence) only in ../shared/data."""
+    bundled = MESHES / f"{name}.ply"
+    if bundled.exists():
+        return bundled
+    shared = SHARED_DATA / "meshes" / f"{name}.ply"
+    if not shared.exists():
+        pytest.skip(f"{name}.ply is not bundled and ../shared/data is not present")
+    return shared
 
 
 def check_mesh(m):
@@ -36,7 +48,7 @@ def outward_winding(m, centre):
 
 @pytest.mark.parametrize("name", sorted(TRIANGLES))
 def test_bundled_meshes(name):
-    m = load_mesh(MESHES / f"{name}.ply")
+    m = load_mesh(mesh_file(name))
     check_mesh(m)
     assert m.triangles == TRIANGLES[name] and m.name == name
     assert m.normals_source == "computed"
@@ -50,8 +62,8 @@ def test_bundled_meshes(name):
 def test_licenses_are_bundled():
     text = (MESHES / "LICENSES.md").read_text(encoding="utf-8")
     assert '"material ball", Copyright (c) 2016 Allegorithmic' in text and "CC-BY-4.0" in text
-    for name in TRIANGLES:
-        assert f"{name}.ply" in text
+    for path in MESHES.glob("*.ply"):
+        assert f"{path.name} |" in text
 
 
 def test_computed_normals_are_smooth_across_split_vertices(tmp_path):
