@@ -56,7 +56,14 @@ def reference_lobe_average(radiance: np.ndarray, directions: np.ndarray, power: 
 class PrefilteredEnvironment:
     """GPU resources of one environment: the sanitised source texture and its prefiltered chain."""
 
-    SAMPLES = 64
+    MAX_SAMPLES = 1024
+
+    @classmethod
+    def samples(cls, level: int) -> int:
+        """Lobe samples for a level: 32 at level 1, doubling per level up to MAX_SAMPLES. Each level has a
+        quarter of the texels of the one above, so every level costs about the same, and the wide lobes, which
+        see most of the sky at once, get the samples they need (measured by benchmarks/bench_prefilter.py)."""
+        return min(cls.MAX_SAMPLES, 32 << (level - 1))
 
     def __init__(self, ctx, programs, radiance: np.ndarray):
         h, w, _ = radiance.shape
@@ -84,7 +91,6 @@ class PrefilteredEnvironment:
         self.source.use(0)
         program["t_source"].value = 0
         program["u_source_size"].value = (float(self.layout.width), float(self.layout.height))
-        program["u_samples"].value = self.SAMPLES
         for level in range(1, self.layout.levels):
             size = (max(1, self.layout.width >> level), max(1, self.layout.height >> level))
             target = ctx.texture(size, 3, dtype="f4")
@@ -92,6 +98,7 @@ class PrefilteredEnvironment:
             fbo.use()
             ctx.viewport = (0, 0) + size
             program["u_power"].value = self.layout.power(level)
+            program["u_samples"].value = self.samples(level)
             vao.render(moderngl.TRIANGLES, vertices=3)
             self.chain.write(fbo.read(components=3, dtype="f4"), level=level)
             fbo.release()

@@ -223,7 +223,9 @@ class Renderer:
             from . import sh
 
             coeffs = sh.prescaled(self.env.sh(cfg_bands, values["env_rotation"])) * values["env_intensity"]
-            program["u_sh"].value = [tuple(float(c) for c in row) for row in coeffs]
+            # the driver may shorten the array to the coefficients the program reads
+            count = program["u_sh"].array_length
+            program["u_sh"].value = [tuple(float(c) for c in row) for row in coeffs[:count]]
 
     def _draw_background(self, view_proj, values) -> None:
         program = self._fullscreen_program("background.frag", ("background",), {}, _ENV_PARAMS)

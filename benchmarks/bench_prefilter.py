@@ -1,0 +1,60 @@
+"""Error and cost of the GPU prefiltered environment chain against the brute-force numpy lobe average.
+
+For each bundled environment (downsampled to 256x128 so the brute force stays cheap) and each level, the
+energy-relative RMS error  sqrt(mean((gpu - ref)^2) / mean(ref^2)); and the build time of the chain of the
+full-resolution environment (finish-fenced wall clock). Run: .venv/bin/python benchmarks/bench_prefilter.py
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from lookdev import HDRI_DIR, latlong  # noqa: E402
+from lookdev.environment import load_environment  # noqa: E402
+from lookdev.gl import headless_context, renderer_string  # noqa: E402
+from lookdev.prefilter import PrefilteredEnvironment, reference_lobe_average  # noqa: E402
+from lookdev.shaderlib import ProgramCache  # noqa: E402
+
+
+def level_errors(ctx, programs, radiance):
+    pre = PrefilteredEnvironment(ctx, programs, radiance)
+    h0, w0, _ = radiance.shape
+    errors = []
+    for level in range(1, pre.layout.levels):
+        w, h = w0 >> level, h0 >> level
+        gpu = np.frombuffer(pre.chain.read(level=level), np.float32).reshape(h, w, 3)
+        dirs = latlong.texel_directions(h, w).reshape(-1, 3)
+        ref = reference_lobe_average(radiance, dirs, pre.layout.power(level)).reshape(h, w, 3)
+        errors.append(float(np.sqrt(((gpu - ref) ** 2).mean() / (ref ** 2).mean())))
+    pre.release()
+    return errors
+
+
+def main() -> None:
+    ctx = headless_context()
+    programs = ProgramCache(ctx)
+    print(f"renderer: {renderer_string(ctx)}")
+    print("levels: power p_k and samples per texel (256x128 source):")
+    for path in sorted(HDRI_DIR.glob("*.exr")):
+        env = load_environment(path)
+        h, w, _ = env.radiance.shape
+        small = env.radiance.reshape(128, h // 128, 256, w // 256, 3).mean(axis=(1, 3))
+        errors = level_errors(ctx, programs, small)
+        ctx.finish()
+        t0 = time.perf_counter()
+        pre = PrefilteredEnvironment(ctx, programs, env.radiance)
+        ctx.finish()
+        build_ms = (time.perf_counter() - t0) * 1e3
+        pre.release()
+        print(f"{path.stem:<10} build {w}x{h}: {build_ms:6.0f} ms   energy-relative RMS per level: "
+              + " ".join(f"{e:.3f}" for e in errors))
+
+
+if __name__ == "__main__":
+    main()
