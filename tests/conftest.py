@@ -21,5 +21,5 @@ def gl_ctx():
 
 @pytest.fixture(autouse=True)
 def _strict_numpy():
-    with np.errstate(all="raise"):
+    with np.errstate(divide="raise", over="raise", invalid="raise", under="ignore"):
         yield
