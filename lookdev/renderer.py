@@ -223,9 +223,7 @@ class Renderer:
             from . import sh
 
             coeffs = sh.prescaled(self.env.sh(cfg_bands, values["env_rotation"])) * values["env_intensity"]
-            # the driver may shorten the array to the coefficients the program reads
-            count = program["u_sh"].array_length
-            program["u_sh"].value = [tuple(float(c) for c in row) for row in coeffs[:count]]
+            _write_array(program, "u_sh", [tuple(float(c) for c in row) for row in coeffs])
 
     def _draw_background(self, view_proj, values) -> None:
         program = self._fullscreen_program("background.frag", ("background",), {}, _ENV_PARAMS)
@@ -243,9 +241,8 @@ class Renderer:
         if "u_camera_pos" in program:
             program["u_camera_pos"].value = tuple(scene.camera.eye())
         if cfg.light_count:
-            program["u_light_dir"].value = [tuple(l.unit()) for l in scene.lights]
-            if "u_light_weight" in program:
-                program["u_light_weight"].value = [float(l.weight) for l in scene.lights]
+            _write_array(program, "u_light_dir", [tuple(float(c) for c in l.unit()) for l in scene.lights])
+            _write_array(program, "u_light_weight", [float(l.weight) for l in scene.lights])
         if cfg.has_env:
             self._bind_environment(program, cfg.sh_bands, values)
             if "t_ambient_brdf" in program:
@@ -296,3 +293,12 @@ class Renderer:
         color, fbo, _ = self.hdr_target(size)
         data = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(size[1], size[0], 3)
         return data[::-1].copy()
+
+
+def _write_array(program, name: str, values: list) -> None:
+    """Write a uniform array. The driver may shorten an array to the elements the program reads, and moderngl
+    takes a one-element array as a plain value; a uniform the program never reads is skipped."""
+    if name not in program:
+        return
+    count = program[name].array_length
+    program[name].value = values[0] if count == 1 else values[:count]
