@@ -28,7 +28,7 @@ def level_errors(ctx, programs, radiance):
     errors = []
     for level in range(1, pre.layout.levels):
         w, h = w0 >> level, h0 >> level
-        gpu = np.frombuffer(pre.chain.read(level=level), np.float32).reshape(h, w, 3)
+        gpu = np.frombuffer(pre.chain.read(level=level), np.float16).reshape(h, w, 4)[..., :3].astype(np.float64)
         dirs = latlong.texel_directions(h, w).reshape(-1, 3)
         ref = reference_lobe_average(radiance, dirs, pre.layout.power(level)).reshape(h, w, 3)
         errors.append(float(np.sqrt(((gpu - ref) ** 2).mean() / (ref ** 2).mean())))

@@ -17,6 +17,8 @@ import numpy as np
 
 from . import latlong
 
+HALF_MAX = 65504.0
+
 
 @dataclass(frozen=True)
 class ChainLayout:
@@ -69,11 +71,15 @@ class PrefilteredEnvironment:
         h, w, _ = radiance.shape
         self.ctx = ctx
         self.layout = chain_layout(w, h)
-        self.source = ctx.texture((w, h), 3, np.ascontiguousarray(radiance, np.float32).tobytes(), dtype="f4")
+        # RGBA half floats: exact to 1 part in 2048 and up to 65504 (the brightest bundled sun is 3.5e4), and the
+        # format a software rasteriser filters fastest (RGB float32 costs about twice as much per fetch here)
+        rgba = np.concatenate([radiance, np.ones(radiance.shape[:2] + (1,), radiance.dtype)], axis=-1)
+        half = np.ascontiguousarray(np.minimum(rgba, HALF_MAX), np.float16)
+        self.source = ctx.texture((w, h), 4, half.tobytes(), dtype="f2")
         self.source.repeat_x, self.source.repeat_y = True, False
         self.source.build_mipmaps()
         self.source.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
-        self.chain = ctx.texture((w, h), 3, self.source.read(), dtype="f4")
+        self.chain = ctx.texture((w, h), 4, half.tobytes(), dtype="f2")
         self.chain.build_mipmaps(0, self.layout.levels - 1)
         self.chain.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         self.chain.repeat_x, self.chain.repeat_y = True, False
@@ -93,14 +99,14 @@ class PrefilteredEnvironment:
         program["u_source_size"].value = (float(self.layout.width), float(self.layout.height))
         for level in range(1, self.layout.levels):
             size = (max(1, self.layout.width >> level), max(1, self.layout.height >> level))
-            target = ctx.texture(size, 3, dtype="f4")
+            target = ctx.texture(size, 4, dtype="f2")
             fbo = ctx.framebuffer(color_attachments=[target])
             fbo.use()
             ctx.viewport = (0, 0) + size
             program["u_power"].value = self.layout.power(level)
             program["u_samples"].value = self.samples(level)
             vao.render(moderngl.TRIANGLES, vertices=3)
-            self.chain.write(fbo.read(components=3, dtype="f4"), level=level)
+            self.chain.write(fbo.read(components=4, dtype="f2"), level=level)
             fbo.release()
             target.release()
         vao.release()

@@ -39,14 +39,16 @@ def programs(gl_ctx):
 
 def chain_level(pre, level, h0, w0):
     w, h = w0 >> level, h0 >> level
-    return np.frombuffer(pre.chain.read(level=level), np.float32).reshape(h, w, 3), latlong.texel_directions(h, w)
+    rgba = np.frombuffer(pre.chain.read(level=level), np.float16).reshape(h, w, 4).astype(np.float64)
+    return rgba[..., :3], latlong.texel_directions(h, w)
 
 
 @pytest.mark.gpu
 def test_gpu_chain_of_a_linear_environment(gl_ctx, programs):
     rad = linear_env(128, 256)
     pre = PrefilteredEnvironment(gl_ctx, programs, rad)
-    np.testing.assert_array_equal(np.frombuffer(pre.chain.read(level=0), np.float32), rad.ravel())
+    level0, _ = chain_level(pre, 0, 128, 256)
+    np.testing.assert_allclose(level0, rad, rtol=2 ** -11)   # half-float storage
     for level in range(1, pre.layout.levels):
         gpu, d = chain_level(pre, level, 128, 256)
         # measured worst case 0.054 (near the poles, where the box-filtered latlong mips are coarsest)
