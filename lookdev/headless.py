@@ -92,14 +92,15 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
     fbo = ctx.framebuffer(color_attachments=[ldr_tex])
     try:
         renderer.draw(scene, fbo, size, cfg, measure=measure)
-        hdr = renderer.read_hdr(size)
-        check_image(hdr)
+        exposed = renderer.read_hdr(size) * np.float32(2.0 ** scene.params["exposure"])
         name = renderer_string(ctx)
         meta = metadata(scene, name, renderer.frame_config(cfg, scene).label())
         if out.suffix.lower() == ".exr":
-            write_exr_atomic(out, hdr * np.float32(2.0 ** scene.params["exposure"]), meta)
+            check_image(exposed, exposed)
+            write_exr_atomic(out, exposed, meta)
         else:
             rgb = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)[::-1]
+            check_image(exposed, rgb)
             write_png_atomic(out, np.ascontiguousarray(rgb), meta)
     finally:
         fbo.release()
@@ -107,13 +108,15 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
     return RenderResult(out, size, name, scene.config, dict(renderer.last_times.ms), load_ms)
 
 
-def check_image(hdr: np.ndarray) -> None:
-    """No NaN pixel reaches a file; a black image is reported, not written silently."""
+def check_image(hdr: np.ndarray, written: np.ndarray) -> None:
+    """No NaN pixel reaches a file, and a black image is refused rather than written silently.
+
+    hdr: the linear render (exposure applied); written: the pixels that would go to the file."""
     bad = ~np.isfinite(hdr)
     if bad.any():
         count = int(bad.any(axis=-1).sum())
         raise LookdevError(f"the render has {count} non-finite pixels; nothing was written "
                            "(this is a bug in a shading model: please report the settings)")
-    if not hdr.any():
+    if not written.any():
         raise LookdevError("the render is black everywhere; nothing was written "
                            "(check the exposure, the environment intensity and the lights)")

@@ -84,8 +84,11 @@ class MeshBuffers:
     def vao(self, program) -> moderngl.VertexArray:
         vao = self.vaos.get(program.glo)
         if vao is None:
-            vao = self.ctx.vertex_array(program, [(self.vbo, "3f 3f", "in_position", "in_normal")],
-                                        index_buffer=self.ibo, index_element_size=4)
+            # a program that shades nothing (no light, no environment) drops in_normal: skip its bytes then
+            has_normal = "in_normal" in program
+            layout = (self.vbo, "3f 3f", "in_position", "in_normal") if has_normal else \
+                (self.vbo, "3f 12x", "in_position")
+            vao = self.ctx.vertex_array(program, [layout], index_buffer=self.ibo, index_element_size=4)
             self.vaos[program.glo] = vao
         return vao
 

@@ -23,3 +23,8 @@ def gl_ctx():
 def _strict_numpy():
     with np.errstate(divide="raise", over="raise", invalid="raise", under="ignore"):
         yield
+
+
+def pytest_addoption(parser):
+    parser.addoption("--regenerate-goldens", action="store_true",
+                     help="rewrite the golden images from the current renderer (llvmpipe only)")
