@@ -66,6 +66,15 @@ def cmd_render(args) -> int:
     return 0
 
 
+def cmd_view(args) -> int:
+    from .viewer.app import run_viewer
+
+    scene = _scene_from_args(args)
+    if args.frames is not None and args.frames < 1:
+        raise LookdevError(f"--frames must be >= 1, got {args.frames}")
+    return run_viewer(scene, shader_root=args.shader_root, max_frames=args.frames)
+
+
 def cmd_configs(args) -> int:
     if args.json:
         print(json.dumps({name: {"doc": doc, "choices": cfg.to_dict()} for name, (cfg, doc) in CONFIGS.items()},
@@ -215,6 +224,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timings", metavar="FILE", nargs="?", const="-",
                    help="write per-pass frame times as JSON to FILE (or stdout)")
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("view", help="open the interactive viewer (--size is the window size; needs a display: xvfb-run where there is none)")
+    scene_options(p)
+    p.add_argument("--shader-root", type=Path, help="shader folder to load and watch (default: shaders/)")
+    p.add_argument("--frames", type=int, metavar="N", help="quit after N frames (scripted runs)")
+    p.set_defaults(func=cmd_view)
 
     p = sub.add_parser("configs", help="list the shader configurations")
     p.add_argument("--json", action="store_true")

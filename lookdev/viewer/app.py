@@ -1,0 +1,284 @@
+"""The interactive viewer: a glfw window, the shared `Renderer`, the lanes, the imgui interface, the frame loop.
+
+One frame: poll events and dropped files -> poll shaders/ for changes -> build the interface (its callbacks
+call `ViewerActions`; a slider's value is in place before anything is drawn) -> navigation -> draw the lanes
+whose render key changed (`Renderer.draw`, the headless call) -> blit the view to the window -> draw the
+interface -> swap. A value changed by a slider therefore shows in the frame that handled the input.
+
+While the user drags (a slider, the camera, the wipe line) lanes may render at `interactive_scale` of the full
+resolution; the frame after the drag ends redraws at full resolution. When nothing changed nothing is
+redrawn, and `run()` waits for events instead of spinning.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+from pathlib import Path
+
+from .. import SHADER_DIR
+from ..config import ShaderConfig
+from ..errors import LookdevError
+from ..gl import is_software, renderer_string
+from ..headless import load_scene_assets, metadata
+from ..renderer import Renderer
+from ..scene import Scene
+from ..shading.params import BY_NAME as PARAMS
+from ..window import Window
+from .actions import ViewerActions
+from .hotreload import ReloadingProgramCache, ShaderWatcher
+from .lanes import LaneCompositor
+from .state import ViewerState
+from .timers import FrameTimers
+
+_CAMERA_KEYS = ("yaw", "pitch", "distance", "fov_y")
+
+
+def reachable_configs(cfg: ShaderConfig, has_env: bool, light_count: int, values: dict) -> set[ShaderConfig]:
+    """Every program a lane can need by dragging values alone: `specialise` compiles a term out when its
+    parameter sits at its lower bound (specular_scale = 0, sigma = 0, ...). Warming these up front keeps a
+    slider drag from ever compiling."""
+    def spec(v):
+        return cfg.specialise(has_env=has_env, light_count=light_count, params=v)
+
+    base = spec(values)
+    flips = []
+    for name, value in values.items():
+        decl = PARAMS.get(name)
+        if decl is None or decl.kind not in ("float", "color"):
+            continue
+        lo = decl.validate(decl.lo if decl.kind == "float" else (decl.lo,) * 3)
+        other = decl.default if value == lo else lo
+        if other == value:
+            other = decl.validate(decl.hi if decl.kind == "float" else (decl.hi,) * 3)
+        if spec({**values, name: other}) != base:
+            flips.append((name, other))
+    out = set()
+    for mask in itertools.product((False, True), repeat=len(flips)):
+        alt = dict(values)
+        alt.update({name: v for (name, v), on in zip(flips, mask) if on})
+        out.add(spec(alt))
+    return out
+
+
+class ViewerApp:
+    def __init__(self, scene: Scene | None = None, *, size: tuple[int, int] | None = None, title: str = "lookdev",
+                 visible: bool = True, vsync: bool = True, ui: bool = True, shader_root: Path | None = None,
+                 fence_every: int | None = None, load_assets: bool = True, warm_up: bool = True,
+                 strict: bool = False):
+        self.strict = strict
+        scene = scene or Scene()
+        size = size or (scene.width, scene.height)
+        self.window = Window(size[0], size[1], title, visible=visible, vsync=vsync)
+        try:
+            self._setup(scene, shader_root, fence_every, load_assets, ui, warm_up)
+        except BaseException:
+            self.window.close()
+            raise
+
+    def _setup(self, scene, shader_root, fence_every, load_assets, ui, warm_up) -> None:
+        self.ctx = self.window.ctx
+        self.software = is_software(self.ctx)
+        self.renderer_name = renderer_string(self.ctx)
+        self.renderer = Renderer(self.ctx)
+        self.shader_root = Path(shader_root) if shader_root else SHADER_DIR
+        self.renderer.programs = ReloadingProgramCache(self.ctx, self.shader_root, on_replace=self._forget_program)
+        self.watcher = ShaderWatcher(self.shader_root)
+        self.state = ViewerState.from_scene(scene)
+        if fence_every is None:
+            fence_every = 2 if self.software else 0   # fencing stalls a real GPU's pipeline: off by default there
+        self.timers = FrameTimers(self.ctx, fence_every=fence_every)
+        self.renderer.timer = self.timers
+        self.compositor = LaneCompositor(self.ctx, self.renderer)
+        self.actions = ViewerActions(self)
+        self.home_camera = {k: getattr(scene.camera, k) for k in _CAMERA_KEYS}
+        self.state.interactive_scale = 0.5 if self.software else 1.0
+        self.always_redraw = False
+        self.warm_up = warm_up
+        self.frames = 0
+        self.interacting = False
+        self.idle = False
+        self.last_frame_drew: list[int] = []
+        self._last_t = time.perf_counter()
+        self._warm_queue: list[ShaderConfig] = []
+        self._warm_seen: set = set()
+        self._screenshot_n = itertools.count(1)
+        if load_assets:
+            load_scene_assets(self.renderer, scene, log=self.state.notify)
+        self.ui = None
+        if ui:
+            from .panels import ViewerUI
+
+            self.ui = ViewerUI(self)
+
+    # -- resources ---------------------------------------------------------------------------------------
+    def _forget_program(self, program) -> None:
+        self.renderer.forget_program(program)
+        self.compositor.forget_program(program)
+
+    def view_size(self) -> tuple[int, int]:
+        w, h = self.window.framebuffer_size()
+        return max(1, w), max(1, h)
+
+    def poll_shaders(self, force: bool = False):
+        changed = self.watcher.poll(force)
+        if not changed:
+            return None
+        report = self.renderer.programs.reload(changed)
+        self.compositor.invalidate()
+        self._warm_seen.clear()
+        if report.failed:
+            self.state.notify("shader reload: " + report.summary() + "\n" + "\n".join(report.failed.values()),
+                              "error")
+        else:
+            self.state.notify("shader reload: " + report.summary())
+        return report
+
+    def image_metadata(self) -> dict[str, str]:
+        state = self.state
+        index = state.focus
+        scene = state.lane_scene(index, self.view_size())
+        lane = state.lanes[index]
+        label = self.renderer.frame_config(lane.cfg, scene).label()
+        meta = metadata(scene, self.renderer_name, label)
+        lanes = []
+        for i, ln in enumerate(state.lanes):
+            s = state.lane_scene(i)
+            lanes.append({"lane": chr(ord("A") + i), "config": ln.config_text,
+                          "config_label": self.renderer.frame_config(ln.cfg, s).label(),
+                          "params": s.settings()["params"], "error": ln.error})
+        meta["lookdev:source"] = "viewer screenshot"
+        meta["lookdev:layout"] = state.layout if len(state.lanes) > 1 else "single"
+        meta["lookdev:lighting"] = state.lighting
+        meta["lookdev:lanes"] = json.dumps(lanes, sort_keys=True)
+        if self.compositor.metrics:
+            meta["lookdev:metrics"] = json.dumps({
+                chr(ord("A") + k): {"rmse": v[0], "psnr_db": v[1] if v[1] != float("inf") else "inf",
+                                    "reference": chr(ord("A") + state.reference)}
+                for k, v in self.compositor.metrics.items()})
+        return meta
+
+    def next_screenshot_path(self) -> Path:
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        return Path.cwd() / f"lookdev-{stamp}-{next(self._screenshot_n)}"
+
+    # -- program warm-up ---------------------------------------------------------------------------------
+    def _queue_warm_up(self) -> None:
+        has_env = self.renderer.env is not None
+        for i, lane in enumerate(self.state.lanes):
+            scene = self.state.lane_scene(i)
+            marker = (lane.cfg, has_env, len(scene.lights))
+            if marker in self._warm_seen:
+                continue
+            self._warm_seen.add(marker)
+            for cfg in reachable_configs(lane.cfg, has_env, len(scene.lights), scene.params.values):
+                if cfg not in self._warm_queue:
+                    self._warm_queue.append(cfg)
+
+    def _warm_one(self) -> None:
+        """Compile at most one program a value drag could need, in a frame where nothing is being dragged."""
+        programs = self.renderer.programs
+        while self._warm_queue:
+            cfg = self._warm_queue.pop(0)
+            key = ("surface.vert", "surface.frag", cfg.key())
+            if key in programs.programs or key in programs.never_built:
+                continue
+            try:
+                self.renderer.surface_program(cfg)
+            except LookdevError:
+                pass          # the lane's own draw reports it
+            return
+
+    # -- the frame ---------------------------------------------------------------------------------------
+    def frame(self, block: bool = False, capture_window: bool = False) -> None:
+        """One frame. `capture_window` keeps the window's pixels (view and interface) in `window_image`."""
+        now = time.perf_counter()
+        dt, self._last_t = min(now - self._last_t, 0.25), now
+        if block:
+            self.window.wait(0.1)
+        else:
+            self.window.poll()
+        dropped = self.window.take_dropped()
+        if dropped:
+            self.actions.drop(dropped)
+        self.poll_shaders()
+        fb = self.view_size()
+        interacting = False
+        if self.ui is not None:
+            self.ui.begin_frame()
+            try:
+                self.ui.build(dt)
+            except Exception as exc:    # a bug in a panel must not take the session (and its work) down
+                if self.strict:
+                    raise
+                self.state.notify(f"interface error: {type(exc).__name__}: {exc}", "error")
+            interacting = self.ui.interacting
+        if self.state.turntable:
+            self.state.scene.camera.orbit(self.state.turntable_speed * dt, 0.0)
+        self.interacting = interacting
+        scale = self.state.interactive_scale if interacting else 1.0
+        timers = self.timers
+        timers.begin_frame()
+        with timers.section("frame"):
+            drawn = self.compositor.render(self.state, fb, scale, timers, force=self.always_redraw)
+            with timers.section("present"):
+                self.ctx.screen.use()
+                self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0) if not self.compositor.placements else None
+                self.compositor.present(self.state)
+            if self.ui is not None:
+                with timers.section("interface"):
+                    self.ui.render()
+        timers.end_frame()
+        if capture_window:
+            import numpy as np
+
+            self.ctx.screen.use()
+            w, h = fb
+            data = self.ctx.screen.read(viewport=(0, 0, w, h), components=3)
+            self.window_image = np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
+        self.window.swap()
+        timers.presented()
+        self.last_frame_drew = drawn
+        self.frames += 1
+        self.idle = not drawn and not interacting and not self.state.turntable
+        if self.warm_up:
+            self._queue_warm_up()
+            if not interacting:
+                self._warm_one()
+
+    def run(self, max_frames: int | None = None) -> None:
+        n = 0
+        while not self.window.should_close():
+            self.frame(block=self.idle and not self._warm_queue)
+            n += 1
+            if max_frames is not None and n >= max_frames:
+                break
+
+    def close(self) -> None:
+        if getattr(self, "_closed", False):
+            return
+        self._closed = True
+        if self.ui is not None:
+            self.ui.shutdown()
+        self.compositor.release()
+        self.timers.release()
+        self.renderer.set_environment(None)
+        self.window.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+def run_viewer(scene: Scene, size: tuple[int, int] | None = None, shader_root: Path | None = None,
+               max_frames: int | None = None) -> int:
+    app = ViewerApp(scene, size=size, shader_root=shader_root)
+    try:
+        app.run(max_frames)
+    finally:
+        app.close()
+    return 0

@@ -1,0 +1,440 @@
+"""Side-by-side comparison: where each lane goes, drawing the lanes through `Renderer.draw`, the wipe, the
+difference heat map and the RMSE / PSNR metrics.
+
+Layouts (over the whole window; the interface floats above it):
+
+* ``grid``: 1 lane full size, 2 side by side, 3-4 in a 2x2 grid; each lane renders at its cell's size.
+* ``wipe``: two lanes at full size; each draws only its side of the line (`Renderer.draw(..., scissor=)`), so
+  a wipe costs one frame of pixels, not two.
+* ``difference``: the grid, every lane but the reference shown as a heat map of its difference to the
+  reference (shaders/viewer/heatmap.frag).
+
+Each lane draws into its own persistent RGBA8 target exactly as the headless job draws into its framebuffer
+(same call, same size, offset 0), so a lane's pixels are the headless render's pixels wherever the lane sits;
+the targets are then blitted to the window. A lane is redrawn only when what it shows changed (its render
+key), so an idle frame costs the blits and the interface.
+
+Metrics (grid and difference layouts, every lane against the reference) are computed on the display-referred
+sRGB values in [0, 1] over the three channels: RMSE = sqrt(mean (a - b)^2), PSNR = 20 log10(1 / RMSE) dB. The
+first reduction stage runs on the GPU (shaders/viewer/sqdiff.frag, 16x16 blocks); the few thousand block sums
+are read back through a buffer object a frame later (asynchronously) and added in float64.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from ..errors import LookdevError
+from .state import ViewerState
+from .timers import _gl
+
+GL_COLOR_BUFFER_BIT = 0x4000
+GL_NEAREST, GL_LINEAR = 0x2600, 0x2601
+BLOCK = 16
+
+
+@dataclass(frozen=True)
+class Placement:
+    lane: int
+    size: tuple[int, int]                         # the lane image's size
+    offset: tuple[int, int]                       # its bottom-left corner in the window (GL pixels)
+    scissor: tuple[int, int, int, int] | None     # the part of the image drawn (wipe), image pixels
+
+    @property
+    def region(self) -> tuple[int, int, int, int]:
+        """The part of the image shown, image pixels."""
+        return self.scissor or (0, 0) + self.size
+
+    def rect(self) -> tuple[int, int, int, int]:
+        """The window pixels the lane covers (x, y, w, h), bottom-left origin."""
+        x, y, w, h = self.region
+        return (self.offset[0] + x, self.offset[1] + y, w, h)
+
+    def scaled(self, s: float) -> "Placement":
+        """The same placement at render scale `s` (offsets are not scaled: they stay window pixels)."""
+        if s == 1.0:
+            return self
+        size = (max(1, round(self.size[0] * s)), max(1, round(self.size[1] * s)))
+        scissor = None
+        if self.scissor is not None:
+            x, y, w, h = self.scissor
+            x0, y0 = round(x * s), round(y * s)
+            scissor = (x0, y0, max(1, round((x + w) * s) - x0), max(1, round((y + h) * s) - y0))
+        return Placement(self.lane, size, self.offset, scissor)
+
+
+def grid_shape(n: int) -> tuple[int, int]:
+    """(columns, rows) of the grid for n lanes."""
+    return {1: (1, 1), 2: (2, 1)}.get(n, (2, 2))
+
+
+def placements(layout: str, n: int, size: tuple[int, int], wipe: float = 0.5,
+               wipe_lanes: tuple[int, int] = (0, 1)) -> list[Placement]:
+    w, h = int(size[0]), int(size[1])
+    if w < 1 or h < 1 or n < 1:
+        return []
+    if layout == "wipe" and n >= 2:
+        a, b = wipe_lanes
+        x = int(round(min(max(wipe, 0.0), 1.0) * w))
+        out = []
+        if x > 0:
+            out.append(Placement(a, (w, h), (0, 0), (0, 0, x, h)))
+        if x < w:
+            out.append(Placement(b, (w, h), (0, 0), (x, 0, w - x, h)))
+        return out
+    cols, rows = grid_shape(n)
+    cw, ch = max(1, w // cols), max(1, h // rows)
+    return [Placement(i, (cw, ch), ((i % cols) * cw, h - (i // cols + 1) * ch), None) for i in range(n)]
+
+
+def psnr(rmse: float) -> float:
+    return math.inf if rmse <= 0.0 else 20.0 * math.log10(1.0 / rmse)
+
+
+def blit(src_glo: int, dst_glo: int, src_rect, dst_rect, linear: bool = False) -> None:
+    """glBlitNamedFramebuffer (GL 4.5), colour only; rects are (x, y, w, h)."""
+    sx, sy, sw, sh = src_rect
+    dx, dy, dw, dh = dst_rect
+    _blit_fn()(src_glo, dst_glo, sx, sy, sx + sw, sy + sh, dx, dy, dx + dw, dy + dh, GL_COLOR_BUFFER_BIT,
+               GL_LINEAR if linear else GL_NEAREST)
+
+
+def _blit_fn():
+    fn = _gl().glBlitNamedFramebuffer
+    fn.argtypes = [ctypes.c_uint, ctypes.c_uint] + [ctypes.c_int] * 8 + [ctypes.c_uint, ctypes.c_uint]
+    return fn
+
+
+class Target:
+    """An RGBA8 colour target of one size: what the headless job renders into."""
+
+    def __init__(self, ctx, size: tuple[int, int]):
+        self.size = tuple(size)
+        self.texture = ctx.texture(self.size, 4)
+        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.fbo = ctx.framebuffer(color_attachments=[self.texture])
+        self.fbo.clear(0.0, 0.0, 0.0, 1.0)
+
+    def read_rgb(self) -> np.ndarray:
+        """(h, w, 3) uint8, top row first."""
+        data = np.frombuffer(self.fbo.read(components=3), np.uint8)
+        return np.ascontiguousarray(data.reshape(self.size[1], self.size[0], 3)[::-1])
+
+    def release(self) -> None:
+        self.fbo.release()
+        self.texture.release()
+
+
+class _TargetSet:
+    """Persistent targets by lane, recreated when a lane's size changes."""
+
+    def __init__(self, ctx):
+        self.ctx = ctx
+        self.targets: dict[int, Target] = {}
+
+    def get(self, lane: int, size) -> tuple[Target, bool]:
+        t = self.targets.get(lane)
+        if t is not None and t.size == tuple(size):
+            return t, False
+        if t is not None:
+            t.release()
+        t = self.targets[lane] = Target(self.ctx, size)
+        return t, True
+
+    def keep_only(self, lanes) -> None:
+        for lane in list(self.targets):
+            if lane not in lanes:
+                self.targets.pop(lane).release()
+
+    def release(self) -> None:
+        self.keep_only(())
+
+
+class LaneCompositor:
+    def __init__(self, ctx, renderer):
+        self.ctx, self.renderer = ctx, renderer
+        self.lanes = _TargetSet(ctx)
+        self.heat = _TargetSet(ctx)
+        self.keys: dict[int, tuple] = {}          # lane -> render key of what its target shows
+        self.heat_keys: dict[int, tuple] = {}
+        self.metrics: dict[int, tuple[float, float]] = {}   # lane -> (rmse, psnr) against the reference
+        self._metric_keys: dict[int, tuple] = {}
+        self._pending: list[tuple[int, moderngl.Buffer, int, tuple]] = []
+        self._reduce: tuple | None = None
+        self._vaos: dict[int, moderngl.VertexArray] = {}
+        self.frame = 0
+        self.last_drawn: list[int] = []
+        self.placements: list[Placement] = []     # window placements of the last frame
+        self.scale = 1.0
+
+    def invalidate(self) -> None:
+        self.keys.clear()
+        self.heat_keys.clear()
+        self._metric_keys.clear()
+
+    # -- drawing ----------------------------------------------------------------------------------------
+    def render_key(self, state: ViewerState, p: Placement, scene) -> tuple:
+        lane = state.lanes[p.lane]
+        cam = scene.camera
+        programs = self.renderer.programs
+        return (p.size, p.scissor, lane.cfg, tuple(sorted(scene.params.values.items())),
+                (cam.yaw, cam.pitch, cam.distance, cam.fov_y),
+                tuple((l.direction, l.weight) for l in scene.lights), scene.tonemap, scene.background,
+                id(self.renderer.env), id(self.renderer.mesh),
+                getattr(programs, "generation", 0), getattr(programs, "reloads", 0))
+
+    def draw_lane(self, state: ViewerState, p: Placement, target: Target, timers=None):
+        """One lane into `target` through `Renderer.draw`: the headless call. Returns the lane's scene."""
+        scene = state.lane_scene(p.lane, p.size)
+        lane = state.lanes[p.lane]
+        section = timers.section(f"lane{p.lane}") if timers is not None else _null()
+        try:
+            with section:
+                self.renderer.draw(scene, target.fbo, p.size, lane.cfg, scissor=p.scissor)
+            lane.error = None
+        except LookdevError as exc:        # a shader that does not compile: the lane keeps its last image
+            lane.error = str(exc)
+            self.ctx.scissor = None
+        return scene
+
+    def render(self, state: ViewerState, window_size: tuple[int, int], scale: float = 1.0, timers=None,
+               force: bool = False) -> list[int]:
+        """Bring every shown lane (and heat map) up to date; returns the lanes drawn this frame."""
+        self.frame += 1
+        places = placements(state.layout, len(state.lanes), window_size, state.wipe, state.wipe_lanes)
+        if places != self.placements or scale != self.scale:
+            self.placements, self.scale = places, scale
+            self.invalidate()
+        if force:
+            self.keys.clear()
+        self.lanes.keep_only({p.lane for p in places})
+        drawn = []
+        for p in places:
+            rp = p.scaled(scale)
+            target, fresh = self.lanes.get(p.lane, rp.size)
+            scene = state.lane_scene(p.lane, rp.size)
+            key = self.render_key(state, rp, scene)
+            if not fresh and self.keys.get(p.lane) == key:
+                continue
+            self.draw_lane(state, rp, target, timers)
+            self.keys[p.lane] = key
+            drawn.append(p.lane)
+        self.last_drawn = drawn
+        compare = state.layout in ("grid", "difference") and len(state.lanes) > 1
+        if compare and state.layout == "difference":
+            self._heat_maps(state, timers)
+        else:
+            self.heat.release()
+            self.heat_keys.clear()
+        self._collect_metrics()
+        if compare:
+            self._queue_metrics(state, timers)
+        else:
+            self.metrics.clear()
+            self._metric_keys.clear()
+        return drawn
+
+    def shown_target(self, state: ViewerState, lane: int) -> Target:
+        if state.layout == "difference" and lane != state.reference and lane in self.heat.targets:
+            return self.heat.targets[lane]
+        return self.lanes.targets[lane]
+
+    def present(self, state: ViewerState, screen_glo: int = 0) -> None:
+        """Blit what each lane shows to its part of the window (scaled up while rendering at reduced scale)."""
+        for p in self.placements:
+            if p.lane not in self.lanes.targets:
+                continue
+            src = self.shown_target(state, p.lane)
+            region = p.scaled(self.scale).region
+            blit(src.fbo.glo, screen_glo, region, p.rect(), linear=self.scale != 1.0)
+
+    # -- difference -------------------------------------------------------------------------------------
+    def _program(self, fragment: str):
+        return self.renderer.programs.get("fullscreen.vert", fragment, ("viewer", fragment), {}, [])
+
+    def _vao(self, program):
+        vao = self._vaos.get(program.glo)
+        if vao is None:
+            vao = self._vaos[program.glo] = self.ctx.vertex_array(program, [])
+        return vao
+
+    def forget_program(self, program) -> None:
+        vao = self._vaos.pop(program.glo, None)
+        if vao is not None:
+            vao.release()
+
+    def _pair_key(self, state, lane: int) -> tuple:
+        return (self.keys.get(lane), self.keys.get(state.reference))
+
+    def _heat_maps(self, state: ViewerState, timers=None) -> None:
+        ref = self.lanes.targets.get(state.reference)
+        if ref is None:
+            return
+        wanted = [p.lane for p in self.placements if p.lane != state.reference]
+        self.heat.keep_only(set(wanted))
+        section = timers.section("difference") if timers is not None else _null()
+        with section:
+            for lane in wanted:
+                src = self.lanes.targets[lane]
+                dst, fresh = self.heat.get(lane, src.size)
+                key = self._pair_key(state, lane) + (state.diff_gain,)
+                if not fresh and self.heat_keys.get(lane) == key:
+                    continue
+                self.heat_keys[lane] = key
+                if not self.heat_map(state, src, ref, dst):
+                    return
+
+    def heat_map(self, state: ViewerState, src: Target, ref: Target, dst: Target) -> bool:
+        try:
+            program = self._program("viewer/heatmap.frag")
+        except LookdevError as exc:
+            state.lanes[state.reference].error = f"difference view: {exc}"
+            return False
+        dst.fbo.use()
+        self.ctx.viewport = (0, 0) + dst.size
+        src.texture.use(0)
+        ref.texture.use(1)
+        program["t_lane"].value = 0
+        program["t_ref"].value = 1
+        program["u_gain"].value = float(state.diff_gain)
+        self._vao(program).render(moderngl.TRIANGLES, vertices=3)
+        return True
+
+    # -- metrics ----------------------------------------------------------------------------------------
+    def _reduce_target(self, size):
+        rsize = (-(-size[0] // BLOCK), -(-size[1] // BLOCK))
+        if self._reduce is None or self._reduce[0] != rsize:
+            if self._reduce is not None:
+                self._reduce[2].release()
+                self._reduce[1].release()
+            tex = self.ctx.texture(rsize, 4, dtype="f4")
+            self._reduce = (rsize, tex, self.ctx.framebuffer(color_attachments=[tex]))
+        return self._reduce
+
+    def _queue_metrics(self, state: ViewerState, timers=None) -> None:
+        ref = self.lanes.targets.get(state.reference)
+        if ref is None:
+            return
+        for lane in list(self.metrics):
+            if lane == state.reference or lane >= len(state.lanes):
+                self.metrics.pop(lane)
+        todo = []
+        for p in self.placements:
+            key = self._pair_key(state, p.lane)
+            if p.lane != state.reference and self._metric_keys.get(p.lane) != key:
+                todo.append((p.lane, key))
+        if not todo:
+            return
+        try:
+            program = self._program("viewer/sqdiff.frag")
+        except LookdevError as exc:
+            state.notify(f"difference metrics unavailable: {exc}", "error")
+            self._metric_keys.update(todo)
+            return
+        section = timers.section("metrics") if timers is not None else _null()
+        with section:
+            for lane, key in todo:
+                self._metric_keys[lane] = key
+                src = self.lanes.targets[lane]
+                if src.size != ref.size:
+                    continue
+                rsize, tex, fbo = self._reduce_target(src.size)
+                fbo.use()
+                self.ctx.viewport = (0, 0) + rsize
+                src.texture.use(0)
+                ref.texture.use(1)
+                program["t_lane"].value = 0
+                program["t_ref"].value = 1
+                program["u_size"].value = src.size
+                self._vao(program).render(moderngl.TRIANGLES, vertices=3)
+                buf = self.ctx.buffer(reserve=rsize[0] * rsize[1] * 16)
+                tex.read_into(buf)          # into a buffer object: no wait here, mapped a frame later
+                self._pending.append((lane, buf, self.frame, key))
+
+    def _collect_metrics(self, wait: bool = False) -> None:
+        keep = []
+        for lane, buf, frame, key in self._pending:
+            if not wait and frame >= self.frame:
+                keep.append((lane, buf, frame, key))
+                continue
+            sums = np.frombuffer(buf.read(), np.float32).reshape(-1, 4).astype(np.float64)
+            buf.release()
+            if self._metric_keys.get(lane) != key:
+                continue                   # superseded by a newer measurement
+            count = sums[:, 3].sum()
+            rmse = math.sqrt(float(sums[:, :3].sum() / max(count * 3.0, 1.0)))
+            self.metrics[lane] = (rmse, psnr(rmse))
+        self._pending = keep
+
+    def wait_metrics(self) -> dict[int, tuple[float, float]]:
+        """Tests and screenshots: read the pending metrics now."""
+        self._collect_metrics(wait=True)
+        return dict(self.metrics)
+
+    # -- screenshots ------------------------------------------------------------------------------------
+    def capture(self, state: ViewerState, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+        """Draw the current layout at `size` afresh, interface excluded: (sRGB uint8 as shown, linear float32
+        with each lane's exposure applied, as the headless EXR holds), both (h, w, 3) top row first. In the
+        difference layout the PNG holds the heat maps and the EXR the lanes themselves."""
+        w, h = size
+        places = placements(state.layout, len(state.lanes), size, state.wipe, state.wipe_lanes)
+        ldr = np.zeros((h, w, 3), np.uint8)
+        hdr = np.zeros((h, w, 3), np.float32)
+        images: dict[int, Target] = {}
+        try:
+            for p in places:
+                target = images[p.lane] = Target(self.ctx, p.size)
+                scene = self.draw_lane(state, p, target)
+                image = self.renderer.read_hdr(p.size) * np.float32(2.0 ** scene.params["exposure"])
+                _paste(hdr, image, p, h)
+                _paste(ldr, target.read_rgb(), p, h)
+            if state.layout == "difference" and len(state.lanes) > 1 and state.reference in images:
+                for p in places:
+                    if p.lane == state.reference:
+                        continue
+                    heat = Target(self.ctx, p.size)
+                    try:
+                        if self.heat_map(state, images[p.lane], images[state.reference], heat):
+                            _paste(ldr, heat.read_rgb(), p, h)
+                    finally:
+                        heat.release()
+        finally:
+            for t in images.values():
+                t.release()
+        return ldr, hdr
+
+    def release(self) -> None:
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+        self.lanes.release()
+        self.heat.release()
+        if self._reduce is not None:
+            self._reduce[2].release()
+            self._reduce[1].release()
+            self._reduce = None
+        for _, buf, _, _ in self._pending:
+            buf.release()
+        self._pending.clear()
+
+
+def _paste(dst: np.ndarray, image: np.ndarray, p: Placement, height: int) -> None:
+    """Copy the shown region of a lane image (top row first) into the window-sized array (top row first)."""
+    lw, lh = p.size
+    x, y, w, h = p.region
+    top = height - p.offset[1] - lh            # the lane image's top row in the window array
+    dst[top + lh - y - h: top + lh - y, p.offset[0] + x: p.offset[0] + x + w] = \
+        image[lh - y - h: lh - y, x: x + w]
+
+
+class _null:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
