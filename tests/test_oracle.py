@@ -60,7 +60,9 @@ def make_scene(config, env, lights, **params):
 def test_lights_and_constant_environment(renderer, config):
     env = Environment.constant(0.25)
     renderer.set_environment(env)
-    scene = make_scene(config, "const", LIGHTS, shininess=40.0, sigma=0.6, base_color=(0.7, 0.5, 0.3))
+    # moderate lobes: a sharp lobe magnifies the 1e-5 normal error of the tessellated sphere
+    scene = make_scene(config, "const", LIGHTS, shininess=40.0, coat_shininess=150.0, sigma=0.6,
+                       base_color=(0.7, 0.5, 0.3))
     gpu = gpu_render(renderer, scene)
     cfg = renderer.frame_config(scene.shader_config(), scene)
     coeffs = sh.project(env.radiance, cfg.sh_bands)
