@@ -1,0 +1,146 @@
+"""The material dispatchers: numpy twins of `material_direct` and `material_ibl` in shaders/material/material.glsl.
+
+    direct(cfg, p, N, L, E)                                  -> (n, 3)  f_r N.L of one directional light, E0 = 1
+    ibl(cfg, p, N, E, irradiance_bands, env_specular)        -> (n, 3)  outgoing radiance from the environment
+
+p maps parameter names (lookdev/shading/params.py) to float64 arrays: floats of shape () or (n,), colours (3,) or
+(n, 3); a missing parameter takes its declared default, exactly as lookdev/uniforms.py writes the uniforms. Only
+the parameters of `cfg.used_params()` are read (reading another is an error), so the twin cannot depend on a
+uniform its GLSL program does not declare.
+
+Single layer (Eq 1, Gotanda 2010):
+    Lr = (1 - k F0) diffuse_radiance(N, L, E, rho, sigma, s_d) + k specular_radiance(N, L, E, F0, s)
+k = specular_scale. The Eq 1 diffuse weight (1 - F0) is scaled with the specular, (1 - k F0), so that compiling
+the specular out (HAS_SPECULAR = 0, chosen by `ShaderConfig.specialise` when k = 0 or F0 = 0) gives the same
+image as the continuous parameters. Layered: lookdev/shading/layered.py.
+
+IBL: diffuse via diffuse_ibl; specular = AmbientBRDF R(N.E, s, F0) x env_specular(reflect(-E, N), s)
+(Gotanda 2010, equations.md section 1).
+
+Diffuse roughness pair (sigma, s_d) passed to the diffuse models (they read the one their ROUGHNESS_FROM_MODE
+selects): roughness from shininess, s_d = shininess and sigma = sqrt(2/s_d) (Eq 21, the diffuse module's
+floor); from sigma, sigma and s_d = 2/max(sigma^2, 2/S_MAX) (Eq 21 inverted, within the shininess range);
+Lambert reads neither: sigma = 0, s_d = S_MAX.
+
+Inputs: N, L, E are normalised here (a zero vector stays zero and shades to 0); N.L <= 0 gives exactly 0;
+N.E <= 0 is clamped (see lookdev/shading/specular.py). DEBUG_MODE diffuse / specular keep only that part.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ..errors import LookdevError
+from . import diffuse as diffuse_models
+from .ambient_brdf import S_MAX, ambient_specular
+from .layered import combine_layers, layered_direct_terms, layered_ibl_terms
+from .params import BY_NAME as PARAMS
+from .specular import EPS, dot, safe_normalize, specular_radiance
+
+
+def param(cfg, p: dict, name: str) -> np.ndarray:
+    """The value of a parameter the configuration's program declares, as float64 (default when absent)."""
+    if name not in cfg.used_params():
+        raise LookdevError(f"parameter '{name}' is not declared by this configuration ({cfg.label()})")
+    return np.asarray(p.get(name, PARAMS[name].default), dtype=np.float64)
+
+
+def diffuse_roughness(cfg, p: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(sigma, shininess) handed to the diffuse models (module docstring; Eq 21 sigma^2 = 2/s)."""
+    if not cfg.is_oren_nayar:
+        return np.zeros(()), np.asarray(S_MAX)
+    if cfg.roughness_source == "shininess":
+        s = param(cfg, p, "shininess")
+        return diffuse_models.sigma_from_shininess(s), s
+    sigma = param(cfg, p, "sigma")
+    return sigma, 2.0 / np.maximum(sigma * sigma, 2.0 / S_MAX)
+
+
+def _frame(N, *vectors):
+    N = safe_normalize(N)
+    out = [safe_normalize(v) for v in vectors]
+    return np.broadcast_arrays(N, *out)
+
+
+def _view(cfg, diffuse: np.ndarray, specular: np.ndarray) -> np.ndarray:
+    """DEBUG_MODE: the diffuse part, the specular part, or their sum."""
+    if cfg.debug_view == "diffuse":
+        return diffuse
+    if cfg.debug_view == "specular":
+        return specular
+    return diffuse + specular
+
+
+def _layer_params(cfg, p: dict) -> dict:
+    names = ("coat_ior", "base_ior", "coat_shininess")
+    out = {name: param(cfg, p, name) for name in names}
+    out["alpha"] = param(cfg, p, "coat_absorption") if cfg.absorption != "none" else np.zeros(3)
+    return out
+
+
+def _specular_params(cfg, p: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(specular_scale, shininess); scale 0 when the configuration has no specular."""
+    if not cfg.has_specular:
+        return np.zeros(()), np.zeros(())
+    return param(cfg, p, "specular_scale"), param(cfg, p, "shininess")
+
+
+def direct(cfg, p: dict, N, L, E) -> np.ndarray:
+    """material_direct: outgoing radiance per unit irradiance (f_r N.L) of one directional light. Eq 1 single
+    layer (Gotanda 2010) or the section 2 layered assembly (equations.md). N, L, E (n, 3) or (3,) -> (n, 3)."""
+    N, L, E = _frame(N, L, E)
+    N, L, E = (np.atleast_2d(v) for v in (N, L, E))
+    rho = param(cfg, p, "base_color")
+    sigma, s_d = diffuse_roughness(cfg, p)
+    k, s = _specular_params(cfg, p)
+    diffuse = diffuse_models.diffuse_radiance(cfg, N, L, E, rho, sigma, s_d)
+    if cfg.layered:
+        lp = _layer_params(cfg, p)
+        terms = layered_direct_terms(cfg, N, L, E, diffuse, s, k, lp["coat_ior"], lp["base_ior"],
+                                     lp["coat_shininess"], lp["alpha"])
+        diffuse_part, specular_part = combine_layers(cfg, *terms)
+    else:
+        specular_part = np.zeros_like(diffuse)
+        weight = np.ones(3)
+        if cfg.has_specular:
+            f0 = param(cfg, p, "f0")
+            weight = 1.0 - k[..., None] * f0
+            specular_part = k[..., None] * specular_radiance(cfg, N, L, E, f0, s)
+        diffuse_part = weight * diffuse
+    out = _view(cfg, diffuse_part, specular_part)
+    return np.where((dot(N, L) > 0.0)[..., None], out, 0.0)
+
+
+def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable) -> np.ndarray:
+    """material_ibl: outgoing radiance from the environment. irradiance_bands(N) -> (bands, n, 3) (SH irradiance
+    per band, see diffuse_ibl); env_specular(R, s) -> (n, 3), the prefiltered radiance along R for the
+    Blinn-Phong lobe of power s (s of shape (n,)). Single layer: diffuse_ibl + AmbientBRDF x env_specular
+    (Gotanda 2010); layered: Eq 6-9 / exponential forms (layered.layered_ibl_terms). -> (n, 3)"""
+    if not cfg.has_env:
+        raise LookdevError("material_ibl exists only in configurations with an environment (HAS_ENV)")
+    N, E = _frame(N, E)
+    N, E = (np.atleast_2d(v) for v in (N, E))
+    rho = param(cfg, p, "base_color")
+    sigma, s_d = diffuse_roughness(cfg, p)
+    k, s = _specular_params(cfg, p)
+    diffuse = diffuse_models.diffuse_ibl(cfg, N, E, rho, sigma, s_d, irradiance_bands)
+    if cfg.layered:
+        lp = _layer_params(cfg, p)
+        terms = layered_ibl_terms(cfg, N, E, diffuse, env_specular, s, k, lp["coat_ior"], lp["base_ior"],
+                                  lp["coat_shininess"], lp["alpha"])
+        diffuse_part, specular_part = combine_layers(cfg, *terms)
+    else:
+        specular_part = np.zeros_like(diffuse)
+        weight = np.ones(3)
+        if cfg.has_specular:
+            f0 = param(cfg, p, "f0")
+            weight = 1.0 - k[..., None] * f0
+            n_dot_e = dot(N, E)
+            R = 2.0 * n_dot_e[..., None] * N - E
+            s_n = np.broadcast_to(s, n_dot_e.shape)
+            lobe = ambient_specular(cfg, np.maximum(n_dot_e, EPS), s_n, f0) * env_specular(R, s_n)
+            specular_part = k[..., None] * lobe
+        diffuse_part = weight * diffuse
+    return _view(cfg, diffuse_part, specular_part)

@@ -1,0 +1,284 @@
+// Layered Blinn-Phong (Gotanda 2012 section 2, equations.md section 2): absorption (Eq 2, Eq 3), bottom-layer Fresnel
+// (Eq 4, Eq 5), the direct-light assembly and the layered IBL (Eq 6-9, exact-exponential forms).
+// numpy twin: lookdev/shading/layered.py, whose docstring documents every assembly choice:
+//   Lr = top + Ab [ (1 - k F0b) T_d diffuse + k F_b K(s) (n.h)^s N.L / max(N.L, N.E) ],  top = Eq 1 with F0(n1).
+// n1 = coat IOR, n2 = base IOR, alpha = coat absorption (alpha d of Eq 2 = alpha' of Eq 3), k = specular scale.
+#include "material/specular.glsl"
+#include "material/ambient_brdf.glsl"
+#if HAS_ENV
+#include "env_specular.glsl"
+#endif
+
+const float LAYER_EULER_GAMMA = 0.5772156649015329;
+
+// The three terms of the layered response; the bottom ones already carry the coat's absorption Ab.
+struct LayerTerms {
+    vec3 top;
+    vec3 bottom_diffuse;
+    vec3 bottom_specular;
+};
+
+// -- Fresnel -----------------------------------------------------------------------------------------------------
+
+// Eq 5's F0(n) = ((n - 1)/(n + 1))^2.
+float f0_ior(float n) {
+    float r = (n - 1.0) / (n + 1.0);
+    return r * r;
+}
+
+// Eq 5's F_bottom(n1, n2) = ((n1 - n2)/(n1 + n2))^2.
+float f0_interface(float n1, float n2) {
+    float r = (n1 - n2) / (n1 + n2);
+    return r * r;
+}
+
+// Unpolarised dielectric Fresnel reflectance (Eq 4's F; Born and Wolf; Walter et al. 2007 Eq 22), eta = n_t/n_i:
+// (Rs + Rp)/2 with g = eta cos theta_t; TIR gives 1; exactly 0 at eta = 1.
+float fresnel_dielectric(float cos_i, float eta) {
+    float c = clamp(cos_i, 0.0, 1.0);
+    float g2 = eta * eta - 1.0 + c * c;
+    if (g2 < 0.0) return 1.0;
+    float g = sqrt(g2);
+    float e2c = eta * eta * c;
+    float rs = (c - g) / max(c + g, BP_TINY);
+    float rp = (e2c - g) / max(e2c + g, BP_TINY);
+    return min(0.5 * (rs * rs + rp * rp), 1.0);
+}
+
+// 1 - F without the cancellation near grazing: 2 c g [1/(c + g)^2 + eta^2/(eta^2 c + g)^2]; TIR gives 0.
+float fresnel_transmittance(float cos_i, float eta) {
+    float c = clamp(cos_i, 0.0, 1.0);
+    float g2 = eta * eta - 1.0 + c * c;
+    if (g2 < 0.0) return 0.0;
+    float g = sqrt(g2);
+    float e2 = eta * eta;
+    float a = c + g, b = e2 * c + g;
+    return clamp(2.0 * c * g * (1.0 / max(a * a, BP_TINY) + e2 / max(b * b, BP_TINY)), 0.0, 1.0);
+}
+
+// Eq 2's refracted cosine sqrt(1 - (1 - mu^2)/n1^2); TIR clamps the argument to 0.
+float refracted_cos(float mu, float n1) {
+    float m = clamp(mu, 0.0, 1.0);
+    return sqrt(max(1.0 - (1.0 - m * m) / (n1 * n1), 0.0));
+}
+
+// Eq 4's 1 - F(theta; 1 -> n1): one crossing of the top interface.
+float top_transmittance(float mu, float n1) {
+    return fresnel_transmittance(mu, n1);
+}
+
+// Eq 4 (DERIVED), non-mirror form: T(N.L) T(N.E) F(cos theta_t(L.h); n1 -> n2).
+float bottom_fresnel_exact(float n1, float n2, float n_dot_l, float n_dot_e, float l_dot_h) {
+    float inner = fresnel_dielectric(refracted_cos(l_dot_h, n1), n2 / n1);
+    return top_transmittance(n_dot_l, n1) * top_transmittance(max(n_dot_e, BP_EPS), n1) * inner;
+}
+
+// Eq 4, mirror configuration: [1 - F(theta; 1 -> n1)]^2 F(theta_t; n1 -> n2).
+float bottom_fresnel_mirror(float n1, float n2, float mu) {
+    return bottom_fresnel_exact(n1, n2, mu, mu, mu);
+}
+
+// Eq 5 (DERIVED): (1 - F0(n1))^2 ((n1 - n2)/(n1 + n2))^2.
+float bottom_fresnel_constant(float n1, float n2) {
+    float t = 1.0 - f0_ior(n1);
+    return t * t * f0_interface(n1, n2);
+}
+
+// Eq 4 or Eq 5 by BOTTOM_FRESNEL_MODE.
+float bottom_fresnel(float n1, float n2, float n_dot_l, float n_dot_e, float l_dot_h) {
+#if BOTTOM_FRESNEL_MODE == BOTTOM_FRESNEL_EXACT
+    return bottom_fresnel_exact(n1, n2, n_dot_l, n_dot_e, l_dot_h);
+#else
+    return bottom_fresnel_constant(n1, n2);
+#endif
+}
+
+// T_d: exact T(N.L) T(N.E) (Eq 4 factors); constant (1 - F0(n1))^2 (Eq 5 factors).
+float top_transmission(float n1, float n_dot_l, float n_dot_e) {
+#if BOTTOM_FRESNEL_MODE == BOTTOM_FRESNEL_EXACT
+    return top_transmittance(n_dot_l, n1) * top_transmittance(max(n_dot_e, BP_EPS), n1);
+#else
+    float t = 1.0 - f0_ior(n1);
+    return t * t;
+#endif
+}
+
+// Cosine-weighted hemispherical mean of T, int_0^1 T(mu) 2 mu dmu, by the 8-point Gauss-Legendre rule: in mu for
+// n1 >= 1; in g = n1 cos theta_t (mu dmu = g dg) for n1 < 1, which removes the square-root edge at the critical angle.
+float mean_top_transmittance(float n1) {
+    const float X[8] = float[8](0.019855071751231912, 0.10166676129318664, 0.2372337950418355, 0.4082826787521751,
+                                0.5917173212478248, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681);
+    const float W[8] = float[8](0.05061426814518853, 0.11119051722668721, 0.15685332293894344, 0.18134189168918083,
+                                0.18134189168918083, 0.15685332293894344, 0.11119051722668721, 0.05061426814518853);
+    bool below = n1 < 1.0;
+    float scale = min(n1, 1.0);
+    float total = 0.0;
+    for (int i = 0; i < 8; ++i) {
+        float g = scale * X[i];
+        float mu = below ? sqrt(max(g * g + 1.0 - n1 * n1, 0.0)) : X[i];
+        float jacobian = below ? 2.0 * g * scale : 2.0 * X[i];
+        total += W[i] * jacobian * top_transmittance(mu, n1);
+    }
+    return total;
+}
+
+// -- absorption --------------------------------------------------------------------------------------------------
+
+// Eq 2 (Bouguer-Lambert-Beer, refracted paths; WW 2007): exp(-alpha (1/cos theta_i' + 1/cos theta_r')), each
+// refracted cosine floored at BP_EPS (n1 = 1 or TIR: the factor underflows to 0 for alpha > 0, stays 1 at alpha = 0).
+vec3 absorption_exact(vec3 alpha, float n_dot_l, float n_dot_e, float n1) {
+    float cl = max(refracted_cos(n_dot_l, n1), BP_EPS);
+    float ce = max(refracted_cos(max(n_dot_e, BP_EPS), n1), BP_EPS);
+    return exp(-alpha * (1.0 / cl + 1.0 / ce));
+}
+
+// Bound of each reciprocal of the clamped Eq 3 (section 7): 1/sqrt(1 - 1/n1^2), denominator floored at BP_EPS.
+float reciprocal_bound(float n1) {
+    return 1.0 / max(sqrt(max(1.0 - 1.0 / (n1 * n1), 0.0)), BP_EPS);
+}
+
+// min(1/max(mu, BP_EPS), reciprocal_bound(n1)): Eq 3's reciprocal term, clamped.
+float clamped_reciprocal(float mu, float n1) {
+    return min(1.0 / max(mu, BP_EPS), reciprocal_bound(n1));
+}
+
+// Eq 3 clamped (section 7): clamp(1 - alpha' (r(N.L) + r(N.E)), 0, 1).
+vec3 absorption_linear(vec3 alpha, float n_dot_l, float n_dot_e, float n1) {
+    float recip = clamped_reciprocal(n_dot_l, n1) + clamped_reciprocal(n_dot_e, n1);
+    return clamp(1.0 - alpha * recip, 0.0, 1.0);
+}
+
+// The coat's absorption by ABSORPTION_MODE (none / Eq 2 / clamped Eq 3).
+vec3 absorption(vec3 alpha, float n_dot_l, float n_dot_e, float n1) {
+#if ABSORPTION_MODE == ABSORPTION_EXACT
+    return absorption_exact(alpha, n_dot_l, n_dot_e, n1);
+#elif ABSORPTION_MODE == ABSORPTION_LINEAR
+    return absorption_linear(alpha, n_dot_l, n_dot_e, n1);
+#else
+    return vec3(1.0);
+#endif
+}
+
+// -- E3 and the IBL absorption factors ---------------------------------------------------------------------------
+
+// Exponential integral E3(x), x >= 0: x < 1 power series (A-S 5.1.12), x >= 1 continued fraction (A-S 5.1.22),
+// evaluated backwards from depth 24; E3(0) = 1/2 exactly.
+float expint_e3(float x) {
+    x = max(x, 0.0);
+    if (x < 1.0) {
+        float term = 0.5 * x * x;
+        float sum = 0.5 - x + 0.5 * x * x * (1.5 - LAYER_EULER_GAMMA - log(max(x, BP_TINY)));
+        for (int k = 3; k <= 16; ++k) {
+            term *= -x / float(k);
+            sum -= term / float(k - 2);
+        }
+        return sum;
+    }
+    float t = x + 3.0 + 48.0;
+    for (int k = 24; k >= 1; --k) t = x + 3.0 + 2.0 * float(k - 1) - float(k) * (float(k) + 2.0) / t;
+    return exp(-x) / t;
+}
+
+// Bottom specular IBL absorption, mirror assumption N.L = N.E (Eq 6): linear clamp(1 - 2 alpha' r(N.E), 0, 1)
+// (Eq 7's factor, clamped reciprocal as in Eq 3); exponential exp(-2 alpha'/N.E).
+vec3 ibl_absorption_mirror(vec3 alpha, float n_dot_e, float n1) {
+    float ne = max(n_dot_e, BP_EPS);
+#if ABSORPTION_MODE == ABSORPTION_NONE
+    return vec3(1.0);
+#elif LAYERED_IBL_MODE == LAYERED_IBL_LINEAR
+    return clamp(1.0 - alpha * (2.0 * clamped_reciprocal(ne, n1)), 0.0, 1.0);
+#else
+    return exp(-alpha * (2.0 / ne));
+#endif
+}
+
+// Eq 8 with the clamped reciprocals: (1/pi) int (r(N.L) + r(N.E)) N.L dL = 2 - 1/R + r(N.E), R = reciprocal_bound.
+float lambert_reciprocal_average(float n_dot_e, float n1) {
+    return 2.0 - 1.0 / reciprocal_bound(n1) + clamped_reciprocal(n_dot_e, n1);
+}
+
+// Bottom diffuse IBL absorption, cosine-weighted over L (Eq 8/9): linear clamp(1 - alpha' (2 - 1/R + r(N.E)), 0, 1);
+// exponential 2 E3(alpha') exp(-alpha'/N.E).
+vec3 ibl_absorption_lambert(vec3 alpha, float n_dot_e, float n1) {
+    float ne = max(n_dot_e, BP_EPS);
+#if ABSORPTION_MODE == ABSORPTION_NONE
+    return vec3(1.0);
+#elif LAYERED_IBL_MODE == LAYERED_IBL_LINEAR
+    return clamp(1.0 - alpha * lambert_reciprocal_average(ne, n1), 0.0, 1.0);
+#else
+    return 2.0 * vec3(expint_e3(alpha.r), expint_e3(alpha.g), expint_e3(alpha.b)) * exp(-alpha / ne);
+#endif
+}
+
+// T_d under IBL: exact T(N.E) x cosine-weighted mean of T; constant (1 - F0(n1))^2.
+float ibl_top_transmission(float n1, float n_dot_e) {
+#if BOTTOM_FRESNEL_MODE == BOTTOM_FRESNEL_EXACT
+    return top_transmittance(max(n_dot_e, BP_EPS), n1) * mean_top_transmittance(n1);
+#else
+    float t = 1.0 - f0_ior(n1);
+    return t * t;
+#endif
+}
+
+// -- assembly ----------------------------------------------------------------------------------------------------
+
+// Section 2 direct-light assembly of one directional light (unit N, L, E), per unit irradiance; `diffuse` is the
+// bottom's diffuse_radiance. k = 0 when HAS_SPECULAR = 0 (the bottom specular is compiled out).
+LayerTerms layered_direct_terms(vec3 N, vec3 L, vec3 E, vec3 diffuse, float shininess, float k, float n1, float n2,
+                                float coat_shininess, vec3 alpha) {
+    float n_dot_l = dot(N, L), n_dot_e = dot(N, E);
+    vec3 h = half_vector(N, L, E);
+    LayerTerms t;
+    t.top = specular_radiance(N, L, E, vec3(f0_ior(n1)), coat_shininess);
+    vec3 ab = absorption(alpha, n_dot_l, n_dot_e, n1);
+    float weight = (1.0 - k * f0_interface(n1, n2)) * top_transmission(n1, n_dot_l, n_dot_e);
+    t.bottom_diffuse = ab * weight * diffuse;
+    t.bottom_specular = vec3(0.0);
+#if HAS_SPECULAR
+    float lobe = k * bottom_fresnel(n1, n2, n_dot_l, n_dot_e, dot(L, h))
+                   * bp_lobe(n_dot_l, n_dot_e, dot(N, h), shininess);
+    t.bottom_specular = ab * lobe;
+#endif
+    return t;
+}
+
+#if HAS_ENV
+// Section 2 layered IBL (Eq 6-9, or the exponential forms by LAYERED_IBL_MODE); `diffuse_ibl_rad` is the bottom's
+// diffuse_ibl. top = R(N.E, s_c, F0(n1)) Env(R, s_c); bottom specular = k Ab_mirror F_b,mirror R(N.E, s, 1) Env(R, s)
+// (Eq 7); bottom diffuse = (1 - k F0b) Ab_lambert T_d,IBL diffuse_ibl (Eq 9). R = reflect(-E, N).
+LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shininess, float k, float n1, float n2,
+                             float coat_shininess, vec3 alpha) {
+    float n_dot_e = dot(N, E);
+    float ne = max(n_dot_e, BP_EPS);
+    vec3 R = 2.0 * n_dot_e * N - E;
+    LayerTerms t;
+    t.top = ambient_specular(ne, coat_shininess, vec3(f0_ior(n1))) * env_specular(R, coat_shininess);
+    float weight = (1.0 - k * f0_interface(n1, n2)) * ibl_top_transmission(n1, ne);
+    t.bottom_diffuse = ibl_absorption_lambert(alpha, ne, n1) * weight * diffuse_ibl_rad;
+    t.bottom_specular = vec3(0.0);
+#if HAS_SPECULAR
+#if BOTTOM_FRESNEL_MODE == BOTTOM_FRESNEL_EXACT
+    float fb = bottom_fresnel_mirror(n1, n2, ne);
+#else
+    float fb = bottom_fresnel_constant(n1, n2);
+#endif
+    vec3 lobe = ambient_specular(ne, shininess, vec3(1.0)) * env_specular(R, shininess);
+    t.bottom_specular = ibl_absorption_mirror(alpha, ne, n1) * (k * fb) * lobe;
+#endif
+    return t;
+}
+#endif
+
+// LAYER_MODE: both, the top alone, or the bottom's contribution alone; returns (diffuse part, specular part).
+void combine_layers(LayerTerms t, out vec3 diffuse_part, out vec3 specular_part) {
+#if LAYER_MODE == LAYER_TOP
+    diffuse_part = vec3(0.0);
+    specular_part = t.top;
+#elif LAYER_MODE == LAYER_BOTTOM
+    diffuse_part = t.bottom_diffuse;
+    specular_part = t.bottom_specular;
+#else
+    diffuse_part = t.bottom_diffuse;
+    specular_part = t.top + t.bottom_specular;
+#endif
+}

@@ -1,0 +1,119 @@
+// The material dispatchers (numpy twin: lookdev/shading/model.py, whose docstring documents the choices).
+//   material_direct(N, L, E): outgoing radiance per unit irradiance (f_r N.L) of one directional light.
+//   material_ibl(N, E):       outgoing radiance from the environment (HAS_ENV only).
+// Single layer, Eq 1 (Gotanda 2010):  (1 - k F0) diffuse + k specular, k = u_specular_scale.
+// Layered, section 2:                 lookdev/shading/layered.py / material/layered.glsl.
+// Uniforms are read only where ShaderConfig.used_params() declares them (the #if conditions below mirror it).
+#include "material/specular.glsl"
+#include "material/ambient_brdf.glsl"
+#include "material/diffuse.glsl"
+#if HAS_ENV
+#include "env_specular.glsl"
+#endif
+#include "material/layered.glsl"
+
+const float MATERIAL_S_MAX = 1.0e5;   // top of the shininess range (lookdev/shading/params.py)
+
+#define MATERIAL_IS_OREN_NAYAR (DIFFUSE_MODE != DIFFUSE_LAMBERT)
+
+// Normalise; a zero vector stays zero (every cosine with it is 0, the shading is 0, never NaN).
+vec3 material_normalize(vec3 v) {
+    return v * inversesqrt(max(dot(v, v), 1e-30));
+}
+
+// The diffuse roughness pair (sigma, s_d): from shininess, Eq 21 sigma = sqrt(2/s); from sigma, Eq 21 inverted
+// s_d = 2/max(sigma^2, 2/S_MAX); Lambert reads neither (0, S_MAX).
+vec2 material_diffuse_roughness() {
+#if MATERIAL_IS_OREN_NAYAR && ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
+    return vec2(diffuse_sigma_from_shininess(u_shininess), u_shininess);
+#elif MATERIAL_IS_OREN_NAYAR
+    return vec2(u_sigma, 2.0 / max(u_sigma * u_sigma, 2.0 / MATERIAL_S_MAX));
+#else
+    return vec2(0.0, MATERIAL_S_MAX);
+#endif
+}
+
+// (specular scale k, shininess s); (0, 0) when the specular is compiled out.
+vec2 material_specular_params() {
+#if HAS_SPECULAR
+    return vec2(u_specular_scale, u_shininess);
+#else
+    return vec2(0.0);
+#endif
+}
+
+#if LAYERED
+vec3 material_coat_absorption() {
+#if ABSORPTION_MODE == ABSORPTION_NONE
+    return vec3(0.0);
+#else
+    return u_coat_absorption;
+#endif
+}
+#endif
+
+// DEBUG_MODE: the diffuse part, the specular part, or their sum.
+vec3 material_view(vec3 diffuse_part, vec3 specular_part) {
+#if DEBUG_MODE == DEBUG_DIFFUSE
+    return diffuse_part;
+#elif DEBUG_MODE == DEBUG_SPECULAR
+    return specular_part;
+#else
+    return diffuse_part + specular_part;
+#endif
+}
+
+// Eq 1 (Gotanda 2010) or the section 2 layered assembly: f_r N.L of one directional light, per unit irradiance.
+vec3 material_direct(vec3 N, vec3 L, vec3 E) {
+    N = material_normalize(N);
+    L = material_normalize(L);
+    E = material_normalize(E);
+    if (dot(N, L) <= 0.0) return vec3(0.0);
+    vec2 rough = material_diffuse_roughness();
+    vec2 spec = material_specular_params();
+    vec3 diffuse = diffuse_radiance(N, L, E, u_base_color, rough.x, rough.y);
+    vec3 diffuse_part, specular_part;
+#if LAYERED
+    LayerTerms t = layered_direct_terms(N, L, E, diffuse, spec.y, spec.x, u_coat_ior, u_base_ior, u_coat_shininess,
+                                        material_coat_absorption());
+    combine_layers(t, diffuse_part, specular_part);
+#else
+    specular_part = vec3(0.0);
+    vec3 weight = vec3(1.0);
+#if HAS_SPECULAR
+    weight = 1.0 - spec.x * u_f0;
+    specular_part = spec.x * specular_radiance(N, L, E, u_f0, spec.y);
+#endif
+    diffuse_part = weight * diffuse;
+#endif
+    return material_view(diffuse_part, specular_part);
+}
+
+#if HAS_ENV
+// Image-based lighting: diffuse_ibl (SH) + AmbientBRDF x env_specular (Gotanda 2010); layered: Eq 6-9 or the
+// exponential forms (LAYERED_IBL_MODE), the coat's own specular with coat_shininess and F0(n1).
+vec3 material_ibl(vec3 N, vec3 E) {
+    N = material_normalize(N);
+    E = material_normalize(E);
+    vec2 rough = material_diffuse_roughness();
+    vec2 spec = material_specular_params();
+    vec3 diffuse = diffuse_ibl(N, E, u_base_color, rough.x, rough.y);
+    vec3 diffuse_part, specular_part;
+#if LAYERED
+    LayerTerms t = layered_ibl_terms(N, E, diffuse, spec.y, spec.x, u_coat_ior, u_base_ior, u_coat_shininess,
+                                     material_coat_absorption());
+    combine_layers(t, diffuse_part, specular_part);
+#else
+    specular_part = vec3(0.0);
+    vec3 weight = vec3(1.0);
+#if HAS_SPECULAR
+    weight = 1.0 - spec.x * u_f0;
+    float n_dot_e = dot(N, E);
+    vec3 R = 2.0 * n_dot_e * N - E;
+    specular_part = spec.x * ambient_specular(max(n_dot_e, BP_EPS), spec.y, u_f0) * env_specular(R, spec.y);
+#endif
+    diffuse_part = weight * diffuse;
+#endif
+    return material_view(diffuse_part, specular_part);
+}
+#endif
