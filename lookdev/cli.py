@@ -46,6 +46,8 @@ def _scene_from_args(args):
         scene.tonemap = args.tonemap
     if args.no_background:
         scene.background = False
+    if args.two_sided:
+        scene.two_sided = True
     return scene
 
 
@@ -217,6 +219,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--size", metavar="WxH", help="image size, for example 1280x720")
         p.add_argument("--tonemap", choices=TONEMAPPERS)
         p.add_argument("--no-background", action="store_true", help="hide the environment behind the mesh")
+        p.add_argument("--two-sided", action="store_true",
+                       help="shade back faces too (open meshes) instead of culling them")
 
     p = sub.add_parser("render", help="render a scene headlessly to PNG (sRGB) or EXR (linear)")
     scene_options(p)

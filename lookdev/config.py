@@ -133,9 +133,8 @@ class ShaderConfig:
     def specialise(self, *, has_env: bool, light_count: int, params: dict[str, Any]) -> "ShaderConfig":
         """Derive the scene part of the configuration and compile out the terms the values make no-ops."""
         cfg = replace(self, has_env=bool(has_env), light_count=int(light_count))
-        spec_off = params.get("specular_scale", 1.0) == 0.0 or (
-            not cfg.layered and tuple(params.get("f0", (1, 1, 1))) == (0.0, 0.0, 0.0)
-        )
+        # specular_scale = 0 is the only exact no-op: with Schlick, F0 = 0 still reflects at grazing angles
+        spec_off = params.get("specular_scale", 1.0) == 0.0
         if spec_off and not cfg.layered:
             cfg = replace(cfg, has_specular=False)
         if cfg.is_oren_nayar and cfg.roughness_source == "sigma" and params.get("sigma", 1.0) == 0.0:

@@ -116,6 +116,7 @@ class Renderer:
         self._targets: dict[tuple[int, int], tuple] = {}
         self._fullscreen = {}
         self.last_times = PassTimes()
+        self.depth_prepass = True
         # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
         # manager wrapped around each pass; None costs nothing
         self.timer = None
@@ -252,8 +253,26 @@ class Renderer:
                 self.ambient_brdf_texture().use(_UNIT_BRDF)
                 program["t_ambient_brdf"].value = _UNIT_BRDF
         self.ctx.enable(moderngl.DEPTH_TEST)
+        if not scene.two_sided:
+            self.ctx.enable(moderngl.CULL_FACE)   # about 40% of the geometry cost of the shader ball on llvmpipe
+        if self.depth_prepass:
+            self._draw_depth(view_proj)
+            self.ctx.depth_func = "<="
         self.mesh.vao(program).render(moderngl.TRIANGLES)
+        self.ctx.depth_func = "<"
         self.ctx.disable(moderngl.DEPTH_TEST)
+        self.ctx.disable(moderngl.CULL_FACE)
+
+    def _draw_depth(self, view_proj) -> None:
+        """Lay down the mesh's depth with colour writes off; the shading pass then tests `<=` against it and
+        shades each visible pixel once, whatever the overdraw of the mesh (the shader ball has inner shells)."""
+        program = self.programs.get("surface.vert", "depth_only.frag", ("depth",), {}, [])
+        program["u_model"].value = gl_matrix(self.mesh.model)
+        program["u_view_proj"].value = gl_matrix(view_proj)
+        fbo = self.ctx.fbo
+        fbo.color_mask = (False, False, False, False)
+        self.mesh.vao(program).render(moderngl.TRIANGLES)
+        fbo.color_mask = (True, True, True, True)
 
     def _fullscreen_vao(self, program):
         vao = self._fullscreen.get(program.glo)

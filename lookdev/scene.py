@@ -49,6 +49,7 @@ class Scene:
     camera: OrbitCamera = field(default_factory=OrbitCamera)
     tonemap: str = "aces"
     background: bool = True
+    two_sided: bool = False      # shade back faces (open meshes) instead of culling them
     width: int = 1280
     height: int = 720
     base_dir: Path = field(default_factory=Path.cwd)
@@ -76,6 +77,7 @@ class Scene:
                        "fov_y": self.camera.fov_y},
             "tonemap": self.tonemap,
             "background": self.background,
+            "two_sided": self.two_sided,
             "size": [self.width, self.height],
         }
 
@@ -109,7 +111,7 @@ def check_size(w: int, h: int) -> None:
 
 _TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view"}
 _CAMERA_KEYS = {"yaw", "pitch", "distance", "fov_y"}
-_VIEW_KEYS = {"tonemap", "background", "width", "height"}
+_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height"}
 
 
 def _check_keys(table: dict, allowed: set[str], where: str, path: Path) -> None:
@@ -164,10 +166,11 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
         _check_keys(view, _VIEW_KEYS, "[view]", path)
         if "tonemap" in view:
             scene.tonemap = _choice(view["tonemap"], TONEMAPPERS, "view.tonemap")
-        if "background" in view:
-            if not isinstance(view["background"], bool):
-                raise LookdevError("view.background must be true or false")
-            scene.background = view["background"]
+        for key in ("background", "two_sided"):
+            if key in view:
+                if not isinstance(view[key], bool):
+                    raise LookdevError(f"view.{key} must be true or false")
+                setattr(scene, key, view[key])
         for key in ("width", "height"):
             if key in view:
                 value = view[key]

@@ -51,7 +51,7 @@ VARIANTS = {
 
 
 def _params(cfg, **values):
-    """Declared defaults, except base_ior = 1.9: the default coat and base IORs are equal (1.5), which would make
+    """Declared defaults, except base_ior = 1.9 (kept from when the default coat and base IORs were equal), which would make
     the bottom specular vanish (index matched) and leave it untested."""
     p = {name: np.asarray(PARAMS[name].default, dtype=np.float64) for name in cfg.used_params()}
     if "base_ior" in p:

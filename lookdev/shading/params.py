@@ -22,7 +22,7 @@ MATERIAL = (
 
 COAT = (
     Param("coat_ior", "float", 1.5, 0.5, 3.0, "refractive index n1 of the top (coat) layer", group="coat"),
-    Param("base_ior", "float", 1.5, 1.0, 3.0,
+    Param("base_ior", "float", 1.8, 1.0, 3.0,
           "refractive index n2 of the bottom layer (bottom Fresnel, Eq 4-5)", group="coat"),
     Param("coat_shininess", "float", 1000.0, 0.0, 1.0e5,
           "Blinn-Phong specular power of the top layer", log=True, group="coat"),
