@@ -51,8 +51,8 @@ VARIANTS = {
 
 
 def _params(cfg, **values):
-    """Declared defaults, except base_ior = 1.9 (kept from when the default coat and base IORs were equal), which would make
-    the bottom specular vanish (index matched) and leave it untested."""
+    """Declared defaults, except base_ior = 1.9: a bottom index well away from the coat's, so the bottom
+    specular is large (an index-matched bottom, n1 = n2, reflects nothing) and its errors are visible."""
     p = {name: np.asarray(PARAMS[name].default, dtype=np.float64) for name in cfg.used_params()}
     if "base_ior" in p:
         p["base_ior"] = np.asarray(1.9)
