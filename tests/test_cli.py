@@ -63,3 +63,22 @@ def test_bad_input_is_a_clean_error(tmp_path, args, message):
 def test_unknown_flag_is_an_argparse_error():
     result = lookdev("render", "--frobnicate")
     assert result.returncode == 2 and "unrecognized arguments" in result.stderr
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("config", ["bp-lambert", "layered-bp-oren-nayar:absorption=linear"])
+def test_eval_gpu_matches_reference(tmp_path, config):
+    from lookdev.shading.directions import direction_grid
+
+    np.save(tmp_path / "dirs.npy", direction_grid(7, 9))
+    outs = []
+    for extra in ([], ["--reference"]):
+        out = tmp_path / f"out{len(outs)}.npy"
+        result = lookdev("eval", config, "--dirs", str(tmp_path / "dirs.npy"), "--out", str(out),
+                         "--set", "shininess=80", "--set", "base_ior=1.9", *extra)
+        assert result.returncode == 0, result.stderr
+        outs.append(np.load(out))
+    gpu, ref = outs
+    assert gpu.shape == ref.shape == (len(np.load(tmp_path / "dirs.npy")), 3)
+    scale = np.maximum(np.abs(ref), 1e-3 * np.abs(ref).max())
+    assert (np.abs(gpu - ref) / scale).max() < 1e-4
