@@ -183,20 +183,21 @@ class Renderer:
         aspect = size[0] / size[1]
         view_proj = scene.camera.view_proj(aspect)
         values = scene.params.values
-        with self._section("background"):
-            if self.env is not None and scene.background:
-                fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
-                self._draw_background(view_proj, values)
-            else:
-                fbo.clear(*NO_ENV_BACKGROUND, 1.0, depth=1.0)
-        t1 = self._fence(measure)
-        times["background"] = (t1 - t0) * 1e3
+        # the surface goes first and the background after it, depth-tested at the far plane, so the environment
+        # lookup runs only for the pixels the mesh leaves uncovered
+        show_env = self.env is not None and scene.background
+        fbo.clear(*((0.0, 0.0, 0.0) if show_env else NO_ENV_BACKGROUND), 1.0, depth=1.0)
         with self._section("surface"):
             if self.mesh is not None:
                 self._draw_surface(cfg, scene, view_proj, values)
+        t1 = self._fence(measure)
+        times["surface"] = (t1 - t0) * 1e3
+        with self._section("background"):
+            if show_env:
+                self._draw_background(view_proj, values)
         self.ctx.scissor = None
         t2 = self._fence(measure)
-        times["surface"] = (t2 - t1) * 1e3
+        times["background"] = (t2 - t1) * 1e3
         if measure:
             self.last_times = PassTimes(times)
         return color
@@ -234,8 +235,13 @@ class Renderer:
         write_uniforms(program, _ENV_PARAMS, values)
         program["u_inv_view_proj"].value = gl_matrix(np.linalg.inv(view_proj))
         self._bind_environment(program, None, values)
-        self.ctx.disable(moderngl.DEPTH_TEST)
+        self.ctx.enable(moderngl.DEPTH_TEST)      # the full-screen triangle lies on the far plane (z = 1)
+        self.ctx.depth_func = "<="
+        self.ctx.fbo.depth_mask = False
         self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+        self.ctx.fbo.depth_mask = True
+        self.ctx.depth_func = "<"
+        self.ctx.disable(moderngl.DEPTH_TEST)
 
     def _draw_surface(self, cfg, scene, view_proj, values) -> None:
         program = self.surface_program(cfg)
