@@ -10,6 +10,7 @@ imgui platform backend (C++) and this module (Python) drive the same glfw librar
 from __future__ import annotations
 
 import ctypes
+import functools
 import os
 
 from .errors import LookdevError
@@ -39,8 +40,9 @@ class Window:
         self._errors: list[str] = []
         glfw.set_error_callback(lambda code, text: self._errors.append(
             f"glfw error {code}: {text.decode() if isinstance(text, bytes) else text}"))
-        if not glfw.init():
+        if not glfw.init():     # a no-op after the first window: glfw stays initialised (see _terminate)
             raise LookdevError(f"cannot initialise glfw: {'; '.join(self._errors) or 'unknown error'}")
+        _register_terminate(glfw)
         glfw.default_window_hints()
         glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, GL_VERSION // 100)
         glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, GL_VERSION % 100 // 10)
@@ -50,9 +52,9 @@ class Window:
         glfw.window_hint(glfw.RESIZABLE, bool(resizable))
         glfw.window_hint(glfw.DEPTH_BITS, 0)        # the renderer draws into its own targets
         glfw.window_hint(glfw.STENCIL_BITS, 0)
+        _release_egl_context()
         handle = glfw.create_window(int(width), int(height), title, None, None)
         if not handle:
-            glfw.terminate()
             raise LookdevError(f"cannot open a {width}x{height} window with an OpenGL "
                                f"{GL_VERSION // 100}.{GL_VERSION % 100 // 10} core context: "
                                f"{'; '.join(self._errors) or 'unknown error'}")
@@ -109,10 +111,55 @@ class Window:
     def time(self) -> float:
         return float(self.glfw.get_time())
 
+    def make_current(self) -> None:
+        """Make this window's context the thread's current one (the viewer calls it every frame: headless
+        work in the same thread, such as a comparison render, makes its EGL context current)."""
+        _release_egl_context()
+        self.glfw.make_context_current(self.handle)
+
     def close(self) -> None:
         if self.closed:
             return
         self.closed = True
         self.glfw.destroy_window(self.handle)
         self.handle = None
-        self.glfw.terminate()
+        _restore_headless_context()
+
+
+@functools.lru_cache(maxsize=1)
+def _register_terminate(glfw) -> None:
+    """glfw is terminated at exit, not when a window closes: terminating closes the X connection, and an Xvfb
+    started without -noreset resets when its last client leaves, refusing the next window for a moment."""
+    import atexit
+
+    atexit.register(glfw.terminate)
+
+
+def _restore_headless_context() -> None:
+    """A thread has one current GL context (glvnd, GLX and EGL alike): making the window's current released
+    the headless EGL context, if one exists. Make it current again, as it was before the window opened."""
+    from . import gl
+
+    if gl.headless_context.cache_info().currsize:
+        gl.headless_context().__enter__()
+
+
+def _release_egl_context() -> None:
+    """Release a current EGL context (the headless one) before a GLX context is made current: Mesa refuses
+    glXMakeCurrent (BadAccess) while the thread holds a current EGL context."""
+    egl = _egl()
+    if egl is not None and egl.eglGetCurrentContext():
+        egl.eglMakeCurrent(egl.eglGetCurrentDisplay(), None, None, None)
+
+
+@functools.lru_cache(maxsize=1)
+def _egl():
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return None
+    egl.eglGetCurrentContext.restype = ctypes.c_void_p
+    egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
+    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+    egl.eglMakeCurrent.restype = ctypes.c_uint
+    return egl

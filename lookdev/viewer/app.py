@@ -195,6 +195,7 @@ class ViewerApp:
         """One frame. `capture_window` keeps the window's pixels (view and interface) in `window_image`."""
         now = time.perf_counter()
         dt, self._last_t = min(now - self._last_t, 0.25), now
+        self.window.make_current()
         if block:
             self.window.wait(0.1)
         else:

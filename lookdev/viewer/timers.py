@@ -174,8 +174,8 @@ class FrameTimers:
 
     # -- frame loop -------------------------------------------------------------------------------------
     def begin_frame(self) -> None:
-        self.collect()
         self.frame_index += 1
+        self.collect()
         self._fencing = self.force_fence or (self.fence_every > 0 and self.frame_index % self.fence_every == 0)
         self._frame = _PendingFrame(self.frame_index) if self.queries_enabled else None
 
@@ -203,15 +203,16 @@ class FrameTimers:
     def section(self, name: str):
         full = "/".join(self._stack + [name])
         self._stack.append(name)
-        q0 = self._mark() if self._frame is not None else None
+        # fence outside the queries: the queries time the same commands whether or not the frame is fenced
         t0 = self._fence() if self._fencing else 0.0
+        q0 = self._mark() if self._frame is not None else None
         try:
             yield
         finally:
-            if self._fencing:
-                self._stats(self.fenced, full).add((self._fence() - t0) * 1e3)
             if q0 is not None:
                 self._frame.marks.append((full, q0, self._mark()))
+            if self._fencing:
+                self._stats(self.fenced, full).add((self._fence() - t0) * 1e3)
             self._stack.pop()
 
     def _mark(self) -> int:

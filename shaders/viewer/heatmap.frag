@@ -9,7 +9,7 @@ out vec4 o_color;
 
 // five stops close to matplotlib's inferno at 0, 1/4, 1/2, 3/4 and 1
 vec3 heat(float t) {
-    const vec3 c0 = vec3(0.0015, 0.0005, 0.0139);
+    const vec3 c0 = vec3(0.0);                      // exactly black: equal pixels
     const vec3 c1 = vec3(0.3320, 0.0600, 0.4300);
     const vec3 c2 = vec3(0.7350, 0.2150, 0.3300);
     const vec3 c3 = vec3(0.9780, 0.5570, 0.0350);
