@@ -1,0 +1,61 @@
+"""Values never recompile; a structural change selects a cached program, compiling it once."""
+
+import pytest
+
+from lookdev.environment import Environment
+from lookdev.mesh import sphere
+from lookdev.scene import Light, Scene
+
+pytestmark = pytest.mark.gpu
+SIZE = (32, 32)
+
+
+def test_value_changes_never_recompile(gl_ctx):
+    from lookdev.renderer import Renderer
+
+    r = Renderer(gl_ctx)
+    r.set_mesh(sphere(2))
+    r.set_environment(Environment.constant(0.5))
+    scene = Scene(config="layered-bp-oren-nayar", lights=[Light((0, 1, 1))], width=SIZE[0], height=SIZE[1])
+    r.render_hdr(scene, SIZE)
+    compiled = r.programs.compile_count
+    for name, value in [("shininess", 500.0), ("base_color", (0.1, 0.9, 0.2)), ("coat_ior", 1.33),
+                        ("coat_absorption", (0.3, 0.1, 0.0)), ("env_rotation", 45.0), ("exposure", 2.0),
+                        ("light_intensity", 10.0), ("background_blur", 0.5)]:
+        scene.params.set(name, value)
+        r.render_hdr(scene, SIZE)
+    assert r.programs.compile_count == compiled
+
+    scene.config = "layered-bp-oren-nayar:absorption=linear"
+    r.render_hdr(scene, SIZE)
+    assert r.programs.compile_count == compiled + 1
+    scene.config = "layered-bp-oren-nayar"
+    r.render_hdr(scene, SIZE)
+    assert r.programs.compile_count == compiled + 1     # back to a cached program
+
+
+def test_scene_without_environment_does_no_environment_work(gl_ctx):
+    from lookdev.renderer import Renderer
+
+    r = Renderer(gl_ctx)
+    r.set_mesh(sphere(2))
+    r.set_environment(None)
+    scene = Scene(environment=None, lights=[Light((0, 1, 1))], width=SIZE[0], height=SIZE[1])
+    r.render_hdr(scene, SIZE)
+    cfg = r.frame_config(scene.shader_config(), scene)
+    assert not cfg.has_env and "env_rotation" not in cfg.used_params()
+    assert r._ambient_brdf is None          # the AmbientBRDF table was never built or uploaded
+
+
+def test_environment_work_is_done_once(gl_ctx):
+    from lookdev.renderer import Renderer
+
+    r = Renderer(gl_ctx)
+    r.set_mesh(sphere(2))
+    r.set_environment(Environment.constant(0.5))
+    scene = Scene(width=SIZE[0], height=SIZE[1])
+    assert not r.env.is_prefiltered and r.env.sh_projections == 0   # nothing before the first frame needs it
+    for rotation in (0.0, 10.0, 20.0):
+        scene.params.set("env_rotation", rotation)
+        r.render_hdr(scene, SIZE)
+    assert r.env.sh_projections == 1 and r.env.is_prefiltered
