@@ -63,9 +63,20 @@ def cmd_render(args) -> int:
     if args.timings:
         report = {"renderer": result.renderer, "method": "finish-fenced wall clock (glFinish around each pass)",
                   "frame_ms": result.timings_ms, "load_ms": result.load_ms, "process_ms": total}
+        report["gpu_timer_query"] = _query_trust()
         _write_text_atomic(Path(args.timings), json.dumps(report, indent=2)) if args.timings != "-" else \
             print(json.dumps(report, indent=2))
     return 0
+
+
+def _query_trust() -> dict:
+    """Whether GL timer queries can be trusted on this renderer (the viewer's timers say the same)."""
+    from .gl import headless_context, is_software
+    from .viewer.timers import QUERY_WARNING
+
+    software = is_software(headless_context())
+    return {"trusted": not software, "note": QUERY_WARNING if software else
+            "hardware renderer: the viewer's timer panel shows GL timestamp queries read frames late"}
 
 
 def cmd_view(args) -> int:

@@ -118,3 +118,21 @@ def test_software_renderer_says_the_query_is_untrustworthy(gl_ctx, heavy_pass):
     assert isinstance(entry["gpu-query"], str) and "untrusted" in entry["gpu-query"]
     # the trap itself, measured: the query misses most of the pass's real cost
     assert np.mean(t.gpu["pass"].history()) < 0.5 * t.fenced["pass"].mean
+
+
+@pytest.mark.gpu
+def test_render_timings_say_whether_the_query_can_be_trusted(tmp_path):
+    from conftest import SHARED_DATA
+
+    from lookdev.cli import main
+    from lookdev.gl import headless_context, is_software
+
+    mesh = SHARED_DATA / "meshes" / "bunny.ply"
+    if not mesh.exists():
+        pytest.skip("no shared bunny.ply")
+    out = tmp_path / "t.json"
+    assert main(["render", "--mesh", str(mesh), "--env", "none", "--size", "64x36", "--out",
+                 str(tmp_path / "x.png"), "--timings", str(out)]) == 0
+    report = json.loads(out.read_text())
+    assert report["method"].startswith("finish-fenced") and all(v >= 0 for v in report["frame_ms"].values())
+    assert report["gpu_timer_query"]["trusted"] is (not is_software(headless_context()))

@@ -257,8 +257,26 @@ def test_lanes_wipe_difference_metrics_and_timers(app, tmp_path):
     assert app.timers.interval.min > 0.0
     if app.software:
         assert report["warning"] and report["shown_method"] == "fenced"
-    rel = app.timers.relative(["lane0", "lane1"], "lane0")
-    assert rel["lane0"] == pytest.approx(1.0) or rel["lane0"] is None
+    rel = app.timers.relative(["frame/lane0", "frame/lane1"], "frame/lane0")
+    assert rel["frame/lane0"] == pytest.approx(1.0) and rel["frame/lane1"] > 0.0
+
+
+@pytest.mark.window
+@needs_display
+def test_every_panel_builds_in_every_layout(app):
+    app.ui.expand_all = True
+    act = app.actions
+    act.add_lane("layered-bp-oren-nayar")
+    for layout in ("grid", "wipe", "difference"):
+        act.set_layout(layout)
+        act.focus(1)
+        frames(app, 2)
+    act.set_choice(1, "background", "blurred")
+    act.set_choice(1, "lighting", "camera")
+    act.set_turntable(True, 30.0)
+    frames(app, 2)
+    assert app.state.background_mode == "blurred" and app.state.lanes[1].params["background_blur"] > 0
+    assert not [m for m in app.state.errors() if "interface error" in m.text]
 
 
 @pytest.mark.window

@@ -94,7 +94,8 @@ class ViewerApp:
         self.actions = ViewerActions(self)
         self.home_camera = {k: getattr(scene.camera, k) for k in _CAMERA_KEYS}
         self.state.interactive_scale = 0.5 if self.software else 1.0
-        self.always_redraw = False
+        self.always_redraw = False       # benchmarks: redraw every lane every frame
+        self.force_interactive = False   # benchmarks and tests: behave as if something were being dragged
         self.warm_up = warm_up
         self.frames = 0
         self.interacting = False
@@ -215,6 +216,7 @@ class ViewerApp:
                     raise
                 self.state.notify(f"interface error: {type(exc).__name__}: {exc}", "error")
             interacting = self.ui.interacting
+        interacting = interacting or self.force_interactive
         if self.state.turntable:
             self.state.scene.camera.orbit(self.state.turntable_speed * dt, 0.0)
         self.interacting = interacting

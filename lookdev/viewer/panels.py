@@ -102,6 +102,7 @@ class ViewerUI:
         self.shot_text = ""
         self.dragging_wipe = False
         self.show_timers = True
+        self.expand_all = False        # tests: open every section so every widget is built
         self.show_demo = False
 
     # -- frame plumbing ---------------------------------------------------------------------------------
@@ -133,14 +134,14 @@ class ViewerUI:
         imgui.set_next_window_size((360, 640), imgui.Cond_.first_use_ever)
         imgui.begin("lookdev")
         self._header()
-        if imgui.collapsing_header("Lanes", imgui.TreeNodeFlags_.default_open):
+        if self._section_header("Lanes", True):
             self._lanes_panel()
-        if imgui.collapsing_header("Configuration", imgui.TreeNodeFlags_.default_open):
+        if self._section_header("Configuration", True):
             self._config_panel()
         self._params_panel()
-        if imgui.collapsing_header("Scene and view"):
+        if self._section_header("Scene and view"):
             self._scene_panel()
-        if imgui.collapsing_header("Presets and screenshots"):
+        if self._section_header("Presets and screenshots"):
             self._files_panel()
         self._errors_panel()
         imgui.end()
@@ -148,6 +149,12 @@ class ViewerUI:
             self._timers_window()
         self._overlays()
         self.interacting = imgui.is_any_item_active() or self._view_dragging or self.dragging_wipe
+
+    def _section_header(self, title: str, default_open: bool = False) -> bool:
+        imgui = self.imgui
+        if self.expand_all:
+            imgui.set_next_item_open(True)
+        return imgui.collapsing_header(title, imgui.TreeNodeFlags_.default_open if default_open else 0)
 
     def _header(self) -> None:
         imgui, app = self.imgui, self.app
@@ -251,10 +258,10 @@ class ViewerUI:
                 if changed:
                     act.set_choice(i, name, value)
         if app.renderer.env is not None:
-            changed, bands = imgui.slider_int("sh_bands", cfg.sh_bands, 2, 5)
-            imgui.set_item_tooltip("spherical-harmonic bands of the diffuse environment lighting")
+            changed, band = _combo(imgui, "sh_bands", str(cfg.sh_bands), ("2", "3", "4", "5"),
+                                   "spherical-harmonic bands of the diffuse environment lighting")
             if changed:
-                act.set_choice(i, "sh_bands", bands)
+                act.set_choice(i, "sh_bands", int(band))
         imgui.text_disabled(lane.config_text)
 
     def _params_panel(self) -> None:
@@ -271,7 +278,7 @@ class ViewerUI:
             members = [d for d in decls if d.group == group]
             if not members:
                 continue
-            if not imgui.collapsing_header(GROUP_TITLES[group], imgui.TreeNodeFlags_.default_open):
+            if not self._section_header(GROUP_TITLES[group], True):
                 continue
             for decl in members:
                 imgui.push_id(decl.name)
@@ -418,8 +425,8 @@ class ViewerUI:
             imgui.text(f"present interval: mean {iv.mean:.1f} ms, min {iv.min:.1f}, max {iv.max:.1f} "
                        "(wall clock, includes idle waits)")
         if len(state.lanes) > 1:
-            names = [f"lane{i}" for i in range(len(state.lanes))]
-            rel = timers.relative(names, f"lane{state.baseline}")
+            names = [f"frame/lane{i}" for i in range(len(state.lanes))]
+            rel = timers.relative(names, f"frame/lane{state.baseline}")
             changed, base = imgui.combo("baseline", state.baseline,
                                         [chr(65 + i) for i in range(len(state.lanes))])
             if changed:

@@ -1,0 +1,157 @@
+"""Viewer figures, measured in one run in a real window (under Xvfb where there is no display):
+
+1. frame time of the shader ball at 1280x720 with one lane, and with two lanes (grid: two 640x720 cells;
+   wipe: two full-size lanes, each drawn on its side of the line), every lane redrawn every frame;
+2. the same frame without the interface, and an idle frame (nothing changed: nothing redrawn);
+3. the time from a slider change to the end of the next presented frame (swap + glFinish), checking that this
+   frame shows the new value, at full resolution and at the "while dragging" resolution (1/2);
+4. the per-pass breakdown of a one-lane frame.
+
+Method, for every figure: finish-fenced wall clock. glFinish, perf_counter, the frame (events, interface,
+lane draws, blits, imgui, swap), glFinish, perf_counter; median over N frames after warm-up frames. GL timer
+queries are printed next to the fenced figures only where the renderer makes them trustworthy (not llvmpipe).
+
+Run: xvfb-run -a -s "-screen 0 1920x1080x24" .venv/bin/python benchmarks/bench_viewer.py [--frames N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+SIZE = (1280, 720)
+
+
+def shader_ball() -> Path:
+    from lookdev import ASSET_DIR
+
+    for path in (ASSET_DIR / "meshes" / "shaderball.ply", ROOT.parent / "shared" / "data" / "meshes" / "shaderball.ply"):
+        if path.exists():
+            return path
+    raise SystemExit("no shaderball.ply (bundled in assets/meshes or in ../shared/data/meshes)")
+
+
+def fenced_frames(app, n: int, warm: int = 2) -> list[float]:
+    ctx = app.ctx
+    for _ in range(warm):
+        app.frame()
+    out = []
+    for _ in range(n):
+        ctx.finish()
+        t0 = time.perf_counter()
+        app.frame()
+        ctx.finish()
+        out.append((time.perf_counter() - t0) * 1e3)
+    return out
+
+
+def summary(ms: list[float]) -> dict:
+    return {"median_ms": round(statistics.median(ms), 2), "min_ms": round(min(ms), 2),
+            "max_ms": round(max(ms), 2), "fps_at_median": round(1000.0 / statistics.median(ms), 1), "n": len(ms)}
+
+
+def slider_latency(app, n: int, scale: float | None = None) -> dict:
+    """Change base_color through the controller (what the colour picker calls), then time the next frame."""
+    import numpy as np
+
+    ctx = app.ctx
+    app.always_redraw = False
+    if scale is not None:
+        app.state.interactive_scale = scale
+        app.force_interactive = True
+    for _ in range(3):
+        app.frame()
+    times, shown = [], 0
+    lane = app.compositor.lanes.targets
+    for k in range(n):
+        before = lane[0].read_rgb()
+        value = (0.8, 0.2, 0.1) if k % 2 == 0 else (0.1, 0.4, 0.8)
+        ctx.finish()
+        t0 = time.perf_counter()
+        app.actions.set_param(0, "base_color", value)
+        app.frame()                      # interface, draw, present, swap
+        ctx.finish()
+        times.append((time.perf_counter() - t0) * 1e3)
+        after = lane[0].read_rgb()
+        shown += int(app.last_frame_drew == [0] and not np.array_equal(before, after))
+    app.force_interactive = False
+    return {**summary(times), "frames_until_shown": 1, "shown_in_that_frame": f"{shown}/{n}",
+            "render_scale": scale or 1.0}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--frames", type=int, default=15)
+    parser.add_argument("--config", default="bp-lambert")
+    args = parser.parse_args()
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        if shutil.which("xvfb-run"):
+            os.execvp("xvfb-run", ["xvfb-run", "-a", "-s", "-screen 0 1920x1080x24", sys.executable, *sys.argv])
+        raise SystemExit("no display and no xvfb-run")
+
+    from lookdev.scene import Scene
+    from lookdev.viewer.app import ViewerApp
+
+    scene = Scene(mesh=str(shader_ball()), environment="studio", config=args.config, width=SIZE[0],
+                  height=SIZE[1])
+    app = ViewerApp(scene, size=SIZE, vsync=False, fence_every=0, strict=True)
+    n = args.frames
+    out = {"renderer": app.renderer_name, "software_renderer": app.software,
+           "cpu_cores": os.cpu_count(), "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", "(default: all cores)"),
+           "load_average_at_start": [round(v, 2) for v in os.getloadavg()],
+           "mesh": shader_ball().name, "environment": "studio", "config": args.config,
+           "window": f"{SIZE[0]}x{SIZE[1]}",
+           "method": "finish-fenced wall clock around whole frames (glFinish; perf_counter; frame incl. swap; "
+                     f"glFinish; perf_counter), median of {n} frames after warm-up"}
+    try:
+        while app._warm_queue or app.frames < 3:       # compile the value variants first: no compile inside
+            app.frame()
+        app.always_redraw = True
+        out["one_lane"] = summary(fenced_frames(app, n))
+        ui = app.ui
+        app.ui = None
+        out["one_lane_no_interface"] = summary(fenced_frames(app, n))
+        app.ui = ui
+        app.actions.add_lane(args.config)
+        app.actions.set_choice(1, "config", "bp-oren-nayar")
+        while app._warm_queue:
+            app.frame()
+        out["two_lanes_grid"] = summary(fenced_frames(app, n))
+        app.actions.set_layout("wipe")
+        out["two_lanes_wipe"] = summary(fenced_frames(app, n))
+        app.always_redraw = False
+        out["idle_frame_two_lanes"] = summary(fenced_frames(app, n))
+        app.actions.remove_lane(1)
+        app.actions.set_layout("grid")
+        out["slider_to_screen"] = slider_latency(app, n)
+        out["slider_to_screen_while_dragging"] = slider_latency(app, n, scale=0.5)
+        # per-pass breakdown of one-lane frames, fenced per pass (these fences add their own cost)
+        app.always_redraw = True
+        app.timers.fence_every = 1
+        fenced_frames(app, n, warm=0)
+        report = app.timers.report()
+        out["one_lane_passes_fenced_ms"] = {
+            k: round(v["fenced"]["mean"], 2) for k, v in report["sections_ms"].items()
+            if v["fenced"] and (k.startswith("frame/lane0") or k in ("frame", "frame/present", "frame/interface"))}
+        if app.timers.query_trusted:
+            out["one_lane_passes_gpu_query_ms"] = {
+                k: round(v["gpu-query"]["mean"], 3) for k, v in report["sections_ms"].items() if v["gpu-query"]}
+        else:
+            out["gpu_timer_queries"] = report["warning"]
+        out["load_average_at_end"] = [round(v, 2) for v in os.getloadavg()]
+    finally:
+        app.close()
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()
