@@ -4,7 +4,7 @@
    wipe: two full-size lanes, each drawn on its side of the line), every lane redrawn every frame;
 2. the same frame without the interface, and an idle frame (nothing changed: nothing redrawn);
 3. the time from a slider change to the end of the next presented frame (swap + glFinish), checking that this
-   frame shows the new value, at full resolution and at the "while dragging" resolution (1/2);
+   frame shows the new value, at full resolution and at the "while dragging" resolutions (1/2, 1/4);
 4. the per-pass breakdown of a one-lane frame.
 
 Method, for every figure: finish-fenced wall clock. glFinish, perf_counter, the frame (events, interface,
@@ -74,7 +74,8 @@ def slider_latency(app, n: int, scale: float | None = None) -> dict:
     lane = app.compositor.lanes.targets
     for k in range(n):
         before = lane[0].read_rgb()
-        value = (0.8, 0.2, 0.1) if k % 2 == 0 else (0.1, 0.4, 0.8)
+        a, b = (0.8, 0.2, 0.1), (0.1, 0.4, 0.8)
+        value = b if app.state.lanes[0].params["base_color"] == a else a   # always a change
         ctx.finish()
         t0 = time.perf_counter()
         app.actions.set_param(0, "base_color", value)
@@ -133,7 +134,8 @@ def main() -> None:
         app.actions.remove_lane(1)
         app.actions.set_layout("grid")
         out["slider_to_screen"] = slider_latency(app, n)
-        out["slider_to_screen_while_dragging"] = slider_latency(app, n, scale=0.5)
+        out["slider_to_screen_while_dragging_half"] = slider_latency(app, n, scale=0.5)
+        out["slider_to_screen_while_dragging_quarter"] = slider_latency(app, n, scale=0.25)
         # per-pass breakdown of one-lane frames, fenced per pass (these fences add their own cost)
         app.always_redraw = True
         app.timers.fence_every = 1
