@@ -286,15 +286,15 @@ class Renderer:
             vao = self._fullscreen[program.glo] = self.ctx.vertex_array(program, [])
         return vao
 
-    def display(self, hdr_texture, fbo, size, exposure: float, tonemap: str, offset: tuple[int, int] = (0, 0),
+    def display(self, hdr_texture, fbo, size, exposure: float, tonemap: str,
                 scissor: tuple[int, int, int, int] | None = None) -> None:
-        """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one), the
-        image of `size` placed at `offset` (pixels, bottom-left origin) and limited to `scissor` (image pixels)."""
+        """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one),
+        limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given."""
         program = self._fullscreen_program("tonemap.frag", ("tonemap", tonemap), tonemap_defines(tonemap), [])
         fbo.use()
-        self.ctx.viewport = tuple(offset) + tuple(size)
+        self.ctx.viewport = (0, 0) + tuple(size)
         if scissor is not None:
-            self.ctx.scissor = (offset[0] + scissor[0], offset[1] + scissor[1], scissor[2], scissor[3])
+            self.ctx.scissor = scissor
         hdr_texture.use(_UNIT_HDR)
         program["t_hdr"].value = _UNIT_HDR
         program["u_exposure"].value = float(exposure)
@@ -303,14 +303,13 @@ class Renderer:
             self.ctx.scissor = None
 
     def draw(self, scene, fbo, size, cfg: ShaderConfig | None = None, measure: bool = False,
-             offset: tuple[int, int] = (0, 0), scissor: tuple[int, int, int, int] | None = None) -> None:
-        """The whole frame into `fbo`: the one entry point both front doors call. The viewer passes `offset`
-        (where the image of `size` goes in a bigger framebuffer: a lane of a grid) and `scissor` (the part of
-        the image to draw: one side of a wipe); headless passes neither."""
+             scissor: tuple[int, int, int, int] | None = None) -> None:
+        """The whole frame into `fbo`: the one entry point both front doors call. The viewer may pass
+        `scissor` (the part of the image to draw: one side of a wipe); headless does not."""
         hdr = self.render_hdr(scene, size, cfg, measure, scissor)
         t0 = self._fence(measure)
         with self._section("display"):
-            self.display(hdr, fbo, size, scene.params["exposure"], scene.tonemap, offset, scissor)
+            self.display(hdr, fbo, size, scene.params["exposure"], scene.tonemap, scissor)
         t1 = self._fence(measure)
         if measure:
             self.last_times.ms["display"] = (t1 - t0) * 1e3
