@@ -346,3 +346,63 @@ def test_view_command_opens_renders_and_quits():
 
     assert main(["view", "--mesh", str(small_mesh()), "--env", "none", "--size", "320x180", "--frames", "3"]) == 0
     assert main(["view", "--mesh", "no-such-mesh", "--frames", "1"]) == 2
+
+
+def test_no_display_is_a_clear_error(monkeypatch):
+    from lookdev.window import Window
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(LookdevError, match="xvfb-run"):
+        Window(64, 64)
+
+
+@pytest.mark.window
+@needs_display
+def test_mouse_and_keys_go_through_imgui_input(app, tmp_path, monkeypatch):
+    """Input events as the glfw backend delivers them: drag to orbit, wheel to zoom, drag the wipe line,
+    F12 for a screenshot, F to reset the framing."""
+    from imgui_bundle import imgui
+
+    io = imgui.get_io()
+    app.ui.show_timers = False
+    frames(app, 2)
+    cam = app.state.scene.camera
+    yaw0 = cam.yaw
+
+    def move(x, y):
+        app.window.glfw.set_cursor_pos(app.window.handle, x, y)   # the real pointer (Xvfb) ...
+        io.add_mouse_pos_event(x, y)                               # ... and the event it produces
+        app.frame()
+
+    def drag(x0, x1, y=200.0, steps=5):
+        move(x0, y)
+        io.add_mouse_button_event(0, True)
+        app.frame()
+        for i in range(1, steps + 1):
+            move(x0 + (x1 - x0) * i / steps, y)
+        frames(app, 2)                                             # hold still, then let go
+        io.add_mouse_button_event(0, False)
+        app.frame()
+
+    drag(450.0, 550.0)
+    assert cam.yaw != yaw0
+    io.add_mouse_wheel_event(0.0, 1.0)
+    app.frame()
+    assert cam.distance < 3.6
+    io.add_key_event(imgui.Key.f, True), app.frame(), io.add_key_event(imgui.Key.f, False), app.frame()
+    assert (cam.yaw, cam.distance) == (yaw0, 3.6)
+
+    app.actions.add_lane("bp-oren-nayar")
+    app.actions.set_layout("wipe")
+    app.actions.set_wipe(0.75)
+    frames(app, 2)
+    drag(0.75 * SIZE[0], 0.6 * SIZE[0])
+    # the line followed the pointer (to within one step of the drag: X delivers warped-pointer events a frame
+    # late at times), and the camera did not move
+    assert app.state.wipe == pytest.approx(0.6, abs=0.035) and cam.yaw == yaw0
+
+    monkeypatch.chdir(tmp_path)
+    io.add_key_event(imgui.Key.f12, True), app.frame(), io.add_key_event(imgui.Key.f12, False), app.frame()
+    shots = sorted(p.suffix for p in tmp_path.glob("lookdev-*"))
+    assert shots == [".exr", ".png"]
