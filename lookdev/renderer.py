@@ -116,7 +116,13 @@ class Renderer:
         self._targets: dict[tuple[int, int], tuple] = {}
         self._fullscreen = {}
         self.last_times = PassTimes()
-        self.depth_prepass = True
+        # a depth pre-pass shades each visible pixel once, at the price of a second geometry pass; with back faces
+        # culled the shader ball has little overdraw left, and on llvmpipe the pre-pass costs more than it saves
+        # (measured 95.7 against 93.1 ms a frame at 1280x720), so it is off by default
+        self.depth_prepass = False
+        # linear HDR target: RGBA half floats (relative precision 4.9e-4, range 65504) cost about half the
+        # bandwidth of float32 on a software rasteriser (benchmarks/bench_foundation.py measures both)
+        self.hdr_dtype = "f2"
         # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
         # manager wrapped around each pass; None costs nothing
         self.timer = None
@@ -146,7 +152,7 @@ class Renderer:
     def hdr_target(self, size: tuple[int, int]):
         target = self._targets.get(size)
         if target is None:
-            color = self.ctx.texture(size, 4, dtype="f4")
+            color = self.ctx.texture(size, 4, dtype=self.hdr_dtype)
             depth = self.ctx.depth_renderbuffer(size)
             target = (color, self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth), depth)
             self._targets = {size: target}  # one size at a time
@@ -172,7 +178,7 @@ class Renderer:
         `scissor` (x, y, w, h), in pixels of the image, limits the pixels drawn (and cleared); the rest of the
         target is left as it was (the viewer's wipe draws each lane on its side of the line only)."""
         cfg = self.frame_config(cfg or scene.shader_config(), scene)
-        if self.env is not None and (scene.background or cfg.has_env):
+        if self.env is not None and (scene.background or (cfg.has_env and self.reads_prefiltered(cfg))):
             self.env.prefiltered  # built (once) before any target is bound: building it binds its own targets
         color, fbo, _ = self.hdr_target(size)
         fbo.use()
@@ -217,13 +223,19 @@ class Renderer:
             self.ctx.finish()
         return time.perf_counter()
 
+    def reads_prefiltered(self, cfg: ShaderConfig) -> bool:
+        """Whether the surface program samples the prefiltered chain (specular IBL); without it, and without a
+        background, the chain is never built."""
+        return "t_env_prefiltered" in self.surface_program(cfg)
+
     def _bind_environment(self, program, cfg_bands: int | None, values) -> None:
-        pre = self.env.prefiltered
-        pre.chain.use(_UNIT_ENV)
-        for name, value in (("t_env_prefiltered", _UNIT_ENV), ("u_env_p0", pre.layout.p0),
-                            ("u_env_max_lod", pre.layout.max_lod)):
-            if name in program:
-                program[name].value = value
+        if "t_env_prefiltered" in program:
+            pre = self.env.prefiltered
+            pre.chain.use(_UNIT_ENV)
+            for name, value in (("t_env_prefiltered", _UNIT_ENV), ("u_env_p0", pre.layout.p0),
+                                ("u_env_max_lod", pre.layout.max_lod)):
+                if name in program:
+                    program[name].value = value
         if cfg_bands and "u_sh" in program:
             from . import sh
 
