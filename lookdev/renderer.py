@@ -27,7 +27,7 @@ from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR = 0, 1, 2
+_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION = 0, 1, 2, 3, 4
 
 
 class EnvironmentResources:
@@ -116,10 +116,6 @@ class Renderer:
         self._targets: dict[tuple[int, int], tuple] = {}
         self._fullscreen = {}
         self.last_times = PassTimes()
-        # a depth pre-pass shades each visible pixel once, at the price of a second geometry pass; with back faces
-        # culled the shader ball has little overdraw left, and on llvmpipe the pre-pass costs more than it saves
-        # (measured 95.7 against 93.1 ms a frame at 1280x720), so it is off by default
-        self.depth_prepass = False
         # linear HDR target: RGBA half floats (relative precision 4.9e-4, range 65504) cost about half the
         # bandwidth of float32 on a software rasteriser (benchmarks/bench_foundation.py measures both)
         self.hdr_dtype = "f2"
@@ -150,11 +146,26 @@ class Renderer:
         return self._ambient_brdf
 
     def hdr_target(self, size: tuple[int, int]):
+        """(colour, HDR framebuffer, depth) of `size`; the G-buffer shares the depth buffer (`gbuffer`)."""
+        return self._frame_targets(size)[:3]
+
+    def gbuffer(self, size: tuple[int, int]):
+        """(normal texture, position texture, framebuffer) of the geometry pass, float32 world space."""
+        return self._frame_targets(size)[3:]
+
+    def _frame_targets(self, size: tuple[int, int]):
         target = self._targets.get(size)
         if target is None:
-            color = self.ctx.texture(size, 4, dtype=self.hdr_dtype)
-            depth = self.ctx.depth_renderbuffer(size)
-            target = (color, self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth), depth)
+            ctx = self.ctx
+            color = ctx.texture(size, 4, dtype=self.hdr_dtype)
+            depth = ctx.depth_renderbuffer(size)
+            normal = ctx.texture(size, 4, dtype="f4")
+            position = ctx.texture(size, 4, dtype="f4")
+            target = (color, ctx.framebuffer(color_attachments=[color], depth_attachment=depth), depth,
+                      normal, position, ctx.framebuffer(color_attachments=[normal, position], depth_attachment=depth))
+            for old in self._targets.values():
+                for item in old:
+                    item.release()
             self._targets = {size: target}  # one size at a time
         return target
 
@@ -163,8 +174,13 @@ class Renderer:
         return cfg.specialise(has_env=self.env is not None, light_count=len(scene.lights),
                               params=scene.params.values)
 
+    @staticmethod
+    def surface_key(cfg: ShaderConfig) -> tuple:
+        """The program cache key of a configuration's surface program."""
+        return ("fullscreen.vert", "surface.frag", cfg.key())
+
     def surface_program(self, cfg: ShaderConfig):
-        return self.programs.get("surface.vert", "surface.frag", cfg.key(), cfg.defines(),
+        return self.programs.get("fullscreen.vert", "surface.frag", cfg.key(), cfg.defines(),
                                  uniform_declarations(used_param_decls(cfg)))
 
     def _fullscreen_program(self, fragment: str, key: tuple, defines: dict, decls):
@@ -195,7 +211,9 @@ class Renderer:
         fbo.clear(*((0.0, 0.0, 0.0) if show_env else NO_ENV_BACKGROUND), 1.0, depth=1.0)
         with self._section("surface"):
             if self.mesh is not None:
-                self._draw_surface(cfg, scene, view_proj, values)
+                self._draw_gbuffer(scene, view_proj, size)
+                fbo.use()
+                self._draw_surface(cfg, scene, values, size)
         t1 = self._fence(measure)
         times["surface"] = (t1 - t0) * 1e3
         with self._section("background"):
@@ -255,11 +273,33 @@ class Renderer:
         self.ctx.depth_func = "<"
         self.ctx.disable(moderngl.DEPTH_TEST)
 
-    def _draw_surface(self, cfg, scene, view_proj, values) -> None:
-        program = self.surface_program(cfg)
-        write_uniforms(program, used_param_decls(cfg), values)
+    def _draw_gbuffer(self, scene, view_proj, size) -> None:
+        """Geometry pass: depth, normal and position of the visible surface. Back faces are culled unless the
+        scene is two-sided (culling saves about 40% of the shader ball's geometry cost on llvmpipe)."""
+        _, _, fbo = self.gbuffer(size)
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
+        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer",), {}, [])
         program["u_model"].value = gl_matrix(self.mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        if not scene.two_sided:
+            self.ctx.enable(moderngl.CULL_FACE)
+        self.mesh.vao(program).render(moderngl.TRIANGLES)
+        self.ctx.disable(moderngl.CULL_FACE)
+        self.ctx.disable(moderngl.DEPTH_TEST)
+
+    def _draw_surface(self, cfg, scene, values, size) -> None:
+        """Shading pass: the material once per covered pixel. The full-screen triangle lies on the far plane, so
+        the depth test `>` passes exactly where the geometry pass stored a nearer depth."""
+        program = self.surface_program(cfg)
+        write_uniforms(program, used_param_decls(cfg), values)
+        normal, position, _ = self.gbuffer(size)
+        for unit, name, tex in ((_UNIT_NORMAL, "t_gbuffer_normal", normal),
+                                (_UNIT_POSITION, "t_gbuffer_position", position)):
+            if name in program:
+                tex.use(unit)
+                program[name].value = unit
         if "u_camera_pos" in program:
             program["u_camera_pos"].value = tuple(scene.camera.eye())
         if cfg.light_count:
@@ -271,26 +311,12 @@ class Renderer:
                 self.ambient_brdf_texture().use(_UNIT_BRDF)
                 program["t_ambient_brdf"].value = _UNIT_BRDF
         self.ctx.enable(moderngl.DEPTH_TEST)
-        if not scene.two_sided:
-            self.ctx.enable(moderngl.CULL_FACE)   # about 40% of the geometry cost of the shader ball on llvmpipe
-        if self.depth_prepass:
-            self._draw_depth(view_proj)
-            self.ctx.depth_func = "<="
-        self.mesh.vao(program).render(moderngl.TRIANGLES)
+        self.ctx.depth_func = ">"
+        self.ctx.fbo.depth_mask = False
+        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+        self.ctx.fbo.depth_mask = True
         self.ctx.depth_func = "<"
         self.ctx.disable(moderngl.DEPTH_TEST)
-        self.ctx.disable(moderngl.CULL_FACE)
-
-    def _draw_depth(self, view_proj) -> None:
-        """Lay down the mesh's depth with colour writes off; the shading pass then tests `<=` against it and
-        shades each visible pixel once, whatever the overdraw of the mesh (the shader ball has inner shells)."""
-        program = self.programs.get("surface.vert", "depth_only.frag", ("depth",), {}, [])
-        program["u_model"].value = gl_matrix(self.mesh.model)
-        program["u_view_proj"].value = gl_matrix(view_proj)
-        fbo = self.ctx.fbo
-        fbo.color_mask = (False, False, False, False)
-        self.mesh.vao(program).render(moderngl.TRIANGLES)
-        fbo.color_mask = (True, True, True, True)
 
     def _fullscreen_vao(self, program):
         vao = self._fullscreen.get(program.glo)

@@ -1,10 +1,12 @@
 #version 450 core
-// Surface pass: direct lights plus image-based lighting, in linear HDR radiance.
-// Which terms exist is decided by the configuration's defines (lookdev/config.py), never by a uniform.
+// Surface pass: direct lights plus image-based lighting, in linear HDR radiance, once per covered pixel from the
+// G-buffer the geometry pass wrote (gbuffer.frag); the renderer depth-tests this full-screen triangle so pixels
+// the mesh leaves uncovered are skipped. Which terms exist is decided by the configuration's defines
+// (lookdev/config.py), never by a uniform.
 #include "material/material.glsl"
 
-in vec3 v_position;
-in vec3 v_normal;
+uniform sampler2D t_gbuffer_normal;
+uniform sampler2D t_gbuffer_position;
 out vec4 o_color;
 
 uniform vec3 u_camera_pos;
@@ -14,10 +16,10 @@ uniform float u_light_weight[LIGHT_COUNT]; // per-light multiplier on light_inte
 #endif
 
 void main() {
-    vec3 N = normalize(v_normal);
-    // Two-sided shading: open meshes show their inside; shade back faces with the flipped normal.
-    if (!gl_FrontFacing) N = -N;
-    vec3 E = normalize(u_camera_pos - v_position);
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    vec3 N = texelFetch(t_gbuffer_normal, pixel, 0).xyz;
+    vec3 position = texelFetch(t_gbuffer_position, pixel, 0).xyz;
+    vec3 E = normalize(u_camera_pos - position);
     vec3 radiance = vec3(0.0);
 #if DEBUG_MODE == DEBUG_NORMAL
     o_color = vec4(N * 0.5 + 0.5, 1.0);

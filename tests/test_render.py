@@ -98,7 +98,7 @@ def test_default_scene_from_the_command_line(tmp_path):
     assert timings["frame_ms"]["surface"] > 0 and "finish-fenced" in timings["method"]
 
 
-def test_depth_prepass_and_culling_do_not_change_the_image(gl_ctx):
+def test_culling_does_not_change_the_shader_ball(gl_ctx):
     from lookdev.headless import load_scene_assets
     from lookdev.renderer import Renderer
 
@@ -106,9 +106,8 @@ def test_depth_prepass_and_culling_do_not_change_the_image(gl_ctx):
     scene = small_scene(config="layered-bp-lambert")
     load_scene_assets(r, scene)
     images = []
-    for prepass, two_sided in ((False, False), (True, False), (False, True)):
-        r.depth_prepass, scene.two_sided = prepass, two_sided
+    for two_sided in (False, True):
+        scene.two_sided = two_sided
         r.render_hdr(scene, (scene.width, scene.height))
         images.append(r.read_hdr((scene.width, scene.height)))
-    np.testing.assert_array_equal(images[0], images[1])
-    np.testing.assert_allclose(images[0], images[2], atol=1e-6)   # the shader ball shows no back face
+    np.testing.assert_array_equal(images[0], images[1])   # the shader ball shows no back face

@@ -182,7 +182,7 @@ class ViewerApp:
         programs = self.renderer.programs
         while self._warm_queue:
             cfg = self._warm_queue.pop(0)
-            key = ("surface.vert", "surface.frag", cfg.key())
+            key = self.renderer.surface_key(cfg)
             if key in programs.programs or key in programs.never_built:
                 continue
             try:
