@@ -114,6 +114,7 @@ class Renderer:
         self.env: EnvironmentResources | None = None
         self._ambient_brdf = None
         self._targets: dict[tuple[int, int], tuple] = {}
+        self._gbuffer_key = None
         self._fullscreen = {}
         self.last_times = PassTimes()
         # linear HDR target: RGBA half floats (relative precision 4.9e-4, range 65504) cost about half the
@@ -125,6 +126,7 @@ class Renderer:
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
+        self._gbuffer_key = None
         if self.mesh is not None:
             self.mesh.release()
         self.mesh = MeshBuffers(self.ctx, mesh)
@@ -167,6 +169,7 @@ class Renderer:
                 for item in old:
                     item.release()
             self._targets = {size: target}  # one size at a time
+            self._gbuffer_key = None
         return target
 
     # -- configuration ----------------------------------------------------------------------------------
@@ -208,10 +211,17 @@ class Renderer:
         # the surface goes first and the background after it, depth-tested at the far plane, so the environment
         # lookup runs only for the pixels the mesh leaves uncovered
         show_env = self.env is not None and scene.background
-        fbo.clear(*((0.0, 0.0, 0.0) if show_env else NO_ENV_BACKGROUND), 1.0, depth=1.0)
+        clear = (0.0, 0.0, 0.0) if show_env else NO_ENV_BACKGROUND
+        if self.mesh is None:
+            fbo.clear(*clear, 1.0, depth=1.0)
+            self._gbuffer_key = None
+        else:
+            fbo.depth_mask = False            # the depth buffer belongs to the G-buffer: clear colour only
+            fbo.clear(*clear, 1.0)
+            fbo.depth_mask = True
         with self._section("surface"):
             if self.mesh is not None:
-                self._draw_gbuffer(scene, view_proj, size)
+                self._draw_gbuffer(scene, view_proj, size, scissor)
                 fbo.use()
                 self._draw_surface(cfg, scene, values, size)
         t1 = self._fence(measure)
@@ -273,9 +283,16 @@ class Renderer:
         self.ctx.depth_func = "<"
         self.ctx.disable(moderngl.DEPTH_TEST)
 
-    def _draw_gbuffer(self, scene, view_proj, size) -> None:
+    def _draw_gbuffer(self, scene, view_proj, size, scissor) -> None:
         """Geometry pass: depth, normal and position of the visible surface. Back faces are culled unless the
-        scene is two-sided (culling saves about 40% of the shader ball's geometry cost on llvmpipe)."""
+        scene is two-sided (culling saves about 40% of the shader ball's geometry cost on llvmpipe).
+
+        Skipped when nothing it depends on changed since the last frame (same mesh, camera, size, culling and
+        scissor): comparison lanes and value edits reuse the G-buffer and pay for shading only."""
+        key = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided, scissor)
+        if key == self._gbuffer_key:
+            return
+        self._gbuffer_key = key
         _, _, fbo = self.gbuffer(size)
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target

@@ -1,5 +1,6 @@
 """Values never recompile; a structural change selects a cached program, compiling it once."""
 
+import numpy as np
 import pytest
 
 from lookdev.environment import Environment
@@ -59,3 +60,26 @@ def test_environment_work_is_done_once(gl_ctx):
         scene.params.set("env_rotation", rotation)
         r.render_hdr(scene, SIZE)
     assert r.env.sh_projections == 1 and r.env.is_prefiltered
+
+
+def test_gbuffer_reuse_matches_a_fresh_render(gl_ctx):
+    from lookdev.renderer import Renderer
+
+    def fresh(scene):
+        r = Renderer(gl_ctx)
+        r.set_mesh(sphere(3))
+        r.set_environment(Environment.constant(0.5))
+        r.render_hdr(scene, SIZE)
+        return r.read_hdr(SIZE)
+
+    r = Renderer(gl_ctx)
+    r.set_mesh(sphere(3))
+    r.set_environment(Environment.constant(0.5))
+    scene = Scene(lights=[Light((0, 1, 1))], width=SIZE[0], height=SIZE[1])
+    r.render_hdr(scene, SIZE)
+    scene.params.set("base_color", (0.2, 0.4, 0.9))   # a value change: the G-buffer is reused
+    r.render_hdr(scene, SIZE)
+    np.testing.assert_array_equal(r.read_hdr(SIZE), fresh(scene))
+    scene.camera.yaw, scene.camera.distance = 40.0, 2.5   # a camera change: the G-buffer is redrawn
+    r.render_hdr(scene, SIZE)
+    np.testing.assert_array_equal(r.read_hdr(SIZE), fresh(scene))
