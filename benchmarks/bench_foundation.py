@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -60,16 +61,26 @@ def bench_frame(repeat: int, config: str) -> dict:
     fbo = ctx.framebuffer(color_attachments=[tex])
     renderer.draw(scene, fbo, size)
     ctx.finish()
-    frames, passes = [], []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        renderer.draw(scene, fbo, size)
-        ctx.finish()
-        frames.append((time.perf_counter() - t0) * 1e3)
+
+    def frames(step_yaw: float) -> list[float]:
+        out = []
+        for _ in range(repeat):
+            scene.camera.yaw += step_yaw
+            t0 = time.perf_counter()
+            renderer.draw(scene, fbo, size)
+            ctx.finish()
+            out.append((time.perf_counter() - t0) * 1e3)
+        return out
+
+    static = frames(0.0)      # nothing moved: the G-buffer is reused (a slider drag)
+    orbit = frames(0.5)       # the camera orbits: every pass runs (a turntable)
     renderer.draw(scene, fbo, size, measure=True)
-    return {"config": config, "renderer": renderer_string(ctx), "frame_ms_median": statistics.median(frames),
-            "frame_ms_min": min(frames), "passes_ms": renderer.last_times.ms,
-            "method": "wall clock around draw + glFinish"}
+    return {"config": config, "renderer": renderer_string(ctx),
+            "frame_ms_median_static": statistics.median(static), "frame_ms_median_orbit": statistics.median(orbit),
+            "frame_ms_min_orbit": min(orbit), "passes_ms": renderer.last_times.ms,
+            "method": "wall clock around one whole frame + glFinish; passes_ms fences every pass (on llvmpipe each "
+                      "fence adds a fixed flush cost, so the passes sum to more than a frame)",
+            "load_average": os.getloadavg()}
 
 
 def bench_process(repeat: int, extra: list[str]) -> float:
