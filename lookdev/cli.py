@@ -194,6 +194,18 @@ def cmd_info(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from .report import report_command
+
+    return report_command(args)
+
+
+def cmd_stress(args) -> int:
+    from .report import stress_command
+
+    return stress_command(args)
+
+
 def _save_npy_atomic(path: Path, array: np.ndarray) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", suffix=".npy.tmp")
     try:
@@ -271,6 +283,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("info", help="print versions and the GL renderer")
     p.set_defaults(func=cmd_info)
+
+    from .report import add_report_arguments, add_stress_arguments
+
+    p = sub.add_parser("report", help="error against run time of every approximation, the paper's cost targets, "
+                                      "and the saving of leaving out unused features (JSON, Markdown, PNG plot)")
+    add_report_arguments(p)
+    p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("stress", help="stiff and extreme cases over every configuration, GPU and numpy, and "
+                                      "white furnaces; exits 1 if a shipped configuration has a problem")
+    add_stress_arguments(p)
+    p.set_defaults(func=cmd_stress)
     return parser
 
 

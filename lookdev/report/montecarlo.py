@@ -1,0 +1,541 @@
+"""Monte Carlo ground truth for image-based lighting: the real environment integrated with a configuration's full
+direct-light BRDF, on the GPU, for a list of shading points (normal N, eye vector E).
+
+    L_o(E) = integral over the sphere of L_env(w) f_r(w, E) (N.w) dw
+
+`material_direct` is the project's own GLSL (shaders/material/material.glsl: Eq 1, the Oren-Nayar family
+Eq 10-25, FON, EON, the layered assembly with Eq 2-5), so the reference uses exactly the BRDF the renderer uses
+for a directional light; what it does *not* use is any IBL approximation (SH, Eq 26-29, AmbientBRDF,
+prefiltering, Eq 6-9).
+
+Estimator (unbiased):  c E(N) + mean over samples of [material_direct(N, L, E) - c (N.L)+] L_env(L) / p(L)
+  * Control variate: c (N.L)+ L_env(w), c per point = the configuration's diffuse part at L = N (the numpy twin,
+    `lookdev.shading.model.direct` in DEBUG_MODE diffuse), whose integral c E(N) is exact: E(N) is the
+    clamped-cosine irradiance of the piecewise-constant environment, sum over texels of L_t max(N.V_t, 0) with
+    V_t = integral of w over the texel (closed form per latlong cell). That is exact for every texel wholly
+    above or below the horizon of N; the few the horizon cuts contribute an error below 1e-4 of E. For Lambert
+    the residual vanishes (zero variance); for the Oren-Nayar family and the layered bottom it is the small
+    departure from c (N.L).
+  * One-sample multiple importance sampling with the balance heuristic (Veach 1997, section 9.2.4): L is drawn
+    from the mixture p = sum_t c_t p_t of the environment's luminance (latlong CDF: a texel with probability
+    proportional to luminance x exact solid angle, then uniform in solid angle inside it, so
+    p_env(w) = Y(w) / sum(Y Omega)), the cosine lobe around N (always present: p > 0 wherever N.L > 0) and up
+    to two normalised Blinn-Phong half-vector lobes (p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h)) for the
+    specular and the coat.
+  * Randomised quasi-Monte Carlo: Roberts' 5-d Kronecker sequence in 32-bit fixed point, Cranley-Patterson
+    rotated by the pcg4d hash (Jarzynski and Olano 2020) of (point, batch seed). Each batch is an independent
+    unbiased estimate; two configurations integrated with the same seeds see the same sample directions
+    (common random numbers: their difference has far less noise than either).
+
+The environment is piecewise constant per texel (NEAREST lookup, float32, docs/conventions.md latlong mapping),
+the radiance the renderer's SH projection also integrates exactly.
+
+Noise: the standard error of each point is the spread of its batch means / sqrt(batches); the image noise level
+is RMS(stderr) / RMS(mean) (`MCResult.noise_rms_rel`). `integrate_converged` adds batches until that level is
+reached (or the sample budget is spent) and says which.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import moderngl
+import numpy as np
+
+from .. import SHADER_DIR
+from ..config import ShaderConfig, used_param_decls
+from ..environment import LUMINANCE, Environment
+from ..errors import ShaderError
+from ..latlong import texel_solid_angles
+from ..shaderlib import preprocess, uniform_declarations
+from ..uniforms import write_uniforms
+
+PACK_WIDTH = 512
+_UNIT0 = 8  # texture units below this belong to the renderer
+
+MC_FRAG = r"""#version 450 core
+// Monte Carlo IBL ground truth (lookdev/report/montecarlo.py): one-sample MIS over environment luminance,
+// cosine and Blinn-Phong lobes; estimator L_env(L) material_direct(N, L, E) / p(L). latlong.glsl comes first:
+// material.glsl includes it inside `#if HAS_ENV`, and every file is included once.
+#include "latlong.glsl"
+#include "material/material.glsl"
+
+uniform sampler2D t_mc_normal;       // packed points: N
+uniform sampler2D t_mc_eye;          // packed points: E
+uniform sampler2D t_mc_control;      // packed points: control-variate coefficient c (RGB)
+uniform sampler2D t_mc_env;          // radiance, texel (i, j) = image column i, row j (row 0 = top)
+uniform sampler2D t_mc_env_pdf;      // solid-angle pdf of luminance sampling, per texel
+uniform sampler2D t_mc_marginal;     // (H + 1) x 1 CDF over rows
+uniform sampler2D t_mc_conditional;  // (W + 1) x H CDF over columns, per row
+uniform int u_mc_count;
+uniform int u_mc_width;
+uniform int u_mc_samples;
+uniform uint u_mc_seed;
+uniform vec4 u_mc_weights;           // mixture weights: environment, cosine, lobe A, lobe B
+uniform vec2 u_mc_lobe_s;            // Blinn-Phong powers of lobes A and B
+out vec4 o_color;
+
+const float MC_PI = 3.14159265358979;
+// frac(phi_5^-i) * 2^32, i = 1..5 (phi_5 = 1.1673039782614187, the real root of x^6 = x + 1): Roberts' R_5 sequence
+const uvec4 MC_ALPHA_A = uvec4(3679390609u, 3152041523u, 2700274805u, 2313257605u);
+const uint MC_ALPHA_B = 1981709690u;
+
+// pcg4d (Jarzynski and Olano 2020, "Hash Functions for GPU Rendering")
+uvec4 mc_pcg4d(uvec4 v) {
+    v = v * 1664525u + 1013904223u;
+    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
+    v ^= v >> 16u;
+    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
+    return v;
+}
+
+vec4 mc_uniform4(uvec4 v) {
+    return vec4(mc_pcg4d(v) >> 8u) * (1.0 / 16777216.0);   // [0, 1), 24 bits
+}
+
+// orthonormal basis around n (Duff et al. 2017, "Building an Orthonormal Basis, Revisited")
+void mc_basis(vec3 n, out vec3 t, out vec3 b) {
+    float s = n.z >= 0.0 ? 1.0 : -1.0;
+    float a = -1.0 / (s + n.z);
+    float c = n.x * n.y * a;
+    t = vec3(1.0 + s * n.x * n.x * a, s * c, -s * n.x);
+    b = vec3(c, s + n.y * n.y * a, -n.y);
+}
+
+// largest k in [0, n) with cdf[k] <= u, for a CDF of n + 1 entries from 0 to 1 (u < 1): a zero-weight entry is
+// never returned
+int mc_search(sampler2D cdf, int row, int n, float u) {
+    int lo = 0, hi = n;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (texelFetch(cdf, ivec2(mid, row), 0).r <= u) lo = mid; else hi = mid;
+    }
+    return lo;
+}
+
+ivec2 mc_texel(vec3 d) {
+    ivec2 size = textureSize(t_mc_env, 0);
+    vec2 uv = latlong_uv(d);
+    int i = int(floor(uv.x * float(size.x)));
+    i = ((i % size.x) + size.x) % size.x;
+    int j = clamp(int(floor(uv.y * float(size.y))), 0, size.y - 1);
+    return ivec2(i, j);
+}
+
+vec3 mc_sample_env(vec4 u) {
+    ivec2 size = textureSize(t_mc_env, 0);
+    int j = mc_search(t_mc_marginal, 0, size.y, u.x);
+    int i = mc_search(t_mc_conditional, j, size.x, u.y);
+    float c0 = cos(MC_PI * float(j) / float(size.y));
+    float c1 = cos(MC_PI * float(j + 1) / float(size.y));
+    float ct = mix(c0, c1, u.z);
+    float st = sqrt(max(1.0 - ct * ct, 0.0));
+    float phi = 2.0 * MC_PI * ((float(i) + u.w) / float(size.x) - 0.5);
+    return vec3(st * sin(phi), ct, -st * cos(phi));
+}
+
+vec3 mc_sample_cos(vec3 N, vec2 u) {
+    vec3 t, b;
+    mc_basis(N, t, b);
+    float r = sqrt(u.x), phi = 2.0 * MC_PI * u.y;
+    return r * cos(phi) * t + r * sin(phi) * b + sqrt(max(1.0 - u.x, 0.0)) * N;
+}
+
+vec3 mc_sample_lobe(vec3 N, vec3 E, vec2 u, float s) {
+    vec3 t, b;
+    mc_basis(N, t, b);
+    float ch = exp2(log2(max(u.x, 1e-30)) / (s + 1.0));
+    float sh = sqrt(max(1.0 - ch * ch, 0.0));
+    float phi = 2.0 * MC_PI * u.y;
+    vec3 h = sh * cos(phi) * t + sh * sin(phi) * b + ch * N;
+    return 2.0 * dot(E, h) * h - E;
+}
+
+float mc_pdf_lobe(vec3 N, vec3 E, vec3 L, float s) {
+    vec3 h = L + E;
+    float len = length(h);
+    if (len < 1e-6) return 0.0;
+    h /= len;
+    float nh = dot(N, h), eh = dot(E, h);
+    if (nh <= 0.0 || eh <= 1e-7) return 0.0;
+    return (s + 1.0) / (2.0 * MC_PI) * exp2(s * log2(nh)) / (4.0 * eh);
+}
+
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    int index = p.y * u_mc_width + p.x;
+    if (index >= u_mc_count) { o_color = vec4(0.0); return; }
+    vec3 N = normalize(texelFetch(t_mc_normal, p, 0).xyz);
+    vec3 E = normalize(texelFetch(t_mc_eye, p, 0).xyz);
+    vec3 c = texelFetch(t_mc_control, p, 0).rgb;
+    vec4 w = u_mc_weights;
+    vec3 cw = vec3(w.x, w.x + w.y, w.x + w.y + w.z);
+    vec3 sum = vec3(0.0);
+    // randomised quasi-Monte Carlo: a 5-d Kronecker sequence (Roberts 2018, alpha_i = phi_5^-i) in 32-bit fixed
+    // point, Cranley-Patterson rotated by a hash of (point, batch seed); each batch is an independent estimate
+    uvec4 shift_a = mc_pcg4d(uvec4(uint(index), u_mc_seed, 0x9e3779b9u, 0x85ebca6bu));
+    uvec4 shift_b = mc_pcg4d(uvec4(uint(index), u_mc_seed, 0xc2b2ae35u, 0x27d4eb2fu));
+    for (int k = 0; k < u_mc_samples; ++k) {
+        uint kk = uint(k);
+        vec4 a = vec4((shift_a + kk * MC_ALPHA_A) >> 8u) * (1.0 / 16777216.0);
+        vec4 b = vec4(uvec4(shift_b.x + kk * MC_ALPHA_B, (shift_a.yzw + kk * MC_ALPHA_A.yzw)) >> 8u)
+               * (1.0 / 16777216.0);
+        vec3 L;
+        if (a.x < cw.x) L = mc_sample_env(b);
+        else if (a.x < cw.y) L = mc_sample_cos(N, b.xy);
+        else if (a.x < cw.z) L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
+        else L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.y);
+        if (dot(N, L) <= 0.0) continue;
+        float pdf = w.y * max(dot(N, L), 0.0) / MC_PI;
+        if (w.x > 0.0) pdf += w.x * texelFetch(t_mc_env_pdf, mc_texel(L), 0).r;
+        if (w.z > 0.0) pdf += w.z * mc_pdf_lobe(N, E, L, u_mc_lobe_s.x);
+        if (w.w > 0.0) pdf += w.w * mc_pdf_lobe(N, E, L, u_mc_lobe_s.y);
+        if (pdf <= 0.0) continue;
+        // control variate c (N.L)+ L_env, whose integral c E(N) is added on the CPU
+        vec3 f = material_direct(N, L, E) - c * max(dot(N, L), 0.0);
+        sum += f * texelFetch(t_mc_env, mc_texel(L), 0).rgb / pdf;
+    }
+    o_color = vec4(sum / float(u_mc_samples), 1.0);
+}
+"""
+
+
+@dataclass(frozen=True)
+class Techniques:
+    """Mixture weights of the sampling techniques (normalised on use) and the two Blinn-Phong lobe powers."""
+
+    env: float = 0.5
+    cosine: float = 0.5
+    lobe: float = 0.0
+    coat: float = 0.0
+    lobe_s: float = 64.0
+    coat_s: float = 1000.0
+
+    def weights(self) -> tuple[float, float, float, float]:
+        w = np.array([self.env, self.cosine, self.lobe, self.coat], dtype=np.float64)
+        if w[1] <= 0.0:
+            raise ValueError("the cosine technique must have a positive weight (it keeps p > 0 where N.L > 0)")
+        w = w / w.sum()
+        return tuple(float(x) for x in w)
+
+    def describe(self) -> str:
+        e, c, a, b = self.weights()
+        parts = [f"env luminance {e:.2f}", f"cosine {c:.2f}"]
+        if a:
+            parts.append(f"Blinn-Phong s={self.lobe_s:g} {a:.2f}")
+        if b:
+            parts.append(f"Blinn-Phong s={self.coat_s:g} {b:.2f}")
+        return ", ".join(parts)
+
+
+def techniques_for(cfg: ShaderConfig, params: dict) -> Techniques:
+    """Mixture for a configuration: environment + cosine always; the specular lobe(s) where the program has them."""
+    lobe = cfg.has_specular and cfg.debug_view != "diffuse" and not (cfg.layered and cfg.layer_solo == "top")
+    coat = cfg.layered and cfg.layer_solo != "bottom" and cfg.debug_view != "diffuse"
+    return Techniques(env=0.5, cosine=0.2 if (lobe or coat) else 0.5, lobe=0.3 if lobe else 0.0,
+                      coat=0.3 if coat else 0.0, lobe_s=float(params.get("shininess", 64.0)),
+                      coat_s=float(params.get("coat_shininess", 1000.0)))
+
+
+@dataclass
+class MCResult:
+    mean: np.ndarray        # (P, 3) float64
+    batches: np.ndarray     # (B, P, 3) float64 batch estimates
+    samples: int            # per point, in all
+    seconds: float
+    techniques: str
+
+    @property
+    def stderr(self) -> np.ndarray:
+        b = len(self.batches)
+        return np.std(self.batches, axis=0, ddof=1) / np.sqrt(b) if b > 1 else np.full_like(self.mean, np.inf)
+
+    @property
+    def noise_rms_rel(self) -> float:
+        """RMS of the per-point standard error over the RMS of the estimate (the image noise level)."""
+        return float(np.sqrt(np.mean(self.stderr ** 2)) / max(np.sqrt(np.mean(self.mean ** 2)), 1e-30))
+
+
+def difference_noise(a: MCResult, b: MCResult) -> float:
+    """Standard error of a - b (same seeds: common random numbers), relative to RMS(b), by batch means."""
+    d = a.batches - b.batches
+    se = np.std(d, axis=0, ddof=1) / np.sqrt(len(d))
+    return float(np.sqrt(np.mean(se ** 2)) / max(np.sqrt(np.mean(b.mean ** 2)), 1e-30))
+
+
+def cell_vectors(h: int, w: int) -> np.ndarray:
+    """V_t = integral of w dw over each latlong texel (docs/conventions.md mapping), (h, w, 3) float64:
+    with theta in [t0, t1], phi in [p0, p1] and w = (sin t sin p, cos t, -sin t cos p), dw = sin t dt dp,
+    V = (S (cos p0 - cos p1), (sin^2 t1 - sin^2 t0)/2 (p1 - p0), -S (sin p1 - sin p0)),
+    S = (t1 - t0)/2 - (sin 2t1 - sin 2t0)/4."""
+    t = np.pi * np.arange(h + 1) / h
+    p = 2.0 * np.pi * (np.arange(w + 1) / w - 0.5)
+    s2 = (t[1:] - t[:-1]) / 2.0 - (np.sin(2 * t[1:]) - np.sin(2 * t[:-1])) / 4.0
+    sy = (np.sin(t[1:]) ** 2 - np.sin(t[:-1]) ** 2) / 2.0
+    cp, sp = np.cos(p), np.sin(p)
+    out = np.empty((h, w, 3))
+    out[..., 0] = s2[:, None] * (cp[:-1] - cp[1:])[None, :]
+    out[..., 1] = sy[:, None] * (p[1:] - p[:-1])[None, :]
+    out[..., 2] = -s2[:, None] * (sp[1:] - sp[:-1])[None, :]
+    return out
+
+
+class _IrradianceBlocks:
+    """E(N) = sum_t L_t max(N.V_t, 0) over every texel, by blocks of texels: a block wholly above the horizon of N
+    adds N.M_B with M_B = sum_t V_t L_t^T (3x3), one wholly below adds nothing, and only the blocks the horizon
+    crosses are summed texel by texel. A block is classified with a bounding cone (centre, half-angle from its
+    boundary points, plus a margin), so the result is the texel sum itself, not an approximation of it."""
+
+    def __init__(self, radiance: np.ndarray, block: int = 16):
+        h, w, _ = radiance.shape
+        vectors = cell_vectors(h, w)
+        rows = [(a, min(a + block, h)) for a in range(0, h, block)]
+        cols = [(a, min(a + block, w)) for a in range(0, w, block)]
+        self.v, self.l, self.m, centres, radii = [], [], [], [], []
+        for r0, r1 in rows:
+            t = np.linspace(np.pi * r0 / h, np.pi * r1 / h, 9)
+            for c0, c1 in cols:
+                v = vectors[r0:r1, c0:c1].reshape(-1, 3)
+                l = radiance[r0:r1, c0:c1].reshape(-1, 3).astype(np.float64)
+                p = 2.0 * np.pi * (np.linspace(c0 / w, c1 / w, 9) - 0.5)
+                tt, pp = np.meshgrid(t, p, indexing="ij")
+                edge = np.stack([np.sin(tt) * np.sin(pp), np.cos(tt), -np.sin(tt) * np.cos(pp)], -1).reshape(-1, 3)
+                centre = v.sum(axis=0)
+                centre = centre / max(np.linalg.norm(centre), 1e-30)
+                # boundary points sampled at 1/8 of the block side: the margin covers the arcs between them
+                radius = np.arccos(np.clip(edge @ centre, -1.0, 1.0)).max() + 2.0 * np.pi / min(h, 2 * w) + 1e-3
+                self.v.append(v.astype(np.float64))
+                self.l.append(l)
+                self.m.append(v.T @ l)
+                centres.append(centre)
+                radii.append(radius)
+        self.centres = np.array(centres)
+        self.sin_r = np.sin(np.minimum(np.array(radii), np.pi / 2))
+        self.m_all = np.stack(self.m)                   # (B, 3, 3)
+
+    def irradiance(self, normals: np.ndarray) -> np.ndarray:
+        n = np.asarray(normals, np.float64)
+        cos_c = n @ self.centres.T                      # (P, B)
+        above = cos_c >= self.sin_r[None, :]
+        cross = ~above & (cos_c > -self.sin_r[None, :])
+        out = np.einsum("pb,pbc->pc", above.astype(np.float64), np.einsum("pi,bic->pbc", n, self.m_all))
+        for b in np.flatnonzero(cross.any(axis=0)):
+            idx = np.flatnonzero(cross[:, b])
+            cos = n[idx] @ self.v[b].T
+            out[idx] += np.maximum(cos, 0.0) @ self.l[b]
+        return out
+
+
+class EnvironmentSampler:
+    """GPU textures of one environment for `MonteCarlo`: radiance, luminance pdf and the two CDFs; and the
+    clamped-cosine irradiance E(N) of the control variate."""
+
+    def __init__(self, ctx, env: Environment):
+        rad = np.asarray(env.radiance, dtype=np.float64)
+        h, w, _ = rad.shape
+        lum = np.maximum(rad @ LUMINANCE, 0.0)
+        omega = texel_solid_angles(h, w)[:, None]          # (h, 1), exact (docs/conventions.md)
+        weight = lum * omega
+        total = weight.sum()
+        if total <= 0.0:
+            raise ValueError(f"environment {env.name} has no light to sample")
+        rows = weight.sum(axis=1)
+        marginal = np.concatenate([[0.0], np.cumsum(rows) / total])
+        marginal[-1] = 1.0
+        cond = np.zeros((h, w + 1))
+        cum = np.cumsum(weight, axis=1)
+        nz = rows > 0
+        cond[nz, 1:] = cum[nz] / rows[nz, None]
+        cond[~nz, 1:] = np.arange(1, w + 1) / w
+        cond[:, -1] = 1.0
+        self.pdf = lum / total                               # per unit solid angle
+        self.size = (w, h)
+        self.name = env.name
+        self._blocks = _IrradianceBlocks(rad)
+
+        def tex(data, comps):
+            data = np.ascontiguousarray(data, np.float32)
+            t = ctx.texture((data.shape[1], data.shape[0]), comps, data.tobytes(), dtype="f4")
+            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            return t
+
+        self.textures = {
+            "t_mc_env": tex(rad, 3),
+            "t_mc_env_pdf": tex(self.pdf, 1),
+            "t_mc_marginal": tex(marginal[None, :], 1),
+            "t_mc_conditional": tex(cond, 1),
+        }
+
+    def irradiance(self, normals: np.ndarray) -> np.ndarray:
+        """E(N) = sum over texels of L_t max(N.V_t, 0) (module docstring), (P, 3) float64."""
+        return self._blocks.irradiance(normals)
+
+    def release(self) -> None:
+        for t in self.textures.values():
+            t.release()
+
+
+def control_coefficient(cfg: ShaderConfig, params: dict, normals: np.ndarray, eyes: np.ndarray) -> np.ndarray:
+    """c per point: the configuration's diffuse part at L = N, f_r(N, N, E) (N.L = 1), from the numpy twin;
+    0 where the configuration shows only its specular."""
+    from ..shading.model import direct
+
+    if cfg.debug_view == "specular" or (cfg.layered and cfg.layer_solo == "top"):
+        return np.zeros((len(normals), 3))
+    p = {k: np.asarray(v, np.float64) for k, v in params.items()}
+    diffuse_cfg = replace(cfg, debug_view="diffuse", has_env=False, light_count=1)
+    return np.asarray(direct(diffuse_cfg, p, normals, normals, eyes), np.float64)
+
+
+class MonteCarlo:
+    """GPU Monte Carlo integrator of one environment (module docstring)."""
+
+    def __init__(self, ctx, env: Environment):
+        self.ctx = ctx
+        self.env = env
+        self.sampler = EnvironmentSampler(ctx, env)
+        self._programs: dict[tuple, moderngl.Program] = {}
+        self._irradiance: tuple[int, np.ndarray, np.ndarray] | None = None
+
+    def program(self, cfg: ShaderConfig):
+        cfg = replace(cfg, has_env=False, light_count=1)
+        key = cfg.key()
+        prog = self._programs.get(key)
+        if prog is None:
+            decls = used_param_decls(cfg)
+            virtual = (SHADER_DIR / "<report-mc>").resolve()
+
+            def reader(path):
+                return MC_FRAG if path == virtual else path.read_text(encoding="utf-8")
+
+            fs = preprocess("<report-mc>", cfg.defines(), uniform_declarations(decls), reader=reader)
+            vs = preprocess("fullscreen.vert")
+            try:
+                prog = self.ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
+            except Exception as exc:
+                raise ShaderError(f"compiling the Monte Carlo program:\n{fs.translate_log(str(exc))}") from None
+            self._programs[key] = prog
+        return prog, cfg
+
+    def irradiance(self, normals: np.ndarray) -> np.ndarray:
+        """E(N) of the control variate, cached for the last point set."""
+        if self._irradiance is None or self._irradiance[1] is not normals:
+            self._irradiance = (id(normals), normals, self.sampler.irradiance(normals))
+        return self._irradiance[2]
+
+    def integrate(self, cfg: ShaderConfig, params: dict, normals: np.ndarray, eyes: np.ndarray,
+                  techniques: Techniques | None = None, batches: int = 16, per_batch: int = 256,
+                  seed: int = 1, progress=None) -> MCResult:
+        """Batch estimates at each point. normals, eyes: (P, 3) world-space unit vectors."""
+        t0 = time.perf_counter()
+        program, cfg = self.program(cfg)
+        techniques = techniques or techniques_for(cfg, params)
+        decls = used_param_decls(cfg)
+        write_uniforms(program, decls, params)
+        control = control_coefficient(cfg, params, normals, eyes)
+        constant = control * self.irradiance(normals)
+        n = len(normals)
+        width = min(PACK_WIDTH, n)
+        rows = -(-n // width)
+
+        def pack(a):
+            out = np.zeros((rows * width, 3), np.float32)
+            out[:n] = a
+            return out.reshape(rows, width, 3)
+
+        ctx = self.ctx
+        inputs = [ctx.texture((width, rows), 3, pack(a).tobytes(), dtype="f4") for a in (normals, eyes, control)]
+        target = ctx.texture((width, rows), 4, dtype="f4")
+        fbo = ctx.framebuffer(color_attachments=[target])
+        vao = ctx.vertex_array(program, [])
+        out = []
+        try:
+            units = {"t_mc_normal": inputs[0], "t_mc_eye": inputs[1], "t_mc_control": inputs[2],
+                     **self.sampler.textures}
+            for unit, (name, tex) in enumerate(units.items(), start=_UNIT0):
+                tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+                tex.use(unit)
+                if name in program:
+                    program[name].value = unit
+            for name, value in (("u_mc_count", n), ("u_mc_width", width), ("u_mc_samples", per_batch),
+                                ("u_mc_weights", techniques.weights()),
+                                ("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s))):
+                if name in program:
+                    program[name].value = value
+            fbo.use()
+            ctx.viewport = (0, 0, width, rows)
+            ctx.scissor = None
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND)
+            for b in range(batches):
+                program["u_mc_seed"].value = (seed * 7919 + b * 104729) & 0xFFFFFFFF
+                vao.render(moderngl.TRIANGLES, vertices=3)
+                data = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
+                out.append(data.reshape(-1, 4)[:n, :3].astype(np.float64) + constant)
+                if progress is not None:
+                    progress()
+        finally:
+            vao.release()
+            fbo.release()
+            target.release()
+            for t in inputs:
+                t.release()
+        stack = np.stack(out)
+        return MCResult(stack.mean(axis=0), stack, batches * per_batch, time.perf_counter() - t0,
+                        techniques.describe())
+
+    def integrate_converged(self, cfg, params, normals, eyes, target_noise: float, per_batch: int,
+                            min_batches: int, max_batches: int, techniques: Techniques | None = None,
+                            seed: int = 1) -> tuple[MCResult, bool]:
+        """Add batches of `per_batch` samples until noise_rms_rel <= target_noise (True) or max_batches (False)."""
+        result = self.integrate(cfg, params, normals, eyes, techniques, min_batches, per_batch, seed)
+        stack = result.batches
+        spent = result.seconds
+        while result.noise_rms_rel > target_noise and len(stack) < max_batches:
+            more = min(max(len(stack) // 2, 2), max_batches - len(stack))
+            extra = self.integrate(cfg, params, normals, eyes, techniques, more, per_batch, seed + 1000 + len(stack))
+            stack = np.concatenate([stack, extra.batches])
+            spent += extra.seconds
+            result = MCResult(stack.mean(axis=0), stack, len(stack) * per_batch, spent, result.techniques)
+        return result, result.noise_rms_rel <= target_noise
+
+    def release(self) -> None:
+        for prog in self._programs.values():
+            prog.release()
+        self.sampler.release()
+
+
+# -- shading points of a rendered image -----------------------------------------------------------------------
+
+def surface_points(renderer, scene, size: tuple[int, int]):
+    """The shader ball's shading points as the renderer shades them: (mask (h, w), N (P, 3), E (P, 3)), top row
+    first.
+
+    Deferred renderer (`Renderer.gbuffer`): N and the position are read back from its float32 G-buffer after a
+    frame, and E = normalize(camera - position), exactly as shaders/surface.frag computes them; a pixel belongs
+    to the mesh where the G-buffer was written (alpha 1). Otherwise N is read back from the surface pass in
+    DEBUG_NORMAL mode and E = -(camera ray through the pixel centre)."""
+    from ..oracle import camera_rays
+
+    cfg = replace(scene.shader_config(), debug_view="normal")
+    renderer.render_hdr(scene, size, cfg)
+    w, h = size
+    if hasattr(renderer, "gbuffer"):
+        _, _, fbo = renderer.gbuffer(size)
+
+        def read(attachment):
+            data = np.frombuffer(fbo.read(components=4, attachment=attachment, dtype="f4"), np.float32)
+            return data.reshape(h, w, 4)[::-1].astype(np.float64)
+
+        normal, position = read(0), read(1)
+        mask = normal[..., 3] > 0.5
+        normals = normal[mask][:, :3]
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        eyes = scene.camera.eye()[None, :] - position[mask][:, :3]
+        return mask, normals, eyes / np.linalg.norm(eyes, axis=1, keepdims=True)
+    img = renderer.read_hdr(size).astype(np.float64)
+    n = 2.0 * img - 1.0
+    length = np.linalg.norm(n, axis=-1)
+    mask = np.abs(length - 1.0) < 1e-3
+    _, dirs = camera_rays(scene.camera, size)
+    normals = n[mask] / length[mask][:, None]
+    return mask, normals, -dirs[mask]

@@ -1,0 +1,151 @@
+"""`lookdev report --quick`: the command runs, writes JSON / Markdown / PNG, every number is finite, references
+have zero error, the GL-query trap is stated on a software renderer, leave-out outputs match; plus unit tests of
+the Monte Carlo integrator, the metrics and the Pareto front."""
+
+import json
+import math
+import time
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.gpu
+
+
+def _finite(x):
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    from lookdev.cli import main
+
+    out = tmp_path_factory.mktemp("report")
+    t0 = time.perf_counter()
+    rc = main(["report", "--quick", "--out", str(out), "--no-progress"])
+    seconds = time.perf_counter() - t0
+    return rc, json.loads((out / "report.json").read_text()), out, seconds
+
+
+def test_quick_report_runs_and_writes_its_files(quick_report):
+    rc, data, out, seconds = quick_report
+    assert rc == 0
+    assert seconds < 60.0
+    assert (out / "report.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    md = (out / "report.md").read_text()
+    for heading in ("## The paper's cost-ratio targets", "## Error against run time", "## Approximations",
+                    "## Monte Carlo ground truth", "## Timing", "## Leaving out what a scene does not need"):
+        assert heading in md
+    assert "Settings: quick = True" in md and "](report.png)" in md
+
+
+def test_json_schema_and_finite_numbers(quick_report):
+    _, data, _, _ = quick_report
+    for key in ("lookdev_version", "command", "machine", "settings", "timing", "errors", "targets", "leaveout",
+                "seconds"):
+        assert key in data
+    assert data["command"] == "lookdev report --quick"
+    for case in data["timing"]["cases"]:
+        assert _finite(case["wall_ms_median"]) and case["wall_ms_median"] > 0
+        assert len(case["wall_ms"]) == data["settings"]["timing_rounds"]
+        assert _finite(case["ratio"]) and case["ratio"] > 0
+    assert {t["key"] for t in data["targets"]} == {"fig6c", "fig2a", "fig2b", "fig3b", "fig11"}
+    for t in data["targets"]:
+        assert _finite(t["ratio"]) and _finite(t["net_ratio"]) and _finite(t["paper_max"])
+        assert t["error"] and all(_finite(v) for v in t["error"].values())
+    grid = {r["key"]: r for r in data["errors"]["grid"]["rows"]}
+    for r in grid.values():
+        assert _finite(r["rms_rel"]) and _finite(r["max_rel"]) and r["gpu_vs_numpy_max_rel"] < 1e-3
+    for ref in ("on_full", "layer_exact", "norm_exact"):
+        assert grid[ref]["rms_rel"] == 0.0
+    assert grid["on_eq25"]["rms_rel"] > 0.0 and grid["norm_linear"]["rms_rel"] > 0.0
+    images = data["errors"]["images"]
+    for r in images["rows"]:
+        e = r["per_env"]["studio"]
+        assert all(_finite(e[k]) for k in ("rms_rel", "max_rel", "noise_rel", "rms_rel_corrected"))
+    for ref in images["references"]:
+        assert _finite(ref["noise_rms_rel"]) and ref["samples"] > 0 and ref["points"] > 100
+
+
+def test_more_sh_bands_do_not_lose_to_fewer(quick_report):
+    _, data, _, _ = quick_report
+    rows = {r["key"]: r["per_env"]["studio"]["rms_rel"] for r in data["errors"]["images"]["rows"]}
+    assert rows["sh3_lambert"] < rows["sh2_lambert"]
+
+
+def test_gl_query_is_not_trusted_on_a_software_renderer(quick_report):
+    from lookdev.gl import headless_context, is_software
+
+    _, data, _, _ = quick_report
+    note = data["timing"]["gl_query_note"]
+    if is_software(headless_context()):
+        assert data["timing"]["software"] is True
+        assert "rasterises at flush" in note and "every figure uses the finish-fenced wall clock" in note
+    assert "finish-fenced" in data["timing"]["settings"]["method"] or "glFinish" in data["timing"]["settings"]["method"]
+
+
+def test_leaveout_same_output_and_cpu_checks(quick_report):
+    _, data, _, _ = quick_report
+    rows = {r["key"]: r for r in data["leaveout"]["gpu"]}
+    assert set(rows) == {"no_environment", "no_direct_light", "single_light", "no_absorption", "sigma_zero", "no_coat"}
+    for r in rows.values():
+        assert _finite(r["spec_ms"]) and _finite(r["uber_ms"])
+        assert r["same_program_as_minimal"], r
+        if r["exact"]:
+            assert r["max_abs_diff"] == 0.0, r
+    assert all(c["ok"] for c in data["leaveout"]["cpu"]["checks"])
+
+
+def test_metrics_and_pareto_front():
+    from lookdev.report.errors import metrics
+    from lookdev.report.output import pareto_front
+
+    m = metrics(np.array([1.0, 2.0, 0.0]), np.array([1.0, 4.0, 0.0]))
+    assert m["rms_rel"] == pytest.approx(np.sqrt(4 / 3) / np.sqrt(17 / 3))
+    assert m["max_rel"] == pytest.approx(0.5)
+    pts = [(1.0, 0.5), (2.0, 0.1), (1.5, 0.6), (3.0, 0.2), (0.5, 1.0)]
+    assert pareto_front(pts) == [4, 0, 1]
+
+
+def test_irradiance_blocks_are_the_texel_sum(gl_ctx):
+    from lookdev.report.montecarlo import _IrradianceBlocks, cell_vectors
+
+    rng = np.random.default_rng(3)
+    rad = rng.random((32, 64, 3)) ** 4 * 10
+    normals = rng.normal(size=(50, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    v = cell_vectors(32, 64).reshape(-1, 3)
+    brute = np.maximum(normals @ v.T, 0.0) @ rad.reshape(-1, 3)
+    assert np.allclose(_IrradianceBlocks(rad, block=8).irradiance(normals), brute, rtol=1e-12, atol=1e-12)
+    assert np.allclose(v.sum(axis=0), 0.0, atol=1e-12)
+    assert np.linalg.norm(cell_vectors(64, 128), axis=-1).sum() == pytest.approx(4 * np.pi, rel=1e-3)
+
+
+def test_monte_carlo_matches_closed_forms_under_a_white_furnace(gl_ctx):
+    from dataclasses import replace
+
+    from lookdev.config import parse_config
+    from lookdev.environment import Environment
+    from lookdev.report.errors import full_params
+    from lookdev.report.montecarlo import MonteCarlo
+    from lookdev.shading.diffuse import albedo_eq25_shininess
+
+    rng = np.random.default_rng(4)
+    n = rng.normal(size=(400, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    e = n + 0.6 * rng.normal(size=(400, 3))
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    mc = MonteCarlo(gl_ctx, Environment.constant(1.0, 64, 128))
+    try:
+        p = full_params({"shininess": 8.0})
+        lam = mc.integrate(replace(parse_config("bp-lambert"), debug_view="diffuse"), p, n, e, batches=4, per_batch=16)
+        # Lambert: rho (1 - F0) E/pi, E = pi to the horizon-cut error of a 64-row environment (< 3e-4)
+        assert np.allclose(lam.mean, 0.8 * 0.96, rtol=3e-4)
+        on = mc.integrate(replace(parse_config("bp-oren-nayar"), debug_view="diffuse"), p, n, e, batches=8,
+                          per_batch=64)
+        mu = np.clip(np.sum(n * e, axis=1), 1e-4, 1.0)
+        expected = 0.8 * 0.96 * albedo_eq25_shininess(mu, 8.0)       # Eq 26 closed form for Eq 25
+        err = np.sqrt(np.mean((on.mean[:, 0] - expected) ** 2)) / np.sqrt(np.mean(expected ** 2))
+        assert err < 3.0 * on.noise_rms_rel + 1e-3
+    finally:
+        mc.release()
