@@ -40,8 +40,9 @@ def _scene_from_args(args):
         scene.config = args.config
     for assignment in args.set or []:
         scene.params.set_text(assignment)
-    if args.size:
-        scene.width, scene.height = parse_size(args.size)
+    size = args.size or getattr(args, "size_default", None)
+    if size:
+        scene.width, scene.height = parse_size(size)
     if args.tonemap:
         scene.tonemap = args.tonemap
     if args.no_background:
@@ -86,6 +87,24 @@ def cmd_view(args) -> int:
     if args.frames is not None and args.frames < 1:
         raise LookdevError(f"--frames must be >= 1, got {args.frames}")
     return run_viewer(scene, shader_root=args.shader_root, max_frames=args.frames)
+
+
+def cmd_sheet(args) -> int:
+    from .sheet import config_axis, param_axis, render_sheet, sweep_axis
+
+    scene = _scene_from_args(args)
+    axes = [param_axis(scene, v) for v in args.vary or []]
+    if args.configs:
+        axes.append(config_axis(args.configs))
+    if args.turntable:
+        axes.append(sweep_axis("turntable", args.turntable))
+    if args.env_sweep:
+        axes.append(sweep_axis("env_sweep", args.env_sweep))
+    if not 1 <= len(axes) <= 2:
+        raise LookdevError("a sheet needs one or two axes: --vary (repeatable), --configs, --turntable, --env-sweep")
+    rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out))
+    print(f"wrote {args.out}: {rows} x {cols} tiles of {scene.width}x{scene.height}")
+    return 0
 
 
 def cmd_configs(args) -> int:
@@ -257,6 +276,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--shader-root", type=Path, help="shader folder to load and watch (default: shaders/)")
     p.add_argument("--frames", type=int, metavar="N", help="quit after N frames (scripted runs)")
     p.set_defaults(func=cmd_view)
+
+    p = sub.add_parser("sheet", help="a contact sheet: parameter wedges, configuration rows, turntables, "
+                                     "environment-rotation sweeps")
+    scene_options(p)
+    p.add_argument("--vary", action="append", metavar="KEY=V1,V2,...",
+                   help="a parameter wedge axis (colours as r:g:b); give it once or twice")
+    p.add_argument("--configs", help="a row of configurations, separated by spaces or ';'")
+    p.add_argument("--turntable", type=int, metavar="N", help="N camera positions around the mesh")
+    p.add_argument("--env-sweep", type=int, metavar="N", help="N environment rotations")
+    p.add_argument("--out", default="sheet.png")
+    p.set_defaults(func=cmd_sheet, size_default="320x240")
 
     p = sub.add_parser("configs", help="list the shader configurations")
     p.add_argument("--json", action="store_true")
