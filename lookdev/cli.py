@@ -57,6 +57,10 @@ def cmd_render(args) -> int:
 
     scene = _scene_from_args(args)
     out = Path(args.out)
+    if args.timings and args.timings != "-":
+        folder = Path(args.timings).parent
+        if not (folder if str(folder) else Path(".")).is_dir():
+            raise LookdevError(f"--timings '{args.timings}': folder '{folder}' does not exist")
     result = render_to_file(scene, out, measure=bool(args.timings))
     total = (time.perf_counter() - T_START) * 1e3
     print(f"wrote {result.path} ({result.size[0]}x{result.size[1]}, {result.config}) on {result.renderer}; "

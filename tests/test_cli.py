@@ -41,6 +41,8 @@ def test_configs_and_params_listings():
     (["render", "--out", "{tmp}/a.jpg"], "must end in .png or .exr"),
     (["render", "--out", "{tmp}/no/such/dir/a.png"], "does not exist"),
     (["render", "--scene", "{tmp}/missing.toml", "--out", "{tmp}/a.png"], "no such file"),
+    (["render", "--timings", "{tmp}/no/t.json", "--out", "{tmp}/a.png"], "--timings"),
+    (["render", "--preset", "velvet", "--out", "{tmp}/a.png"], "preset 'velvet' not found"),
     (["params", "nope"], "unknown configuration"),
     (["sh", "missing.exr"], "not found"),
     (["sh", "studio", "--bands", "9"], "--bands must be in [1, 5]"),
