@@ -1,6 +1,6 @@
 """Diffuse models (lookdev/shading/diffuse.py) against equations.md §3-§7: numpy only, float64.
 
-Values quoted from /work/shared/docs/equations.md ("EQ.md"); each comparison is tight enough that a wrong constant
+Values quoted from equations.md (the project's math reference, shared/docs/) ("EQ.md"); each comparison is tight enough that a wrong constant
 in the model under test fails it.
 """
 

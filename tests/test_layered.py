@@ -1,5 +1,5 @@
 """Layered Blinn-Phong (lookdev/shading/layered.py and its use in lookdev/shading/model.py): numpy only, float64.
-Values from /work/shared/docs/equations.md section 2 and section 7.
+Values from equations.md (the project's math reference, shared/docs/) section 2 and section 7.
 """
 
 from __future__ import annotations

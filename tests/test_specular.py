@@ -1,5 +1,5 @@
 """Eq 1 physically based Blinn-Phong (lookdev/shading/specular.py) and the single-layer assembly of
-lookdev/shading/model.py: numpy only, float64. Values from /work/shared/docs/equations.md section 1 and section 7.
+lookdev/shading/model.py: numpy only, float64. Values from equations.md (the project's math reference, shared/docs/) section 1 and section 7.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """What the report compares: every approximation of Gotanda 2012 the project implements, its reference, the
 parameters it is measured at, and the configuration timed for it. Equation numbers refer to
-/work/shared/docs/equations.md.
+equations.md (the project's math reference, shared/docs/).
 
 Direct-light approximations are measured on a dense direction grid (numpy float64 twins, checked against the GPU)
 and on shader-ball images under real environments (Monte Carlo of the environment with each BRDF, common random

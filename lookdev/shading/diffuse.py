@@ -1,7 +1,7 @@
 """Diffuse models (Gotanda 2012 §3-4 and the anchors of §5): float64 numpy twins of `shaders/material/diffuse.glsl`.
 
 Every model returns the outgoing radiance per unit irradiance of a directional light, `Lr = f_r · N·L` (E0 = 1),
-as RGB rows (n, 3). Equation numbers refer to the project's reference, /work/shared/docs/equations.md
+as RGB rows (n, 3). Equation numbers refer to the project's reference, equations.md (the project's math reference, shared/docs/)
 ("EQ.md" below), whose numbering follows the Gotanda 2012 course notes; "ON 1994" is Oren & Nayar 1994.
 
 Robustness (EQ.md §7), identical in GLSL:

@@ -1,5 +1,5 @@
 // Diffuse models (Gotanda 2012 sec 3-4 and the sec 5 anchors). Pure functions, no uniforms; numpy twin:
-// lookdev/shading/diffuse.py. Equation numbers follow /work/shared/docs/equations.md ("EQ.md").
+// lookdev/shading/diffuse.py. Equation numbers follow equations.md (the project's math reference, shared/docs/) ("EQ.md").
 // Every model returns outgoing radiance per unit irradiance, Lr = f_r * N.L (E0 = 1), as RGB.
 //
 // Robustness (EQ.md sec 7): N, L, E are normalised; N.L <= 0 gives 0; an eye below DIFFUSE_EPS is bent onto the
