@@ -12,15 +12,16 @@ import numpy as np
 import pytest
 
 from lookdev.config import CHOICES, ShaderConfig
+from lookdev.shading import albedo, diffuse_ibl
 from lookdev.shading import diffuse as d
 
 Z = np.array([0.0, 0.0, 1.0])
 SIGMA_MODELS = {  # name -> (model, albedo closed form) in the σ form
-    "on_qualitative": (d.on_qualitative, d.albedo_qon),
-    "on_eq25": (d.on_eq25, d.albedo_eq25),
-    "on_eq24": (lambda N, L, E, rho, s: d.on_eq24(N, L, E, rho, s, clamp=False), d.albedo_eq24),
-    "fon": (d.fon, d.albedo_fon),
-    "eon": (d.eon, d.albedo_eon),
+    "on_qualitative": (d.on_qualitative, albedo.albedo_qon),
+    "on_eq25": (d.on_eq25, albedo.albedo_eq25),
+    "on_eq24": (lambda N, L, E, rho, s: d.on_eq24(N, L, E, rho, s, clamp=False), albedo.albedo_eq24),
+    "fon": (d.fon, albedo.albedo_fon),
+    "eon": (d.eon, albedo.albedo_eon),
 }
 ALL_MODELS = {
     "lambert": lambda N, L, E, rho, s: d.lambert(N, L, E, rho),
@@ -64,13 +65,13 @@ TABLE6 = {  # σ -> N·E -> (full ON, full without L2, QON, Eq 25, Eq 24), ρ = 
 def test_albedo_table_of_section6_by_quadrature(sigma):
     mu = np.array(sorted(TABLE6[sigma]))
     want = np.array([TABLE6[sigma][m] for m in mu])
-    full = d.albedo_quadrature(d.on_full, mu, sigma, rho=[1.0, 0.5, 0.0])  # E(ρ) = ρ E1 + ρ² E2
+    full = albedo.albedo_quadrature(d.on_full, mu, sigma, rho=[1.0, 0.5, 0.0])  # E(ρ) = ρ E1 + ρ² E2
     got = np.stack([
         full[:, 0],
         4.0 * full[:, 1] - full[:, 0],  # E1: the full model without L2
-        d.albedo_quadrature(d.on_qualitative, mu, sigma),
-        d.albedo_quadrature(d.on_eq25, mu, sigma),
-        d.albedo_quadrature(d.on_eq24, mu, sigma, False),
+        albedo.albedo_quadrature(d.on_qualitative, mu, sigma),
+        albedo.albedo_quadrature(d.on_eq25, mu, sigma),
+        albedo.albedo_quadrature(d.on_eq24, mu, sigma, False),
     ], -1)
     np.testing.assert_allclose(got, want, rtol=5e-3)
 
@@ -80,63 +81,63 @@ def test_albedo_closed_forms_match_quadrature(name):
     model, closed = SIGMA_MODELS[name]
     mu = np.array([0.001, 0.05, 0.3, 0.5, 0.8, 1.0])
     for sigma in (0.1, 0.25, 0.5, 1.0):
-        np.testing.assert_allclose(d.albedo_quadrature(model, mu, sigma), closed(mu, sigma), atol=1e-9)
+        np.testing.assert_allclose(albedo.albedo_quadrature(model, mu, sigma), closed(mu, sigma), atol=1e-9)
 
 
 def test_albedo_shininess_closed_forms_match_quadrature():
     mu = np.array([0.001, 0.3, 1.0])
     for s in (0.0, 2.0, 20.0):
-        np.testing.assert_allclose(d.albedo_quadrature(d.on_qualitative_shininess, mu, s),
-                                   d.albedo_qon_shininess(mu, s), atol=1e-9)
-        np.testing.assert_allclose(d.albedo_quadrature(d.on_eq25_shininess, mu, s),
-                                   d.albedo_eq25_shininess(mu, s), atol=1e-9)
-        np.testing.assert_allclose(d.albedo_quadrature(d.on_eq24_shininess, mu, s, False),
-                                   d.albedo_eq24_shininess(mu, s), atol=1e-9)
+        np.testing.assert_allclose(albedo.albedo_quadrature(d.on_qualitative_shininess, mu, s),
+                                   albedo.albedo_qon_shininess(mu, s), atol=1e-9)
+        np.testing.assert_allclose(albedo.albedo_quadrature(d.on_eq25_shininess, mu, s),
+                                   albedo.albedo_eq25_shininess(mu, s), atol=1e-9)
+        np.testing.assert_allclose(albedo.albedo_quadrature(d.on_eq24_shininess, mu, s, False),
+                                   albedo.albedo_eq24_shininess(mu, s), atol=1e-9)
 
 
 def test_albedo_rgb_models_match_quadrature():
     """EON and the full model are non-linear in ρ (ρ_ms, L2 ∝ ρ²): check the closed forms per channel."""
     mu, rho = np.array([0.001, 0.4, 1.0]), np.array([0.2, 0.6, 0.95])
     for r in (0.3, 1.0):
-        np.testing.assert_allclose(d.albedo_quadrature(d.eon, mu, r, rho=rho), d.albedo_eon(mu, r, rho), atol=1e-9)
+        np.testing.assert_allclose(albedo.albedo_quadrature(d.eon, mu, r, rho=rho), albedo.albedo_eon(mu, r, rho), atol=1e-9)
     for sigma in (0.25, 0.5):
-        np.testing.assert_allclose(d.albedo_quadrature(d.on_full, mu, sigma, rho=rho),
-                                   d.albedo_on_full(mu, sigma, rho), atol=1e-6)
+        np.testing.assert_allclose(albedo.albedo_quadrature(d.on_full, mu, sigma, rho=rho),
+                                   albedo.albedo_on_full(mu, sigma, rho), atol=1e-6)
     # σ = 1: the single-scatter clamp of Eq 27 (negative at grazing, opposite directions) adds ≤ 3e-4
-    gap = d.albedo_quadrature(d.on_full, mu, 1.0, rho=rho) - d.albedo_on_full(mu, 1.0, rho)
+    gap = albedo.albedo_quadrature(d.on_full, mu, 1.0, rho=rho) - albedo.albedo_on_full(mu, 1.0, rho)
     assert np.all(gap > -1e-9) and gap.max() < 3.5e-4
 
 
 def test_full_on_k_fit_and_inter_reflection_albedo():
     mu = np.linspace(0.0, 1.0, 1001)
-    exact = d.on_full_k(mu, n=128)
-    assert np.abs(d.on_full_k_fit(mu) - exact).max() <= d.ON_FULL_K_FIT_ERROR
-    assert d.on_full_k(np.array([0.0]), n=128)[0] == pytest.approx(d.ON_FULL_K0, abs=1e-12)
-    assert d.on_full_k(np.array([1.0]))[0] == 0.0
+    exact = albedo.on_full_k(mu, n=128)
+    assert np.abs(albedo.on_full_k_fit(mu) - exact).max() <= d.ON_FULL_K_FIT_ERROR
+    assert albedo.on_full_k(np.array([0.0]), n=128)[0] == pytest.approx(d.ON_FULL_K0, abs=1e-12)
+    assert albedo.on_full_k(np.array([1.0]))[0] == 0.0
     # L2 alone (ρ² part) has albedo 0.17σ²/(σ²+0.13) at every μ
     rho = np.array([0.0, 1.0, 0.5])
-    quad = d.albedo_quadrature(d.on_full, mu[::250], 0.5, rho=rho)
+    quad = albedo.albedo_quadrature(d.on_full, mu[::250], 0.5, rho=rho)
     e2 = 2.0 * (quad[:, 1] - 2.0 * quad[:, 2])  # E(ρ) = ρ E1 + ρ² E2
     np.testing.assert_allclose(e2, 0.17 * 0.25 / 0.38, atol=1e-9)
 
 
 def test_eq24_clamp_only_adds_energy_at_grazing():
     mu = np.array([0.001, 0.5, 1.0])
-    clamped = d.albedo_quadrature(d.on_eq24, mu, 1.0)
+    clamped = albedo.albedo_quadrature(d.on_eq24, mu, 1.0)
     assert clamped[2] == pytest.approx(0.69697, abs=1e-5)  # s_q = 0 at N·E = 1: the clamp never acts
     assert clamped[0] == pytest.approx(0.7534, abs=2e-4)  # vs C1' = 0.697 unclamped
-    assert np.all(clamped >= d.albedo_eq24(mu, 1.0) - 1e-12)
+    assert np.all(clamped >= albedo.albedo_eq24(mu, 1.0) - 1e-12)
 
 
 def test_fon_albedo_reaches_one_at_grazing_and_eon_white_furnace():
     for r in (0.25, 0.5, 1.0):
-        assert d.albedo_fon(np.array(0.0), r) == pytest.approx(1.0, abs=1e-14)  # A_F (1 + r c1) = 1
+        assert albedo.albedo_fon(np.array(0.0), r) == pytest.approx(1.0, abs=1e-14)  # A_F (1 + r c1) = 1
         mu = np.array([0.001, 0.2, 0.5, 0.9, 1.0])
-        np.testing.assert_allclose(d.albedo_quadrature(d.eon, mu, r), 1.0, atol=1e-3)
-        np.testing.assert_allclose(d.albedo_eon(mu, r), 1.0, atol=1e-12)
+        np.testing.assert_allclose(albedo.albedo_quadrature(d.eon, mu, r), 1.0, atol=1e-3)
+        np.testing.assert_allclose(albedo.albedo_eon(mu, r), 1.0, atol=1e-12)
         fast = (1 + r * (1 - mu) * (0.0571085289 + (1 - mu) * (0.491881867 + (1 - mu) * (
             -0.332181442 + (1 - mu) * 0.0714429953)))) / (1 + d.C1_FON * r)
-        np.testing.assert_allclose(d.albedo_fon(mu, r), fast, atol=4e-4)  # EON fast form: 3.5e-4 at r = 1
+        np.testing.assert_allclose(albedo.albedo_fon(mu, r), fast, atol=4e-4)  # EON fast form: 3.5e-4 at r = 1
 
 
 # -- §3: the qualitative model and its forms ---------------------------------------------------------------------
@@ -287,24 +288,24 @@ def test_eq21_shininess_to_sigma():
 
 
 def test_eq29_values():
-    np.testing.assert_allclose(d.eq29_scale([0, 0, 1, 1], [0, 1, 0, 1]), [1.0, 1.0, 0.7, 0.4], atol=1e-15)
-    np.testing.assert_allclose(d.eq29_scale(0.5, [0.0, 1.0]), [0.85, 0.70], atol=1e-15)
-    np.testing.assert_allclose(d.eq29_scale(1.0, [0.0, 1.0], half=True), [0.85, 0.70], atol=1e-15)
-    assert d.eq29_scale(5.0, 1.0) == pytest.approx(0.4) and d.eq29_scale(1.0, -0.5) == pytest.approx(0.7)
-    assert d.eq29_scale(1.0, 3.0) == pytest.approx(0.4)
+    np.testing.assert_allclose(diffuse_ibl.eq29_scale([0, 0, 1, 1], [0, 1, 0, 1]), [1.0, 1.0, 0.7, 0.4], atol=1e-15)
+    np.testing.assert_allclose(diffuse_ibl.eq29_scale(0.5, [0.0, 1.0]), [0.85, 0.70], atol=1e-15)
+    np.testing.assert_allclose(diffuse_ibl.eq29_scale(1.0, [0.0, 1.0], half=True), [0.85, 0.70], atol=1e-15)
+    assert diffuse_ibl.eq29_scale(5.0, 1.0) == pytest.approx(0.4) and diffuse_ibl.eq29_scale(1.0, -0.5) == pytest.approx(0.7)
+    assert diffuse_ibl.eq29_scale(1.0, 3.0) == pytest.approx(0.4)
 
 
 def _eq28_error(cfg, sigma, rho=1.0):
     mu = np.linspace(0.0, 1.0, 4001)
-    f, g = d.eq28_coefficients(cfg, rho, sigma, 0.0, len(mu))
-    return np.abs(f + g * (1 - mu)[:, None] - d.directional_albedo(cfg, mu, rho, sigma, 0.0)).max()
+    f, g = diffuse_ibl.eq28_coefficients(cfg, rho, sigma, 0.0, len(mu))
+    return np.abs(f + g * (1 - mu)[:, None] - diffuse_ibl.directional_albedo(cfg, mu, rho, sigma, 0.0)).max()
 
 
 def test_eq28_values():
     eq25 = ShaderConfig(diffuse="on_eq25")
-    f, g = d.eq28_coefficients(eq25, 1.0, 1.0, 0.0)
+    f, g = diffuse_ibl.eq28_coefficients(eq25, 1.0, 1.0, 0.0)
     assert f[0, 0] == pytest.approx(1 - 0.5 / 1.65) and g[0, 0] == pytest.approx(0.287793 * 0.45 / 1.09, rel=2e-6)
-    fs, gs = d.eq28_coefficients(replace(eq25, roughness_source="shininess"), 1.0, 0.0, 2.0)
+    fs, gs = diffuse_ibl.eq28_coefficients(replace(eq25, roughness_source="shininess"), 1.0, 0.0, 2.0)
     assert fs[0, 0] == pytest.approx(1 - 1 / 3.3) and gs[0, 0] == pytest.approx(0.287793 / 2.42222, rel=2e-6)
     errors = [_eq28_error(eq25, s) for s in (0.25, 0.5, 1.0)]
     np.testing.assert_allclose(errors, [0.006, 0.011, 0.014], atol=6e-4)
@@ -317,8 +318,8 @@ def test_eq28_endpoint_exact_and_within_documented_error(name):
     cfg = ShaderConfig(diffuse=name)
     for sigma in (0.0, 0.3, 1.0, 10.0):
         for rho in (0.0, 0.7, 1.0):
-            f, g = d.eq28_coefficients(cfg, rho, sigma, 0.0, 2)
-            ends = d.directional_albedo(cfg, np.array([1.0, 0.0]), rho, sigma, 0.0)
+            f, g = diffuse_ibl.eq28_coefficients(cfg, rho, sigma, 0.0, 2)
+            ends = diffuse_ibl.directional_albedo(cfg, np.array([1.0, 0.0]), rho, sigma, 0.0)
             np.testing.assert_allclose(f[0], ends[0], atol=1e-12)
             np.testing.assert_allclose((f + g)[1], ends[1], atol=1e-12 if name != "on_full" else 2e-5)
             assert _eq28_error(cfg, sigma, rho) <= d.EQ28_MAX_ERROR[name]
@@ -353,8 +354,8 @@ def test_ibl_white_environment_exact_matches_albedo(name):
     rho = np.array([0.25, 0.6, 0.9])
     for sigma in (0.3, 1.0):
         cfg = ShaderConfig(diffuse=name, sh_diffuse="exact")
-        got = d.diffuse_ibl(cfg, Z, E, rho, sigma, 0.0, _white())
-        want = d.albedo_quadrature(model, mu, sigma, rho=rho)
+        got = diffuse_ibl.diffuse_ibl(cfg, Z, E, rho, sigma, 0.0, _white())
+        want = albedo.albedo_quadrature(model, mu, sigma, rho=rho)
         np.testing.assert_allclose(got, want, atol=tol)
 
 
@@ -365,8 +366,8 @@ def test_ibl_white_environment_eq28_within_documented_error(name, mode):
     rho = np.array([0.0, 0.6, 1.0])
     for sigma in (0.25, 1.0):
         cfg = ShaderConfig(diffuse=name, sh_diffuse=mode)
-        got = d.diffuse_ibl(cfg, Z, E, rho, sigma, 0.0, _white())
-        want = rho * d.directional_albedo(cfg, E[:, 2], rho, sigma, 0.0)
+        got = diffuse_ibl.diffuse_ibl(cfg, Z, E, rho, sigma, 0.0, _white())
+        want = rho * diffuse_ibl.directional_albedo(cfg, E[:, 2], rho, sigma, 0.0)
         assert np.abs(got - want).max() <= d.EQ28_MAX_ERROR[name]
 
 
@@ -377,7 +378,7 @@ def test_ibl_lambert_and_none_are_plain_irradiance(name):
     N, E = _unit(rng.normal(size=(50, 3))), _unit(rng.normal(size=(50, 3)))
     rho = np.array([0.2, 0.5, 0.8])
     cfg = ShaderConfig(diffuse=name, sh_diffuse="none")
-    got = d.diffuse_ibl(cfg, N, E, rho, 0.7, 3.0, lambda n: bands)
+    got = diffuse_ibl.diffuse_ibl(cfg, N, E, rho, 0.7, 3.0, lambda n: bands)
     np.testing.assert_allclose(got, rho / np.pi * np.maximum(bands.sum(0), 0), rtol=1e-14)
 
 
@@ -392,10 +393,10 @@ def test_ibl_band_weights_and_clamp():
             out[1] = 2.0
             out[2] = 0.5
             return out
-        got = d.diffuse_ibl(cfg, Z, E, 1.0, 0.5, 0.0, linear_only)
-        s = np.ones(n) if half is None else d.eq29_scale(0.5, E[:, 2], half)
+        got = diffuse_ibl.diffuse_ibl(cfg, Z, E, 1.0, 0.5, 0.0, linear_only)
+        s = np.ones(n) if half is None else diffuse_ibl.eq29_scale(0.5, E[:, 2], half)
         np.testing.assert_allclose(got[:, 0], (2.0 * s + 0.5) / np.pi, rtol=1e-14)
-    negative = d.diffuse_ibl(ShaderConfig(diffuse="on_eq25", sh_diffuse="eq28"), Z, E, 1.0, 1.0, 0.0,
+    negative = diffuse_ibl.diffuse_ibl(ShaderConfig(diffuse="on_eq25", sh_diffuse="eq28"), Z, E, 1.0, 1.0, 0.0,
                              lambda normals: np.stack([np.full((len(normals), 3), 1.0),
                                                        np.full((len(normals), 3), -0.9)]))
     assert np.all(negative >= 0) and negative.min() == 0.0  # max(0, E) after the DC scale
@@ -412,10 +413,10 @@ def test_ibl_shininess_roughness_and_stiff_inputs():
             for source in ("sigma", "shininess"):
                 cfg = ShaderConfig(diffuse=name, sh_diffuse=mode, roughness_source=source)
                 for sigma, shi in ((0.0, 0.0), (10.0, 1e5)):
-                    out = d.diffuse_ibl(cfg, N, E, [1.0, 0.5, 0.0], sigma, shi, positive)
+                    out = diffuse_ibl.diffuse_ibl(cfg, N, E, [1.0, 0.5, 0.0], sigma, shi, positive)
                     assert np.all(np.isfinite(out)) and np.all(out >= 0)
     # shininess 2 ⇔ σ = 1: the full model's exact DC scale agrees between the two roughness sources
-    a = d.diffuse_ibl(ShaderConfig(diffuse="on_full", sh_diffuse="exact"), Z, E[3:], 0.5, 1.0, 0.0, _white())
-    b = d.diffuse_ibl(ShaderConfig(diffuse="on_full", sh_diffuse="exact", roughness_source="shininess"),
+    a = diffuse_ibl.diffuse_ibl(ShaderConfig(diffuse="on_full", sh_diffuse="exact"), Z, E[3:], 0.5, 1.0, 0.0, _white())
+    b = diffuse_ibl.diffuse_ibl(ShaderConfig(diffuse="on_full", sh_diffuse="exact", roughness_source="shininess"),
                       Z, E[3:], 0.5, 0.0, 2.0, _white())
     np.testing.assert_allclose(a, b, rtol=1e-14)

@@ -13,6 +13,7 @@ import pytest
 from lookdev import sh
 from lookdev.config import CHOICES, ShaderConfig
 from lookdev.gpu_eval import eval_direct, eval_glsl
+from lookdev.shading import albedo, diffuse_ibl
 from lookdev.shading import diffuse as d
 from lookdev.shading import model
 from lookdev.shading.directions import direction_grid
@@ -133,7 +134,7 @@ def test_diffuse_ibl_matches_numpy(cfg, gl_ctx):
     gpu = eval_glsl(INCLUDE, "diffuse_ibl(N, E, rho, sigma, shininess)",
                     dict(N=N, E=E, rho=rho, sigma=sigma, shininess=shininess), cfg.defines(),
                     uniforms={"u_sh": u_sh}, ctx=gl_ctx)
-    ref = d.diffuse_ibl(cfg, N, E, rho, sigma, shininess, lambda n: sh.irradiance_bands(coeffs, n))
+    ref = diffuse_ibl.diffuse_ibl(cfg, N, E, rho, sigma, shininess, lambda n: sh.irradiance_bands(coeffs, n))
     assert np.all(np.isfinite(gpu)) and np.all(gpu >= 0.0)
     assert _rel_error(gpu, ref) <= TOL
 
@@ -146,9 +147,9 @@ def test_albedo_and_scale_functions_match_numpy(gl_ctx):
     cases = {
         "on_albedo_g_plus(mu, diffuse_sine(mu))": d._g_plus(mu), "on_albedo_g_fujii(mu, diffuse_sine(mu))":
         d._g_fujii(mu),
-        "on_full_k_fit(mu)": d.on_full_k_fit(mu), "diffuse_acos(2.0 * mu - 1.0)": np.arccos(2.0 * mu - 1.0),
-        "diffuse_eq29_scale(sigma, mu, false)": d.eq29_scale(sigma, mu),
-        "diffuse_eq29_scale(sigma, mu, true)": d.eq29_scale(sigma, mu, half=True),
+        "on_full_k_fit(mu)": albedo.on_full_k_fit(mu), "diffuse_acos(2.0 * mu - 1.0)": np.arccos(2.0 * mu - 1.0),
+        "diffuse_eq29_scale(sigma, mu, false)": diffuse_ibl.eq29_scale(sigma, mu),
+        "diffuse_eq29_scale(sigma, mu, true)": diffuse_ibl.eq29_scale(sigma, mu, half=True),
         "diffuse_sigma_from_shininess(100.0 * sigma)": d.sigma_from_shininess(100.0 * sigma),
     }
     for expr, ref in cases.items():

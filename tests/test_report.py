@@ -128,7 +128,7 @@ def test_monte_carlo_matches_closed_forms_under_a_white_furnace(gl_ctx):
     from lookdev.environment import Environment
     from lookdev.report.errors import full_params
     from lookdev.report.montecarlo import MonteCarlo
-    from lookdev.shading.diffuse import albedo_eq25_shininess
+    from lookdev.shading.albedo import albedo_eq25_shininess
 
     rng = np.random.default_rng(4)
     n = rng.normal(size=(400, 3))

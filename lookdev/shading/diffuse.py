@@ -1,5 +1,8 @@
 """Diffuse models (Gotanda 2012 §3-4 and the anchors of §5): float64 numpy twins of `shaders/material/diffuse.glsl`.
 
+The directional albedos (Eq 26) are in `albedo.py`, the SH lighting of these models (Eq 28-29, `diffuse_ibl`) in
+`diffuse_ibl.py`; this module holds the models, their coefficients and `diffuse_radiance`.
+
 Every model returns the outgoing radiance per unit irradiance of a directional light, `Lr = f_r · N·L` (E0 = 1),
 as RGB rows (n, 3). Equation numbers refer to the project's reference, equations.md (the project's math reference, shared/docs/)
 ("EQ.md" below), whose numbering follows the Gotanda 2012 course notes; "ON 1994" is Oren & Nayar 1994.
@@ -37,9 +40,6 @@ SH image-based lighting (Eq 26–29, `diffuse_ibl`), open doubts 6 and 7:
 """
 
 from __future__ import annotations
-
-import functools
-from typing import Callable
 
 import numpy as np
 
@@ -296,7 +296,7 @@ def on_eq11(N, L, E, rho, sigma) -> Array:
     return _radiance(_rgb(rho, len(nl)), nl * (a + b * np.maximum(0.0, cos_dphi) * root / hi))
 
 
-# -- directional albedo (Eq 26) ----------------------------------------------------------------------------------
+# -- the geometric terms of the albedo closed forms (EQ.md section 4), shared with EON ------------------------
 def _g_plus(mu) -> Array:
     """EQ.md §4 (DERIVED): G₊(μ) = S(θr − μS) + (2/3)(S/μ)(1 − S³), in the stable form S·μ(1+S+S²)/(1+S)."""
     mu = np.clip(np.asarray(mu, dtype=np.float64), 0.0, 1.0)
@@ -308,148 +308,6 @@ def _g_fujii(mu) -> Array:
     """EQ.md §4/§5: G_F(μ) = G₊(μ) − (2/3)S, Fujii's G."""
     mu = np.clip(np.asarray(mu, dtype=np.float64), 0.0, 1.0)
     return _g_plus(mu) - (2.0 / 3.0) * np.sqrt(np.maximum(1.0 - mu * mu, 0.0))
-
-
-def albedo_qon(mu, sigma) -> Array:
-    """Eq 26 closed form for QON (Eq 10/11/20): E(μ) = A + (B/π)G₊(μ) (EQ.md §4)."""
-    a, b = qon_coefficients(sigma)
-    return a + b * INV_PI * _g_plus(mu)
-
-
-def albedo_qon_shininess(mu, shininess) -> Array:
-    """Eq 26 closed form for Eq 23: A, B from the shininess constants (EQ.md §4)."""
-    a, b = qon_coefficients_shininess(shininess)
-    return a + b * INV_PI * _g_plus(mu)
-
-
-def albedo_eq24(mu, sigma) -> Array:
-    """Eq 26 for the printed (unclamped) Eq 24: exactly C1' (EQ.md §4). The §7 clamp adds energy at grazing view."""
-    c1, _ = eq25_coefficients(sigma)
-    return c1 + 0.0 * np.asarray(mu, dtype=np.float64)
-
-
-def albedo_eq24_shininess(mu, shininess) -> Array:
-    """Eq 26 for the printed Eq 24, shininess constants: C1' = 1 − 1/(2 + 0.65 s)."""
-    c1, _ = eq25_coefficients_shininess(shininess)
-    return c1 + 0.0 * np.asarray(mu, dtype=np.float64)
-
-
-def albedo_eq25(mu, sigma) -> Array:
-    """Eq 26 closed form for Eq 25: E(μ) = C1' + (C2/π)G_F(μ) (EQ.md §4)."""
-    c1, c2 = eq25_coefficients(sigma)
-    return c1 + c2 * INV_PI * _g_fujii(mu)
-
-
-def albedo_eq25_shininess(mu, shininess) -> Array:
-    """Eq 26 closed form for Eq 25 with the printed shininess constants."""
-    c1, c2 = eq25_coefficients_shininess(shininess)
-    return c1 + c2 * INV_PI * _g_fujii(mu)
-
-
-def albedo_fon(mu, r) -> Array:
-    """FON directional albedo (EQ.md §5, EON paper E_FON_exact): E_F = A_F + (B_F/π)G_F(μ)."""
-    a, b = fon_coefficients(r)
-    return a + b * INV_PI * _g_fujii(mu)
-
-
-def albedo_eon(mu, r, rho=1.0) -> Array:
-    """EON directional albedo (EQ.md §5): ρE_F(μ) + ρ_ms(1 − E_F(μ)); 1 for ρ = 1 (white furnace).
-    Shape: broadcast of mu and r, with a trailing RGB axis when rho has one."""
-    a, b = fon_coefficients(r)
-    rho = np.asarray(rho, dtype=np.float64)
-    e_f, e_avg = np.asarray(a + b * INV_PI * _g_fujii(mu)), np.asarray(a + C2_FON * b)
-    if rho.ndim:
-        e_f, e_avg = e_f[..., None], e_avg[..., None]
-    rho_ms = rho * rho * e_avg / (1.0 - rho * (1.0 - e_avg))
-    return rho * e_f + rho_ms * (1.0 - e_f)
-
-
-@functools.lru_cache(maxsize=16)
-def _legendre(n: int) -> tuple[Array, Array]:
-    return np.polynomial.legendre.leggauss(n)
-
-
-def _gauss(a, b, n: int) -> tuple[Array, Array]:
-    """Gauss–Legendre nodes and weights on [a, b] (arrays broadcast; nodes on the last axis)."""
-    x, w = _legendre(n)
-    a, b = np.asarray(a, dtype=np.float64)[..., None], np.asarray(b, dtype=np.float64)[..., None]
-    return 0.5 * (b - a) * x + 0.5 * (a + b), 0.5 * (b - a) * w
-
-
-def on_full_k(mu, n: int = 64) -> Array:
-    """Full-ON single-scatter albedo shape K(μ) (DERIVED here from ON 1994 Eq 27, Mitsuba's form): the φ integral
-    is analytic (C2: ∫cos Δφ·C2 dφ = 0.9 (2β/π)³ per unit σ²/(σ²+0.09); C3: ∫(1 − |cos Δφ|) dφ = 2π − 4), so
-    K(μ) = (1/π)∫₀^{π/2} [0.9 (2β/π)³ tan β + 0.125 (2π − 4)(4αβ/π²)² tan((α+β)/2)] cos θi sin θi dθi,
-    by Gauss–Legendre on the two smooth panels split at θi = θr."""
-    theta_r = np.arccos(np.clip(np.asarray(mu, dtype=np.float64), 0.0, 1.0))
-    total = np.zeros_like(theta_r)
-    for lo, hi in ((np.zeros_like(theta_r), theta_r), (theta_r, np.full_like(theta_r, np.pi / 2))):
-        th, w = _gauss(lo, hi, n)
-        tr = theta_r[..., None]
-        alpha, beta = np.maximum(th, tr), np.minimum(th, tr)
-        tan_half = (np.sin(alpha) + np.sin(beta)) / (np.cos(alpha) + np.cos(beta))
-        ab = 4.0 * alpha * beta / np.pi**2
-        f = 0.9 * (2.0 * beta / np.pi) ** 3 * np.tan(beta) + 0.125 * (2.0 * np.pi - 4.0) * ab * ab * tan_half
-        total = total + np.sum(w * f * np.cos(th) * np.sin(th), axis=-1)
-    return total * INV_PI
-
-
-def on_full_k_fit(mu) -> Array:
-    """The fitted K(μ) used by the shader (constants ON_FULL_K_FIT; |error| ≤ ON_FULL_K_FIT_ERROR)."""
-    mu = np.clip(np.asarray(mu, dtype=np.float64), 0.0, 1.0)
-    k2, k3, k4, k5, kl = ON_FULL_K_FIT
-    t = np.arccos(mu) * (2.0 / np.pi)
-    return t * t * (k2 + t * (k3 + t * (k4 + t * k5))) + kl * mu * np.log(np.maximum(mu, 1.0e-30))
-
-
-def _on_full_albedo(k, sigma, rho):
-    s2 = np.square(np.asarray(sigma, dtype=np.float64))
-    single = 1.0 - 0.5 * s2 / (s2 + 0.33) + s2 / (s2 + 0.09) * k
-    inter = 0.17 * s2 / (s2 + 0.13)
-    rho = np.asarray(rho, dtype=np.float64)
-    if rho.ndim:
-        single, inter = np.asarray(single)[..., None], np.asarray(inter)[..., None]
-    return rho * single + rho * rho * inter
-
-
-def albedo_on_full(mu, sigma, rho=1.0) -> Array:
-    """Eq 26 for the full model (no closed form): ρ[C1 + σ²/(σ²+0.09)·K(μ)] + ρ²·0.17σ²/(σ²+0.13). The L2 term's
-    cos Δφ part integrates to 0 over φ, so the inter-reflection albedo is exactly 0.17σ²/(σ²+0.13) for every μ."""
-    return _on_full_albedo(on_full_k(mu), sigma, rho)
-
-
-def albedo_on_full_fit(mu, sigma, rho=1.0) -> Array:
-    """`albedo_on_full` with the fitted K (what the shader evaluates); error ≤ 2e-5."""
-    return _on_full_albedo(on_full_k_fit(mu), sigma, rho)
-
-
-def albedo_quadrature(model_fn: Callable, mu, *args, rho=1.0, n_theta: int = 64, n_phi: int = 32) -> Array:
-    """Eq 26 by quadrature: ∫_Ω Lr(L, E) dω_L with N = +z, E in the xz-plane at N·E = μ, E0 = 1.
-
-    `model_fn(N, L, E, rho, *args)` is any model above. Gauss–Legendre in θi on [0, θr] and [θr, π/2] (the kink of
-    min/max) and in φ on the four quadrants (the kinks at cos Δφ = 0), vectorised over μ. Returns (m,) for a
-    scalar rho, (m, 3) for an RGB rho."""
-    mu = np.atleast_1d(np.asarray(mu, dtype=np.float64))
-    rgb = np.ndim(rho) > 0
-    out = []
-    for chunk in np.array_split(mu, max(1, len(mu) // 8)):
-        theta_r = np.arccos(np.clip(chunk, 0.0, 1.0))
-        th0, w0 = _gauss(np.zeros_like(theta_r), theta_r, n_theta)
-        th1, w1 = _gauss(theta_r, np.full_like(theta_r, np.pi / 2), n_theta)
-        th, wt = np.concatenate([th0, th1], -1), np.concatenate([w0, w1], -1)  # (m, 2 n_theta)
-        ph, wp = _gauss(np.arange(4) * np.pi / 2, np.arange(1, 5) * np.pi / 2, n_phi)
-        ph, wp = ph.ravel(), wp.ravel()
-        st = np.sin(th)[..., None]
-        L = np.stack(np.broadcast_arrays(st * np.cos(ph), st * np.sin(ph), np.cos(th)[..., None]), -1)
-        m, k = len(chunk), L.shape[1] * L.shape[2]
-        E = np.stack([np.sin(theta_r), np.zeros_like(theta_r), np.cos(theta_r)], -1)
-        E = np.repeat(E, k, axis=0)
-        N = np.broadcast_to([0.0, 0.0, 1.0], (m * k, 3))
-        lr = model_fn(N, L.reshape(m * k, 3), E, np.broadcast_to(np.asarray(rho, float), (3,)), *args)
-        weight = (wt * np.sin(th))[..., None] * wp
-        out.append(np.sum(lr.reshape(m, k, 3) * weight.reshape(m, k, 1), axis=1))
-    result = np.concatenate(out)
-    return result if rgb else result[:, 0]
 
 
 # -- dispatch --------------------------------------------------------------------------------------------------
@@ -484,103 +342,3 @@ def _coefficients(cfg: ShaderConfig, sigma, shininess) -> tuple[Array, Array]:
     if cfg.diffuse in ("on_eq24", "on_eq25"):
         return eq25_coefficients_shininess(shininess) if shi else eq25_coefficients(sigma)
     return fon_coefficients(effective_sigma(cfg, sigma, shininess))
-
-
-def directional_albedo(cfg: ShaderConfig, mu, rho, sigma, shininess) -> Array:
-    """Eq 26 per unit ρ (the SH_DIFFUSE_EXACT DC scale), (n, 3): closed forms of §4/§5; the K fit for the full
-    model; printed (unclamped) Eq 24. mu, sigma, shininess: (n,) or scalars; rho: (3,) or (n, 3)."""
-    mu = np.clip(np.atleast_1d(np.asarray(mu, dtype=np.float64)), 0.0, 1.0)
-    rho = _rgb(rho, len(mu))
-    d = cfg.diffuse
-    if d == "lambert":
-        return np.ones_like(rho)
-    if d == "on_full":
-        s2 = np.square(_rows(effective_sigma(cfg, sigma, shininess), len(mu)))
-        single = 1.0 - 0.5 * s2 / (s2 + 0.33) + s2 / (s2 + 0.09) * on_full_k_fit(mu)
-        return single[:, None] + rho * (0.17 * s2 / (s2 + 0.13))[:, None]
-    a, b = (np.broadcast_to(c, mu.shape) for c in _coefficients(cfg, sigma, shininess))
-    if d == "on_qualitative":
-        e = a + b * INV_PI * _g_plus(mu)
-    elif d == "on_eq24":
-        e = a * 1.0
-    else:
-        e = a + b * INV_PI * _g_fujii(mu)
-    if d == "eon":
-        m = _eon_ms_ratio(rho, a, b)
-        return m + (1.0 - m) * e[:, None]
-    return np.repeat(e[:, None], 3, axis=1)
-
-
-def _eon_ms_ratio(rho: Array, a, b) -> Array:
-    """EON ρ_ms/ρ = ρ·E_avg/(1 − ρ(1 − E_avg)), finite at ρ = 0."""
-    e_avg = np.asarray(a + C2_FON * b)[..., None]
-    return rho * e_avg / (1.0 - rho * (1.0 - e_avg))
-
-
-def eq28_coefficients(cfg: ShaderConfig, rho, sigma, shininess, n: int = 1) -> tuple[Array, Array]:
-    """Eq 28 (SOURCED-PARTIAL; f, g DERIVED): endpoint-exact f = E(1), g = E(0⁺) − E(1) of the variant's Eq 26,
-    per unit ρ, each (n, 3). QON: A, B/2; Eq 25: C1', C2(1/2 − 2/(3π)); Eq 24: C1', 0; FON: A_F, B_F·c1;
-    EON: m + (1−m)A_F, (1−m)B_F·c1 with m = ρ_ms/ρ; full ON: C1 + ρ·0.17σ²/(σ²+0.13), σ²/(σ²+0.09)·K(0)."""
-    rho = _rgb(rho, n)
-    d = cfg.diffuse
-    if d == "lambert":
-        return np.ones_like(rho), np.zeros_like(rho)
-    if d == "on_full":
-        s2 = np.square(_rows(effective_sigma(cfg, sigma, shininess), n))
-        f = (1.0 - 0.5 * s2 / (s2 + 0.33))[:, None] + rho * (0.17 * s2 / (s2 + 0.13))[:, None]
-        return f, np.repeat((s2 / (s2 + 0.09) * ON_FULL_K0)[:, None], 3, axis=1)
-    a, b = (_rows(c, n) for c in _coefficients(cfg, sigma, shininess))
-    # E(0⁺) − E(1): B/2 (G₊(0) = π/2), 0 (Eq 24), or the G_F(0)/π = 1/2 − 2/(3π) = c1 share of C2 or B_F
-    g = {"on_qualitative": 0.5 * b, "on_eq24": 0.0 * b}.get(d, C1_FON * b)
-    f, g = np.repeat(a[:, None], 3, axis=1), np.repeat(g[:, None], 3, axis=1)
-    if d == "eon":
-        m = _eon_ms_ratio(rho, a, b)
-        return m + (1.0 - m) * f, (1.0 - m) * g
-    return f, g
-
-
-def eq29_scale(sigma, x, half: bool = False) -> Array:
-    """Eq 29 (SOURCED-PARTIAL; S DERIVED, EQ.md §4): S = 1 − 0.3σ(1 + x), σ clamped to [0, 1], x = N·E to [0, 1];
-    `half` gives the half-strength S_half = (1 + S)/2 of the Figure 10 caption."""
-    sigma = np.clip(np.asarray(sigma, dtype=np.float64), 0.0, 1.0)
-    s = 1.0 - 0.3 * sigma * (1.0 + np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0))
-    return 0.5 * (1.0 + s) if half else s
-
-
-def sh_dc_scale(cfg: ShaderConfig, x, rho, sigma, shininess) -> Array:
-    """Multiplier of the SH DC (L00) irradiance band by SH_DIFFUSE_MODE, (n, 3); x = N·E (clamped to [0, 1])."""
-    x = np.clip(np.atleast_1d(np.asarray(x, dtype=np.float64)), 0.0, 1.0)
-    if cfg.diffuse == "lambert" or cfg.sh_diffuse == "none":
-        return np.ones((len(x), 3))
-    if cfg.sh_diffuse == "exact":
-        return directional_albedo(cfg, x, rho, sigma, shininess)
-    f, g = eq28_coefficients(cfg, rho, sigma, shininess, len(x))
-    return f + g * (1.0 - x)[:, None]
-
-
-def sh_linear_scale(cfg: ShaderConfig, x, sigma, shininess) -> Array:
-    """Multiplier of the SH linear (l = 1) band: Eq 29's S in EQ28_29 / EQ28_29_HALF, else 1; (n,)."""
-    x = np.atleast_1d(np.asarray(x, dtype=np.float64))
-    if cfg.diffuse == "lambert" or cfg.sh_diffuse not in ("eq28_29", "eq28_29_half"):
-        return np.ones(len(x))
-    s = eq29_scale(_rows(effective_sigma(cfg, sigma, shininess), len(x)), x, cfg.sh_diffuse == "eq28_29_half")
-    return np.broadcast_to(s, x.shape) * 1.0
-
-
-def diffuse_ibl(cfg: ShaderConfig, N, E, rho, sigma, shininess,
-                irradiance_bands: Callable[[Array], Array]) -> Array:
-    """Diffuse SH image-based lighting (Gotanda 2012 §3, Eq 26–29): (ρ/π)·max(0, Σ_l w_l·E_l(N)), (n, 3).
-
-    `irradiance_bands(N)` returns the Ramamoorthi–Hanrahan per-band irradiance Σ_m Â_l L_lm Y_lm(N), shape
-    (bands, n, 3). Weights: w_0 = `sh_dc_scale` (Eq 28 or the exact Eq 26 albedo), w_1 = `sh_linear_scale`
-    (Eq 29), w_l = 1 for l ≥ 2. "DC" is the L00 band only (the constant part of −c5·L20 is left as is)."""
-    N, E = np.broadcast_arrays(_normalize(N), _normalize(E))
-    n = len(N)
-    x = np.clip(_dot(N, E), 0.0, 1.0)
-    bands = np.asarray(irradiance_bands(N), dtype=np.float64)
-    weights = np.ones((len(bands), n, 3))
-    weights[0] = sh_dc_scale(cfg, x, _rgb(rho, n), sigma, shininess)
-    if len(bands) > 1:
-        weights[1] = sh_linear_scale(cfg, x, sigma, shininess)[:, None]
-    irradiance = np.maximum(np.sum(weights * bands, axis=0), 0.0)
-    return _rgb(rho, n) * (INV_PI * irradiance)

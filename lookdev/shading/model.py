@@ -34,6 +34,7 @@ import numpy as np
 
 from ..errors import LookdevError
 from . import diffuse as diffuse_models
+from . import diffuse_ibl
 from .ambient_brdf import S_MAX, ambient_specular
 from .layered import combine_layers, layered_direct_terms, layered_ibl_terms
 from .params import BY_NAME as PARAMS
@@ -125,7 +126,7 @@ def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable) 
     rho = param(cfg, p, "base_color")
     sigma, s_d = diffuse_roughness(cfg, p)
     k, s = _specular_params(cfg, p)
-    diffuse = diffuse_models.diffuse_ibl(cfg, N, E, rho, sigma, s_d, irradiance_bands)
+    diffuse = diffuse_ibl.diffuse_ibl(cfg, N, E, rho, sigma, s_d, irradiance_bands)
     if cfg.layered:
         lp = _layer_params(cfg, p)
         terms = layered_ibl_terms(cfg, N, E, diffuse, env_specular, s, k, lp["coat_ior"], lp["base_ior"],
