@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -20,7 +18,7 @@ T_START = time.perf_counter()
 
 
 def _scene_from_args(args):
-    from .scene import Scene, load_scene, parse_size, resolve_asset  # noqa: F401
+    from .scene import Scene, load_scene, parse_size
 
     scene = load_scene(args.scene) if args.scene else Scene()
     if args.preset:
@@ -230,18 +228,14 @@ def cmd_stress(args) -> int:
 
 
 def _save_npy_atomic(path: Path, array: np.ndarray) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", suffix=".npy.tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.save(f, array)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    from .atomic import atomic_target
+
+    with atomic_target(path, ".npy") as tmp:
+        np.save(tmp, array)
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
-    from .presets import write_text_atomic
+    from .atomic import write_text_atomic
 
     write_text_atomic(path, text)
 

@@ -7,14 +7,13 @@ and no temporary file behind. Every failure is an AssetError naming the file.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 import OpenImageIO as oiio
 
+from .atomic import atomic_target
 from .errors import AssetError
 
 
@@ -37,12 +36,8 @@ def _write_atomic(path, pixels: np.ndarray, metadata: dict | None, oiio_format: 
     spec = oiio.ImageSpec(w, h, channels, oiio_format)
     for key, value in (metadata or {}).items():
         spec.attribute(str(key), str(value))
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=suffix, dir=path.parent)
-    except OSError as exc:
-        raise AssetError(f"{path}: cannot write: {exc.strerror}") from None
-    os.close(fd)
-    try:
+    with atomic_target(path, suffix) as tmp_path:
+        tmp = str(tmp_path)
         out = oiio.ImageOutput.create(tmp)
         if out is None:
             raise AssetError(f"{path}: cannot write: {oiio.geterror()}")
@@ -51,11 +46,6 @@ def _write_atomic(path, pixels: np.ndarray, metadata: dict | None, oiio_format: 
         ok = out.close() and ok
         if not ok:
             raise AssetError(f"{path}: cannot write: {error or out.geterror() or 'OpenImageIO write failed'}")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
     return path
 
 

@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from ..presets import write_text_atomic
+from ..atomic import write_text_atomic
 
 
 class Progress:
@@ -77,16 +76,8 @@ def _clean(value):
     return value
 
 
-def _readable(path: Path) -> None:
-    """The atomic writer's temporary file is private (0600); a report is for everyone to read."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-
-
 def write_json(path: Path, data: dict) -> None:
     write_text_atomic(Path(path), json.dumps(_clean(data), indent=1, sort_keys=False) + "\n")
-    _readable(Path(path))
 
 
 def pct(x, digits: int = 2) -> str:
@@ -176,4 +167,3 @@ def plot_error_time(path: Path, panels: list[dict], title: str) -> None:
 
 def write_markdown(path: Path, text: str) -> None:
     write_text_atomic(Path(path), text)
-    _readable(Path(path))
