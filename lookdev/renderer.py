@@ -221,7 +221,8 @@ class Renderer:
             fbo.depth_mask = True
         with self._section("surface"):
             if self.mesh is not None:
-                self._draw_gbuffer(scene, view_proj, size, scissor)
+                self._draw_gbuffer(scene, view_proj, size)
+                self.ctx.scissor = scissor
                 fbo.use()
                 self._draw_surface(cfg, scene, values, size)
         t1 = self._fence(measure)
@@ -283,16 +284,18 @@ class Renderer:
         self.ctx.depth_func = "<"
         self.ctx.disable(moderngl.DEPTH_TEST)
 
-    def _draw_gbuffer(self, scene, view_proj, size, scissor) -> None:
+    def _draw_gbuffer(self, scene, view_proj, size) -> None:
         """Geometry pass: depth, normal and position of the visible surface. Back faces are culled unless the
         scene is two-sided (culling saves about 40% of the shader ball's geometry cost on llvmpipe).
 
-        Skipped when nothing it depends on changed since the last frame (same mesh, camera, size, culling and
-        scissor): comparison lanes and value edits reuse the G-buffer and pay for shading only."""
-        key = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided, scissor)
+        It always covers the whole image, whatever the frame's scissor, and is skipped when nothing it depends on
+        changed since the last frame (same mesh, camera, size and culling): comparison lanes, the two sides of a
+        wipe and value edits reuse it and pay for shading only."""
+        key = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
         if key == self._gbuffer_key:
             return
         self._gbuffer_key = key
+        self.ctx.scissor = None
         _, _, fbo = self.gbuffer(size)
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
