@@ -156,11 +156,15 @@ CONFIGS: dict[str, tuple[ShaderConfig, str]] = {
                            "dual-layer Blinn-Phong coat over a Blinn-Phong + Lambert bottom (Section 2)"),
     "layered-bp-oren-nayar": (ShaderConfig(diffuse="on_eq25", layered=True, **_PAPER),
                               "dual-layer Blinn-Phong coat over a Blinn-Phong + Oren-Nayar Eq 25 bottom"),
-    "bp-on-full": (ShaderConfig(diffuse="on_full"), "Blinn-Phong with the full Oren-Nayar model (reference)"),
-    "bp-on-qualitative": (ShaderConfig(diffuse="on_qualitative"),
+    # the comparison models light their diffuse IBL with their exact Eq 26 albedo (sh_diffuse=exact): without it
+    # SH lighting treats them as Lambert (+8 to +14% in the white furnace, `lookdev stress`)
+    "bp-on-full": (ShaderConfig(diffuse="on_full", sh_diffuse="exact"),
+                   "Blinn-Phong with the full Oren-Nayar model (reference)"),
+    "bp-on-qualitative": (ShaderConfig(diffuse="on_qualitative", sh_diffuse="exact"),
                           "Blinn-Phong with the qualitative Oren-Nayar model (Eq 10 / Eq 20)"),
-    "bp-fon": (ShaderConfig(diffuse="fon"), "Blinn-Phong with Fujii's improved Oren-Nayar (FON)"),
-    "bp-eon": (ShaderConfig(diffuse="eon"), "Blinn-Phong with the energy-preserving Oren-Nayar (EON, OpenPBR)"),
+    "bp-fon": (ShaderConfig(diffuse="fon", sh_diffuse="exact"), "Blinn-Phong with Fujii's improved Oren-Nayar (FON)"),
+    "bp-eon": (ShaderConfig(diffuse="eon", sh_diffuse="exact"),
+               "Blinn-Phong with the energy-preserving Oren-Nayar (EON, OpenPBR)"),
 }
 DEFAULT_CONFIG = "bp-lambert"
 

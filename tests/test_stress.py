@@ -53,3 +53,16 @@ def test_tally_counts_each_problem_with_its_worst_case():
     assert t.worst["energy"]["value"] == pytest.approx(1.5)
     t.add(np.array([[1.0005]]), "there", {}, limit=1.0)     # within the tolerance: not a gain
     assert t.counts["energy"] == 2
+
+
+def test_white_furnace_deviation_is_small_for_the_exact_paths_and_catches_a_wrong_model(monkeypatch):
+    from lookdev.report import furnace
+    from lookdev.shading import model
+
+    lambert = furnace.furnace_deviation("bp-lambert")
+    assert lambert["max_abs_deviation"] < 2e-3 and lambert["pixels"] > 2000
+    exact_on = furnace.furnace_deviation("bp-on-full:sh_diffuse=exact")
+    assert exact_on["max_abs_deviation"] < 2e-3          # the exact Eq 26 albedo scales the DC band
+    original = model.direct
+    monkeypatch.setattr(model, "direct", lambda *a, **k: 1.1 * original(*a, **k))
+    assert furnace.furnace_deviation("bp-lambert")["mean_deviation"] < -0.05

@@ -199,6 +199,7 @@ def run(quick: bool = False, out_dir: Path | None = None, progress_factory=None,
     from ..environment import Environment
     from ..imageio import write_png_atomic
     from ..shading.model import direct
+    from .furnace import furnace_deviation
     from .scenes import Renderers, make_scene, mesh_mask, render_image
 
     ctx = ctx or headless_context()
@@ -273,7 +274,8 @@ def run(quick: bool = False, out_dir: Path | None = None, progress_factory=None,
                      "gpu": gpu.to_dict(), "numpy": npy.to_dict(),
                      "furnace_max_albedo_1": {**excess, "side": "numpy, every IBL parameter set with albedo 1",
                                               "gpu_default_params": gpu_albedo_1},
-                     "furnace_png": str(furnace) if furnace else None})
+                     "furnace_png": str(furnace) if furnace else None,
+                     "furnace_deviation": furnace_deviation(name, ctx) if shipped else None})
         if progress is not None:
             progress(note=name)
     failed = [r["config"] for r in rows if r["shipped"] and r["problems"]]
@@ -328,5 +330,13 @@ def summary_lines(result: dict) -> list[str]:
             for kind, w in r[side]["worst"].items():
                 lines.append(f"    worst {side} {kind}: value {w['value']} at {w['where']}, params {w['params']}, "
                              f"sample {w['sample']}")
+    lines.append("white furnace (sphere, albedo 1, constant environment 1; GPU IBL against the exact albedo of the "
+                 "configuration's BRDF at each pixel's N.E):")
+    for r in result["rows"]:
+        f = r.get("furnace_deviation")
+        if f:
+            lines.append(f"  {r['config']:<{width}}  mean {f['mean_deviation']:+.4f}  rms {f['rms_deviation']:.4f}  "
+                         f"max |dev| {f['max_abs_deviation']:.4f} at N.E = {f['worst_n_dot_e']:.2f}  "
+                         f"(exact albedo {f['expected_range'][0]:.3f}..{f['expected_range'][1]:.3f})")
     lines.append("shipped configurations with problems: " + (", ".join(result["shipped_failed"]) or "none"))
     return lines
