@@ -378,9 +378,20 @@ vec3 diffuse_ibl(vec3 N, vec3 E, vec3 rho, float sigma, float shininess) {
     float s = x > 0.0 ? min(length(cross(N, E)), 1.0) : 1.0;
     vec3 irradiance = diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * sh_irradiance_band(0, N);
     float linear = diffuse_sh_linear_scale(x, sigma, shininess);
-    for (int l = 1; l < SH_BANDS; ++l) {
-        irradiance += (l == 1 ? linear : 1.0) * sh_irradiance_band(l, N);
-    }
+    // bands written out with constant l, so each call folds to its own band (a loop over l made llvmpipe
+    // evaluate every band's branch in each iteration: 5 bands cost 2.7x the whole surface pass)
+#if SH_BANDS > 1
+    irradiance += linear * sh_irradiance_band(1, N);
+#endif
+#if SH_BANDS > 2
+    irradiance += sh_irradiance_band(2, N);
+#endif
+#if SH_BANDS > 3
+    irradiance += sh_irradiance_band(3, N);
+#endif
+#if SH_BANDS > 4
+    irradiance += sh_irradiance_band(4, N);
+#endif
     return rho * (DIFFUSE_INV_PI * max(irradiance, vec3(0.0)));
 }
 #endif
