@@ -88,6 +88,15 @@ def _specular_params(cfg, p: dict) -> tuple[np.ndarray, np.ndarray]:
     return param(cfg, p, "specular_scale"), param(cfg, p, "shininess")
 
 
+def _single_layer(cfg, p: dict, k, diffuse: np.ndarray, specular: Callable) -> tuple[np.ndarray, np.ndarray]:
+    """Eq 1 single layer (Gotanda 2010): ((1 - k F0) diffuse, k specular(F0)); without a specular term the diffuse
+    alone. `specular(f0)` gives the direct lobe or its image-based counterpart."""
+    if not cfg.has_specular:
+        return diffuse, np.zeros_like(diffuse)
+    f0 = param(cfg, p, "f0")
+    return (1.0 - k[..., None] * f0) * diffuse, k[..., None] * specular(f0)
+
+
 def direct(cfg, p: dict, N, L, E) -> np.ndarray:
     """material_direct: outgoing radiance per unit irradiance (f_r N.L) of one directional light. Eq 1 single
     layer (Gotanda 2010) or the section 2 layered assembly (equations.md). N, L, E (n, 3) or (3,) -> (n, 3)."""
@@ -103,13 +112,8 @@ def direct(cfg, p: dict, N, L, E) -> np.ndarray:
                                      lp["coat_shininess"], lp["alpha"])
         diffuse_part, specular_part = combine_layers(cfg, *terms)
     else:
-        specular_part = np.zeros_like(diffuse)
-        weight = np.ones(3)
-        if cfg.has_specular:
-            f0 = param(cfg, p, "f0")
-            weight = 1.0 - k[..., None] * f0
-            specular_part = k[..., None] * specular_radiance(cfg, N, L, E, f0, s)
-        diffuse_part = weight * diffuse
+        diffuse_part, specular_part = _single_layer(
+            cfg, p, k, diffuse, lambda f0: specular_radiance(cfg, N, L, E, f0, s))
     out = _view(cfg, diffuse_part, specular_part)
     return np.where((dot(N, L) > 0.0)[..., None], out, 0.0)
 
@@ -133,15 +137,11 @@ def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable) 
                                   lp["coat_shininess"], lp["alpha"])
         diffuse_part, specular_part = combine_layers(cfg, *terms)
     else:
-        specular_part = np.zeros_like(diffuse)
-        weight = np.ones(3)
-        if cfg.has_specular:
-            f0 = param(cfg, p, "f0")
-            weight = 1.0 - k[..., None] * f0
+        def lobe(f0):
             n_dot_e = dot(N, E)
             R = 2.0 * n_dot_e[..., None] * N - E
             s_n = np.broadcast_to(s, n_dot_e.shape)
-            lobe = ambient_specular(cfg, np.maximum(n_dot_e, EPS), s_n, f0) * env_specular(R, s_n)
-            specular_part = k[..., None] * lobe
-        diffuse_part = weight * diffuse
+            return ambient_specular(cfg, np.maximum(n_dot_e, EPS), s_n, f0) * env_specular(R, s_n)
+
+        diffuse_part, specular_part = _single_layer(cfg, p, k, diffuse, lobe)
     return _view(cfg, diffuse_part, specular_part)

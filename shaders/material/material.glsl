@@ -63,6 +63,14 @@ vec3 material_view(vec3 diffuse_part, vec3 specular_part) {
 #endif
 }
 
+#if !LAYERED && HAS_SPECULAR
+// Eq 1 single layer (Gotanda 2010): ((1 - k F0) diffuse, k specular), for the direct lobe or its IBL counterpart.
+void material_single_layer(vec3 diffuse, vec3 specular, float k, out vec3 diffuse_part, out vec3 specular_part) {
+    diffuse_part = (1.0 - k * u_f0) * diffuse;
+    specular_part = k * specular;
+}
+#endif
+
 // Eq 1 (Gotanda 2010) or the section 2 layered assembly: f_r N.L of one directional light, per unit irradiance.
 vec3 material_direct(vec3 N, vec3 L, vec3 E) {
     N = material_normalize(N);
@@ -77,14 +85,11 @@ vec3 material_direct(vec3 N, vec3 L, vec3 E) {
     LayerTerms t = layered_direct_terms(N, L, E, diffuse, spec.y, spec.x, u_coat_ior, u_base_ior, u_coat_shininess,
                                         material_coat_absorption());
     combine_layers(t, diffuse_part, specular_part);
+#elif HAS_SPECULAR
+    material_single_layer(diffuse, specular_radiance(N, L, E, u_f0, spec.y), spec.x, diffuse_part, specular_part);
 #else
+    diffuse_part = diffuse;
     specular_part = vec3(0.0);
-    vec3 weight = vec3(1.0);
-#if HAS_SPECULAR
-    weight = 1.0 - spec.x * u_f0;
-    specular_part = spec.x * specular_radiance(N, L, E, u_f0, spec.y);
-#endif
-    diffuse_part = weight * diffuse;
 #endif
     return material_view(diffuse_part, specular_part);
 }
@@ -103,16 +108,14 @@ vec3 material_ibl(vec3 N, vec3 E) {
     LayerTerms t = layered_ibl_terms(N, E, diffuse, spec.y, spec.x, u_coat_ior, u_base_ior, u_coat_shininess,
                                      material_coat_absorption());
     combine_layers(t, diffuse_part, specular_part);
-#else
-    specular_part = vec3(0.0);
-    vec3 weight = vec3(1.0);
-#if HAS_SPECULAR
-    weight = 1.0 - spec.x * u_f0;
+#elif HAS_SPECULAR
     float n_dot_e = dot(N, E);
     vec3 R = 2.0 * n_dot_e * N - E;
-    specular_part = spec.x * ambient_specular(max(n_dot_e, BP_EPS), spec.y, u_f0) * env_specular(R, spec.y);
-#endif
-    diffuse_part = weight * diffuse;
+    vec3 lobe = ambient_specular(max(n_dot_e, BP_EPS), spec.y, u_f0) * env_specular(R, spec.y);
+    material_single_layer(diffuse, lobe, spec.x, diffuse_part, specular_part);
+#else
+    diffuse_part = diffuse;
+    specular_part = vec3(0.0);
 #endif
     return material_view(diffuse_part, specular_part);
 }
