@@ -276,13 +276,7 @@ class Renderer:
         write_uniforms(program, _ENV_PARAMS, values)
         program["u_inv_view_proj"].value = gl_matrix(np.linalg.inv(view_proj))
         self._bind_environment(program, None, values)
-        self.ctx.enable(moderngl.DEPTH_TEST)      # the full-screen triangle lies on the far plane (z = 1)
-        self.ctx.depth_func = "<="
-        self.ctx.fbo.depth_mask = False
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
-        self.ctx.fbo.depth_mask = True
-        self.ctx.depth_func = "<"
-        self.ctx.disable(moderngl.DEPTH_TEST)
+        self._draw_far_plane(program, "<=")      # only where the geometry pass left the far depth
 
     def _draw_gbuffer(self, scene, view_proj, size) -> None:
         """Geometry pass: depth, normal and position of the visible surface. Back faces are culled unless the
@@ -330,8 +324,13 @@ class Renderer:
             if "t_ambient_brdf" in program:
                 self.ambient_brdf_texture().use(_UNIT_BRDF)
                 program["t_ambient_brdf"].value = _UNIT_BRDF
+        self._draw_far_plane(program, ">")       # only where the geometry pass stored a nearer depth
+
+    def _draw_far_plane(self, program, depth_func: str) -> None:
+        """The full-screen triangle (on the far plane, z = 1) depth-tested against the G-buffer's depth with
+        `depth_func`, depth writes off: the shading and background passes split the pixels between them."""
         self.ctx.enable(moderngl.DEPTH_TEST)
-        self.ctx.depth_func = ">"
+        self.ctx.depth_func = depth_func
         self.ctx.fbo.depth_mask = False
         self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
         self.ctx.fbo.depth_mask = True
