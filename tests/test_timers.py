@@ -122,16 +122,11 @@ def test_software_renderer_says_the_query_is_untrustworthy(gl_ctx, heavy_pass):
 
 @pytest.mark.gpu
 def test_render_timings_say_whether_the_query_can_be_trusted(tmp_path):
-    from conftest import SHARED_DATA
-
     from lookdev.cli import main
     from lookdev.gl import headless_context, is_software
 
-    mesh = SHARED_DATA / "meshes" / "bunny.ply"
-    if not mesh.exists():
-        pytest.skip("no shared bunny.ply")
     out = tmp_path / "t.json"
-    assert main(["render", "--mesh", str(mesh), "--env", "none", "--size", "64x36", "--out",
+    assert main(["render", "--mesh", "bunny", "--env", "none", "--size", "64x36", "--out",
                  str(tmp_path / "x.png"), "--timings", str(out)]) == 0
     report = json.loads(out.read_text())
     assert report["method"].startswith("finish-fenced") and all(v >= 0 for v in report["frame_ms"].values())

@@ -22,7 +22,6 @@ from lookdev.scene import Light, Scene
 from lookdev.viewer.lanes import placements
 from lookdev.viewer.state import ViewerState, config_text
 
-from conftest import SHARED_DATA
 
 needs_display = pytest.mark.skipif(not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")),
                                    reason="no display: run the window tests under xvfb-run (scripts/test.sh)")
@@ -30,10 +29,7 @@ SIZE = (640, 360)
 
 
 def small_mesh() -> Path:
-    for path in (ASSET_DIR / "meshes" / "bunny.ply", SHARED_DATA / "meshes" / "bunny.ply"):
-        if path.exists():
-            return path
-    pytest.skip("no bunny.ply (bundled or in shared/data)")
+    return ASSET_DIR / "meshes" / "bunny.ply"   # bundled
 
 
 # -- state, no GL -------------------------------------------------------------------------------------------
