@@ -175,7 +175,6 @@ def test_index_matched_bottom_has_no_fresnel():
     assert np.all(ly.bottom_fresnel_mirror(1.5, 1.5, mu) == 0.0) and ly.bottom_fresnel_constant(1.5, 1.5) == 0.0
     d = direction_grid(5, 6)
     for cfg in VARIANTS:
-        p = _params(cfg, coat_ior=1.5, base_ior=1.5)
         _, _, bottom_specular = ly.layered_direct_terms(
             cfg, np.broadcast_to(Z, d[:, 0].shape), d[:, 0], d[:, 1], np.ones((len(d), 3)), 64.0, 1.0,
             1.5, 1.5, 1000.0, ALPHA)
