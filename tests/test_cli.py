@@ -84,3 +84,23 @@ def test_eval_gpu_matches_reference(tmp_path, config):
     assert gpu.shape == ref.shape == (len(np.load(tmp_path / "dirs.npy")), 3)
     scale = np.maximum(np.abs(ref), 1e-3 * np.abs(ref).max())
     assert (np.abs(gpu - ref) / scale).max() < 1e-4
+
+
+def test_sh_listing_names_its_convention_and_matches_the_projection():
+    from lookdev import HDRI_DIR, sh
+    from lookdev.environment import load_environment
+
+    result = lookdev("sh", "studio", "--bands", "3", "--json")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert "ordered by l, then m from -l to l" in data["convention"] and "+Y up" in data["convention"]
+    coeffs = np.array(data["coefficients"])
+    assert coeffs.shape == (9, 3)
+    np.testing.assert_allclose(coeffs, sh.project(load_environment(HDRI_DIR / "studio.exr").radiance, 3), rtol=1e-12)
+    text = lookdev("sh", "studio", "--bands", "2").stdout
+    assert text.count("\nL1") == 3
+
+
+def test_info_reports_the_renderer():
+    result = lookdev("info")
+    assert result.returncode == 0 and "GL renderer:" in result.stdout and "moderngl" in result.stdout
