@@ -272,7 +272,8 @@ class Renderer:
             _write_array(program, "u_sh", [tuple(float(c) for c in row) for row in coeffs])
 
     def _draw_background(self, view_proj, values) -> None:
-        program = self._fullscreen_program("background.frag", ("background",), {}, _ENV_PARAMS)
+        program = self.programs.get("background.vert", "background.frag", ("background",), {},
+                                    uniform_declarations(_ENV_PARAMS))
         write_uniforms(program, _ENV_PARAMS, values)
         program["u_inv_view_proj"].value = gl_matrix(np.linalg.inv(view_proj))
         self._bind_environment(program, None, values)
