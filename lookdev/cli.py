@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import CONFIGS, parse_config, used_param_decls
+from .config import CONFIGS, MAX_LIGHTS, parse_config, used_param_decls
 from .errors import LookdevError
 
 T_START = time.perf_counter()
@@ -47,7 +47,27 @@ def _scene_from_args(args):
         scene.background = False
     if args.two_sided:
         scene.two_sided = True
+    if args.light:
+        scene.lights = [parse_light(text) for text in args.light]
+        if len(scene.lights) > MAX_LIGHTS:
+            raise LookdevError(f"at most {MAX_LIGHTS} lights, got {len(scene.lights)}")
     return scene
+
+
+def parse_light(text: str):
+    """`X,Y,Z` or `X,Y,Z,WEIGHT` -> a directional light (validated like a scene file's [[lights]] entry)."""
+    from .scene import light_from_table
+
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise LookdevError(f"--light expects X,Y,Z[,WEIGHT] numbers, got '{text}'") from None
+    if len(values) not in (3, 4):
+        raise LookdevError(f"--light expects X,Y,Z[,WEIGHT], got {len(values)} numbers in '{text}'")
+    table = {"direction": values[:3]}
+    if len(values) == 4:
+        table["weight"] = values[3]
+    return light_from_table(table, f"--light {text}")
 
 
 def cmd_render(args) -> int:
@@ -259,6 +279,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--size", metavar="WxH", help="image size, for example 1280x720")
         p.add_argument("--tonemap", choices=TONEMAPPERS)
         p.add_argument("--no-background", action="store_true", help="hide the environment behind the mesh")
+        p.add_argument("--light", action="append", metavar="X,Y,Z[,WEIGHT]",
+                       help="a directional light towards X,Y,Z (world, +Y up), repeatable, replacing the scene's; "
+                            "write --light=-1,1,0 when the first number is negative")
         p.add_argument("--two-sided", action="store_true",
                        help="shade back faces too (open meshes) instead of culling them")
 

@@ -215,20 +215,25 @@ def _choice(value: Any, allowed, key: str) -> str:
 
 
 def _light(entry: Any, index: int) -> Light:
+    return light_from_table(entry, f"lights[{index}]")
+
+
+def light_from_table(entry: Any, where: str) -> Light:
+    """A directional light from {direction = [x, y, z], weight = w}; `where` names it in errors."""
     if not isinstance(entry, dict):
-        raise LookdevError(f"lights[{index}] must be a table with 'direction' (and optional 'weight')")
+        raise LookdevError(f"{where} must be a table with 'direction' (and optional 'weight')")
     unknown = set(entry) - {"direction", "weight"}
     if unknown:
-        raise LookdevError(f"lights[{index}]: unknown key(s) {', '.join(sorted(unknown))}")
+        raise LookdevError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")
     direction = entry.get("direction")
     if not isinstance(direction, list) or len(direction) != 3:
-        raise LookdevError(f"lights[{index}].direction must be three numbers")
-    d = tuple(_number(v, f"lights[{index}].direction") for v in direction)
+        raise LookdevError(f"{where}.direction must be three numbers")
+    d = tuple(_number(v, f"{where}.direction") for v in direction)
     if np.linalg.norm(d) < 1e-8:
-        raise LookdevError(f"lights[{index}].direction must not be the zero vector")
-    weight = _number(entry.get("weight", 1.0), f"lights[{index}].weight")
+        raise LookdevError(f"{where}.direction must not be the zero vector")
+    weight = _number(entry.get("weight", 1.0), f"{where}.weight")
     if weight < 0:
-        raise LookdevError(f"lights[{index}].weight must be >= 0, got {weight:g}")
+        raise LookdevError(f"{where}.weight must be >= 0, got {weight:g}")
     return Light(d, weight)
 
 

@@ -43,6 +43,10 @@ def test_configs_and_params_listings():
     (["render", "--scene", "{tmp}/missing.toml", "--out", "{tmp}/a.png"], "no such file"),
     (["render", "--timings", "{tmp}/no/t.json", "--out", "{tmp}/a.png"], "--timings"),
     (["render", "--preset", "velvet", "--out", "{tmp}/a.png"], "preset 'velvet' not found"),
+    (["render", "--light", "0,0,0", "--out", "{tmp}/a.png"], "zero vector"),
+    (["render", "--light", "1,2", "--out", "{tmp}/a.png"], "X,Y,Z[,WEIGHT]"),
+    (["render", "--light", "1,a,2", "--out", "{tmp}/a.png"], "numbers"),
+    (["render", "--light", "0,1,0,-2", "--out", "{tmp}/a.png"], "weight must be >= 0"),
     (["params", "nope"], "unknown configuration"),
     (["sh", "missing.exr"], "not found"),
     (["sh", "studio", "--bands", "9"], "--bands must be in [1, 5]"),
@@ -104,3 +108,16 @@ def test_sh_listing_names_its_convention_and_matches_the_projection():
 def test_info_reports_the_renderer():
     result = lookdev("info")
     assert result.returncode == 0 and "GL renderer:" in result.stdout and "moderngl" in result.stdout
+
+
+@pytest.mark.gpu
+def test_lights_from_the_command_line(tmp_path):
+    from lookdev.imageio import read_image
+
+    out = tmp_path / "lit.exr"
+    result = lookdev("render", "--mesh", "bunny", "--env", "none", "--light", "0,1,1", "--light=-1,0.2,0.5,0.5",
+                     "--size", "64x48", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    image, meta = read_image(out)
+    assert json.loads(meta["lookdev:settings"])["lights"][1] == {"direction": [-1.0, 0.2, 0.5], "weight": 0.5}
+    assert image.max() > 0.5
