@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import CONFIGS, MAX_LIGHTS, parse_config, used_param_decls
+from .config import CONFIGS, parse_config, used_param_decls
 from .errors import LookdevError
 
 T_START = time.perf_counter()
@@ -48,9 +48,7 @@ def _scene_from_args(args):
     if args.two_sided:
         scene.two_sided = True
     if args.light:
-        scene.lights = [parse_light(text) for text in args.light]
-        if len(scene.lights) > MAX_LIGHTS:
-            raise LookdevError(f"at most {MAX_LIGHTS} lights, got {len(scene.lights)}")
+        scene.set_lights([parse_light(text) for text in args.light])
     return scene
 
 

@@ -77,6 +77,25 @@ def metadata(scene: Scene, renderer_name: str, cfg_label: str) -> dict[str, str]
     }
 
 
+class Offscreen:
+    """An 8-bit display target of one size for the shared renderer: `frame()` draws the whole frame (the same
+    `Renderer.draw` the window calls) and returns the display-referred pixels, top row first."""
+
+    def __init__(self, ctx, size: tuple[int, int]):
+        self.size = size
+        self.texture = ctx.texture(size, 4)
+        self.fbo = ctx.framebuffer(color_attachments=[self.texture])
+
+    def frame(self, renderer: Renderer, scene: Scene, cfg=None, measure: bool = False) -> np.ndarray:
+        renderer.draw(scene, self.fbo, self.size, cfg, measure=measure)
+        w, h = self.size
+        return np.frombuffer(self.fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1].copy()
+
+    def release(self) -> None:
+        self.fbo.release()
+        self.texture.release()
+
+
 def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> RenderResult:
     from .imageio import write_exr_atomic, write_png_atomic
 
@@ -88,10 +107,9 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
     renderer = Renderer(ctx)
     load_ms = load_scene_assets(renderer, scene, log)
     size = (scene.width, scene.height)
-    ldr_tex = ctx.texture(size, 4)
-    fbo = ctx.framebuffer(color_attachments=[ldr_tex])
+    target = Offscreen(ctx, size)
     try:
-        renderer.draw(scene, fbo, size, cfg, measure=measure)
+        rgb = target.frame(renderer, scene, cfg, measure=measure)
         exposed = renderer.read_hdr(size) * np.float32(2.0 ** scene.params["exposure"])
         name = renderer_string(ctx)
         meta = metadata(scene, name, renderer.frame_config(cfg, scene).label())
@@ -99,12 +117,10 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
             check_image(exposed, exposed)
             write_exr_atomic(out, exposed, meta)
         else:
-            rgb = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)[::-1]
             check_image(exposed, rgb)
-            write_png_atomic(out, np.ascontiguousarray(rgb), meta)
+            write_png_atomic(out, rgb, meta)
     finally:
-        fbo.release()
-        ldr_tex.release()
+        target.release()
     return RenderResult(out, size, name, scene.config, dict(renderer.last_times.ms), load_ms)
 
 

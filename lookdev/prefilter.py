@@ -84,6 +84,9 @@ class PrefilteredEnvironment:
         self.chain.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         self.chain.repeat_x, self.chain.repeat_y = True, False
         self._build(programs)
+        # the box-filtered source only feeds the build; the chain's level 0 holds the same radiance
+        self.source.release()
+        self.source = None
 
     def _build(self, programs) -> None:
         """Render each level k >= 1 into a scratch target and write it into mip level k of the chain.
@@ -112,5 +115,4 @@ class PrefilteredEnvironment:
         vao.release()
 
     def release(self) -> None:
-        self.source.release()
         self.chain.release()

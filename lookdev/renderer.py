@@ -1,10 +1,11 @@
 """The renderer: draws a scene into a framebuffer it is given. It knows nothing of windows; the headless job
 (`lookdev.headless`) and the viewer (`lookdev.viewer`) are its two front doors.
 
-Passes: background (the environment, optionally blurred) -> surface (direct lights + IBL, linear HDR) ->
-display (exposure, tone mapping, sRGB). Work a scene does not need is not done: without an environment there is
-no SH projection, no prefiltering and no IBL code; the prefiltered chain is built the first time a program or
-the background needs it.
+Passes, deferred: geometry (the G-buffer: depth, normal, position; reused while mesh and camera are still) ->
+surface (the material once per covered pixel: direct lights + IBL, linear HDR) -> background (the environment,
+optionally blurred, only where no surface is) -> display (exposure, tone mapping, sRGB). Work a scene does not
+need is not done: without an environment there is no SH projection, no prefiltering and no IBL code; the
+prefiltered chain is built the first time a program or the background samples it.
 """
 
 from __future__ import annotations
@@ -84,11 +85,8 @@ class MeshBuffers:
     def vao(self, program) -> moderngl.VertexArray:
         vao = self.vaos.get(program.glo)
         if vao is None:
-            # a program that shades nothing (no light, no environment) drops in_normal: skip its bytes then
-            has_normal = "in_normal" in program
-            layout = (self.vbo, "3f 3f", "in_position", "in_normal") if has_normal else \
-                (self.vbo, "3f 12x", "in_position")
-            vao = self.ctx.vertex_array(program, [layout], index_buffer=self.ibo, index_element_size=4)
+            vao = self.ctx.vertex_array(program, [(self.vbo, "3f 3f", "in_position", "in_normal")],
+                                        index_buffer=self.ibo, index_element_size=4)
             self.vaos[program.glo] = vao
         return vao
 
@@ -117,8 +115,8 @@ class Renderer:
         self._gbuffer_key = None
         self._fullscreen = {}
         self.last_times = PassTimes()
-        # linear HDR target: RGBA half floats (relative precision 4.9e-4, range 65504) cost about half the
-        # bandwidth of float32 on a software rasteriser (benchmarks/bench_foundation.py measures both)
+        # linear HDR target: RGBA half floats (relative precision 4.9e-4, range 65504); measured 2-3 ms a frame
+        # cheaper than float32 at 1280x720 on llvmpipe
         self.hdr_dtype = "f2"
         # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
         # manager wrapped around each pass; None costs nothing

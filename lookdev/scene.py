@@ -54,6 +54,11 @@ class Scene:
     height: int = 720
     base_dir: Path = field(default_factory=Path.cwd)
 
+    def set_lights(self, lights: list[Light]) -> None:
+        if len(lights) > MAX_LIGHTS:
+            raise LookdevError(f"at most {MAX_LIGHTS} lights, got {len(lights)}")
+        self.lights = list(lights)
+
     def shader_config(self) -> ShaderConfig:
         return parse_config(self.config)
 
@@ -155,9 +160,8 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
             raise LookdevError("[params] must be a table")
         scene.params.update(params)
         if "lights" in data:
-            scene.lights = [_light(entry, i) for i, entry in enumerate(_list(data["lights"], "lights"))]
-            if len(scene.lights) > MAX_LIGHTS:
-                raise LookdevError(f"at most {MAX_LIGHTS} lights, got {len(scene.lights)}")
+            scene.set_lights([light_from_table(entry, f"lights[{i}]")
+                              for i, entry in enumerate(_list(data["lights"], "lights"))])
         camera = data.get("camera", {})
         _check_keys(camera, _CAMERA_KEYS, "[camera]", path)
         for key, value in camera.items():
@@ -212,10 +216,6 @@ def _choice(value: Any, allowed, key: str) -> str:
     if value not in allowed:
         raise LookdevError(f"'{key}' must be one of {', '.join(allowed)}, got {value!r}")
     return value
-
-
-def _light(entry: Any, index: int) -> Light:
-    return light_from_table(entry, f"lights[{index}]")
 
 
 def light_from_table(entry: Any, where: str) -> Light:

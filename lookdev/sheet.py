@@ -67,7 +67,7 @@ def apply_step(scene: Scene, key: str, value) -> None:
 
 def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path) -> tuple[int, int]:
     from .gl import headless_context, renderer_string
-    from .headless import check_image, check_output_path, load_scene_assets, metadata
+    from .headless import Offscreen, check_image, check_output_path, load_scene_assets, metadata
     from .imageio import write_png_atomic
     from .renderer import Renderer
 
@@ -83,8 +83,7 @@ def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path) -> t
     renderer = Renderer(ctx)
     load_scene_assets(renderer, scene)
     size = (scene.width, scene.height)
-    tex = ctx.texture(size, 4)
-    fbo = ctx.framebuffer(color_attachments=[tex])
+    target = Offscreen(ctx, size)
     grid, tiles_meta = [], []
     try:
         for row_key, row_value in rows.steps:
@@ -94,15 +93,13 @@ def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path) -> t
                 apply_step(tile, row_key, row_value)
                 if col_key:
                     apply_step(tile, col_key, col_value)
-                renderer.draw(tile, fbo, size)
-                rgb = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)[::-1]
+                rgb = target.frame(renderer, tile)
                 check_image(renderer.read_hdr(size), rgb)
                 line.append(rgb)
                 tiles_meta.append({row_key: row_value, **({col_key: col_value} if col_key else {})})
             grid.append(np.hstack(line))
     finally:
-        fbo.release()
-        tex.release()
+        target.release()
     sheet = np.ascontiguousarray(np.vstack(grid))
     meta = metadata(scene, renderer_string(ctx), f"sheet: rows {rows.label}, columns {columns.label or '-'}")
     meta["lookdev:tiles"] = json.dumps(tiles_meta, default=list)

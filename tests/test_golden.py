@@ -29,7 +29,8 @@ CASES = {
 
 
 def render_case(settings):
-    from lookdev.headless import load_scene_assets
+    from lookdev.gl import headless_context
+    from lookdev.headless import Offscreen, load_scene_assets
     from lookdev.presets import load_preset
     from lookdev.renderer import Renderer
 
@@ -38,17 +39,12 @@ def render_case(settings):
     scene = Scene(width=SIZE[0], height=SIZE[1], **settings)
     if preset:
         load_preset(preset, scene)
-    from lookdev.gl import headless_context
-
     ctx = headless_context()
     renderer = Renderer(ctx)
     load_scene_assets(renderer, scene)
-    tex = ctx.texture(SIZE, 4)
-    fbo = ctx.framebuffer(color_attachments=[tex])
-    renderer.draw(scene, fbo, SIZE)
-    image = np.frombuffer(fbo.read(components=3), np.uint8).reshape(SIZE[1], SIZE[0], 3)[::-1].copy()
-    fbo.release()
-    tex.release()
+    target = Offscreen(ctx, SIZE)
+    image = target.frame(renderer, scene)
+    target.release()
     return image
 
 
