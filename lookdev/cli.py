@@ -344,6 +344,17 @@ def build_parser() -> argparse.ArgumentParser:
                                       "white furnaces; exits 1 if a shipped configuration has a problem")
     add_stress_arguments(p)
     p.set_defaults(func=cmd_stress)
+
+    from .testing_cli import add_compare_arguments, add_test_arguments, cmd_compare, cmd_test
+
+    p = sub.add_parser("compare", help="compare two images: FLIP, RMSE, PSNR, max error; --threshold sets the "
+                                       "exit code (0 within, 1 over)")
+    add_compare_arguments(p)
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("test", help="run a screenshot-test suite (TOML) against its goldens; --update writes them")
+    add_test_arguments(p)
+    p.set_defaults(func=cmd_test)
     return parser
 
 
