@@ -157,6 +157,7 @@ def build_case(table: dict, base: Path) -> Case:
     if view:
         scene_table["view"] = view
     apply_table(scene, scene_table, base)
+    scene.mesh_path(), scene.environment_path()          # a missing mesh or environment fails before any render
     if "tolerance" not in table:
         raise LookdevError("no 'tolerance' (give one in the case or in [defaults], e.g. { flip_mean = 0.01 })")
     tolerance = check_tolerance(table["tolerance"], "tolerance")
