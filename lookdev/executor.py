@@ -86,6 +86,17 @@ class WorkerState:
 
 _STATE: WorkerState | None = None
 
+# A batch process that shares the machine with others renders and compares on one thread: llvmpipe's rasteriser
+# threads and FLIP's OpenMP threads would otherwise ask for every core in every process.
+ONE_THREAD = {"LP_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+
+
+def one_thread_per_process() -> None:
+    """The initializer of a pool process (before any GL context or OpenMP runtime exists in it)."""
+    import os
+
+    os.environ.update(ONE_THREAD)
+
 
 def worker_state() -> WorkerState:
     """This process's render state, made on first use."""
@@ -172,7 +183,8 @@ class Executor:
         results = [None] * len(items)
         # spawn, not fork: a forked child would inherit the parent's GL state; each process makes its own context
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(self.jobs, len(items)), mp_context=context) as pool:
+        with ProcessPoolExecutor(max_workers=min(self.jobs, len(items)), mp_context=context,
+                                 initializer=one_thread_per_process) as pool:
             futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
             for future in as_completed(futures):
                 i = futures[future]
@@ -189,7 +201,7 @@ class Executor:
         try:
             if self.scheduler == "local":
                 cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
+                                       dashboard_address=None, env=dict(ONE_THREAD))
                 client = Client(cluster)
             else:
                 client = Client(self.scheduler, timeout=10)

@@ -37,11 +37,15 @@ class Snapshot:
         from .compare import DEFAULT_FLIP_THRESHOLD
         from .errors import LookdevError
         from .scene import Scene, load_scene
-        from .suite import NAME_RE, Case, build_case
+        from .suite import CASE_KEYS, NAME_RE, Case, build_case
 
         if not isinstance(name, str) or not NAME_RE.match(name):
-            raise LookdevError(f"lookdev_snapshot: name must be letters, digits, '_', '-', '.', got {name!r}")
+            raise LookdevError(f"name must be letters, digits, '_', '-', '.', got {name!r}")
         if isinstance(scene_or_kwargs, dict):
+            unknown = set(scene_or_kwargs) - (CASE_KEYS - {"name", "tolerance", "flip_threshold"})
+            if unknown:
+                raise LookdevError(f"unknown key(s) {', '.join(sorted(unknown))}; allowed: "
+                                   f"{', '.join(sorted(CASE_KEYS - {'name', 'tolerance', 'flip_threshold'}))}")
             table = {"tolerance": tolerance or DEFAULT_TOLERANCE, **scene_or_kwargs, "name": name}
             if flip_threshold is not None:
                 table["flip_threshold"] = flip_threshold
@@ -69,7 +73,8 @@ class Snapshot:
         try:
             return self._snapshot(scene_or_kwargs, name, tolerance, renderer_tolerance, flip_threshold)
         except LookdevError as exc:
-            pytest.fail(f"lookdev_snapshot: {exc}", pytrace=False)
+            message = str(exc)
+        pytest.fail(f"lookdev_snapshot: {message}", pytrace=False)
 
     def _snapshot(self, scene_or_kwargs, name, tolerance, renderer_tolerance, flip_threshold):
         from .compare import check_tolerance, strip

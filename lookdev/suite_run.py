@@ -147,8 +147,21 @@ def jobs_for(suite: Suite, cases: list[Case], update: bool) -> list[CaseJob]:
 
 
 def run_suite(suite: Suite, cases: list[Case], executor, update: bool = False, progress=None) -> list[CaseResult]:
-    return executor.map(run_case, jobs_for(suite, cases, update), progress=progress,
-                        names=[c.name for c in cases])
+    """Every case's result, in suite order. The cases are handed out grouped by environment, mesh and
+    configuration, so a worker reuses what it has loaded and compiled."""
+    jobs = jobs_for(suite, cases, update)
+    order = sorted(range(len(jobs)), key=lambda i: locality_key(jobs[i].case))
+    results = executor.map(run_case, [jobs[i] for i in order], progress=progress,
+                           names=[cases[i].name for i in order])
+    out = [None] * len(jobs)
+    for i, result in zip(order, results):
+        out[i] = result
+    return out
+
+
+def locality_key(case: Case) -> tuple[str, str, str]:
+    scene = case.scene
+    return str(scene.environment_path() or ""), str(scene.mesh_path()), scene.config
 
 
 def write_goldens(suite: Suite, results: list[CaseResult]) -> list[Path]:
