@@ -122,7 +122,10 @@ def cmd_sheet(args) -> int:
         axes.append(sweep_axis("env_sweep", args.env_sweep))
     if not 1 <= len(axes) <= 2:
         raise LookdevError("a sheet needs one or two axes: --vary (repeatable), --configs, --turntable, --env-sweep")
-    rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out))
+    from .executor import executor_from_args
+
+    rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out),
+                              executor_from_args(args))
     print(f"wrote {args.out}: {rows} x {cols} tiles of {scene.width}x{scene.height}")
     return 0
 
@@ -305,6 +308,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--turntable", type=int, metavar="N", help="N camera positions around the mesh")
     p.add_argument("--env-sweep", type=int, metavar="N", help="N environment rotations")
     p.add_argument("--out", default="sheet.png")
+    from .executor import add_executor_arguments
+
+    add_executor_arguments(p)
     p.set_defaults(func=cmd_sheet, size_default="320x240")
 
     p = sub.add_parser("configs", help="list the shader configurations")

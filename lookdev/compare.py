@@ -130,7 +130,11 @@ def compare_arrays(reference: np.ndarray, test: np.ndarray, hdr: bool,
         reference, test = np.maximum(reference, 0.0), np.maximum(test, 0.0)
     else:
         reference, test = np.clip(reference, 0.0, 1.0), np.clip(test, 0.0, 1.0)
-    flip_map, flip_mean, _ = flip_evaluator.evaluate(reference, test, "HDR" if hdr else "LDR", applyMagma=False)
+    if np.array_equal(reference, test):      # FLIP of identical images is 0 everywhere: skip its cost
+        flip_map, flip_mean = np.zeros(reference.shape[:2], np.float32), 0.0
+    else:
+        flip_map, flip_mean, _ = flip_evaluator.evaluate(reference, test, "HDR" if hdr else "LDR",
+                                                         applyMagma=False)
     flip_map = np.asarray(flip_map, np.float32).reshape(reference.shape[:2])
     diff = test.astype(np.float64) - reference.astype(np.float64)
     mse = float(np.mean(diff * diff))

@@ -177,19 +177,27 @@ class Executor:
         return self._map_processes(fn, items, names, progress)
 
     def _map_processes(self, fn, items, names, progress) -> list:
+        """N one-process pools, each given a contiguous share of the items: callers order items so that
+        neighbours share a mesh and an environment, and a process then loads (and prefilters) each once."""
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         results = [None] * len(items)
         # spawn, not fork: a forked child would inherit the parent's GL state; each process makes its own context
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(self.jobs, len(items)), mp_context=context,
-                                 initializer=one_thread_per_process) as pool:
-            futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
+        count = min(self.jobs, len(items))
+        bounds = [round(k * len(items) / count) for k in range(count + 1)]
+        pools = [ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=one_thread_per_process)
+                 for _ in range(count)]
+        try:
+            futures = {pools[k].submit(fn, items[i]): i for k in range(count) for i in range(bounds[k], bounds[k + 1])}
             for future in as_completed(futures):
                 i = futures[future]
                 results[i] = future.result()
                 progress.step(names[i])
+        finally:
+            for pool in pools:
+                pool.shutdown(cancel_futures=True)
         return results
 
     def _map_dask(self, fn, items, names, progress) -> list:

@@ -65,11 +65,11 @@ def apply_step(scene: Scene, key: str, value) -> None:
         scene.params.set(key, value)
 
 
-def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path) -> tuple[int, int]:
-    from .gl import headless_context, renderer_string
-    from .headless import Offscreen, check_image, check_output_path, load_scene_assets, metadata
+def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path, executor=None) -> tuple[int, int]:
+    """Render every tile (through `executor`: in-process by default, or processes / Dask) and tile them."""
+    from .executor import Executor, render_frame
+    from .headless import check_output_path, metadata
     from .imageio import write_png_atomic
-    from .renderer import Renderer
 
     out = Path(out)
     check_output_path(out)
@@ -79,29 +79,21 @@ def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path) -> t
     if len(rows.steps) * len(columns.steps) > MAX_TILES:
         raise LookdevError(f"a sheet holds at most {MAX_TILES} tiles, asked for "
                            f"{len(rows.steps)} x {len(columns.steps)}")
-    ctx = headless_context()
-    renderer = Renderer(ctx)
-    load_scene_assets(renderer, scene)
-    size = (scene.width, scene.height)
-    target = Offscreen(ctx, size)
-    grid, tiles_meta = [], []
-    try:
-        for row_key, row_value in rows.steps:
-            line = []
-            for col_key, col_value in columns.steps:
-                tile = copy.deepcopy(scene)
-                apply_step(tile, row_key, row_value)
-                if col_key:
-                    apply_step(tile, col_key, col_value)
-                rgb = target.frame(renderer, tile)
-                check_image(renderer.read_hdr(size), rgb)
-                line.append(rgb)
-                tiles_meta.append({row_key: row_value, **({col_key: col_value} if col_key else {})})
-            grid.append(np.hstack(line))
-    finally:
-        target.release()
+    scene.mesh_path(), scene.environment_path()
+    tiles, tiles_meta = [], []
+    for row_key, row_value in rows.steps:
+        for col_key, col_value in columns.steps:
+            tile = copy.deepcopy(scene)
+            apply_step(tile, row_key, row_value)
+            if col_key:
+                apply_step(tile, col_key, col_value)
+            tiles.append(tile)
+            tiles_meta.append({row_key: row_value, **({col_key: col_value} if col_key else {})})
+    frames = (executor or Executor()).map(render_frame, tiles)
+    n = len(columns.steps)
+    grid = [np.hstack([f.rgb for f in frames[r * n:(r + 1) * n]]) for r in range(len(rows.steps))]
     sheet = np.ascontiguousarray(np.vstack(grid))
-    meta = metadata(scene, renderer_string(ctx), f"sheet: rows {rows.label}, columns {columns.label or '-'}")
+    meta = metadata(scene, frames[0].renderer, f"sheet: rows {rows.label}, columns {columns.label or '-'}")
     meta["lookdev:tiles"] = json.dumps(tiles_meta, default=list)
     write_png_atomic(out, sheet, meta)
     return len(rows.steps), len(columns.steps)

@@ -68,6 +68,8 @@ def test_identical_images(tmp_path, capsys):
     code, out = run_json(capsys, str(tmp_path / "a.png"), str(tmp_path / "a.png"), "--threshold", "psnr=60")
     assert code == 0
     assert out["identical"] and out["psnr"] is None and out["flip_mean"] == 0 and out["rmse"] == 0
+    ref = read_image(tmp_path / "a.exr")[0]        # identical images skip FLIP: flip-evaluator gives 0 too
+    assert flip_evaluator.evaluate(ref, ref.copy(), "HDR")[1] == 0
 
 
 def test_thresholds_set_the_exit_code(tmp_path, capsys):

@@ -51,6 +51,8 @@ def test_turntable_tiles_differ(tmp_path):
     (["--vary", "shininess=1,2", "--configs", "bp-lambert bp-fon", "--turntable", "2"], "one or two axes"),
     ([], "one or two axes"),
     (["--turntable", "2", "--out", "{tmp}/s.exr"], "written as .png"),
+    (["--turntable", "2", "--jobs", "0"], "--jobs must be a whole number >= 1"),
+    (["--turntable", "2", "--scheduler", "somewhere"], "--scheduler must be tcp://HOST:PORT"),
 ])
 def test_bad_sheets(tmp_path, args, message):
     args = [a.format(tmp=tmp_path) for a in args]
@@ -60,3 +62,17 @@ def test_bad_sheets(tmp_path, args, message):
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert message in result.stderr
     assert not any(tmp_path.iterdir())
+
+
+def test_tiles_rendered_in_processes_match_in_process(tmp_path):
+    from lookdev.imageio import read_image
+
+    outs = []
+    for jobs in ("1", "2"):
+        outs.append(tmp_path / f"sheet{jobs}.png")
+        result = lookdev("sheet", "--mesh", "teapot", "--vary", "shininess=4,100,1000", "--size", "40x30",
+                         "--jobs", jobs, "--out", str(outs[-1]))
+        assert result.returncode == 0, result.stderr
+    (one, meta_one), (two, meta_two) = read_image(outs[0]), read_image(outs[1])
+    assert one.shape == (3 * 30, 40, 3) and np.array_equal(one, two)
+    assert meta_one["lookdev:tiles"] == meta_two["lookdev:tiles"]
