@@ -32,6 +32,9 @@ def add_stress_arguments(p) -> None:
     p.add_argument("--config", action="append", metavar="NAME", help="only this configuration (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true", help="print the whole result as JSON on stdout")
+    from ..executor import add_executor_arguments
+
+    add_executor_arguments(p)
 
 
 def _out_dir(text: str) -> Path:
@@ -79,12 +82,21 @@ def stress_command(args) -> int:
         unknown = [c for c in args.config if c not in known]
         if unknown:
             raise LookdevError(f"unknown stress configuration(s) {', '.join(unknown)}; shipped: {', '.join(CONFIGS)}")
+    from ..executor import check_jobs
+
+    check_jobs(args.jobs)
     out = _out_dir(args.out)
 
     def progress(total, label):
         return output.Progress(total, label, enabled=not args.no_progress)
 
-    result = stress.run(quick=args.quick, out_dir=out, progress_factory=progress, only=args.config)
+    if args.jobs > 1 or args.scheduler:
+        from ..executor import executor_from_args
+        from .batch import stress_in_batches
+
+        result = stress_in_batches(args.quick, out, args.config, executor_from_args(args), not args.no_progress)
+    else:
+        result = stress.run(quick=args.quick, out_dir=out, progress_factory=progress, only=args.config)
     output.write_json(out / "stress.json", result)
     if args.json:
         print(json.dumps(output._clean(result), indent=1))
