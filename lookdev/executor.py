@@ -63,7 +63,10 @@ class WorkerState:
             self.mesh_path = mesh_path
         env_path = scene.environment_path()
         if env_path != self.env_path:
-            self.renderer.set_environment(load_environment(env_path) if env_path is not None else None)
+            env = load_environment(env_path) if env_path is not None else None
+            if env is not None and any(env.fixed.values()):
+                print(env.summary(), file=sys.stderr)       # the texel policy's count, as `lookdev render` says
+            self.renderer.set_environment(env)
             self.env_path = env_path
 
     def render(self, scene) -> Frame:
