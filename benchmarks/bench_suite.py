@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -31,15 +33,21 @@ def suite_text(size: str) -> str:
     return "\n".join(lines)
 
 
-def run(suite: Path, *args: str) -> tuple[float, str]:
+def cpu_children() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run(suite: Path, *args: str) -> tuple[float, float, str]:
+    """Wall-clock and CPU seconds (the command and all its processes) of one `lookdev test` run."""
     junit = suite.parent / f"junit{'_'.join(a.strip('-') for a in args)}.xml"
-    t0 = time.perf_counter()
+    cpu0, t0 = cpu_children(), time.perf_counter()
     result = subprocess.run([sys.executable, "-m", "lookdev", "test", str(suite), "--junit", str(junit), *args],
                             capture_output=True, text=True)
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, cpu_children() - cpu0
     if result.returncode != 0:
         sys.exit(f"lookdev test {' '.join(args)} failed ({result.returncode}):\n{result.stdout}{result.stderr}")
-    return seconds, result.stdout
+    return seconds, cpu, result.stdout
 
 
 def metrics(stdout: str) -> list[str]:
@@ -62,20 +70,23 @@ def main() -> None:
         suite.write_text(suite_text(args.size).replace("tolerance = { flip_mean = 0.01 }",
                                                        "tolerance = { flip_mean = 1.0 }\n"
                                                        "params = { base_color = [0.5, 0.6, 0.3] }"))
-        best = {}
-        outputs = {}
+        best, cpu, outputs = {}, {}, {}
+        load_before = os.getloadavg()[0]
         settings = {"jobs 1": ("--jobs", "1"), f"jobs {args.jobs}": ("--jobs", str(args.jobs))}
         if args.dask:
             settings[f"dask local {args.jobs}"] = ("--scheduler", "local", "--jobs", str(args.jobs))
         for _ in range(args.repeat):
             for label, flags in settings.items():
-                seconds, out = run(suite, *flags)
-                best[label] = min(best.get(label, seconds), seconds)
+                seconds, cpu_s, out = run(suite, *flags)
+                if seconds < best.get(label, float("inf")):
+                    best[label], cpu[label] = seconds, cpu_s
                 outputs[label] = metrics(out)
         base = best["jobs 1"]
         report = {"cases": len(CASES), "size": args.size, "best_of": args.repeat,
                   "seconds": {k: round(v, 2) for k, v in best.items()},
                   "ratio_to_jobs_1": {k: round(v / base, 3) for k, v in best.items()},
+                  "cpu_seconds_of_best": {k: round(v, 2) for k, v in cpu.items()},
+                  "cores": os.cpu_count(), "load_average_1min": [round(load_before, 2), round(os.getloadavg()[0], 2)],
                   "same_metrics_as_jobs_1": {k: outputs[k] == outputs["jobs 1"] for k in outputs}}
         cases = ET.parse(Path(tmp) / "junitjobs_1.xml").getroot().find("testsuite").get("tests")
         report["junit_testcases"] = int(cases)
