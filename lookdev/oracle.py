@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .config import ShaderConfig
+from .visible_normal import visible_normal
 
 
 def camera_rays(camera, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
@@ -41,9 +42,9 @@ def render_sphere(cfg: ShaderConfig, params: dict, camera, lights, size, irradia
 
     origin, dirs = camera_rays(camera, size)
     mask, points = sphere_hits(origin, dirs)
-    normals = points
     eye = origin[None, :] - points
     eye /= np.linalg.norm(eye, axis=1, keepdims=True)
+    normals = visible_normal(points, eye)      # as the surface pass does (shaders/visible_normal.glsl)
     radiance = np.zeros_like(points)
     p = {k: np.asarray(v, np.float64) for k, v in params.items()}
     for light in lights:

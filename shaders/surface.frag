@@ -4,6 +4,7 @@
 // the mesh leaves uncovered are skipped. Which terms exist is decided by the configuration's defines
 // (lookdev/config.py), never by a uniform.
 #include "material/material.glsl"
+#include "visible_normal.glsl"
 
 uniform sampler2D t_gbuffer_normal;
 uniform sampler2D t_gbuffer_position;
@@ -20,6 +21,7 @@ void main() {
     vec3 N = texelFetch(t_gbuffer_normal, pixel, 0).xyz;
     vec3 position = texelFetch(t_gbuffer_position, pixel, 0).xyz;
     vec3 E = normalize(u_camera_pos - position);
+    N = visible_normal(N, E);
     vec3 radiance = vec3(0.0);
 #if DEBUG_MODE == DEBUG_NORMAL
     o_color = vec4(N * 0.5 + 0.5, 1.0);
