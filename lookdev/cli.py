@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -71,12 +72,20 @@ def parse_light(text: str):
 def cmd_render(args) -> int:
     from .headless import render_to_file
 
+    from .paths import refuse_overwriting_inputs, same_file, scene_inputs
+
     scene = _scene_from_args(args)
     out = Path(args.out)
-    if args.timings and args.timings != "-":
-        folder = Path(args.timings).parent
+    timings = Path(args.timings) if args.timings and args.timings != "-" else None
+    if timings is not None:
+        folder = timings.parent
         if not (folder if str(folder) else Path(".")).is_dir():
             raise LookdevError(f"--timings '{args.timings}': folder '{folder}' does not exist")
+        if timings.is_dir():
+            raise LookdevError(f"--timings '{args.timings}' is a folder, not a file")
+        if same_file(timings, out) or timings.resolve() == out.resolve():
+            raise LookdevError(f"--timings '{args.timings}' and --out '{args.out}' are the same file")
+    refuse_overwriting_inputs({"--out": out, "--timings": timings}, scene_inputs(args, scene))
     result = render_to_file(scene, out, measure=bool(args.timings))
     total = (time.perf_counter() - T_START) * 1e3
     print(f"wrote {result.path} ({result.size[0]}x{result.size[1]}, {result.config}) on {result.renderer}; "
@@ -106,13 +115,18 @@ def cmd_view(args) -> int:
     scene = _scene_from_args(args)
     if args.frames is not None and args.frames < 1:
         raise LookdevError(f"--frames must be >= 1, got {args.frames}")
+    if args.shader_root is not None and not args.shader_root.is_dir():
+        raise LookdevError(f"--shader-root '{args.shader_root}' is not a folder")
     return run_viewer(scene, shader_root=args.shader_root, max_frames=args.frames)
 
 
 def cmd_sheet(args) -> int:
     from .sheet import config_axis, param_axis, render_sheet, sweep_axis
 
+    from .paths import refuse_overwriting_inputs, scene_inputs
+
     scene = _scene_from_args(args)
+    refuse_overwriting_inputs({"--out": Path(args.out)}, scene_inputs(args, scene))
     axes = [param_axis(scene, v) for v in args.vary or []]
     if args.configs:
         axes.append(config_axis(args.configs))
@@ -186,6 +200,9 @@ def load_dirs(path: str) -> np.ndarray:
         data = np.load(p, allow_pickle=False)
     except (ValueError, OSError, EOFError) as exc:
         raise LookdevError(f"--dirs '{path}': not a readable .npy array ({exc})") from None
+    if isinstance(data, np.lib.npyio.NpzFile):
+        data.close()
+        raise LookdevError(f"--dirs '{path}': an .npz archive; give one .npy array of shape (n, 2, 3)")
     if not isinstance(data, np.ndarray) or not np.issubdtype(data.dtype, np.floating):
         raise LookdevError(f"--dirs '{path}': must hold a float array of shape (n, 2, 3), got dtype {data.dtype}")
     return check_dirs(data)
@@ -195,9 +212,12 @@ def cmd_eval(args) -> int:
     from .params import ParamValues
     from .shading.params import ALL
 
+    from .paths import refuse_overwriting_inputs
+
     cfg = parse_config(args.config)
-    dirs = load_dirs(args.dirs)
     out = Path(args.out)
+    refuse_overwriting_inputs({"--out": out}, {"--dirs file": Path(args.dirs)})
+    dirs = load_dirs(args.dirs)
     if out.suffix != ".npy":
         raise LookdevError(f"--out '{out}' must end in .npy")
     if not (out.parent if str(out.parent) else Path(".")).is_dir():
@@ -362,6 +382,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("lookdev: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader of stdout went away (`lookdev sh studio | head`): stop quietly, as a Unix filter does
+        # (the Python documentation's recipe: point stdout at devnull so the flush at exit does not fail again)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

@@ -10,8 +10,10 @@ texels; the latlong convention is the one of docs/conventions.md (lookdev/latlon
   is replicated to RGB.
 
 Bad-texel policy (one policy, every value counted per channel component in `Environment.fixed`):
-NaN -> 0 ("nan"), -Inf -> 0 ("neg_inf"), +Inf -> the largest finite value of the image ("pos_inf"), and finite
-negatives -> 0 ("negative"; lossy DWAB compression produces them in real files).
+NaN -> 0 ("nan"), -Inf -> 0 ("neg_inf"), +Inf -> the largest finite value of the image ("pos_inf"), finite
+negatives -> 0 ("negative"; lossy DWAB compression produces them in real files), and values above HALF_MAX, the
+largest half float (the renderer's RGBA16F chain holds no more), -> HALF_MAX ("over_half"; +Inf then lands there
+too). Without the last clamp a texel of 3e38 overflowed the SH sums and the render was refused as non-finite.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from .imageio import read_pixels
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 MIN_WIDTH, MIN_HEIGHT = 8, 4
 ASPECT_TOLERANCE = 0.01
+HALF_MAX = 65504.0          # the largest finite IEEE 754 half float
 _FLOAT_TYPES = (oiio.BASETYPE.HALF, oiio.BASETYPE.FLOAT, oiio.BASETYPE.DOUBLE)
 
 # synthetic_axes: the colour of the texels nearest each axis direction (largest |component| picks the face)
@@ -59,12 +62,14 @@ def sanitise(rgb: np.ndarray) -> tuple[np.ndarray, dict[str, int]]:
     neg_inf = np.isneginf(rgb)
     finite = ~(nan | pos_inf | neg_inf)
     negative = finite & (rgb < 0.0)
+    over = finite & (rgb > HALF_MAX)
     fixed = {"nan": int(nan.sum()), "neg_inf": int(neg_inf.sum()), "pos_inf": int(pos_inf.sum()),
-             "negative": int(negative.sum())}
+             "negative": int(negative.sum()), "over_half": int(over.sum())}
     if fixed["pos_inf"]:
         largest = float(rgb[finite].max()) if finite.any() else 0.0
-        rgb[pos_inf] = max(largest, 0.0)
+        rgb[pos_inf] = min(max(largest, 0.0), HALF_MAX)
     rgb[nan | neg_inf | negative] = 0.0
+    rgb[over] = HALF_MAX
     return rgb, fixed
 
 

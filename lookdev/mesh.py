@@ -14,7 +14,7 @@ the computed normal where that is valid, else by +Y, and counted in `MeshData.fi
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +30,7 @@ _FALLBACK_NORMAL = np.array([0.0, 1.0, 0.0])
 class MeshData:
     """An indexed triangle mesh ready for upload."""
 
-    positions: np.ndarray        # float32 (n, 3)
+    positions: np.ndarray        # float32 (n, 3), framed: centred on the origin, unit bounding radius (frame64)
     normals: np.ndarray          # float32 (n, 3), unit length
     indices: np.ndarray          # uint32 (m, 3)
     name: str
@@ -42,21 +42,38 @@ class MeshData:
     def triangles(self) -> int:
         return len(self.indices)
 
+    source_center: np.ndarray = field(default_factory=lambda: np.zeros(3))   # the framing (frame64), float64:
+    source_radius: float = 1.0                                                # file = positions * radius + center
+
     @functools.cached_property
-    def center(self) -> np.ndarray:
-        """Centre of the axis-aligned bounds, float64 (3,)."""
+    def local_center(self) -> np.ndarray:
+        """Centre of the axis-aligned bounds of `positions` (about 0 once framed), float64 (3,)."""
         p = self.positions
         return (p.min(axis=0).astype(np.float64) + p.max(axis=0)) / 2.0
 
     @functools.cached_property
+    def local_radius(self) -> float:
+        """Radius of the bounding sphere of `positions` about `local_center` (about 1 once framed)."""
+        return float(np.sqrt(((self.positions - self.local_center) ** 2).sum(axis=1).max()))
+
+    @property
+    def center(self) -> np.ndarray:
+        """Centre of the axis-aligned bounds in the file's units, float64 (3,)."""
+        return self.source_center + self.local_center * self.source_radius
+
+    @property
     def radius(self) -> float:
-        """Radius of the bounding sphere about `center` (the farthest vertex from it)."""
-        return float(np.sqrt(((self.positions - self.center) ** 2).sum(axis=1).max()))
+        """Radius of the bounding sphere about `center` (the farthest vertex from it), in the file's units."""
+        return self.local_radius * self.source_radius
+
+    def file_positions(self) -> np.ndarray:
+        """Positions in the file's units (after node transforms), float64 (n, 3)."""
+        return self.positions.astype(np.float64) * self.source_radius + self.source_center
 
     def framed(self) -> "MeshData":
         """A copy with positions centred on the origin and scaled to unit bounding radius (normals unchanged)."""
-        positions = ((self.positions - self.center) / self.radius).astype(np.float32)
-        return replace(self, positions=positions)
+        positions = ((self.positions - self.local_center) / self.local_radius).astype(np.float32)
+        return replace(self, positions=positions, source_center=np.zeros(3), source_radius=1.0)
 
     def summary(self) -> str:
         fixed = f", {self.fixed_normals} degenerate normals replaced" if self.fixed_normals else ""
@@ -151,6 +168,25 @@ def _parts(loaded, path: Path) -> list[tuple[np.ndarray, np.ndarray, np.ndarray 
     return parts
 
 
+def frame64(positions: np.ndarray, where) -> tuple[np.ndarray, np.ndarray, float]:
+    """float64 positions centred on the centre of their bounds and scaled to unit bounding radius (the framing of
+    `MeshData.framed`), done in float64 and only then cast to float32: a mesh far from the origin or at a huge or
+    tiny scale keeps its shape (casting first quantised a mesh 1e7 from the origin to 26 distinct vertices of 642).
+    An extent that is not finite in float64 is an AssetError. Returns (framed float32, centre, radius)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        lo, hi = positions.min(axis=0), positions.max(axis=0)
+        center = lo / 2.0 + hi / 2.0                       # halves first: no overflow near the float64 limit
+        half = np.maximum(hi / 2.0 - lo / 2.0, 0.0).max()  # the largest half extent, finite whenever lo, hi are
+        offset = (positions - center) / half if half > 0 else positions - center
+        radius = float(np.sqrt((offset * offset).sum(axis=1).max())) * half
+    if not (np.isfinite(radius) and np.isfinite(half)):
+        raise AssetError(f"{where}: the mesh's extent is not finite in double precision "
+                         f"(coordinates up to {np.abs(positions).max():.3g})")
+    if not radius > 0.0:
+        raise AssetError(f"{where}: every vertex is at the same position in double precision (degenerate mesh)")
+    return ((positions - center) / radius).astype(np.float32), center, radius
+
+
 def _build(parts, name: str, path: Path | None) -> MeshData:
     offsets = np.cumsum([0] + [len(p) for p, _, _ in parts])
     positions = np.concatenate([p for p, _, _ in parts])
@@ -163,7 +199,7 @@ def _build(parts, name: str, path: Path | None) -> MeshData:
         raise AssetError(f"{where}: face indices out of range [0, {len(positions)})")
     if len(positions) >= 2 ** 32:
         raise AssetError(f"{where}: {len(positions)} vertices do not fit 32-bit indices")
-    positions = positions.astype(np.float32)
+    positions, source_center, source_radius = frame64(positions, where)
     computed, computed_ok = smooth_normals(positions, faces)
     if not computed_ok[faces].any():
         raise AssetError(f"{where}: every triangle has zero area (degenerate mesh)")
@@ -182,22 +218,57 @@ def _build(parts, name: str, path: Path | None) -> MeshData:
     normals[~ok] = _FALLBACK_NORMAL
     return MeshData(positions=np.ascontiguousarray(positions), normals=np.ascontiguousarray(normals, np.float32),
                     indices=np.ascontiguousarray(faces, dtype=np.uint32), name=name, path=path,
-                    normals_source=source, fixed_normals=fixed)
+                    normals_source=source, fixed_normals=fixed, source_center=source_center,
+                    source_radius=source_radius)
 
 
 def load_mesh(path) -> MeshData:
     """Load and validate a triangle mesh (OBJ, PLY, STL, glTF, GLB); every problem is an AssetError naming it."""
     path = Path(path)
-    if not path.is_file():
-        raise AssetError(f"{path}: no such file")
+    check_regular_file(path)
     ext = path.suffix.lower()
     if ext not in SUPPORTED:
         raise AssetError(f"{path}: unsupported mesh format '{ext or '(none)'}'; supported: {', '.join(SUPPORTED)}")
+    kind = ext[1:].upper()
     try:
         loaded = trimesh.load(str(path), file_type=ext[1:], process=False)
+    except ImportError:
+        # trimesh reaches for an optional parser only when the file is not what its name says (a garbage binary
+        # STL is retried as text) or uses an extension whose decoder is missing
+        if ext in (".glb", ".gltf") and "KHR_draco_mesh_compression" in _gltf_extensions(path):
+            raise AssetError(f"{path}: Draco-compressed glTF (KHR_draco_mesh_compression) needs the DracoPy "
+                             "package, which is not installed") from None
+        raise AssetError(f"{path}: not a valid {kind} file (cannot parse it as binary or text {kind})") from None
     except Exception as exc:  # trimesh's parsers raise anything from KeyError to struct.error on bad input
-        raise AssetError(f"{path}: cannot parse as {ext[1:].upper()}: {type(exc).__name__}: {exc}") from None
+        raise AssetError(f"{path}: cannot parse as {kind}: {type(exc).__name__}: {exc}") from None
     return _build(_parts(loaded, path), name=path.stem, path=path)
+
+
+def check_regular_file(path: Path) -> None:
+    """A missing path, a folder and a device or pipe each get their own message."""
+    if path.is_file():
+        return
+    if path.is_dir():
+        raise AssetError(f"{path}: is a folder, not a mesh file")
+    if path.exists():
+        raise AssetError(f"{path}: not a regular file (a device, pipe or socket), not a mesh file")
+    raise AssetError(f"{path}: no such file")
+
+
+def _gltf_extensions(path: Path) -> set[str]:
+    """extensionsUsed and extensionsRequired of a .gltf or .glb (empty when the header cannot be read)."""
+    import json
+    import struct
+
+    try:
+        data = path.read_bytes()
+        if data[:4] == b"glTF":
+            length = struct.unpack("<I", data[12:16])[0]
+            data = data[20:20 + length]
+        header = json.loads(data)
+        return set(header.get("extensionsUsed", [])) | set(header.get("extensionsRequired", []))
+    except (OSError, ValueError, struct.error, AttributeError, TypeError):
+        return set()
 
 
 def from_trimesh(mesh: trimesh.Trimesh, name: str) -> MeshData:

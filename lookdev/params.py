@@ -126,7 +126,8 @@ def _fmt(v: float) -> str:
 
 
 def _as_number(name: str, value: Any) -> float:
-    if isinstance(value, (bool, np.bool_)):
+    # strict: a string is not a number and a bool is not a number (a TOML "64" or true is an error, not a cast)
+    if isinstance(value, (bool, np.bool_, str, bytes)):
         raise ParamError(f"parameter '{name}' must be a number, got {value!r}")
     try:
         return float(value)
@@ -137,6 +138,9 @@ def _as_number(name: str, value: Any) -> float:
 def _as_triple(name: str, value: Any) -> tuple[float, float, float]:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return (float(value),) * 3
+    if isinstance(value, (str, bytes, bool, np.bool_, dict)) or any(
+            isinstance(v, (str, bytes, bool, np.bool_)) for v in _items(value)):
+        raise ParamError(f"parameter '{name}' must be an RGB triple of numbers, got {value!r}")
     try:
         values = [float(v) for v in value]
     except (TypeError, ValueError):
@@ -144,6 +148,14 @@ def _as_triple(name: str, value: Any) -> tuple[float, float, float]:
     if len(values) != 3:
         raise ParamError(f"parameter '{name}' must be an RGB triple, got {len(values)} values")
     return tuple(values)  # type: ignore[return-value]
+
+
+def _items(value: Any) -> list:
+    """The elements of a list-like value (nothing for a scalar or an object that is not iterable)."""
+    try:
+        return list(value)
+    except TypeError:
+        return []
 
 
 @dataclass

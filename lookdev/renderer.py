@@ -76,10 +76,10 @@ class MeshBuffers:
         self.ibo = ctx.buffer(np.ascontiguousarray(mesh.indices, np.uint32).tobytes())
         self.vaos: dict[int, moderngl.VertexArray] = {}
         self.ctx = ctx
-        scale = 1.0 / mesh.radius
+        scale = 1.0 / mesh.local_radius      # loaded meshes are framed already (mesh.frame64): about identity
         model = np.eye(4)
         model[:3, :3] *= scale
-        model[:3, 3] = -np.asarray(mesh.center) * scale
+        model[:3, 3] = -np.asarray(mesh.local_center) * scale
         self.model = model
 
     def vao(self, program) -> moderngl.VertexArray:

@@ -36,6 +36,7 @@ class Light:
 
     def unit(self) -> np.ndarray:
         d = np.asarray(self.direction, np.float64)
+        d = d / np.abs(d).max()          # first to the largest component: no overflow for huge components
         return d / np.linalg.norm(d)
 
 
@@ -115,7 +116,16 @@ def check_size(w: int, h: int) -> None:
 
 
 _TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view"}
-_CAMERA_KEYS = {"yaw", "pitch", "distance", "fov_y"}
+# camera key -> (lowest, highest, whether the ends are allowed, what it is); yaw is any finite angle
+CAMERA_RANGES = {
+    "yaw": (-1e6, 1e6, True, "degrees about +Y"),
+    "pitch": (-89.0, 89.0, True, "degrees above the horizon"),
+    "distance": (0.0, 1000.0, False, "units of the framed mesh radius"),
+    "fov_y": (0.0, 180.0, False, "vertical field of view in degrees"),
+}
+_CAMERA_KEYS = set(CAMERA_RANGES)
+LIGHT_WEIGHT_MAX = 1.0e4
+LIGHT_COMPONENT_MAX = 1.0e30
 _VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height"}
 
 
@@ -138,6 +148,10 @@ def read_toml(path: Path) -> dict:
         raise LookdevError(f"{path}: not valid TOML: {exc}") from None
     except UnicodeDecodeError:
         raise LookdevError(f"{path}: not a text file") from None
+    except RecursionError:
+        raise LookdevError(f"{path}: not a usable TOML file: arrays or tables nested too deeply") from None
+    except OSError as exc:
+        raise LookdevError(f"{path}: cannot read: {exc.strerror or exc}") from None
 
 
 def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
@@ -155,18 +169,16 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
         if "config" in data:
             scene.config = _string(data["config"], "config", path)
             parse_config(scene.config)
-        params = data.get("params", {})
-        if not isinstance(params, dict):
-            raise LookdevError("[params] must be a table")
+        params = _table(data.get("params", {}), "params")
         scene.params.update(params)
         if "lights" in data:
             scene.set_lights([light_from_table(entry, f"lights[{i}]")
                               for i, entry in enumerate(_list(data["lights"], "lights"))])
-        camera = data.get("camera", {})
+        camera = _table(data.get("camera", {}), "camera")
         _check_keys(camera, _CAMERA_KEYS, "[camera]", path)
         for key, value in camera.items():
-            setattr(scene.camera, key, _number(value, f"camera.{key}"))
-        view = data.get("view", {})
+            setattr(scene.camera, key, camera_value(key, _number(value, f"camera.{key}")))
+        view = _table(data.get("view", {}), "view")
         _check_keys(view, _VIEW_KEYS, "[view]", path)
         if "tonemap" in view:
             scene.tonemap = _choice(view["tonemap"], TONEMAPPERS, "view.tonemap")
@@ -200,6 +212,23 @@ def _string(value: Any, key: str, path: Path) -> str:
     return value
 
 
+def camera_value(key: str, value: float) -> float:
+    """A camera setting checked against CAMERA_RANGES (the message names the key and the range)."""
+    lo, hi, closed, what = CAMERA_RANGES[key]
+    inside = lo <= value <= hi if closed else lo < value < hi
+    if not inside:
+        brackets = "[]" if closed else "()"
+        raise LookdevError(f"'camera.{key}' = {value:g} is out of its range {brackets[0]}{lo:g}, {hi:g}{brackets[1]} "
+                           f"({what})")
+    return value
+
+
+def _table(value: Any, key: str) -> dict:
+    if not isinstance(value, dict):
+        raise LookdevError(f"[{key}] must be a table, got {type(value).__name__} {value!r}"[:200])
+    return value
+
+
 def _number(value: Any, key: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
         raise LookdevError(f"'{key}' must be a finite number, got {value!r}")
@@ -229,11 +258,15 @@ def light_from_table(entry: Any, where: str) -> Light:
     if not isinstance(direction, list) or len(direction) != 3:
         raise LookdevError(f"{where}.direction must be three numbers")
     d = tuple(_number(v, f"{where}.direction") for v in direction)
-    if np.linalg.norm(d) < 1e-8:
-        raise LookdevError(f"{where}.direction must not be the zero vector")
+    largest = max(abs(v) for v in d)
+    if largest > LIGHT_COMPONENT_MAX:
+        raise LookdevError(f"{where}.direction components must be within [-{LIGHT_COMPONENT_MAX:g}, "
+                           f"{LIGHT_COMPONENT_MAX:g}], got {largest:g}")
+    if largest < 1e-8:
+        raise LookdevError(f"{where}.direction must not be the zero vector (some component of magnitude >= 1e-8)")
     weight = _number(entry.get("weight", 1.0), f"{where}.weight")
-    if weight < 0:
-        raise LookdevError(f"{where}.weight must be >= 0, got {weight:g}")
+    if not 0.0 <= weight <= LIGHT_WEIGHT_MAX:
+        raise LookdevError(f"{where}.weight = {weight:g} is out of its range [0, {LIGHT_WEIGHT_MAX:g}]")
     return Light(d, weight)
 
 

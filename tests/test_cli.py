@@ -46,7 +46,7 @@ def test_configs_and_params_listings():
     (["render", "--light", "0,0,0", "--out", "{tmp}/a.png"], "zero vector"),
     (["render", "--light", "1,2", "--out", "{tmp}/a.png"], "X,Y,Z[,WEIGHT]"),
     (["render", "--light", "1,a,2", "--out", "{tmp}/a.png"], "numbers"),
-    (["render", "--light", "0,1,0,-2", "--out", "{tmp}/a.png"], "weight must be >= 0"),
+    (["render", "--light", "0,1,0,-2", "--out", "{tmp}/a.png"], "weight = -2 is out of its range [0, 10000]"),
     (["params", "nope"], "unknown configuration"),
     (["sh", "missing.exr"], "not found"),
     (["sh", "studio", "--bands", "9"], "--bands must be in [1, 5]"),

@@ -42,7 +42,7 @@ def test_bundled_environments(name):
     check_clean(env)
     channel_max, negatives = REAL[name]
     assert env.radiance.max() == channel_max
-    assert env.fixed == {"nan": 0, "neg_inf": 0, "pos_inf": 0, "negative": negatives}
+    assert env.fixed == {"nan": 0, "neg_inf": 0, "pos_inf": 0, "negative": negatives, "over_half": 0}
     assert env.name == name and env.path == HDRI_DIR / f"{name}.exr"
     line = env.summary()
     assert "\n" not in line and name in line and f"{negatives} negative" in line and "1024x512" in line
@@ -76,7 +76,7 @@ def test_bad_texels_are_fixed_and_counted(tmp_path):
     px[4, 4, 0] = -0.25
     px[5, 5] = 7.0                          # the largest finite value: +Inf becomes this
     env = load_environment(write_raw(tmp_path / "bad.exr", px))
-    assert env.fixed == {"nan": 4, "neg_inf": 1, "pos_inf": 4, "negative": 1}
+    assert env.fixed == {"nan": 4, "neg_inf": 1, "pos_inf": 4, "negative": 1, "over_half": 0}
     r = env.radiance
     assert np.all(np.isfinite(r)) and r.min() == 0.0
     assert r[0, 0, 0] == 0.0 and np.all(r[0, 1] == 0.0) and r[1, 0, 2] == 0.0 and r[4, 4, 0] == 0.0
@@ -132,7 +132,7 @@ def test_ldr_png_is_linearised_from_srgb(tmp_path):
     # IEC 61966-2-1: ((128/255 + 0.055) / 1.055)^2.4, 10/255/12.92 (linear segment), 1
     np.testing.assert_allclose(env.radiance[0, 0], [((128 / 255 + 0.055) / 1.055) ** 2.4, 10 / 255 / 12.92, 1.0],
                                rtol=1e-6)
-    assert env.fixed == {"nan": 0, "neg_inf": 0, "pos_inf": 0, "negative": 0}
+    assert env.fixed == {"nan": 0, "neg_inf": 0, "pos_inf": 0, "negative": 0, "over_half": 0}
 
 
 def test_grey_and_alpha_channels(tmp_path):

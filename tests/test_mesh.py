@@ -35,12 +35,12 @@ def check_mesh(m):
 
 
 def radial_alignment(m, centre):
-    r = m.positions.astype(np.float64) - centre
+    r = m.file_positions() - centre
     return np.einsum("ij,ij->i", m.normals, r / np.linalg.norm(r, axis=1, keepdims=True))
 
 
 def outward_winding(m, centre):
-    p = m.positions.astype(np.float64)
+    p = m.file_positions()
     f = m.indices.astype(np.int64)
     n = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
     return np.einsum("ij,ij->i", n, p[f].mean(axis=1) - centre)
@@ -112,12 +112,12 @@ def test_glb_node_transforms_are_applied(tmp_path):
     assert m.triangles == 2 * len(ball.faces)
     assert m.normals_source == "file"
     # bounds: the moved ball spans [2, 4] in x and the stretched one [-2, 2]
-    np.testing.assert_allclose(m.positions.min(axis=0), [-2.0, -2.0, -1.0], atol=1e-5)
-    np.testing.assert_allclose(m.positions.max(axis=0), [4.0, 1.0, 1.5], atol=1e-5)
-    moved = m.positions[:, 0] > 2.0 + 1e-3
-    np.testing.assert_allclose(np.linalg.norm(m.positions[moved] - [3.0, -1.0, 0.5], axis=1), 1.0, atol=1e-5)
+    q = m.file_positions()
+    np.testing.assert_allclose(q.min(axis=0), [-2.0, -2.0, -1.0], atol=1e-5)
+    np.testing.assert_allclose(q.max(axis=0), [4.0, 1.0, 1.5], atol=1e-5)
+    moved = q[:, 0] > 2.0 + 1e-3
+    np.testing.assert_allclose(np.linalg.norm(q[moved] - [3.0, -1.0, 0.5], axis=1), 1.0, atol=1e-5)
     # normals of the stretched ball follow the inverse transpose: the ellipsoid gradient (x/4, y, z)
-    q = m.positions.astype(np.float64)
     part = np.abs((q * [0.5, 1.0, 1.0]) ** 2 @ [1.0, 1.0, 1.0] - 1.0) < 1e-4   # on the stretched ball
     assert part.sum() == len(ball.vertices)
     p = q[part]

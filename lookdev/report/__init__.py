@@ -23,6 +23,7 @@ def add_report_arguments(p) -> None:
     p.add_argument("--rounds", type=int, metavar="N", help="timing rounds (frames per case)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true", help="print the whole report as JSON on stdout")
+    p.add_argument("--force", action="store_true", help="replace report files already in --out")
 
 
 def add_stress_arguments(p) -> None:
@@ -32,15 +33,33 @@ def add_stress_arguments(p) -> None:
     p.add_argument("--config", action="append", metavar="NAME", help="only this configuration (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true", help="print the whole result as JSON on stdout")
+    p.add_argument("--force", action="store_true", help="replace stress results already in --out")
 
 
-def _out_dir(text: str) -> Path:
+REPORT_FILES = ("report.md", "report.png", "report.json")
+STRESS_FILES = ("stress.json", "furnace")
+
+
+def _out_dir(text: str, writes: tuple[str, ...] = (), force: bool = False) -> Path:
+    """The output folder, created if needed, checked before any work: writable, and (without --force) holding
+    none of the files `writes` names, so a default folder (docs/, stress/) is never replaced by accident."""
+    import os
+
     from ..errors import LookdevError
 
     out = Path(text)
     if out.exists() and not out.is_dir():
         raise LookdevError(f"--out '{out}' exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    existing = [name for name in writes if (out / name).exists()]
+    if existing and not force:
+        raise LookdevError(f"--out '{out}' already holds {', '.join(existing)}; pass --force to replace them, "
+                           "or give another --out folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise LookdevError(f"--out '{out}': cannot create the folder: {exc.strerror or exc}") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise LookdevError(f"--out '{out}': the folder is not writable")
     return out
 
 
@@ -60,7 +79,8 @@ def report_command(args) -> int:
         if args.rounds < 2:
             raise LookdevError(f"--rounds must be >= 2, got {args.rounds}")
         settings.timing_rounds = args.rounds
-    result = run_report(settings, _out_dir(args.out), show_progress=not args.no_progress)
+    out = _out_dir(args.out, REPORT_FILES, args.force)
+    result = run_report(settings, out, show_progress=not args.no_progress)
     if args.json:
         print(json.dumps(output._clean(result), indent=1))
     else:
@@ -79,7 +99,7 @@ def stress_command(args) -> int:
         unknown = [c for c in args.config if c not in known]
         if unknown:
             raise LookdevError(f"unknown stress configuration(s) {', '.join(unknown)}; shipped: {', '.join(CONFIGS)}")
-    out = _out_dir(args.out)
+    out = _out_dir(args.out, STRESS_FILES, args.force)
 
     def progress(total, label):
         return output.Progress(total, label, enabled=not args.no_progress)
