@@ -243,3 +243,22 @@ def test_render_of_an_overflowing_environment_succeeds(tmp_path, capsys):
     rc, err = run(capsys, "render", "--env", tmp_path / "hot.exr", "--size", "64x36", "--out", tmp_path / "a.exr")
     assert rc == 0, err
     assert "over_half" in err and "bug in a shading model" not in err
+
+
+# -- temporaries of killed writes -----------------------------------------------------------------------------
+
+def test_stale_temporary_of_a_killed_write_is_removed_by_the_next_write(tmp_path):
+    from lookdev.atomic import write_text_atomic
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    out = tmp_path / "result.json"
+    stale = tmp_path / f".result.json.lookdev-{dead.pid}-abcd1234.tmp"
+    live = tmp_path / f".result.json.lookdev-{os.getpid()}-efgh5678.tmp"     # a write in progress: kept
+    other = tmp_path / ".other.json.lookdev-1-x.tmp"                         # another destination: kept
+    for p in (stale, live, other):
+        p.write_bytes(b"\0" * 1024)
+    write_text_atomic(out, "{}")
+    assert out.read_text() == "{}"
+    assert not stale.exists() and live.exists() and other.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([out.name, live.name, other.name])
