@@ -173,7 +173,9 @@ def cmd_sh(args) -> int:
     if not 1 <= args.bands <= 5:
         raise LookdevError(f"--bands must be in [1, 5], got {args.bands}")
     env = load_environment(resolve_asset(args.env, HDRI_DIR, ".exr", Path.cwd(), "environment"))
-    coeffs = sh.project(env.radiance, args.bands)
+    if env.reduction_note():
+        print(env.reduction_note() + "; the SH are of the full resolution", file=sys.stderr)
+    coeffs = env.sh_coefficients(args.bands)
     convention = ("real orthonormal SH of the world direction (x, y, z), +Y up (docs/conventions.md); radiance "
                   "coefficients L_lm = integral of L(w) Y_lm(w) dw; ordered by l, then m from -l to l")
     if args.json:

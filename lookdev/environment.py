@@ -26,6 +26,7 @@ import OpenImageIO as oiio
 
 from . import latlong
 from .errors import AssetError
+from .envreduce import BAND_ROWS, WORKING_WIDTH, StreamReducer, reduced_size
 from .imageio import read_pixels
 
 # ITU-R BT.709 luminance weights for linear Rec.709 RGB
@@ -83,6 +84,16 @@ class Environment:
     fixed: dict[str, int] = field(default_factory=dict)
     max: float = 0.0    # largest texel luminance
     mean: float = 0.0   # solid-angle-weighted mean luminance over the sphere
+    reduced_from: tuple[int, int] | None = None    # the file's (width, height) when reduced on load (envreduce)
+    full_sh: np.ndarray | None = None   # then: SH (MAX_BANDS^2, 3) projected from the full-resolution file
+
+    def sh_coefficients(self, bands: int) -> np.ndarray:
+        """Radiance SH coefficients (bands^2, 3): of the full-resolution file when it was reduced on load."""
+        from . import sh
+
+        if self.full_sh is not None:
+            return self.full_sh[:bands * bands].copy()
+        return sh.project(self.radiance, bands)
 
     @property
     def height(self) -> int:
@@ -123,6 +134,14 @@ class Environment:
         table = np.array([[AXIS_COLOURS[f"{s}{a}"] for s in "-+"] for a in "xyz"], dtype=np.float32)
         return cls.from_array(table[axis, sign.astype(int)], name="synthetic_axes")
 
+    def reduction_note(self) -> str | None:
+        """The one line saying that the environment was reduced on load, or None."""
+        if self.reduced_from is None:
+            return None
+        w, h = self.reduced_from
+        return (f"{self.path or self.name}: {w}x{h} reduced to {self.width}x{self.height} on load (area-weighted, "
+                f"above the working width of {self.width} texels)")
+
     def summary(self) -> str:
         """One line: name, size, luminance statistics and the bad texels that were fixed."""
         bad = ", ".join(f"{n} {kind}" for kind, n in self.fixed.items() if n) or "none"
@@ -147,12 +166,75 @@ def _check_environment_spec(path: Path):
     return check
 
 
-def load_environment(path) -> Environment:
-    """Load, validate and sanitise an equirectangular environment (see the module docstring for the policies)."""
+def load_environment(path, working_width: int = WORKING_WIDTH) -> Environment:
+    """Load, validate and sanitise an equirectangular environment (see the module docstring for the policies).
+    Wider than `working_width`, it is read in bands and reduced on the way (lookdev/envreduce.py)."""
     path = Path(path)
+    spec = _header(path)
+    _check_environment_spec(path)(spec)
+    target = reduced_size(spec.width, spec.height, working_width)
+    if target is not None:
+        return _load_reduced(path, spec, target)
     pixels, spec = read_pixels(path, _check_environment_spec(path))
+    return Environment.from_array(_to_linear_rgb(pixels, spec), name=path.stem, path=path)
+
+
+def _to_linear_rgb(pixels: np.ndarray, spec: oiio.ImageSpec) -> np.ndarray:
+    """The first three channels (grey replicated), decoded from sRGB for integer formats."""
     if spec.format.basetype not in _FLOAT_TYPES:
         pixels = srgb_to_linear(pixels)
     channels = pixels.shape[2]
-    rgb = pixels[..., :3] if channels >= 3 else np.repeat(pixels[..., :1], 3, axis=2)
-    return Environment.from_array(rgb, name=path.stem, path=path)
+    return pixels[..., :3] if channels >= 3 else np.repeat(pixels[..., :1], 3, axis=2)
+
+
+def _header(path: Path) -> oiio.ImageSpec:
+    if not path.is_file():
+        raise AssetError(f"{path}: no such file" if not path.exists() else f"{path}: not a regular file")
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise AssetError(f"{path}: cannot open image: {oiio.geterror() or 'unknown format'}")
+    try:
+        return oiio.ImageSpec(inp.spec())
+    finally:
+        inp.close()
+
+
+def _load_reduced(path: Path, spec: oiio.ImageSpec, target: tuple[int, int]) -> Environment:
+    """Stream the file in bands of scanlines through the area-weighted reduction (lookdev/envreduce.py)."""
+    out_w, out_h = target
+    from . import sh
+
+    reducer = StreamReducer(spec.height, spec.width, out_h, out_w)
+    full_sh = np.zeros((sh.MAX_BANDS ** 2, 3))
+    fixed = {key: 0 for key in ("nan", "neg_inf", "pos_inf", "negative", "over_half")}
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise AssetError(f"{path}: cannot open image: {oiio.geterror()}")
+    try:
+        for y in range(spec.y, spec.y + spec.height, BAND_ROWS):
+            end = min(y + BAND_ROWS, spec.y + spec.height)
+            channels = min(spec.nchannels, 3)         # alpha and extra channels are not read
+            band = inp.read_scanlines(0, 0, y, end, 0, 0, channels, "float")
+            if band is None:
+                raise AssetError(f"{path}: cannot read pixels (truncated or corrupt file?): "
+                                 f"{inp.geterror() or oiio.geterror()}")
+            band = np.asarray(band, np.float32).reshape(end - y, spec.width, channels)
+            rgb = _to_linear_rgb(band, spec)
+            low, high = rgb.min(), rgb.max()           # NaN makes both NaN: the comparisons fail
+            if low >= 0.0 and high <= HALF_MAX:
+                clean, counts = rgb, {}
+            else:
+                clean, counts = sanitise(rgb)
+                if counts["pos_inf"]:
+                    clean[np.isposinf(rgb)] = HALF_MAX     # the image's largest value is not known yet
+            for key, n in counts.items():
+                fixed[key] = fixed.get(key, 0) + n
+            reducer.add(clean)
+            full_sh += sh.project_rows(clean, y - spec.y, spec.height, sh.MAX_BANDS)
+    finally:
+        inp.close()
+    env = Environment.from_array(reducer.result(), name=path.stem, path=path)
+    env.fixed = fixed
+    env.reduced_from = (spec.width, spec.height)
+    env.full_sh = full_sh
+    return env

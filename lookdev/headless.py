@@ -56,6 +56,8 @@ def load_scene_assets(renderer: Renderer, scene: Scene, log=None) -> dict[str, f
         t0 = time.perf_counter()
         env = load_environment(env_path)
         times["environment"] = (time.perf_counter() - t0) * 1e3
+        if log and env.reduction_note():
+            log(env.reduction_note())
         if log and any(env.fixed.values()):
             log(env.summary())
         renderer.set_environment(env)

@@ -47,7 +47,7 @@ class EnvironmentResources:
         key = (bands, float(rotation_deg))
         if key not in self._rotated:
             if bands not in self._coeffs:
-                self._coeffs[bands] = sh.project(self.env.radiance, bands)
+                self._coeffs[bands] = self.env.sh_coefficients(bands)   # full resolution if reduced
                 self.sh_projections += 1
             self._rotated = {k: v for k, v in self._rotated.items() if k[0] != bands}  # keep one rotation
             self._rotated[key] = sh.rotate_y(self._coeffs[bands], rotation_deg)

@@ -178,6 +178,19 @@ def _projection_tables(h: int, w: int, bands: int) -> tuple[np.ndarray, np.ndarr
     return np.ascontiguousarray(trig), weights
 
 
+def project_rows(rows: np.ndarray, y0: int, h: int, bands: int) -> np.ndarray:
+    """The part of `project` contributed by the rows y0 .. y0 + len(rows) of an (h, w, 3) latlong image: the sum of
+    project_rows over bands of rows is project() of the whole image (an image streamed band by band)."""
+    bands = _check_bands(bands)
+    r, w, _ = rows.shape
+    trig, weights = _projection_tables(h, w, bands)
+    t = 2 * bands - 1
+    # (t, w) @ (w, 3) per row, on the rows as they lie (no transposed copy); in the rows' float type
+    sums = np.matmul(trig.T.astype(rows.dtype), np.ascontiguousarray(rows)).astype(np.float64)   # (r, t, 3)
+    band_weights = weights.reshape(bands * bands, h, t)[:, y0:y0 + r].reshape(bands * bands, r * t)
+    return band_weights @ sums.reshape(r * t, 3)
+
+
 def project(radiance: np.ndarray, bands: int = 3) -> np.ndarray:
     """Radiance coefficients L_lm (bands^2, 3) float64 of a latlong image (h, w, 3).
 

@@ -213,6 +213,8 @@ class ViewerActions:
         self.state.scene.base_dir = Path.cwd()
         fixed = getattr(env, "fixed", {}) or {}
         note = f" ({env.summary()})" if any(fixed.values()) and hasattr(env, "summary") else ""
+        if getattr(env, "reduced_from", None):
+            note += f" ({env.reduction_note()})"
         self.state.notify(f"environment {Path(str(resolved)).name}{note}")
         return True
 
