@@ -1,7 +1,8 @@
 """The environment size budget on a 16384x8192 EXR: wall time and peak memory (max RSS) of `lookdev render` (one
 320x180 PNG) and `lookdev sh`, each in its own process, with the environment reduced on load to the working width
-(lookdev/envreduce.py). The EXR (half float, zip, a smooth sky with a sun, about 100-300 MB) is generated band by
-band into a temporary folder and removed afterwards; it is never committed.
+(lookdev/envreduce.py). The EXR (half float, zip, a smooth sky with a sun) is generated band by band into a
+temporary folder and removed afterwards; it is never committed. Being smooth it compresses to about 1 MB, so a
+photographic file of the same size adds decoding time (not memory: it is read in bands either way).
 Run: .venv/bin/python benchmarks/bench_big_env.py [--width 16384]
 """
 
