@@ -7,25 +7,11 @@ lookdev/visible_normal.py). A pixel is isolated and dark when its luminance is u
 its 3x3 neighbourhood on the mesh (uncovered background pixels are left out of the median).
 """
 
-import warnings
-
 import numpy as np
 import pytest
 
+from lookdev.report.darkpixels import LUMINANCE, isolated_dark
 from lookdev.visible_normal import VISIBLE_MIN_NE, visible_normal
-
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
-
-
-def isolated_dark(lum: np.ndarray, covered: np.ndarray) -> np.ndarray:
-    """Mask of covered pixels under a quarter of the median of their covered 3x3 neighbourhood."""
-    h, w = lum.shape
-    padded = np.pad(np.where(covered, lum, np.nan), 1, constant_values=np.nan)
-    stack = np.stack([padded[dy:dy + h, dx:dx + w] for dy in range(3) for dx in range(3)])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)     # all-NaN neighbourhoods off the mesh
-        median = np.nanmedian(stack, axis=0)
-    return covered & (lum < 0.25 * median)
 
 
 def test_isolated_dark_detects_a_single_dark_pixel():

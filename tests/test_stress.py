@@ -22,6 +22,7 @@ def test_quick_stress_reports_zero_for_shipped_configs(tmp_path):
         for side in ("gpu", "numpy"):
             assert r[side]["samples"] > 0
             assert all(v == 0 for v in r[side]["counts"].values()), (r["config"], side, r[side])
+        assert r["isolated_dark"]["count"] == 0, (r["config"], r["isolated_dark"])   # 143 each layered, unfixed
         assert (tmp_path / "furnace").joinpath(f"{r['config']}.png").read_bytes()[:4] == b"\x89PNG"
 
 

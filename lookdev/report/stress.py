@@ -19,6 +19,9 @@ Image-based light (`material_ibl`): numpy `lookdev.shading.model.ibl` with a con
 `Environment.constant(v)` (SH projection, RGBA16F prefiltered chain: v above 65504 is clamped by the half-float
 chain), v in {1e-6, 1, 6e4, 1e5}.
 
+Isolated dark pixels (lookdev/report/darkpixels.py) of the shader ball at 640x360 under Environment.constant(1)
+with the default parameters are counted as problems too: the grazing-view case of the layered model.
+
 Counted problems: NaN; +-Inf; negative (< 0); energy gain: an IBL output above v (1 + 1e-3) under the constant
 environment v, for albedos <= ALBEDO_MAX (on the GPU v is the half float the chain stores, plus two half-float
 spacings of the RGBA16F target). A direct-light value cannot gain energy by itself (only its integral
@@ -199,6 +202,7 @@ def run(quick: bool = False, out_dir: Path | None = None, progress_factory=None,
     from ..environment import Environment
     from ..imageio import write_png_atomic
     from ..shading.model import direct
+    from .darkpixels import DARK_SIZE, count_dark
     from .furnace import furnace_deviation
     from .scenes import Renderers, make_scene, mesh_mask, render_image
 
@@ -269,9 +273,12 @@ def run(quick: bool = False, out_dir: Path | None = None, progress_factory=None,
             img = render_image(r, scene, furnace_size, cfg)
             furnace = Path(out_dir) / "furnace" / f"{_slug(name)}.png"
             write_png_atomic(furnace, _furnace_png(img, mesh_mask(r, furnace_size, img)))
-        problems = sum(gpu.counts.values()) + sum(npy.counts.values())
+        r = renderers.get("constant_1")
+        img = render_image(r, make_scene(_config_text(name), "constant_1", 0, {}), DARK_SIZE, cfg)
+        dark = {**count_dark(img, mesh_mask(r, DARK_SIZE, img)), "size": list(DARK_SIZE)}
+        problems = sum(gpu.counts.values()) + sum(npy.counts.values()) + dark["count"]
         rows.append({"config": name, "label": cfg.label(), "shipped": shipped, "problems": problems,
-                     "gpu": gpu.to_dict(), "numpy": npy.to_dict(),
+                     "gpu": gpu.to_dict(), "numpy": npy.to_dict(), "isolated_dark": dark,
                      "furnace_max_albedo_1": {**excess, "side": "numpy, every IBL parameter set with albedo 1",
                                               "gpu_default_params": gpu_albedo_1},
                      "furnace_png": str(furnace) if furnace else None,
@@ -338,5 +345,8 @@ def summary_lines(result: dict) -> list[str]:
             lines.append(f"  {r['config']:<{width}}  mean {f['mean_deviation']:+.4f}  rms {f['rms_deviation']:.4f}  "
                          f"max |dev| {f['max_abs_deviation']:.4f} at N.E = {f['worst_n_dot_e']:.2f}  "
                          f"(exact albedo {f['expected_range'][0]:.3f}..{f['expected_range'][1]:.3f})")
+    dark = [f"{r['config']} {r['isolated_dark']['count']}" for r in result["rows"] if "isolated_dark" in r]
+    lines.append("isolated dark pixels (shader ball, constant environment 1, lookdev/report/darkpixels.py): "
+                 + ", ".join(dark))
     lines.append("shipped configurations with problems: " + (", ".join(result["shipped_failed"]) or "none"))
     return lines
