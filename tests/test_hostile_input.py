@@ -103,13 +103,16 @@ def test_view_shader_root_must_be_a_folder(tmp_path, capsys):
 
 
 def test_closed_stdout_is_quiet():
-    proc = subprocess.Popen([sys.executable, "-m", "lookdev", "sh", "studio", "--bands", "5", "--json"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
-    proc.stdout.read(10)
-    proc.stdout.close()
-    err = proc.stderr.read().decode()
-    proc.wait(timeout=120)
-    assert "Traceback" not in err and "BrokenPipeError" not in err, err
+    # stdout is a pipe whose reader is already gone (`lookdev sh studio | head` once head has quit)
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        proc = subprocess.run([sys.executable, "-m", "lookdev", "sh", "studio", "--bands", "5"], stdout=write_end,
+                              stderr=subprocess.PIPE, text=True, cwd=ROOT, timeout=120)
+    finally:
+        os.close(write_end)
+    assert "Traceback" not in proc.stderr and "BrokenPipeError" not in proc.stderr, proc.stderr
+    assert proc.returncode == 141
 
 
 # -- scene files: camera, lights, strict types ----------------------------------------------------------------

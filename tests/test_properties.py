@@ -149,15 +149,24 @@ meshes = st.tuples(
 
 
 @FAST
-@given(meshes)
-def test_generated_meshes(mesh):
-    from lookdev.mesh import from_trimesh
+@given(meshes, st.sampled_from([None, ".ply", ".obj", ".stl", ".glb"]))
+def test_generated_meshes(tmp_path_factory, mesh, ext):
+    from lookdev.mesh import from_trimesh, load_mesh
 
     vertices, faces, scale, offset = mesh
     v = np.asarray(vertices, np.float64) * scale + offset
     f = np.asarray(faces, np.int64) % len(v)
+    tri = trimesh.Trimesh(v, f, process=False)
     try:
-        data = from_trimesh(trimesh.Trimesh(v, f, process=False), "generated")
+        if ext is None:
+            data = from_trimesh(tri, "generated")
+        else:                                   # through a file: the loader's own parsing and checks
+            path = tmp_path_factory.mktemp("mesh") / f"generated{ext}"
+            try:
+                tri.export(path)
+            except Exception:                  # trimesh cannot write every generated mesh; not the loader's concern
+                return
+            data = load_mesh(path)
     except LookdevError as exc:
         assert "generated" in str(exc)
         return
