@@ -265,3 +265,33 @@ def test_stale_temporary_of_a_killed_write_is_removed_by_the_next_write(tmp_path
     assert out.read_text() == "{}"
     assert not stale.exists() and live.exists() and other.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([out.name, live.name, other.name])
+
+
+def write_double_ply(path: Path, vertices: np.ndarray, faces: np.ndarray) -> None:
+    """An ASCII PLY with double-precision positions (trimesh writes float32, which would quantise the file)."""
+    lines = ["ply", "format ascii 1.0", f"element vertex {len(vertices)}", "property double x", "property double y",
+             "property double z", f"element face {len(faces)}", "property list uchar int vertex_indices",
+             "end_header"]
+    lines += [" ".join(repr(float(c)) for c in v) for v in vertices]
+    lines += ["3 " + " ".join(str(int(i)) for i in f) for f in faces]
+    path.write_text("\n".join(lines) + "\n")
+
+
+@pytest.mark.gpu
+def test_huge_far_and_tiny_meshes_render_like_the_unit_mesh(tmp_path, capsys):
+    from lookdev.imageio import read_image
+
+    ball = trimesh.creation.icosphere(subdivisions=3)
+    images = {}
+    for label, scale, offset in (("unit", 1.0, 0.0), ("huge", 1e30, 0.0), ("tiny", 1e-20, 0.0),
+                                 ("far", 1.0, 1e7)):
+        path = tmp_path / f"{label}.ply"
+        write_double_ply(path, ball.vertices * scale + offset, ball.faces)
+        assert load_mesh(path).file_positions().max() == pytest.approx(scale + offset, rel=1e-6)
+        out = tmp_path / f"{label}.exr"
+        rc, err = run(capsys, "render", "--mesh", path, "--env", "none", "--light", "0,1,1", "--size", "64x48",
+                      "--out", out)
+        assert rc == 0, err
+        images[label] = read_image(out)[0]
+    for label in ("huge", "tiny", "far"):
+        np.testing.assert_allclose(images[label], images["unit"], atol=2e-3, err_msg=label)
