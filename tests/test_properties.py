@@ -16,7 +16,8 @@ from lookdev.errors import LookdevError
 from lookdev.scene import CAMERA_RANGES, Scene, apply_table
 from lookdev.shading.params import ALL as ALL_PARAMS
 
-FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+FAST = settings(max_examples=60, deadline=None, database=None,     # no .hypothesis/ folder in the checkout
+                suppress_health_check=[HealthCheck.too_slow])
 PATH = Path("generated.toml")
 PARAM_NAMES = [p.name for p in ALL_PARAMS]
 
