@@ -5,12 +5,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from . import ROOT
+from . import PACKAGE_DIR
 from .atomic import write_text_atomic
 from .errors import LookdevError
 from .scene import Scene, apply_table, read_toml
 
-PRESET_DIR = ROOT / "lookdev" / "presets"
+PRESET_DIR = PACKAGE_DIR / "presets"
 
 
 def preset_path(name: str) -> Path:
