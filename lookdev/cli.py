@@ -136,7 +136,10 @@ def cmd_sheet(args) -> int:
         axes.append(sweep_axis("env_sweep", args.env_sweep))
     if not 1 <= len(axes) <= 2:
         raise LookdevError("a sheet needs one or two axes: --vary (repeatable), --configs, --turntable, --env-sweep")
-    rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out))
+    from .executor import executor_from_args
+
+    rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out),
+                              executor_from_args(args))
     print(f"wrote {args.out}: {rows} x {cols} tiles of {scene.width}x{scene.height}")
     return 0
 
@@ -327,6 +330,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--turntable", type=int, metavar="N", help="N camera positions around the mesh")
     p.add_argument("--env-sweep", type=int, metavar="N", help="N environment rotations")
     p.add_argument("--out", default="sheet.png")
+    from .executor import add_executor_arguments
+
+    add_executor_arguments(p)
     p.set_defaults(func=cmd_sheet, size_default="320x240")
 
     p = sub.add_parser("configs", help="list the shader configurations")
@@ -366,6 +372,17 @@ def build_parser() -> argparse.ArgumentParser:
                                       "white furnaces; exits 1 if a shipped configuration has a problem")
     add_stress_arguments(p)
     p.set_defaults(func=cmd_stress)
+
+    from .testing_cli import add_compare_arguments, add_test_arguments, cmd_compare, cmd_test
+
+    p = sub.add_parser("compare", help="compare two images: FLIP, RMSE, PSNR, max error; --threshold sets the "
+                                       "exit code (0 within, 1 over)")
+    add_compare_arguments(p)
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("test", help="run a screenshot-test suite (TOML) against its goldens; --update writes them")
+    add_test_arguments(p)
+    p.set_defaults(func=cmd_test)
     return parser
 
 
