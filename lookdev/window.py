@@ -21,6 +21,19 @@ def display_available() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+def screen_size() -> tuple[int, int] | None:
+    """The primary monitor's work area (the screen less task bars), or None when glfw knows no monitor."""
+    glfw = _glfw()
+    if not display_available() or not glfw.init():
+        return None
+    _register_terminate(glfw)
+    monitor = glfw.get_primary_monitor()
+    if not monitor:
+        return None
+    _, _, w, h = glfw.get_monitor_workarea(monitor)
+    return (int(w), int(h)) if w > 0 and h > 0 else None
+
+
 def _glfw():
     import imgui_bundle  # noqa: F401  (must come first: selects the libglfw both sides use)
     import glfw
@@ -70,10 +83,21 @@ class Window:
             self.close()
             raise LookdevError(f"cannot use the window's OpenGL context: {exc}") from None
         self.dropped: list[str] = []
+        self.events = 0          # input and window events seen (before imgui's own callbacks, which chain)
         glfw.set_drop_callback(handle, self._on_drop)
+        self._count = lambda *args: self._count_event()
+        for setter in (glfw.set_cursor_pos_callback, glfw.set_mouse_button_callback, glfw.set_scroll_callback,
+                       glfw.set_key_callback, glfw.set_char_callback, glfw.set_window_size_callback,
+                       glfw.set_framebuffer_size_callback, glfw.set_window_focus_callback,
+                       glfw.set_window_refresh_callback, glfw.set_cursor_enter_callback):
+            setter(handle, self._count)
+
+    def _count_event(self) -> None:
+        self.events += 1
 
     def _on_drop(self, _window, paths) -> None:
         self.dropped.extend(str(p) for p in paths)
+        self.events += 1
 
     def take_dropped(self) -> list[str]:
         paths, self.dropped = self.dropped, []

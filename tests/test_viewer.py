@@ -291,9 +291,11 @@ def test_file_errors_keep_the_scene_and_show_a_message(app, tmp_path):
     errors = [m.text for m in app.state.errors()]
     assert len(errors) == 5 and all(("kept" in e) or ("cannot use dropped" in e) for e in errors)
     assert "broken.ply" in errors[0] and "notes.txt" in errors[-1]
-    # the interface is drawn over the view: the window is not just the lane image
+    # the errors are drawn over the view (the panel beside it is not): the view is not just the lane image
     view, _ = app.compositor.capture(app.state, SIZE)
-    assert app.window_image.shape == view.shape and (app.window_image != view).any()
+    rect = app.dock().view
+    assert app.window_image.shape[:2] == app.window_size()[::-1] and rect.size == SIZE
+    assert (app.window_image[rect.y: rect.y + rect.h, rect.x: rect.x + rect.w] != view).any()
 
 
 @pytest.mark.window
@@ -381,7 +383,8 @@ def test_mouse_and_keys_go_through_imgui_input(app, tmp_path, monkeypatch):
         io.add_mouse_button_event(0, False)
         app.frame()
 
-    drag(450.0, 550.0)
+    view = app.dock().view                                         # the 3D view, right of the panel
+    drag(view.x + 50.0, view.x + 150.0)
     assert cam.yaw != yaw0
     io.add_mouse_wheel_event(0.0, 1.0)
     app.frame()
@@ -393,7 +396,7 @@ def test_mouse_and_keys_go_through_imgui_input(app, tmp_path, monkeypatch):
     app.actions.set_layout("wipe")
     app.actions.set_wipe(0.75)
     frames(app, 2)
-    drag(0.75 * SIZE[0], 0.6 * SIZE[0])
+    drag(view.x + 0.75 * view.w, view.x + 0.6 * view.w)
     # the line followed the pointer (to within one step of the drag: X delivers warped-pointer events a frame
     # late at times), and the camera did not move
     assert app.state.wipe == pytest.approx(0.6, abs=0.035) and cam.yaw == yaw0

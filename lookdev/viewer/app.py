@@ -25,8 +25,9 @@ from ..headless import load_scene_assets, metadata
 from ..renderer import Renderer
 from ..scene import Scene
 from ..shading.params import BY_NAME as PARAMS
-from ..window import Window
+from ..window import Window, screen_size
 from .actions import ViewerActions
+from .dock import DockLayout, dock_layout, window_size_for
 from .hotreload import ReloadingProgramCache, ShaderWatcher
 from .lanes import LaneCompositor
 from .state import ViewerState
@@ -70,7 +71,8 @@ class ViewerApp:
         self.strict = strict
         scene = scene or Scene()
         size = size or (scene.width, scene.height)
-        self.window = Window(size[0], size[1], title, visible=visible, vsync=vsync)
+        window_size = window_size_for(size, screen_size()) if ui else tuple(size)
+        self.window = Window(window_size[0], window_size[1], title, visible=visible, vsync=vsync)
         try:
             self._setup(scene, shader_root, fence_every, load_assets, ui, warm_up)
         except BaseException:
@@ -118,9 +120,19 @@ class ViewerApp:
         self.renderer.forget_program(program)
         self.compositor.forget_program(program)
 
-    def view_size(self) -> tuple[int, int]:
+    def window_size(self) -> tuple[int, int]:
         w, h = self.window.framebuffer_size()
         return max(1, w), max(1, h)
+
+    def dock(self) -> DockLayout:
+        """Where the panel, the timers and the 3D view sit in the window this frame."""
+        if self.ui is None:
+            return dock_layout(self.window_size(), None, None)
+        return self.ui.dock(self.window_size())
+
+    def view_size(self) -> tuple[int, int]:
+        """The 3D view: the window less the docked panel and timers. Lanes tile it; screenshots are its size."""
+        return self.dock().view.size
 
     def poll_shaders(self, force: bool = False):
         changed = self.watcher.poll(force)
@@ -205,7 +217,6 @@ class ViewerApp:
         if dropped:
             self.actions.drop(dropped)
         self.poll_shaders()
-        fb = self.view_size()
         interacting = False
         if self.ui is not None:
             self.ui.begin_frame()
@@ -222,12 +233,16 @@ class ViewerApp:
         self.interacting = interacting
         scale = self.state.interactive_scale if interacting else 1.0
         timers = self.timers
+        dock = self.dock()
+        window = dock.window
+        view = dock.view
         timers.begin_frame()
         with timers.section("frame"):
-            drawn = self.compositor.render(self.state, fb, scale, timers, force=self.always_redraw)
+            drawn = self.compositor.render(self.state, view.size, scale, timers, force=self.always_redraw,
+                                           origin=view.gl_origin(window[1]))
             with timers.section("present"):
                 self.ctx.screen.use()
-                self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0) if not self.compositor.placements else None
+                self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0)
                 self.compositor.present(self.state)
             if self.ui is not None:
                 with timers.section("interface"):
@@ -237,7 +252,7 @@ class ViewerApp:
             import numpy as np
 
             self.ctx.screen.use()
-            w, h = fb
+            w, h = window
             data = self.ctx.screen.read(viewport=(0, 0, w, h), components=3)
             self.window_image = np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
         self.window.swap()

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import ctypes
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import moderngl
 import numpy as np
@@ -74,7 +74,12 @@ def grid_shape(n: int) -> tuple[int, int]:
 
 
 def placements(layout: str, n: int, size: tuple[int, int], wipe: float = 0.5,
-               wipe_lanes: tuple[int, int] = (0, 1)) -> list[Placement]:
+               wipe_lanes: tuple[int, int] = (0, 1), origin: tuple[int, int] = (0, 0)) -> list[Placement]:
+    """The lanes tiling a view of `size` whose bottom-left corner sits at `origin` (window GL pixels)."""
+    if origin != (0, 0):
+        ox, oy = origin
+        return [replace(p, offset=(p.offset[0] + ox, p.offset[1] + oy))
+                for p in placements(layout, n, size, wipe, wipe_lanes)]
     w, h = int(size[0]), int(size[1])
     if w < 1 or h < 1 or n < 1:
         return []
@@ -202,11 +207,12 @@ class LaneCompositor:
             self.ctx.scissor = None
         return scene
 
-    def render(self, state: ViewerState, window_size: tuple[int, int], scale: float = 1.0, timers=None,
-               force: bool = False) -> list[int]:
-        """Bring every shown lane (and heat map) up to date; returns the lanes drawn this frame."""
+    def render(self, state: ViewerState, view_size: tuple[int, int], scale: float = 1.0, timers=None,
+               force: bool = False, origin: tuple[int, int] = (0, 0)) -> list[int]:
+        """Bring every shown lane (and heat map) up to date for a view of `view_size` whose bottom-left corner
+        is at `origin` in the window; returns the lanes drawn this frame."""
         self.frame += 1
-        places = placements(state.layout, len(state.lanes), window_size, state.wipe, state.wipe_lanes)
+        places = placements(state.layout, len(state.lanes), view_size, state.wipe, state.wipe_lanes, origin)
         if places != self.placements or scale != self.scale:
             self.placements, self.scale = places, scale
             self.invalidate()

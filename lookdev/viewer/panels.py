@@ -15,7 +15,8 @@ from .. import ASSET_DIR, HDRI_DIR
 from ..config import CHOICES, CONFIGS, used_param_decls
 from ..params import Param
 from ..tonemap import TONEMAPPERS
-from .lanes import grid_shape
+from .dock import PANEL_WIDTH, TIMERS_HEIGHT, DockLayout, clamp_panel_width, dock_layout
+from .lanes import placements
 from .state import BACKGROUND_MODES, LAYOUTS, LIGHTING_LOCKS, MAX_LANES
 from .timers import METHODS
 
@@ -102,6 +103,7 @@ class ViewerUI:
         self.shot_text = ""
         self.dragging_wipe = False
         self.show_timers = True
+        self.panel_width = PANEL_WIDTH     # resizable by the panel's right edge
         self.expand_all = False        # tests: open every section so every widget is built
         self.show_demo = False
 
@@ -126,13 +128,28 @@ class ViewerUI:
         imgui.destroy_context(self.context)
 
     # -- the interface ----------------------------------------------------------------------------------
+    def dock(self, window: tuple[int, int]) -> DockLayout:
+        return dock_layout(window, self.panel_width, TIMERS_HEIGHT if self.show_timers else None)
+
+    def _window_size(self) -> tuple[int, int]:
+        size = self.imgui.get_io().display_size
+        return int(size.x), int(size.y)
+
     def build(self, dt: float) -> None:
         imgui = self.imgui
-        self._navigate()
+        layout = self.dock(self._window_size())
+        self._navigate(layout.view)
         self._keys()
-        imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size((360, 640), imgui.Cond_.first_use_ever)
-        imgui.begin("lookdev")
+        panel = layout.panel
+        imgui.set_next_window_pos((panel.x, panel.y), imgui.Cond_.always)
+        imgui.set_next_window_size((panel.w, panel.h), imgui.Cond_.always)
+        imgui.set_next_window_size_constraints((min(panel.w, 320), panel.h), (max(panel.w, 900), panel.h))
+        flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.no_title_bar
+        imgui.begin("lookdev", None, flags)
+        width = imgui.get_window_width()
+        if abs(width - panel.w) >= 1:              # dragged by its right edge
+            self.panel_width = clamp_panel_width(width)
+        imgui.push_item_width(-imgui.get_font_size() * 10.5)   # room for the longest label, "background_blur"
         self._header()
         if self._section_header("Lanes", True):
             self._lanes_panel()
@@ -144,10 +161,11 @@ class ViewerUI:
         if self._section_header("Presets and screenshots"):
             self._files_panel()
         self._errors_panel()
+        imgui.pop_item_width()
         imgui.end()
-        if self.show_timers:
-            self._timers_window()
-        self._overlays()
+        if self.show_timers and layout.timers is not None:
+            self._timers_window(layout.timers)
+        self._overlays(layout.view)
         self.interacting = imgui.is_any_item_active() or self._view_dragging or self.dragging_wipe
 
     def _section_header(self, title: str, default_open: bool = False) -> bool:
@@ -329,7 +347,10 @@ class ViewerUI:
             act.set_interactive_scale(scales[label])
         imgui.separator()
         imgui.text(f"mesh: {scene.mesh}")
-        changed, self.mesh_text = imgui.input_text("mesh file", self.mesh_text)
+        imgui.set_next_item_width(-imgui.calc_text_size("load").x - 2 * imgui.get_style().frame_padding.x
+                                  - imgui.get_style().item_spacing.x)
+        changed, self.mesh_text = imgui.input_text("##mesh file", self.mesh_text)
+        imgui.set_item_tooltip("a mesh file path (or drop one on the window)")
         imgui.same_line()
         if imgui.button("load##mesh") and self.mesh_text:
             act.load_mesh(self.mesh_text)
@@ -340,7 +361,10 @@ class ViewerUI:
                     act.load_mesh(name)
             imgui.end_combo()
         imgui.text(f"environment: {scene.environment or 'none'}")
-        changed, self.env_text = imgui.input_text("environment file", self.env_text)
+        imgui.set_next_item_width(-imgui.calc_text_size("load").x - 2 * imgui.get_style().frame_padding.x
+                                  - imgui.get_style().item_spacing.x)
+        changed, self.env_text = imgui.input_text("##environment file", self.env_text)
+        imgui.set_item_tooltip("a environment file path (or drop one on the window)")
         imgui.same_line()
         if imgui.button("load##env") and self.env_text:
             act.load_environment(self.env_text)
@@ -389,13 +413,15 @@ class ViewerUI:
                 else:
                     imgui.text_wrapped(m.text)
 
-    def _timers_window(self) -> None:
+    def _timers_window(self, rect) -> None:
         imgui, implot, app = self.imgui, self.implot, self.app
         timers, state = app.timers, app.state
-        w, h = imgui.get_io().display_size
-        imgui.set_next_window_pos((w - 428, 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size((420, 360), imgui.Cond_.first_use_ever)
-        imgui.begin("timers")
+        imgui.set_next_window_pos((rect.x, rect.y), imgui.Cond_.always)
+        imgui.set_next_window_size((rect.w, rect.h), imgui.Cond_.always)
+        flags = (imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
+                 | imgui.WindowFlags_.no_title_bar)
+        imgui.begin("timers", None, flags)
+        imgui.begin_child("timer figures", (rect.w * 0.5, 0))
         method = timers.primary
         imgui.text_wrapped(f"method: {METHODS[method]}")
         if timers.query_warning:
@@ -434,7 +460,9 @@ class ViewerUI:
             imgui.text("cost vs baseline: " + "  ".join(
                 f"{chr(65 + i)} {rel[n]:.2f}x" if rel[n] is not None else f"{chr(65 + i)} -"
                 for i, n in enumerate(names)))
-        if implot.begin_plot("history (ms)", (-1, 150)):
+        imgui.end_child()
+        imgui.same_line()
+        if implot.begin_plot("history (ms)", (-1, -1)):
             implot.setup_axes("sample", "ms", implot.AxisFlags_.auto_fit, implot.AxisFlags_.auto_fit)
             for name in ["frame"] + [n for n in sorted(table) if n.count("/") == 1 and n.startswith("frame/lane")]:
                 s = table.get(name)
@@ -448,7 +476,7 @@ class ViewerUI:
     def _view_dragging(self) -> bool:
         return getattr(self, "_orbiting", False)
 
-    def _navigate(self) -> None:
+    def _navigate(self, view) -> None:
         imgui, app = self.imgui, self.app
         io = imgui.get_io()
         state, act = app.state, app.actions
@@ -456,14 +484,15 @@ class ViewerUI:
         if io.want_capture_mouse and not self.dragging_wipe:
             return
         mx, my = io.mouse_pos.x, io.mouse_pos.y
-        w = io.display_size.x
-        wipe_x = state.wipe * w
+        if not view.contains(mx, my) and not (imgui.is_mouse_down(0) or imgui.is_mouse_down(1)):
+            return
+        wipe_x = view.x + state.wipe * view.w
         wipe_on = state.layout == "wipe" and len(state.lanes) > 1
         if wipe_on and imgui.is_mouse_clicked(0) and abs(mx - wipe_x) <= WIPE_GRAB_PX:
             self.dragging_wipe = True
         if self.dragging_wipe:
             if imgui.is_mouse_down(0):
-                act.set_wipe(mx / max(w, 1.0))
+                act.set_wipe((mx - view.x) / max(view.w, 1.0))
                 return
             self.dragging_wipe = False
         d = io.mouse_delta
@@ -481,8 +510,11 @@ class ViewerUI:
             act.reset_camera()
 
     def _keys(self) -> None:
+        """The shortcuts work whatever window was clicked last: only a text field being typed into takes
+        the keyboard (imgui's want_capture_keyboard is also set by a merely focused panel)."""
         imgui, act = self.imgui, self.app.actions
-        if imgui.get_io().want_capture_keyboard:
+        io = imgui.get_io()
+        if io.want_text_input or io.key_ctrl or io.key_alt or io.key_super:
             return
         K = imgui.Key
         if imgui.is_key_pressed(K.f12, False) or imgui.is_key_pressed(K.p, False):
@@ -499,38 +531,45 @@ class ViewerUI:
             if imgui.is_key_pressed(key, False) and n < len(self.app.state.lanes):
                 act.focus(n)
 
-    def _overlays(self) -> None:
+    def _overlays(self, view) -> None:
+        """Over the view, each inside its own lane (clipped to it): the lane's name and configuration, the
+        wipe line, the lane's draw error."""
         imgui, app = self.imgui, self.app
         state = app.state
-        draw = imgui.get_foreground_draw_list()
-        io = imgui.get_io()
-        w, h = io.display_size.x, io.display_size.y
+        draw = imgui.get_background_draw_list()
         white = imgui.get_color_u32((1.0, 1.0, 1.0, 0.9))
+        shadow = imgui.get_color_u32((0.0, 0.0, 0.0, 0.75))
         red = imgui.get_color_u32((1.0, 0.35, 0.35, 1.0))
         n = len(state.lanes)
+        cells = lane_cells(state, view)
         if n > 1 and state.layout == "wipe":
-            a, b = state.wipe_lanes
-            x = state.wipe * w
-            draw.add_line((x, 0), (x, h), white, 2.0)
-            draw.add_text((x - 120, h - 24), white, state.lanes[a].label(a)[:18])
-            draw.add_text((x + 8, h - 24), white, state.lanes[b].label(b)[:18])
-            cells = [(a, (0, 0, x, h)), (b, (x, 0, w - x, h))]
-        elif n > 1:
-            cols, rows = grid_shape(n)
-            cw, ch = w / cols, h / rows
-            cells = [(i, ((i % cols) * cw, (i // cols) * ch, cw, ch)) for i in range(n)]
-            for i, (x, y, cw_, ch_) in cells:
-                draw.add_rect((x, y), (x + cw_, y + ch_), imgui.get_color_u32((0, 0, 0, 0.6)), 0.0, 1.0)
+            x = view.x + state.wipe * view.w
+            draw.add_line((x, view.y), (x, view.y + view.h), white, 2.0)
+        for i, (x, y, cw, ch) in cells:
+            draw.push_clip_rect((x, y), (x + cw, y + ch), True)
+            if n > 1:
+                if state.layout != "wipe":
+                    draw.add_rect((x, y), (x + cw, y + ch), shadow, 0.0, 1.0)
                 label = state.lanes[i].label(i)
                 if state.layout == "difference" and i != state.reference:
                     label = f"|{chr(65 + i)} - {chr(65 + state.reference)}| x {state.diff_gain:g}"
-                draw.add_text((x + 8, y + ch_ - 22), white, label)
-        else:
-            cells = [(0, (0, 0, w, h))]
-        for i, (x, y, cw_, ch_) in cells:
+                tx = x + 8 if state.layout != "wipe" or i == state.wipe_lanes[0] else x + 10
+                draw.add_text((tx + 1, y + ch - 21), shadow, label)
+                draw.add_text((tx, y + ch - 22), white, label)
             err = state.lanes[i].error
             if err:
-                draw.add_text((x + 8, y + 8), red, _wrap(f"{chr(65 + i)}: {err}", max(20, int(cw_ / 7.5))))
+                draw.add_text((x + 8, y + 8), red, _wrap(f"{chr(65 + i)}: {err}", max(20, int(cw / 7.5))))
+            draw.pop_clip_rect()
+
+
+def lane_cells(state, view) -> list[tuple[int, tuple[float, float, float, float]]]:
+    """(lane, (x, y, w, h)) of each lane's visible part, window pixels with a top-left origin: the same split
+    as the compositor's placements."""
+    out = []
+    for p in placements(state.layout, len(state.lanes), view.size, state.wipe, state.wipe_lanes):
+        x, y, w, h = p.rect()
+        out.append((p.lane, (view.x + x, view.y + view.h - y - h, w, h)))
+    return out
 
 
 def _wrap(text: str, width: int) -> str:
