@@ -121,6 +121,8 @@ class Renderer:
         # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
         # manager wrapped around each pass; None costs nothing
         self.timer = None
+        # debug view: the display pass paints non-finite (NaN, Inf) HDR pixels magenta (a uniform: no recompile)
+        self.mark_nonfinite = False
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
@@ -354,6 +356,8 @@ class Renderer:
         hdr_texture.use(_UNIT_HDR)
         program["t_hdr"].value = _UNIT_HDR
         program["u_exposure"].value = float(exposure)
+        if "u_mark_nonfinite" in program:
+            program["u_mark_nonfinite"].value = int(self.mark_nonfinite)
         self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
         if scissor is not None:
             self.ctx.scissor = None

@@ -5,11 +5,17 @@
 
 uniform sampler2D t_hdr;
 uniform float u_exposure;    // EV
+uniform int u_mark_nonfinite;   // debug view: non-finite (NaN, Inf) pixels painted magenta
 in vec2 v_uv;
 out vec4 o_color;
 
 void main() {
-    vec3 hdr = max(texture(t_hdr, v_uv).rgb, vec3(0.0)) * exp2(u_exposure);
+    vec3 raw = texture(t_hdr, v_uv).rgb;
+    if (u_mark_nonfinite != 0 && (any(isnan(raw)) || any(isinf(raw)))) {
+        o_color = vec4(1.0, 0.0, 1.0, 1.0);
+        return;
+    }
+    vec3 hdr = max(raw, vec3(0.0)) * exp2(u_exposure);
 #if TONEMAP_MODE == TONEMAP_LINEAR
     vec3 ldr = tonemap_linear(hdr);
 #elif TONEMAP_MODE == TONEMAP_REINHARD

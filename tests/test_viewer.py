@@ -286,7 +286,8 @@ def test_file_errors_keep_the_scene_and_show_a_message(app, tmp_path):
     assert not act.load_mesh(str(bad)) and not act.load_mesh(str(tmp_path / "missing.obj"))
     assert not act.load_environment(str(tmp_path / "missing.exr"))
     app.window._on_drop(None, [str(bad), str(tmp_path / "notes.txt")])    # glfw's drop callback
-    app.frame(capture_window=True)
+    app.frame()
+    app.frame(capture_window=True)             # an auto-sized imgui window is measured in its first frame
     assert app.renderer.mesh is mesh and app.renderer.env is env
     errors = [m.text for m in app.state.errors()]
     assert len(errors) == 5 and all(("kept" in e) or ("cannot use dropped" in e) for e in errors)
@@ -296,6 +297,11 @@ def test_file_errors_keep_the_scene_and_show_a_message(app, tmp_path):
     rect = app.dock().view
     assert app.window_image.shape[:2] == app.window_size()[::-1] and rect.size == SIZE
     assert (app.window_image[rect.y: rect.y + rect.h, rect.x: rect.x + rect.w] != view).any()
+    shown = [p.text for p in app.ui.error_overlay.problems(app)]
+    assert any("notes.txt" in t for t in shown) and len(shown) <= 4   # the latest errors, on the view
+    app.ui.error_overlay.dismiss(app.ui.error_overlay.problems(app))
+    frames(app, 2)
+    assert app.ui.error_overlay.problems(app) == []
 
 
 @pytest.mark.window

@@ -30,6 +30,7 @@ import moderngl
 import numpy as np
 
 from ..errors import LookdevError
+from ..nonfinite import NonFiniteCounter
 from .state import ViewerState
 from .timers import _gl
 
@@ -176,6 +177,7 @@ class LaneCompositor:
         self.last_drawn: list[int] = []
         self.placements: list[Placement] = []     # window placements of the last frame
         self.scale = 1.0
+        self.nonfinite = NonFiniteCounter(ctx, renderer.programs)   # lane -> NaN / Inf pixels of its last draw
 
     def invalidate(self) -> None:
         self.keys.clear()
@@ -191,7 +193,7 @@ class LaneCompositor:
                 (cam.yaw, cam.pitch, cam.distance, cam.fov_y),
                 tuple((l.direction, l.weight) for l in scene.lights), scene.tonemap, scene.background,
                 id(self.renderer.env), id(self.renderer.mesh),
-                getattr(programs, "generation", 0), getattr(programs, "reloads", 0))
+                getattr(programs, "generation", 0), getattr(programs, "reloads", 0), self.renderer.mark_nonfinite)
 
     def draw_lane(self, state: ViewerState, p: Placement, target: Target, timers=None):
         """One lane into `target` through `Renderer.draw`: the headless call. Returns the lane's scene."""
@@ -202,10 +204,20 @@ class LaneCompositor:
             with section:
                 self.renderer.draw(scene, target.fbo, p.size, lane.cfg, scissor=p.scissor)
             lane.error = None
+            self._count_nonfinite(p)
         except LookdevError as exc:        # a shader that does not compile: the lane keeps its last image
             lane.error = str(exc)
             self.ctx.scissor = None
         return scene
+
+    def _count_nonfinite(self, p: Placement) -> None:
+        """Queue the count of the lane's NaN / Inf pixels (read a frame later); a lane whose count cannot be
+        taken (the reduction shader does not compile) shows no count rather than a wrong one."""
+        hdr = self.renderer.hdr_target(p.size)[0]
+        try:
+            self.nonfinite.queue(p.lane, hdr, p.region)
+        except LookdevError:
+            self.nonfinite.counts.pop(p.lane, None)
 
     def render(self, state: ViewerState, view_size: tuple[int, int], scale: float = 1.0, timers=None,
                force: bool = False, origin: tuple[int, int] = (0, 0)) -> list[int]:
@@ -219,6 +231,8 @@ class LaneCompositor:
         if force:
             self.keys.clear()
         self.lanes.keep_only({p.lane for p in places})
+        self.nonfinite.collect()
+        self.nonfinite.forget({p.lane for p in places})
         drawn = []
         for p in places:
             rp = p.scaled(scale)
@@ -415,6 +429,7 @@ class LaneCompositor:
         return ldr, hdr
 
     def release(self) -> None:
+        self.nonfinite.release()
         for vao in self._vaos.values():
             vao.release()
         self._vaos.clear()

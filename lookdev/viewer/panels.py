@@ -17,6 +17,7 @@ from ..params import Param
 from ..tonemap import TONEMAPPERS
 from .dock import PANEL_WIDTH, TIMERS_HEIGHT, DockLayout, clamp_panel_width, dock_layout
 from .lanes import placements
+from .overlay import ErrorOverlay
 from .state import BACKGROUND_MODES, LAYOUTS, LIGHTING_LOCKS, MAX_LANES
 from .timers import METHODS
 
@@ -104,6 +105,7 @@ class ViewerUI:
         self.dragging_wipe = False
         self.show_timers = True
         self.panel_width = PANEL_WIDTH     # resizable by the panel's right edge
+        self.error_overlay = ErrorOverlay()
         self.expand_all = False        # tests: open every section so every widget is built
         self.show_demo = False
 
@@ -166,6 +168,7 @@ class ViewerUI:
         if self.show_timers and layout.timers is not None:
             self._timers_window(layout.timers)
         self._overlays(layout.view)
+        self.error_overlay.build(imgui, self.app, layout.view)
         self.interacting = imgui.is_any_item_active() or self._view_dragging or self.dragging_wipe
 
     def _section_header(self, title: str, default_open: bool = False) -> bool:
