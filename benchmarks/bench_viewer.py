@@ -5,7 +5,12 @@
 2. the same frame without the interface, and an idle frame (nothing changed: nothing redrawn);
 3. the time from a slider change to the end of the next presented frame (swap + glFinish), checking that this
    frame shows the new value, at full resolution and at the "while dragging" resolutions (1/2, 1/4);
-4. the per-pass breakdown of a one-lane frame.
+4. the per-pass breakdown of a one-lane frame;
+5. interaction that adapts (the default: the governor picks the render scale from the measured cost): frames
+   per second while orbiting (a camera change every frame, as a drag makes) with one and two lanes and in
+   turntable, as frames / wall time over N frames with a glFinish at both ends; the scales chosen; the time
+   from the end of an interaction to the end of the first full-resolution frame (glFinish); the CPU used by
+   the process (all threads: process_time / wall time) while it idles in its event loop for a few seconds.
 
 Method, for every figure: finish-fenced wall clock. glFinish, perf_counter, the frame (events, interface,
 lane draws, blits, imgui, swap), glFinish, perf_counter; median over N frames after warm-up frames. GL timer
@@ -38,6 +43,10 @@ def shader_ball() -> Path:
         if path.exists():
             return path
     raise SystemExit("no shaderball.ply (bundled in assets/meshes or in ../shared/data/meshes)")
+
+
+class _Done(Exception):
+    pass
 
 
 def fenced_frames(app, n: int, warm: int = 2) -> list[float]:
@@ -89,10 +98,55 @@ def slider_latency(app, n: int, scale: float | None = None) -> dict:
             "render_scale": scale or 1.0}
 
 
+def interaction(app, n: int, move) -> dict:
+    """n frames of an interaction (`move` called before each), then the refinement to full resolution."""
+    ctx = app.ctx
+    app.always_redraw = False
+    app.force_interactive = True
+    for _ in range(5):                   # the governor learns the cost (and the lane targets settle)
+        move()
+        app.frame()
+    scales = []
+    ctx.finish()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        move()
+        app.frame()
+        scales.append(app.last_scale)
+    ctx.finish()
+    wall = time.perf_counter() - t0
+    app.force_interactive = False
+    app.state.turntable = False
+    t_end = time.perf_counter()          # the interaction ends here
+    frames = 0
+    while True:
+        app.frame()
+        frames += 1
+        if app.last_scale == 1.0 and app.last_frame_drew:
+            break
+    ctx.finish()
+    refine_ms = (time.perf_counter() - t_end) * 1e3
+    return {"fps": round(n / wall, 1), "frames": n, "mean_frame_ms": round(wall / n * 1e3, 2),
+            "render_scale": {"min": min(scales), "max": max(scales), "last": scales[-1]},
+            "to_full_resolution_ms": round(refine_ms, 1), "frames_to_full_resolution": frames}
+
+
+def idle_cpu(app, seconds: float) -> dict:
+    """The event loop left alone: CPU time of the process (every thread) over wall time, and frames drawn."""
+    app.force_interactive = app.always_redraw = False
+    app.run(max_seconds=1.0)             # settle
+    c0, t0, s0 = time.process_time(), time.perf_counter(), app.sleeps
+    drawn = app.run(max_seconds=seconds)
+    cpu, wall = time.process_time() - c0, time.perf_counter() - t0
+    return {"cpu_percent_of_one_core": round(100.0 * cpu / wall, 2), "seconds": round(wall, 2),
+            "frames_drawn": drawn, "sleeps_on_events": app.sleeps - s0}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--frames", type=int, default=15)
     parser.add_argument("--config", default="bp-lambert")
+    parser.add_argument("--only-interaction", action="store_true", help="skip figures 1-4")
     args = parser.parse_args()
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         if shutil.which("xvfb-run"):
@@ -113,9 +167,26 @@ def main() -> None:
            "window": f"{SIZE[0]}x{SIZE[1]}",
            "method": "finish-fenced wall clock around whole frames (glFinish; perf_counter; frame incl. swap; "
                      f"glFinish; perf_counter), median of {n} frames after warm-up"}
+    out["view"] = "x".join(map(str, app.view_size()))
     try:
         while app._warm_queue or app.frames < 3:       # compile the value variants first: no compile inside
             app.frame()
+        orbit = lambda: app.actions.orbit(2.0, 0.0)   # noqa: E731
+        out["adaptive_method"] = ("frames / wall time over N frames (glFinish at both ends), render scale chosen "
+                                  "by the governor from the measured frame cost, budget "
+                                  f"{app.governor.budget_ms:.1f} ms")
+        out["orbit_one_lane"] = interaction(app, 3 * n, orbit)
+        app.state.turntable = True
+        out["turntable_one_lane"] = interaction(app, 3 * n, lambda: app.state.__setattr__("turntable", True))
+        out["idle_one_lane"] = idle_cpu(app, 4.0)
+        app.actions.add_lane("bp-oren-nayar")
+        while app._warm_queue:
+            app.frame()
+        out["orbit_two_lanes"] = interaction(app, 3 * n, orbit)
+        app.actions.remove_lane(1)
+        out["load_average_after_interaction"] = [round(v, 2) for v in os.getloadavg()]
+        if args.only_interaction:
+            raise _Done
         app.always_redraw = True
         out["one_lane"] = summary(fenced_frames(app, n))
         ui = app.ui
@@ -150,6 +221,8 @@ def main() -> None:
         else:
             out["gpu_timer_queries"] = report["warning"]
         out["load_average_at_end"] = [round(v, 2) for v in os.getloadavg()]
+    except _Done:
+        pass
     finally:
         app.close()
     print(json.dumps(out, indent=2))

@@ -10,7 +10,8 @@ in vec2 v_uv;
 out vec4 o_color;
 
 void main() {
-    vec3 raw = texture(t_hdr, v_uv).rgb;
+    // the HDR image has the output's size: fetch the pixel itself (a filtered read would spread a NaN)
+    vec3 raw = texelFetch(t_hdr, ivec2(gl_FragCoord.xy), 0).rgb;
     if (u_mark_nonfinite != 0 && (any(isnan(raw)) || any(isinf(raw)))) {
         o_color = vec4(1.0, 0.0, 1.0, 1.0);
         return;

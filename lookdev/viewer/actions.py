@@ -172,8 +172,9 @@ class ViewerActions:
         value = (self.state.lanes[lane].params["env_rotation"] + d_degrees + 180.0) % 360.0 - 180.0
         return self.set_param(lane, "env_rotation", value)
 
-    def set_interactive_scale(self, scale: float) -> None:
-        self.state.interactive_scale = min(max(float(scale), 0.125), 1.0)
+    def set_interactive_scale(self, scale: float | None) -> None:
+        """The render scale while interacting: a fraction of full resolution, or None for adaptive."""
+        self.state.interactive_scale = None if scale is None else min(max(float(scale), 0.125), 1.0)
 
     # -- files ------------------------------------------------------------------------------------------
     def load_mesh(self, path: str) -> bool:

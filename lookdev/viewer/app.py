@@ -27,6 +27,7 @@ from ..scene import Scene
 from ..shading.params import BY_NAME as PARAMS
 from ..window import Window, screen_size
 from .actions import ViewerActions
+from .adaptive import ResolutionGovernor
 from .dock import DockLayout, dock_layout, window_size_for
 from .hotreload import ReloadingProgramCache, ShaderWatcher
 from .lanes import LaneCompositor
@@ -34,6 +35,8 @@ from .state import ViewerState
 from .timers import FrameTimers
 
 _CAMERA_KEYS = ("yaw", "pitch", "distance", "fov_y")
+SETTLE_FRAMES = 3        # imgui needs a frame or two after an event to settle hover and layout
+IDLE_WAIT_S = 0.25       # the longest sleep on events: the shader watcher's poll interval
 
 
 def reachable_configs(cfg: ShaderConfig, has_env: bool, light_count: int, values: dict) -> set[ShaderConfig]:
@@ -95,7 +98,11 @@ class ViewerApp:
         self.compositor = LaneCompositor(self.ctx, self.renderer)
         self.actions = ViewerActions(self)
         self.home_camera = {k: getattr(scene.camera, k) for k in _CAMERA_KEYS}
-        self.state.interactive_scale = 0.5 if self.software else 1.0
+        self.state.interactive_scale = None     # adaptive: the governor picks the scale while interacting
+        self.governor = ResolutionGovernor()
+        self.settle = SETTLE_FRAMES             # frames still to draw before the loop may sleep on events
+        self.sleeps = 0                         # turns of the loop that slept instead of drawing
+        self.last_scale = 1.0
         self.always_redraw = False       # benchmarks: redraw every lane every frame
         self.force_interactive = False   # benchmarks and tests: behave as if something were being dragged
         self.warm_up = warm_up
@@ -213,6 +220,7 @@ class ViewerApp:
             self.window.wait(0.1)
         else:
             self.window.poll()
+        t_start = time.perf_counter()
         dropped = self.window.take_dropped()
         if dropped:
             self.actions.drop(dropped)
@@ -227,11 +235,11 @@ class ViewerApp:
                     raise
                 self.state.notify(f"interface error: {type(exc).__name__}: {exc}", "error")
             interacting = self.ui.interacting
-        interacting = interacting or self.force_interactive
+        interacting = interacting or self.force_interactive or self.state.turntable
         if self.state.turntable:
             self.state.scene.camera.orbit(self.state.turntable_speed * dt, 0.0)
         self.interacting = interacting
-        scale = self.state.interactive_scale if interacting else 1.0
+        scale = self.interaction_scale() if interacting else 1.0
         timers = self.timers
         dock = self.dock()
         window = dock.window
@@ -257,6 +265,9 @@ class ViewerApp:
             self.window_image = np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
         self.window.swap()
         timers.presented()
+        if interacting or not drawn:
+            self.governor.observe((time.perf_counter() - t_start) * 1e3, scale, bool(drawn))
+        self.last_scale = scale
         self.last_frame_drew = drawn
         self.frames += 1
         self.idle = not drawn and not interacting and not self.state.turntable
@@ -265,13 +276,38 @@ class ViewerApp:
             if not interacting:
                 self._warm_one()
 
-    def run(self, max_frames: int | None = None) -> None:
-        n = 0
+    def interaction_scale(self) -> float:
+        """The render scale while the user interacts: the governor's (adaptive) or the one the panel fixed."""
+        fixed = self.state.interactive_scale
+        return self.governor.choose() if fixed is None else float(fixed)
+
+    def step(self) -> bool:
+        """One turn of the loop: a frame, or, when nothing changes, a sleep until an event (input, a resize, a
+        dropped file) or a changed shader file. Returns whether a frame was drawn."""
+        if self.idle and not self._warm_queue and self.settle <= 0:
+            events = self.window.events
+            self.window.wait(IDLE_WAIT_S)
+            if self.window.events == events and not self.window.dropped and self.poll_shaders() is None:
+                self.sleeps += 1
+                return False
+            self.settle = SETTLE_FRAMES
+        self.frame()
+        self.settle = self.settle - 1 if self.idle else SETTLE_FRAMES
+        return True
+
+    def run(self, max_frames: int | None = None, max_seconds: float | None = None) -> int:
+        """The frame loop until the window closes, `max_frames` turns of the loop (frames or sleeps) were
+        taken or `max_seconds` passed; returns the frames drawn."""
+        n = turns = 0
+        stop = None if max_seconds is None else time.perf_counter() + max_seconds
         while not self.window.should_close():
-            self.frame(block=self.idle and not self._warm_queue)
-            n += 1
-            if max_frames is not None and n >= max_frames:
+            n += self.step()
+            turns += 1
+            if max_frames is not None and turns >= max_frames:
                 break
+            if stop is not None and time.perf_counter() >= stop:
+                break
+        return n
 
     def close(self) -> None:
         if getattr(self, "_closed", False):

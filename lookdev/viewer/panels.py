@@ -342,10 +342,11 @@ class ViewerUI:
             act.set_turntable(state.turntable, speed)
         if imgui.button("reset framing (F)"):
             act.reset_camera()
-        scales = {"full": 1.0, "1/2": 0.5, "1/4": 0.25}
-        current = next((k for k, v in scales.items() if v == state.interactive_scale), "full")
-        changed, label = _combo(imgui, "while dragging", current, scales,
-                                "resolution of the lanes while a slider or the camera is dragged")
+        scales = {"adaptive": None, "full": 1.0, "1/2": 0.5, "1/4": 0.25}
+        current = next((k for k, v in scales.items() if v == state.interactive_scale), "adaptive")
+        changed, label = _combo(imgui, "interacting", current, scales,
+                                "resolution of the lanes while a slider, the camera, the wipe or the turntable "
+                                "moves; adaptive: as high as holds 30 fps (full resolution the frame after)")
         if changed:
             act.set_interactive_scale(scales[label])
         imgui.separator()

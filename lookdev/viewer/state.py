@@ -113,7 +113,7 @@ class ViewerState:
     turntable: bool = False
     turntable_speed: float = 20.0  # degrees per second, camera yaw
     lighting: str = "world"        # lighting (environment and lights) locked to the world or the camera
-    interactive_scale: float = 1.0  # resolution of lane renders while dragging (1 = full)
+    interactive_scale: float | None = None  # resolution of lane renders while interacting; None: adaptive
     messages: list[Message] = field(default_factory=list)
 
     @classmethod

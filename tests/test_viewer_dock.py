@@ -1,0 +1,214 @@
+"""The viewer as an artist meets it, in a real window under Xvfb: the docked layout (pixels, not only layout
+numbers), shortcuts from the first frame, errors on the view, non-finite pixels, the idle loop."""
+
+import os
+import shutil
+
+import numpy as np
+import pytest
+
+from lookdev import ASSET_DIR, SHADER_DIR
+from lookdev.scene import Light, Scene
+from lookdev.viewer.dock import PANEL_MIN, TIMERS_HEIGHT, Rect, dock_layout, window_size_for
+
+needs_display = pytest.mark.skipif(not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")),
+                                   reason="no display: run the window tests under xvfb-run (scripts/test.sh)")
+SCREEN = (1600, 1000)        # the screen of the report: the window must fit it
+
+
+# -- layout numbers (no window) ----------------------------------------------------------------------------
+def test_the_docks_and_the_view_tile_the_window():
+    layout = dock_layout((1560, 920), 440, TIMERS_HEIGHT)
+    p, t, v = layout.panel, layout.timers, layout.view
+    assert (p.x, p.y, p.w, p.h) == (0, 0, 440, 920)
+    assert (v.x, v.y, v.w, v.h) == (440, 0, 1120, 920 - TIMERS_HEIGHT)
+    assert (t.x, t.y, t.w, t.h) == (440, 920 - TIMERS_HEIGHT, 1120, TIMERS_HEIGHT)
+    assert p.w * p.h + v.w * v.h + t.w * t.h == 1560 * 920            # no overlap, no gap
+    hidden = dock_layout((1560, 920), 440, None)
+    assert hidden.timers is None and hidden.view.h == 920              # H hides the timers: the view grows
+    assert dock_layout((1560, 920), 10, None).panel.w == PANEL_MIN     # a panel dragged too narrow
+    tiny = dock_layout((300, 200), 440, TIMERS_HEIGHT)
+    assert tiny.view.w >= 160 and tiny.view.h >= 120                   # the docks give way to the view
+    assert window_size_for((1280, 720), SCREEN) == (1560, 920)         # fits the screen
+    assert window_size_for((640, 360), (1920, 1080)) == (640 + 440, 360 + TIMERS_HEIGHT)
+    assert Rect(10, 20, 30, 40).gl_origin(100) == (10, 40)
+
+
+# -- a real window -----------------------------------------------------------------------------------------
+def frames(app, n=2):
+    for _ in range(n):
+        app.frame()
+
+
+def key(app, k):
+    from imgui_bundle import imgui
+
+    io = imgui.get_io()
+    io.add_key_event(k, True)
+    app.frame()
+    io.add_key_event(k, False)
+    app.frame()
+
+
+@pytest.mark.window
+@needs_display
+@pytest.mark.parametrize("lanes", [2, 4])
+def test_each_lane_shows_its_whole_mesh_in_its_own_cell_and_no_panel_covers_a_lane(lanes, monkeypatch):
+    """The report's case: the shader ball at the default size on a 1600x1000 screen, two and four lanes. The
+    window's pixels in each lane's cell are the lane's own image (so no panel or timer is drawn over it) apart
+    from its label strip and outline, and the mesh lies inside the cell with a margin on every side."""
+    from lookdev.viewer import app as app_module
+    from lookdev.viewer.panels import lane_cells
+
+    monkeypatch.setattr(app_module, "screen_size", lambda: SCREEN)
+    scene = Scene(mesh="shaderball", environment=None, lights=[Light((0.4, 1.0, 0.6))])
+    with app_module.ViewerApp(scene, vsync=False, strict=True, warm_up=False) as app:
+        w, h = app.window_size()
+        assert w <= SCREEN[0] and h <= SCREEN[1]
+        for config in ["bp-oren-nayar", "layered-bp-lambert", "layered-bp-oren-nayar"][: lanes - 1]:
+            app.actions.add_lane(config)
+        frames(app, 3)
+        app.frame(capture_window=True)
+        image = app.window_image.astype(np.int16)
+        layout = app.dock()
+        cells = lane_cells(app.state, layout.view)
+        assert len(cells) == lanes
+        for lane, (x, y, cw, ch) in cells:
+            x, y, cw, ch = int(x), int(y), int(cw), int(ch)
+            for dock in (layout.panel, layout.timers):     # the cell is clear of both docks
+                assert x >= dock.x + dock.w or y + ch <= dock.y
+            shown = image[y: y + ch, x: x + cw]
+            own = app.compositor.lanes.targets[lane].read_rgb().astype(np.int16)
+            assert own.shape == shown.shape
+            inner = (slice(1, ch - 26), slice(1, cw - 1))      # less the outline and the label strip
+            assert np.abs(shown[inner] - own[inner]).max() <= 1, f"lane {lane}: something is drawn over it"
+            mask = np.abs(own - own[2, 2]).max(axis=2) > 3   # the mesh: what differs from the background
+            rows, cols = np.nonzero(mask)
+            assert rows.size > 0.05 * mask.size, f"lane {lane}: no mesh"
+            margin = 4
+            assert rows.min() >= margin and rows.max() < ch - margin, f"lane {lane}: cut at the top or bottom"
+            assert cols.min() >= margin and cols.max() < cw - margin, f"lane {lane}: cut left or right"
+
+
+@pytest.fixture
+def small_app():
+    from lookdev.viewer.app import ViewerApp
+
+    scene = Scene(mesh=str(ASSET_DIR / "meshes" / "bunny.ply"), environment=None,
+                  lights=[Light((0.3, 1.0, 0.5))], width=480, height=270)
+    a = ViewerApp(scene, size=(480, 270), vsync=False, strict=True, warm_up=False)
+    yield a
+    a.close()
+
+
+@pytest.mark.window
+@needs_display
+def test_shortcuts_work_from_the_first_frame_and_the_view_does_not_change_while_idle(small_app):
+    from imgui_bundle import imgui
+
+    app = small_app
+    frames(app, 2)                                   # no click anywhere: the panel has the keyboard focus
+    key(app, imgui.Key.t)
+    assert app.state.turntable
+    yaw = app.state.scene.camera.yaw
+    frames(app, 2)
+    assert app.state.scene.camera.yaw != yaw and app.interacting
+    key(app, imgui.Key.t)
+    assert not app.state.turntable
+    for shown in (False, True, False):               # H both ways, whatever window took the focus
+        key(app, imgui.Key.h)
+        assert app.ui.show_timers is shown
+    frames(app, 3)
+    app.frame(capture_window=True)
+    view = app.dock().view
+    crop = (slice(view.y, view.y + view.h), slice(view.x, view.x + view.w))
+    before = app.window_image[crop].copy()
+    for _ in range(4):
+        app.frame(capture_window=True)
+        assert app.last_frame_drew == [] and app.idle
+        np.testing.assert_array_equal(app.window_image[crop], before)    # (the panel's fps figure may tick)
+    # left alone, the loop sleeps on events instead of drawing
+    app.settle = 0
+    drawn = app.run(max_seconds=0.8)
+    assert drawn == 0 and app.sleeps >= 2
+    # a text field being typed into keeps its keys
+    app.ui.expand_all = True
+    frames(app, 2)
+    io = imgui.get_io()
+    io.want_text_input = True
+    app.ui._keys()
+    assert not app.state.turntable
+
+
+def _poison(root, text_from, text_to, what="surface.frag"):
+    path = root / what
+    text = path.read_text()
+    assert text_from in text
+    path.write_text(text.replace(text_from, text_to))
+    os.utime(path, ns=(path.stat().st_mtime_ns + 10**9,) * 2)
+    return path, text
+
+
+@pytest.mark.window
+@needs_display
+def test_a_broken_shader_shows_on_the_view_and_recovers_when_fixed(tmp_path):
+    from lookdev.viewer.app import ViewerApp
+
+    root = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, root)
+    scene = Scene(mesh=str(ASSET_DIR / "meshes" / "bunny.ply"), environment=None,
+                  lights=[Light((0.3, 1.0, 0.5))], width=480, height=270)
+    with ViewerApp(scene, size=(480, 270), vsync=False, strict=True, shader_root=root, warm_up=False) as app:
+        frames(app, 3)
+        app.frame(capture_window=True)
+        clean = app.window_image.copy()
+        path, text = _poison(root, "vec3 radiance = vec3(0.0);", "vec3 radiance = vec3(0.0) + no_such_name;")
+        line = next(i for i, l in enumerate(path.read_text().splitlines(), 1) if "no_such_name" in l)
+        app.actions.reload_shaders()
+        frames(app, 2)
+        app.frame(capture_window=True)
+        shown = [p for p in app.ui.error_overlay.problems(app) if p.kind == "shader"]
+        assert shown and f"surface.frag:{line}:" in shown[0].text
+        view = app.dock().view
+        crop = (slice(view.y, view.y + view.h), slice(view.x, view.x + view.w))
+        assert (app.window_image[crop] != clean[crop]).any()          # the overlay is on the view
+        path.write_text(text)
+        os.utime(path, ns=(path.stat().st_mtime_ns + 2 * 10**9,) * 2)
+        app.actions.reload_shaders()
+        frames(app, 3)
+        app.frame(capture_window=True)
+        assert app.ui.error_overlay.problems(app) == []
+        assert np.abs(app.window_image[crop].astype(int) - clean[crop]).max() <= 1   # gone, the image back
+
+
+@pytest.mark.window
+@needs_display
+def test_a_nan_shader_shows_the_count_and_the_magenta_debug_view(tmp_path):
+    from lookdev.viewer.app import ViewerApp
+
+    root = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, root)
+    # NaN on the left 240 pixel columns of the mesh, exactly (intBitsToFloat: no constant folding doubt)
+    _poison(root, "    o_color = vec4(radiance, 1.0);\n}",
+            "    o_color = vec4(gl_FragCoord.x < 240.0 ? vec3(intBitsToFloat(0x7fc00000)) : radiance, 1.0);\n}")
+    scene = Scene(mesh=str(ASSET_DIR / "meshes" / "bunny.ply"), environment=None,
+                  lights=[Light((0.3, 1.0, 0.5))], width=480, height=270)
+    with ViewerApp(scene, size=(480, 270), vsync=False, strict=True, shader_root=root, warm_up=False) as app:
+        app.state.scene.camera.yaw = 90.0
+        frames(app, 3)
+        size = app.view_size()
+        hdr = app.renderer.read_hdr(size)
+        expected = int(np.isnan(hdr).any(axis=2).sum())
+        assert 0 < expected < size[0] * size[1] // 2
+        count = app.compositor.nonfinite.counts[0]
+        assert (count.nan, count.inf) == (expected, 0)
+        shown = [p.text for p in app.ui.error_overlay.problems(app) if p.kind == "nonfinite"]
+        assert shown == [f"lane A: {expected} non-finite pixel(s): {expected} NaN, 0 Inf in the last frame"]
+        app.renderer.mark_nonfinite = True           # the overlay's checkbox: a uniform, redrawn at once
+        compiles = app.renderer.programs.compile_count
+        app.frame()
+        assert app.last_frame_drew == [0] and app.renderer.programs.compile_count == compiles
+        rgb = app.compositor.lanes.targets[0].read_rgb()
+        magenta = (rgb == (255, 0, 255)).all(axis=2)
+        assert int(magenta.sum()) == expected
+        assert not magenta[:, 240:].any()            # only where the NaNs are
