@@ -122,7 +122,8 @@ def cmd_sheet(args) -> int:
         axes.append(sweep_axis("env_sweep", args.env_sweep))
     if not 1 <= len(axes) <= 2:
         raise LookdevError("a sheet needs one or two axes: --vary (repeatable), --configs, --turntable, --env-sweep")
-    rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out))
+    rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out),
+                              labels=not args.no_labels)
     print(f"wrote {args.out}: {rows} x {cols} tiles of {scene.width}x{scene.height}")
     return 0
 
@@ -305,6 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--turntable", type=int, metavar="N", help="N camera positions around the mesh")
     p.add_argument("--env-sweep", type=int, metavar="N", help="N environment rotations")
     p.add_argument("--out", default="sheet.png")
+    p.add_argument("--no-labels", action="store_true",
+                   help="a bare grid of tiles: no title, row or column labels")
     p.set_defaults(func=cmd_sheet, size_default="320x240")
 
     p = sub.add_parser("configs", help="list the shader configurations")

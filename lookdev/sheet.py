@@ -65,7 +65,8 @@ def apply_step(scene: Scene, key: str, value) -> None:
         scene.params.set(key, value)
 
 
-def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path) -> tuple[int, int]:
+def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path,
+                 labels: bool = True) -> tuple[int, int]:
     from .gl import headless_context, renderer_string
     from .headless import Offscreen, check_image, check_output_path, load_scene_assets, metadata
     from .imageio import write_png_atomic
@@ -103,5 +104,12 @@ def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path) -> t
     sheet = np.ascontiguousarray(np.vstack(grid))
     meta = metadata(scene, renderer_string(ctx), f"sheet: rows {rows.label}, columns {columns.label or '-'}")
     meta["lookdev:tiles"] = json.dumps(tiles_meta, default=list)
+    if labels:
+        from .sheet_labels import label_sheet, scene_title, step_text
+
+        sheet, origin = label_sheet(sheet, size, [step_text(k, v) for k, v in rows.steps],
+                                    [step_text(k, v) for k, v in columns.steps] if columns.label else None,
+                                    scene_title(scene, {k for k, _ in rows.steps + columns.steps}))
+        meta["lookdev:grid_origin"] = json.dumps(list(origin))
     write_png_atomic(out, sheet, meta)
     return len(rows.steps), len(columns.steps)

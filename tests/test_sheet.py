@@ -22,7 +22,7 @@ def test_two_axis_wedge(tmp_path):
 
     out = tmp_path / "sheet.png"
     result = lookdev("sheet", "--mesh", "bunny", "--vary", "shininess=4,1000", "--vary", "base_color=1:0:0,0:0:1",
-                     "--size", "48x32", "--out", str(out))
+                     "--size", "48x32", "--no-labels", "--out", str(out))
     assert result.returncode == 0, result.stderr
     image, meta = read_image(out)
     assert image.shape == (2 * 32, 2 * 48, 3)
@@ -36,10 +36,41 @@ def test_turntable_tiles_differ(tmp_path):
     from lookdev.imageio import read_image
 
     out = tmp_path / "turn.png"
-    assert lookdev("sheet", "--mesh", "teapot", "--turntable", "3", "--size", "40x30", "--out", str(out)).returncode == 0
+    assert lookdev("sheet", "--mesh", "teapot", "--turntable", "3", "--size", "40x30", "--no-labels",
+                   "--out", str(out)).returncode == 0
     image = read_image(out)[0]
     assert image.shape == (90, 40, 3)
     assert not np.array_equal(image[:30], image[30:60])
+
+
+def test_labels_name_the_rows_the_columns_and_the_scene(tmp_path):
+    """A labelled sheet is the bare grid, pixel for pixel, framed by a title and the axes' labels; every row and
+    column label has ink, and the labels are stated in the metadata's terms."""
+    from lookdev.imageio import read_image
+    from lookdev.sheet_labels import BACKGROUND, scene_title, step_text
+
+    args = ["sheet", "--mesh", "bunny", "--vary", "shininess=4,1000", "--configs", "bp-lambert bp-oren-nayar",
+            "--size", "64x48"]
+    assert lookdev(*args, "--no-labels", "--out", str(tmp_path / "bare.png")).returncode == 0
+    result = lookdev(*args, "--out", str(tmp_path / "labelled.png"))
+    assert result.returncode == 0, result.stderr
+    bare, _ = read_image(tmp_path / "bare.png")
+    image, meta = read_image(tmp_path / "labelled.png")
+    x0, y0 = json.loads(meta["lookdev:grid_origin"])
+    assert x0 > 0 and y0 > 0 and image.shape[0] == y0 + bare.shape[0] and image.shape[1] >= x0 + bare.shape[1]
+    np.testing.assert_array_equal(image[y0:, x0: x0 + bare.shape[1]], bare)   # the tiles are untouched
+    ink = np.abs(np.rint(image * 255) - np.array(BACKGROUND)).max(axis=2) > 60
+    for i in range(2):                                                         # a row label beside each row
+        assert ink[y0 + i * 48: y0 + (i + 1) * 48, :x0].any()
+    for j in range(2):                                                         # a column label above each column
+        assert ink[y0 // 2: y0, x0 + j * 64: x0 + (j + 1) * 64].any()
+    assert ink[: y0 // 2].any()                                                # the title line
+    assert step_text("shininess", 4.0) == "shininess = 4" and step_text("camera.yaw", 90.0) == "yaw 90°"
+    assert step_text("base_color", (1.0, 0.0, 0.5)) == "base_color = 1, 0, 0.5"
+    from lookdev.scene import Scene
+
+    title = scene_title(Scene(mesh="bunny", environment="studio"), {"config"})
+    assert title.startswith("bunny under studio") and "bp-lambert" not in title
 
 
 @pytest.mark.parametrize("args, message", [

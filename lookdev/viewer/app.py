@@ -250,7 +250,7 @@ class ViewerApp:
                                            origin=view.gl_origin(window[1]))
             with timers.section("present"):
                 self.ctx.screen.use()
-                self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0)
+                self._clear_uncovered(dock)
                 self.compositor.present(self.state)
             if self.ui is not None:
                 with timers.section("interface"):
@@ -275,6 +275,20 @@ class ViewerApp:
             self._queue_warm_up()
             if not interacting:
                 self._warm_one()
+
+    def _clear_uncovered(self, dock: DockLayout) -> None:
+        """Clear what neither a lane nor an opaque dock covers this frame (a software rasteriser pays for
+        every pixel cleared): the whole window in the first frames and without an interface, else the view
+        only where the lanes leave a gap (three lanes in a 2x2 grid, a rounding column)."""
+        view = dock.view
+        covered = sum(p.rect()[2] * p.rect()[3] for p in self.compositor.placements)
+        if self.ui is None or self.frames < SETTLE_FRAMES:
+            self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0)
+        elif covered < view.w * view.h:
+            x, y = view.gl_origin(dock.window[1])
+            self.ctx.scissor = (x, y, view.w, view.h)
+            self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0)
+            self.ctx.scissor = None
 
     def interaction_scale(self) -> float:
         """The render scale while the user interacts: the governor's (adaptive) or the one the panel fixed."""

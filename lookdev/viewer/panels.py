@@ -147,6 +147,7 @@ class ViewerUI:
         imgui.set_next_window_size((panel.w, panel.h), imgui.Cond_.always)
         imgui.set_next_window_size_constraints((min(panel.w, 320), panel.h), (max(panel.w, 900), panel.h))
         flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.no_title_bar
+        imgui.set_next_window_bg_alpha(1.0)        # opaque: the window behind a dock is never cleared
         imgui.begin("lookdev", None, flags)
         width = imgui.get_window_width()
         if abs(width - panel.w) >= 1:              # dragged by its right edge
@@ -424,6 +425,7 @@ class ViewerUI:
         imgui.set_next_window_size((rect.w, rect.h), imgui.Cond_.always)
         flags = (imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
                  | imgui.WindowFlags_.no_title_bar)
+        imgui.set_next_window_bg_alpha(1.0)
         imgui.begin("timers", None, flags)
         imgui.begin_child("timer figures", (rect.w * 0.5, 0))
         method = timers.primary
