@@ -3,6 +3,7 @@ numbers), shortcuts from the first frame, errors on the view, non-finite pixels,
 
 import os
 import shutil
+import time
 
 import numpy as np
 import pytest
@@ -212,3 +213,73 @@ def test_a_nan_shader_shows_the_count_and_the_magenta_debug_view(tmp_path):
         magenta = (rgb == (255, 0, 255)).all(axis=2)
         assert int(magenta.sum()) == expected
         assert not magenta[:, 240:].any()            # only where the NaNs are
+
+
+@pytest.mark.window
+@needs_display
+def test_a_log_control_spans_its_range_in_one_drag_has_fine_control_and_resets(small_app):
+    """Shininess from 1 to 10^5 in one drag of the widget's width (the report: 64 -> 6266 in 48 pixels), a
+    hundred times finer with Alt, and the right-click reset to the declared default."""
+    from imgui_bundle import imgui
+
+    from lookdev.viewer.panels import ITEM_RECTS
+
+    app = small_app
+    io = imgui.get_io()
+    app.ui.show_timers = False                           # the panel's full height: shininess in sight
+    frames(app, 3)
+    assert ITEM_RECTS["shininess"][3] < app.window_size()[1]
+
+    def move(x, y):
+        app.window.glfw.set_cursor_pos(app.window.handle, x, y)   # the real pointer (Xvfb) ...
+        io.add_mouse_pos_event(x, y)                               # ... and the event it produces
+        app.frame()
+
+    def drag(dx, alt=False, steps=12):
+        x0, y0, x1, y1 = ITEM_RECTS["shininess"]
+        x, y = x0 + 2.0, (y0 + y1) / 2
+        move(x, y)
+        io.add_mouse_button_event(0, True), app.frame()
+        if alt:
+            io.add_key_event(imgui.Key.mod_alt, True)
+        for i in range(1, steps + 1):
+            move(x + dx * i / steps, y)
+        io.add_mouse_button_event(0, False), app.frame()
+        time.sleep(imgui.get_io().mouse_double_click_time)      # the next press is not a double click
+        if alt:
+            io.add_key_event(imgui.Key.mod_alt, False)
+        app.frame()
+        return x1 - x0
+
+    assert app.actions.set_param(0, "shininess", 1.0)
+    frames(app, 2)
+    width = ITEM_RECTS["shininess"][2] - ITEM_RECTS["shininess"][0]
+    drag(width)
+    full = app.state.lanes[0].params["shininess"]
+    assert full > 10 ** 4.7                              # one width: five decades (less imgui's drag threshold)
+    assert app.actions.set_param(0, "shininess", 1.0)
+    frames(app, 2)
+    drag(width / 2)
+    half = app.state.lanes[0].params["shininess"]
+    assert 10 ** 2.0 < half < 10 ** 3.0                  # half the width: about half the decades
+    assert app.actions.set_param(0, "shininess", 64.0)
+    frames(app, 2)
+    drag(48.0)
+    coarse = app.state.lanes[0].params["shininess"]
+    assert 64.0 * 2 < coarse < 64.0 * 10 ** 1.6          # 48 pixels: about a decade, not 64 -> 6266 ...
+    assert app.actions.set_param(0, "shininess", 64.0)
+    frames(app, 2)
+    drag(48.0, alt=True)
+    fine = app.state.lanes[0].params["shininess"]
+    assert 64.0 < fine < 64.0 * 1.1                      # ... and with Alt a hundred times finer
+    # right click, then the menu's only item: back to the declared default
+    x0, y0, x1, y1 = ITEM_RECTS["shininess"]
+    move((x0 + x1) / 2, (y0 + y1) / 2)
+    io.add_mouse_button_event(1, True), app.frame()
+    io.add_mouse_button_event(1, False), app.frame()
+    frames(app, 1)
+    r0x, r0y, r1x, r1y = ITEM_RECTS["reset shininess"]                 # the popup's menu item
+    move((r0x + r1x) / 2, (r0y + r1y) / 2)
+    io.add_mouse_button_event(0, True), app.frame()
+    io.add_mouse_button_event(0, False), app.frame()
+    assert app.state.lanes[0].params["shininess"] == 64.0 and fine != 64.0

@@ -54,23 +54,58 @@ def clamp_value(decl: Param, value: Any) -> Any:
     return bool(value)
 
 
+LOG_DECADES = 5.0          # a logarithmic control spans this many decades below its upper bound (at most)
+ITEM_RECTS: dict[str, tuple[float, float, float, float]] = {}   # name -> (x0, y0, x1, y1) of its last widget
+
+
+def log_floor(decl: Param) -> float:
+    """The low end of a logarithmic control: the declared lower bound, or LOG_DECADES below the upper one
+    when the declaration starts at 0 (0 and the values below stay reachable by typing: Ctrl+click)."""
+    return float(decl.lo) if decl.lo > 0 else float(decl.hi) * 10.0 ** -LOG_DECADES
+
+
+def log_drag_speed(decl: Param, width: float) -> float:
+    """imgui's logarithmic drag moves its parametric position (0..1 over lo..hi) by mouse delta x speed /
+    (hi - lo): this speed makes one full-width drag span the whole range."""
+    return (float(decl.hi) - log_floor(decl)) / max(float(width), 1.0)
+
+
 def param_widget(imgui, decl: Param, value: Any, label: str) -> tuple[bool, Any]:
-    """One widget for one declaration; returns (changed, value clamped into the declared range)."""
+    """One widget for one declaration; returns (changed, value clamped into the declared range).
+
+    Linear floats are sliders; logarithmic ones drag, spanning the range in one drag of the widget's width
+    (Alt: 100x finer, Shift: 10x coarser). Ctrl+click (or a double click on a drag) types a value. Colours
+    have a picker. A right click offers the reset to the declared default."""
     if decl.kind == "color":
         flags = imgui.ColorEditFlags_.float
         if decl.hi > 1.0:
             flags |= imgui.ColorEditFlags_.hdr
         changed, rgb = imgui.color_edit3(label, list(value), flags)
         new = tuple(rgb)
+    elif decl.kind == "float" and decl.log:
+        fmt = "%.4g" + (f" {decl.unit}" if decl.unit else "")
+        speed = log_drag_speed(decl, imgui.calc_item_width())
+        changed, new = imgui.drag_float(label, float(value), speed, log_floor(decl), float(decl.hi), fmt,
+                                        imgui.SliderFlags_.logarithmic)
     elif decl.kind == "float":
-        fmt = ("%.4g" if decl.log else "%.3f") + (f" {decl.unit}" if decl.unit else "")
-        flags = imgui.SliderFlags_.logarithmic if decl.log else 0
-        changed, new = imgui.slider_float(label, float(value), float(decl.lo), float(decl.hi), fmt, flags)
+        fmt = "%.3f" + (f" {decl.unit}" if decl.unit else "")
+        changed, new = imgui.slider_float(label, float(value), float(decl.lo), float(decl.hi), fmt)
     elif decl.kind == "int":
         changed, new = imgui.slider_int(label, int(value), int(decl.lo), int(decl.hi))
     else:
         changed, new = imgui.checkbox(label, bool(value))
-    imgui.set_item_tooltip(tooltip(decl))
+    lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+    ITEM_RECTS[decl.name] = (lo.x, lo.y, hi.x, hi.y)
+    imgui.set_item_tooltip(tooltip(decl) + "\nright click: reset to the default")
+    if imgui.begin_popup_context_item(f"reset {decl.name}"):
+        default = decl.default
+        text = ", ".join(f"{v:g}" for v in default) if decl.kind == "color" else f"{default:g}" \
+            if decl.kind in ("float", "int") else str(default)
+        if imgui.menu_item(f"reset to the default ({text})", "", False)[0]:
+            changed, new = True, default
+        r0, r1 = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+        ITEM_RECTS["reset " + decl.name] = (r0.x, r0.y, r1.x, r1.y)
+        imgui.end_popup()
     return changed, clamp_value(decl, new) if changed else value
 
 
