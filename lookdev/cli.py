@@ -47,6 +47,8 @@ def _scene_from_args(args):
         scene.background = False
     if args.two_sided:
         scene.two_sided = True
+    if args.up:
+        scene.up = args.up
     if args.light:
         scene.set_lights([parse_light(text) for text in args.light])
     return scene
@@ -283,6 +285,8 @@ def build_parser() -> argparse.ArgumentParser:
                             "write --light=-1,1,0 when the first number is negative")
         p.add_argument("--two-sided", action="store_true",
                        help="shade back faces too (open meshes) instead of culling them")
+        p.add_argument("--up", choices=("y", "z"),
+                       help="the mesh's up axis (default y; z for Blender / 3ds Max exports; glTF is y)")
 
     p = sub.add_parser("render", help="render a scene headlessly to PNG (sRGB) or EXR (linear)")
     scene_options(p)

@@ -45,10 +45,11 @@ def load_scene_assets(renderer: Renderer, scene: Scene, log=None) -> dict[str, f
     """Load the scene's mesh and environment into `renderer`; return load times in ms."""
     from .environment import load_environment
     from .mesh import load_mesh
+    from .upaxis import oriented
 
     times = {}
     t0 = time.perf_counter()
-    mesh = load_mesh(scene.mesh_path())
+    mesh = oriented(load_mesh(scene.mesh_path()), scene.up)
     times["mesh"] = (time.perf_counter() - t0) * 1e3
     renderer.set_mesh(mesh)
     env_path = scene.environment_path()

@@ -103,7 +103,7 @@ def preset_text(scene: Scene, material: bool = True, view: bool = True) -> str:
         lines += ["", "[camera]"] + [f"{k} = {_toml_value(float(getattr(cam, k)))}"
                                      for k in ("yaw", "pitch", "distance", "fov_y")]
         lines += ["", "[view]", f"tonemap = {_toml_value(scene.tonemap)}",
-                  f"background = {_toml_value(bool(scene.background))}",
+                  f"background = {_toml_value(bool(scene.background))}", f"up = {_toml_value(scene.up)}",
                   f"width = {int(scene.width)}", f"height = {int(scene.height)}"]
         for light in scene.lights:
             lines += ["", "[[lights]]", f"direction = {_toml_value([float(v) for v in light.direction])}",

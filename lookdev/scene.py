@@ -50,6 +50,7 @@ class Scene:
     tonemap: str = "aces"
     background: bool = True
     two_sided: bool = False      # shade back faces (open meshes) instead of culling them
+    up: str = "y"                # the mesh's up axis, turned to the world's +Y on load (lookdev/upaxis.py)
     width: int = 1280
     height: int = 720
     base_dir: Path = field(default_factory=Path.cwd)
@@ -83,6 +84,7 @@ class Scene:
             "tonemap": self.tonemap,
             "background": self.background,
             "two_sided": self.two_sided,
+            "up": self.up,
             "size": [self.width, self.height],
         }
 
@@ -116,7 +118,7 @@ def check_size(w: int, h: int) -> None:
 
 _TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view"}
 _CAMERA_KEYS = {"yaw", "pitch", "distance", "fov_y"}
-_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height"}
+_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height", "up"}
 
 
 def _check_keys(table: dict, allowed: set[str], where: str, path: Path) -> None:
@@ -170,6 +172,10 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
         _check_keys(view, _VIEW_KEYS, "[view]", path)
         if "tonemap" in view:
             scene.tonemap = _choice(view["tonemap"], TONEMAPPERS, "view.tonemap")
+        if "up" in view:
+            from .upaxis import UP_AXES
+
+            scene.up = _choice(view["up"], UP_AXES, "view.up")
         for key in ("background", "two_sided"):
             if key in view:
                 if not isinstance(view[key], bool):

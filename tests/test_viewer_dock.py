@@ -283,3 +283,19 @@ def test_a_log_control_spans_its_range_in_one_drag_has_fine_control_and_resets(s
     io.add_mouse_button_event(0, True), app.frame()
     io.add_mouse_button_event(0, False), app.frame()
     assert app.state.lanes[0].params["shininess"] == 64.0 and fine != 64.0
+
+
+@pytest.mark.window
+@needs_display
+def test_the_up_axis_combo_turns_the_mesh_and_bad_values_change_nothing(small_app):
+    app = small_app
+    frames(app, 2)
+    before = app.renderer.mesh.mesh.positions.copy()
+    assert app.actions.set_up("z") and app.state.scene.up == "z"
+    app.frame()
+    assert app.last_frame_drew == [0]
+    turned = app.renderer.mesh.mesh.positions
+    np.testing.assert_allclose(turned[:, 1], before[:, 2]) and np.testing.assert_allclose(turned[:, 2], -before[:, 1])
+    mesh = app.renderer.mesh
+    assert not app.actions.set_up("x") and app.state.scene.up == "z" and app.renderer.mesh is mesh
+    assert "one of y, z" in app.state.messages[-1].text

@@ -181,16 +181,33 @@ class ViewerActions:
         """Load a mesh file (or a bundled name); on failure the current mesh stays and a message says why."""
         from ..mesh import load_mesh
         from ..scene import ASSET_DIR, resolve_asset
+        from ..upaxis import oriented
 
         try:
             resolved = resolve_asset(str(path), ASSET_DIR / "meshes", ".ply", Path.cwd(), "mesh")
-            mesh = load_mesh(resolved)
+            mesh = oriented(load_mesh(resolved), self.state.scene.up)
         except Exception as exc:   # a loader's own error or anything a corrupt file provokes
             return self._fail(f"cannot load mesh '{path}' (the current mesh is kept)", exc)
         self.app.renderer.set_mesh(mesh)
         self.state.scene.mesh = str(resolved) if Path(str(path)).suffix else str(path)
         self.state.scene.base_dir = Path.cwd()
         self.state.notify(f"mesh {Path(str(resolved)).name}: {mesh.summary() if hasattr(mesh, 'summary') else ''}")
+        return True
+
+    def set_up(self, up: str) -> bool:
+        """The mesh's up axis (y or z): the current mesh is loaded again, turned; on failure nothing changes."""
+        from ..upaxis import check_up
+
+        scene = self.state.scene
+        try:
+            check_up(up, scene.mesh_path())
+        except LookdevError as exc:
+            return self._fail("up axis", exc)
+        old, scene.up = scene.up, up
+        if not self.load_mesh(str(scene.mesh_path())):
+            scene.up = old
+            return False
+        self.app.compositor.invalidate()
         return True
 
     def load_environment(self, path: str) -> bool:

@@ -15,6 +15,7 @@ from .. import ASSET_DIR, HDRI_DIR
 from ..config import CHOICES, CONFIGS, used_param_decls
 from ..params import Param
 from ..tonemap import TONEMAPPERS
+from ..upaxis import UP_AXES
 from .dock import PANEL_WIDTH, TIMERS_HEIGHT, DockLayout, clamp_panel_width, dock_layout
 from .lanes import placements
 from .overlay import ErrorOverlay
@@ -387,6 +388,11 @@ class ViewerUI:
             act.set_interactive_scale(scales[label])
         imgui.separator()
         imgui.text(f"mesh: {scene.mesh}")
+        changed, up = _combo(imgui, "up axis", scene.up, UP_AXES,
+                             "the mesh's up axis: y, or z for Blender / 3ds Max exports (glTF is y by its "
+                             "specification); turned to the world's +Y and framed standing")
+        if changed:
+            act.set_up(up)
         imgui.set_next_item_width(-imgui.calc_text_size("load").x - 2 * imgui.get_style().frame_padding.x
                                   - imgui.get_style().item_spacing.x)
         changed, self.mesh_text = imgui.input_text("##mesh file", self.mesh_text)
