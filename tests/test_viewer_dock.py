@@ -295,7 +295,8 @@ def test_the_up_axis_combo_turns_the_mesh_and_bad_values_change_nothing(small_ap
     app.frame()
     assert app.last_frame_drew == [0]
     turned = app.renderer.mesh.mesh.positions
-    np.testing.assert_allclose(turned[:, 1], before[:, 2]) and np.testing.assert_allclose(turned[:, 2], -before[:, 1])
+    np.testing.assert_allclose(turned[:, 1], before[:, 2])
+    np.testing.assert_allclose(turned[:, 2], -before[:, 1])
     mesh = app.renderer.mesh
     assert not app.actions.set_up("x") and app.state.scene.up == "z" and app.renderer.mesh is mesh
     assert "one of y, z" in app.state.messages[-1].text
