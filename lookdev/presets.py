@@ -111,12 +111,14 @@ def preset_text(scene: Scene, material: bool = True, view: bool = True) -> str:
     return "\n".join(lines) + "\n"
 
 
-def save_preset(scene: Scene, name_or_path: str | Path, material: bool = True, view: bool = True) -> Path:
+def save_preset(scene: Scene, name_or_path: str | Path, material: bool = True, view: bool = True,
+                extra: str = "") -> Path:
     """Write `scene` as a preset, atomically (temporary file + os.replace); return the file written.
 
-    A bare name is saved under `user_preset_dir()` (created if missing), where `load_preset(name)` finds it."""
+    A bare name is saved under `user_preset_dir()` (created if missing), where `load_preset(name)` finds it.
+    `extra` is appended (the viewer's [viewer] table)."""
     path = save_path(name_or_path)
     if path.parent == user_preset_dir():
         path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, preset_text(scene, material, view))
+    write_text_atomic(path, preset_text(scene, material, view) + extra)
     return path

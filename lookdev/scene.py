@@ -116,7 +116,7 @@ def check_size(w: int, h: int) -> None:
         raise LookdevError(f"image size {w}x{h} is out of range: each side must be in [1, 8192]")
 
 
-_TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view"}
+_TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view", "viewer"}
 _CAMERA_KEYS = {"yaw", "pitch", "distance", "fov_y"}
 _VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height", "up"}
 
@@ -145,6 +145,8 @@ def read_toml(path: Path) -> dict:
 def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
     """Apply a scene or preset table onto `scene` (presets hold a subset of the same keys)."""
     _check_keys(data, _TOP_KEYS, "the top level", path)
+    if not isinstance(data.get("viewer", {}), dict):     # the viewer's lane layout (lookdev/viewer/layout_preset.py)
+        raise LookdevError(f"{path}: [viewer] must be a table")
     base = path.parent
     try:
         if "mesh" in data:

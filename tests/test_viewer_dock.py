@@ -300,3 +300,48 @@ def test_the_up_axis_combo_turns_the_mesh_and_bad_values_change_nothing(small_ap
     mesh = app.renderer.mesh
     assert not app.actions.set_up("x") and app.state.scene.up == "z" and app.renderer.mesh is mesh
     assert "one of y, z" in app.state.messages[-1].text
+
+
+@pytest.mark.window
+@needs_display
+def test_a_preset_keeps_the_lane_layout(small_app, tmp_path):
+    """Configurations, layout kind, link state and each lane's own values survive a save and a load; a bad
+    [viewer] table changes nothing and names its key; `lookdev render --preset` reads the same file."""
+    from lookdev.presets import load_preset
+
+    app, act = small_app, small_app.actions
+    assert act.add_lane("bp-oren-nayar:sh_diffuse=eq28") == 1 and act.add_lane("layered-bp-lambert") == 2
+    assert act.link("shininess", False) and act.set_param(1, "shininess", 400.0)
+    assert act.set_layout("difference") and act.set_reference(2) and act.focus(1)
+    app.ui.panel_width = 520
+    frames(app, 2)
+    path = act.save_preset(tmp_path / "compare.toml")
+    assert path is not None and "[[viewer.lanes]]" in path.read_text()
+    assert load_preset(str(path), Scene()).config == "bp-oren-nayar:sh_diffuse=eq28"   # an ordinary preset too
+    # back to one lane, then reopen the comparison
+    act.remove_lane(2), act.remove_lane(1), act.set_layout("grid"), act.link("shininess", True)
+    app.ui.panel_width = 440
+    assert act.load_preset(str(path))
+    state = app.state
+    assert [l.config_text for l in state.lanes] == ["bp-lambert", "bp-oren-nayar:sh_diffuse=eq28",
+                                                    "layered-bp-lambert"]
+    assert state.layout == "difference" and state.reference == 2 and state.focus == 1
+    assert "shininess" not in state.linked and "base_color" in state.linked
+    assert [l.params["shininess"] for l in state.lanes] == [64.0, 400.0, 64.0]
+    assert state.lanes[0].params is state.scene.params and app.ui.panel_width == 520
+    frames(app, 2)
+    assert set(app.compositor.keys) == {0, 1, 2}                        # every lane drawn
+    # bad tables: named, nothing changed
+    before = [(l.config_text, dict(l.params.values)) for l in state.lanes]
+    for bad, message in (("[viewer]\nlayout = \"tiles\"\n[[viewer.lanes]]\nconfig = \"bp-lambert\"\n",
+                          "viewer.layout must be one of"),
+                         ("[viewer]\n[[viewer.lanes]]\nconfig = \"bp-lambert\"\n[viewer.lanes.params]\n"
+                          "shininess = -3.0\n", "viewer.lanes[0].params"),
+                         ("[viewer]\nfocus = 5\n[[viewer.lanes]]\nconfig = \"bp-lambert\"\n", "viewer.focus"),
+                         ("[viewer]\ncolour = 1\n", "unknown key(s) colour"),
+                         ("viewer = 3\n", "[viewer] must be a table")):
+        bad_path = tmp_path / "bad.toml"
+        bad_path.write_text(bad)
+        assert not act.load_preset(str(bad_path))
+        assert message in state.messages[-1].text and "nothing changed" in state.messages[-1].text
+        assert [(l.config_text, dict(l.params.values)) for l in state.lanes] == before

@@ -251,9 +251,12 @@ class ViewerActions:
     # -- presets ----------------------------------------------------------------------------------------
     def save_preset(self, name_or_path: str, lane: int | None = None) -> Path | None:
         from ..presets import save_preset
+        from .layout_preset import layout_toml
 
+        ui = self.app.ui
         try:
-            path = save_preset(self.state.snapshot_scene(lane), name_or_path)
+            path = save_preset(self.state.snapshot_scene(lane), name_or_path,
+                               extra=layout_toml(self.state, ui.panel_width if ui is not None else None))
         except (LookdevError, OSError) as exc:
             self._fail(f"cannot save preset '{name_or_path}'", exc)
             return None
@@ -263,15 +266,22 @@ class ViewerActions:
     def load_preset(self, name_or_path: str, lane: int | None = None) -> bool:
         """Apply a preset to the focused lane (config and values; linked values reach every lane) and to the
         shared view; a preset that does not validate changes nothing."""
-        from ..presets import load_preset
+        from ..presets import load_preset, preset_path
+        from ..scene import read_toml
+        from .layout_preset import apply_layout, parse_layout
 
         index = self.state.focus if lane is None else lane
         trial = self.state.snapshot_scene(index)
         try:
             load_preset(str(name_or_path), trial)
+            path = preset_path(str(name_or_path))
+            table = read_toml(path).get("viewer")
+            plan = None if table is None else parse_layout(table, trial.params, path)
         except LookdevError as exc:
             return self._fail(f"cannot load preset '{name_or_path}' (nothing changed)", exc)
         state = self.state
+        turned = trial.up != state.scene.up
+        state.scene.up = trial.up
         for what, new_fn, cur_fn, loader in (("mesh", trial.mesh_path, state.scene.mesh_path, self.load_mesh),
                                               ("environment", trial.environment_path,
                                                state.scene.environment_path, self.load_environment)):
@@ -284,7 +294,7 @@ class ViewerActions:
                 cur = cur_fn()
             except LookdevError:
                 cur = "?"
-            if new != cur:
+            if new != cur or (turned and what == "mesh"):
                 loader("none" if new is None else str(new))
         lane_obj = state.lane(index)
         lane_obj.base, lane_obj.cfg = trial.config.partition(":")[0], trial.shader_config()
@@ -296,6 +306,13 @@ class ViewerActions:
         state.scene.tonemap = trial.tonemap
         state.scene.background = trial.background
         state.scene.width, state.scene.height = trial.width, trial.height
+        if plan is not None:
+            apply_layout(state, plan)
+            if plan.panel_width is not None and self.app.ui is not None:
+                self.app.ui.panel_width = plan.panel_width
+            self.app.compositor.invalidate()
+            state.notify(f"preset {name_or_path}: {len(state.lanes)} lane(s), {state.layout} layout")
+            return True
         state.notify(f"preset {name_or_path} applied to lane {chr(ord('A') + index)}")
         return True
 
