@@ -109,6 +109,10 @@ class Renderer:
         self.ctx = ctx or headless_context()
         self.programs = ProgramCache(self.ctx)
         self.mesh: MeshBuffers | None = None
+        # a decimated copy of the mesh (lookdev/lod.py) drawn instead of it while `use_proxy` is set: the viewer
+        # sets it while the camera moves; None: no proxy (the mesh is light enough)
+        self.proxy: MeshBuffers | None = None
+        self.use_proxy = False
         self.env: EnvironmentResources | None = None
         self._ambient_brdf = None
         self._targets: dict[tuple[int, int], tuple] = {}
@@ -127,9 +131,24 @@ class Renderer:
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
         self._gbuffer_key = None
+        self.set_proxy(None)
         if self.mesh is not None:
             self.mesh.release()
         self.mesh = MeshBuffers(self.ctx, mesh)
+
+    def set_proxy(self, proxy) -> None:
+        """A decimated copy of the current mesh, framed as the mesh itself (its model matrix), or None."""
+        self._gbuffer_key = None
+        if self.proxy is not None:
+            self.proxy.release()
+        self.proxy = None
+        if proxy is not None and self.mesh is not None:
+            self.proxy = MeshBuffers(self.ctx, proxy)
+            self.proxy.model = self.mesh.model
+
+    def geometry(self) -> MeshBuffers | None:
+        """The mesh the geometry pass draws this frame: the proxy while `use_proxy` is set and one exists."""
+        return self.proxy if self.use_proxy and self.proxy is not None else self.mesh
 
     def set_environment(self, env) -> None:
         if self.env is not None:
@@ -242,7 +261,7 @@ class Renderer:
 
     def forget_program(self, program) -> None:
         """Drop the vertex arrays built for `program` (hot reload replaced it); the caller releases it."""
-        for cache in (self._fullscreen, self.mesh.vaos if self.mesh is not None else {}):
+        for cache in (self._fullscreen, *(m.vaos for m in (self.mesh, self.proxy) if m is not None)):
             vao = cache.pop(program.glo, None)
             if vao is not None:
                 vao.release()
@@ -286,7 +305,8 @@ class Renderer:
         It always covers the whole image, whatever the frame's scissor, and is skipped when nothing it depends on
         changed since the last frame (same mesh, camera, size and culling): comparison lanes, the two sides of a
         wipe and value edits reuse it and pay for shading only."""
-        key = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
+        mesh = self.geometry()
+        key = (id(mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
         if key == self._gbuffer_key:
             return
         self._gbuffer_key = key
@@ -295,12 +315,12 @@ class Renderer:
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
         program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer",), {}, [])
-        program["u_model"].value = gl_matrix(self.mesh.model)
+        program["u_model"].value = gl_matrix(mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
         if not scene.two_sided:
             self.ctx.enable(moderngl.CULL_FACE)
-        self.mesh.vao(program).render(moderngl.TRIANGLES)
+        mesh.vao(program).render(moderngl.TRIANGLES)
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.disable(moderngl.DEPTH_TEST)
 

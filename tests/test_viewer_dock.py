@@ -345,3 +345,75 @@ def test_a_preset_keeps_the_lane_layout(small_app, tmp_path):
         assert not act.load_preset(str(bad_path))
         assert message in state.messages[-1].text and "nothing changed" in state.messages[-1].text
         assert [(l.config_text, dict(l.params.values)) for l in state.lanes] == before
+
+
+def test_the_proxy_mesh_is_lighter_and_framed_like_the_mesh():
+    from lookdev.lod import PROXY_TRIANGLES, proxy_mesh
+    from lookdev.mesh import load_mesh
+
+    mesh = load_mesh(ASSET_DIR / "meshes" / "shaderball.ply")
+    proxy = proxy_mesh(mesh)
+    assert proxy is not None and proxy.triangles <= PROXY_TRIANGLES < mesh.triangles / 2
+    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    assert (proxy.positions >= lo - 1e-3 * mesh.radius).all() and (proxy.positions <= hi + 1e-3 * mesh.radius).all()
+    assert np.allclose(np.linalg.norm(proxy.normals, axis=1), 1.0, atol=1e-4)
+    small = proxy_mesh(proxy)
+    assert small is None                                 # light enough: no proxy of a proxy
+
+
+@pytest.mark.window
+@needs_display
+def test_interaction_adapts_and_refines_to_the_full_frame(tmp_path):
+    """While orbiting, lanes render at the governor's scale with the proxy mesh; the first frame after the
+    interaction is the full-resolution frame of the full mesh, identical to the headless render."""
+    from lookdev.gl import headless_context
+    from lookdev.headless import render_to_file
+    from lookdev.imageio import read_image
+    from lookdev.viewer.app import ViewerApp
+
+    scene = Scene(mesh="shaderball", environment=None, lights=[Light((0.3, 1.0, 0.5))], width=320, height=180)
+    with ViewerApp(scene, size=(320, 180), vsync=False, strict=True, warm_up=False) as app:
+        assert app.renderer.proxy is not None
+        app.governor.budget_ms = 1e-3                    # a budget nothing meets: the scale must drop
+        frames(app, 2)
+        app.force_interactive = True
+        for _ in range(4):
+            app.actions.orbit(3.0, 0.0)
+            app.frame()
+            assert app.renderer.use_proxy and app.last_frame_drew == [0]
+        assert app.last_scale == app.governor.min_scale < 1.0
+        assert app.compositor.lanes.targets[0].size == (80, 45)
+        app.force_interactive = False
+        app.frame()                                      # the refinement: the very next frame
+        assert app.last_scale == 1.0 and not app.renderer.use_proxy and app.last_frame_drew == [0]
+        shown = app.compositor.lanes.targets[0].read_rgb().astype(int)
+        lane_scene = app.state.lane_scene(0, (320, 180))
+        with headless_context():
+            render_to_file(lane_scene, tmp_path / "ref.png", log=lambda m: None)
+        app.window.make_current()
+        ref = np.rint(read_image(tmp_path / "ref.png")[0] * 255).astype(int)
+        assert np.abs(shown - ref).max() <= 1
+
+
+def test_the_governor_holds_the_budget_from_measured_costs():
+    from lookdev.viewer.adaptive import STEP, ResolutionGovernor
+
+    def settle(gov, cost, frames=12):
+        """Frames whose measured cost follows the model cost(scale) = fixed + k scale^2."""
+        for _ in range(frames):
+            s = gov.choose()
+            gov.observe(cost(s), s, True)
+        return gov.choose()
+
+    gov = ResolutionGovernor(budget_ms=30.0)
+    gov.observe(10.0, None, False)                       # a frame that drew no lane: the fixed cost
+    s = settle(gov, lambda s: 10.0 + 80.0 * s * s)       # software: 90 ms at full resolution
+    assert 10.0 + 80.0 * s * s <= 30.0 and 10.0 + 80.0 * (s + 2 * STEP) ** 2 > 30.0
+    assert settle(ResolutionGovernor(budget_ms=30.0), lambda s: 4.0 + 8.0 * s * s) == 1.0   # a GPU: full
+    gov = ResolutionGovernor(budget_ms=30.0)
+    gov.observe(5.0, None, False)
+    low = settle(gov, lambda s: 5.0 + 400.0 * s * s)
+    assert low == gov.min_scale                          # never below the floor
+    assert settle(gov, lambda s: 5.0 + 20.0 * s * s) == 1.0   # the load went away: back up
+    gov.observe(float("nan"), 1.0, True)
+    assert gov.choose() == 1.0                            # a broken measurement is ignored

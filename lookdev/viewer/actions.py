@@ -188,7 +188,10 @@ class ViewerActions:
             mesh = oriented(load_mesh(resolved), self.state.scene.up)
         except Exception as exc:   # a loader's own error or anything a corrupt file provokes
             return self._fail(f"cannot load mesh '{path}' (the current mesh is kept)", exc)
+        from ..lod import proxy_mesh
+
         self.app.renderer.set_mesh(mesh)
+        self.app.renderer.set_proxy(proxy_mesh(mesh))
         self.state.scene.mesh = str(resolved) if Path(str(path)).suffix else str(path)
         self.state.scene.base_dir = Path.cwd()
         self.state.notify(f"mesh {Path(str(resolved)).name}: {mesh.summary() if hasattr(mesh, 'summary') else ''}")

@@ -22,6 +22,7 @@ from ..config import ShaderConfig
 from ..errors import LookdevError
 from ..gl import is_software, renderer_string
 from ..headless import load_scene_assets, metadata
+from ..lod import proxy_mesh
 from ..renderer import Renderer
 from ..scene import Scene
 from ..shading.params import BY_NAME as PARAMS
@@ -103,6 +104,7 @@ class ViewerApp:
         self.settle = SETTLE_FRAMES             # frames still to draw before the loop may sleep on events
         self.sleeps = 0                         # turns of the loop that slept instead of drawing
         self.last_scale = 1.0
+        self.proxy_while_moving = True          # draw the mesh's decimated proxy while the camera moves
         self.always_redraw = False       # benchmarks: redraw every lane every frame
         self.force_interactive = False   # benchmarks and tests: behave as if something were being dragged
         self.warm_up = warm_up
@@ -116,6 +118,7 @@ class ViewerApp:
         self._screenshot_n = itertools.count(1)
         if load_assets:
             load_scene_assets(self.renderer, scene, log=self.state.notify)
+            self.renderer.set_proxy(proxy_mesh(self.renderer.mesh.mesh))
         self.ui = None
         if ui:
             from .panels import ViewerUI
@@ -240,6 +243,12 @@ class ViewerApp:
             self.state.scene.camera.orbit(self.state.turntable_speed * dt, 0.0)
         self.interacting = interacting
         scale = self.interaction_scale() if interacting else 1.0
+        camera = tuple(getattr(self.state.scene.camera, k) for k in _CAMERA_KEYS)
+        moving = interacting and camera != getattr(self, "_last_camera", camera)
+        self._last_camera = camera
+        # the proxy while the camera moves (the geometry pass is redrawn anyway); held through the
+        # interaction so that a pause in the drag does not switch meshes back and forth
+        self.renderer.use_proxy = self.proxy_while_moving and interacting and (moving or self.renderer.use_proxy)
         timers = self.timers
         dock = self.dock()
         window = dock.window

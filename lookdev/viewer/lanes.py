@@ -192,7 +192,7 @@ class LaneCompositor:
         return (p.size, p.scissor, lane.cfg, tuple(sorted(scene.params.values.items())),
                 (cam.yaw, cam.pitch, cam.distance, cam.fov_y),
                 tuple((l.direction, l.weight) for l in scene.lights), scene.tonemap, scene.background,
-                id(self.renderer.env), id(self.renderer.mesh),
+                id(self.renderer.env), id(self.renderer.geometry()),
                 getattr(programs, "generation", 0), getattr(programs, "reloads", 0), self.renderer.mark_nonfinite)
 
     def draw_lane(self, state: ViewerState, p: Placement, target: Target, timers=None):
