@@ -5,9 +5,12 @@ call `ViewerActions`; a slider's value is in place before anything is drawn) -> 
 whose render key changed (`Renderer.draw`, the headless call) -> blit the view to the window -> draw the
 interface -> swap. A value changed by a slider therefore shows in the frame that handled the input.
 
-While the user drags (a slider, the camera, the wipe line) lanes may render at `interactive_scale` of the full
-resolution; the frame after the drag ends redraws at full resolution. When nothing changed nothing is
-redrawn, and `run()` waits for events instead of spinning.
+While the user interacts (a slider, the camera, the wipe line, the turntable) lanes render at the scale the
+governor picks from the measured frame cost (lookdev/viewer/adaptive.py; or a fixed `interactive_scale`), and
+while the camera moves the geometry pass draws the mesh's decimated proxy (lookdev/lod.py); the frame after
+the interaction ends redraws at full resolution with the full mesh. When nothing changed nothing is
+redrawn, and `run()` sleeps on events (`step`) instead of spinning: no frame at all until an input event, a
+resize, a dropped file or a changed shader file.
 """
 
 from __future__ import annotations

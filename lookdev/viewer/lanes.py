@@ -1,7 +1,7 @@
 """Side-by-side comparison: where each lane goes, drawing the lanes through `Renderer.draw`, the wipe, the
 difference heat map and the RMSE / PSNR metrics.
 
-Layouts (over the whole window; the interface floats above it):
+Layouts (over the 3D view: the window less the docked panel and timers, lookdev/viewer/dock.py):
 
 * ``grid``: 1 lane full size, 2 side by side, 3-4 in a 2x2 grid; each lane renders at its cell's size.
 * ``wipe``: two lanes at full size; each draws only its side of the line (`Renderer.draw(..., scissor=)`), so

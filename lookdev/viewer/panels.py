@@ -220,6 +220,8 @@ class ViewerUI:
         interval = app.timers.interval.mean
         fps = f"{1000.0 / interval:.1f} fps" if interval else "-"
         drew = ", ".join(chr(65 + i) for i in app.last_frame_drew) or "nothing (unchanged)"
+        if app.last_frame_drew and app.last_scale != 1.0:
+            drew += f" at {app.last_scale:.2f} scale" + (" (proxy mesh)" if app.renderer.use_proxy else "")
         imgui.text(f"{fps} (present interval)  drew: {drew}")
         if app.software:
             imgui.text_colored((1.0, 0.75, 0.3, 1.0), "software renderer: GPU timer queries untrustworthy")
