@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need_apt=()
-for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 xvfb xauth; do
+for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 xvfb xauth xdotool; do
     dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
 if [ ${#need_apt[@]} -gt 0 ]; then

@@ -422,3 +422,53 @@ def test_the_governor_holds_the_budget_from_measured_costs():
     assert settle(gov, lambda s: 5.0 + 20.0 * s * s) == 1.0   # the load went away: back up
     gov.observe(float("nan"), 1.0, True)
     assert gov.choose() == 1.0                            # a broken measurement is ignored
+
+
+@pytest.mark.window
+@needs_display
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool drives the window as a person would")
+def test_real_x_keys_and_drags_as_a_person_makes_them():
+    """X events from xdotool (through glfw and imgui's backend, no event injected by hand): T right after
+    start-up with no click, H both ways, T after a click in the panel, a drag in the view orbits."""
+    import subprocess
+
+    from lookdev.viewer.app import ViewerApp
+
+    def xdo(*args):
+        subprocess.run(["xdotool", *args], check=True, timeout=30)
+
+    scene = Scene(mesh=str(ASSET_DIR / "meshes" / "bunny.ply"), environment=None,
+                  lights=[Light((0.3, 1.0, 0.5))], width=480, height=270)
+    with ViewerApp(scene, size=(480, 270), vsync=False, strict=True, warm_up=False) as app:
+        view = app.dock().view
+        xdo("mousemove", str(view.x + view.w // 2), str(view.y + view.h // 2))   # focus follows the pointer
+        frames(app, 3)
+
+        def key(k):
+            xdo("key", k)
+            frames(app, 3)
+
+        key("t")
+        assert app.state.turntable
+        key("t")
+        assert not app.state.turntable
+        key("h")
+        assert not app.ui.show_timers
+        key("h")
+        assert app.ui.show_timers
+        xdo("mousemove", "60", "12", "click", "1")                 # a click in the panel (on its header text)
+        frames(app, 3)
+        key("t")
+        assert app.state.turntable
+        key("t")
+        yaw = app.state.scene.camera.yaw
+        view = app.dock().view
+        x, y = view.x + view.w // 2, view.y + view.h // 2
+        xdo("mousemove", str(x), str(y), "mousedown", "1")
+        app.frame()
+        for i in range(1, 6):
+            xdo("mousemove", str(x + 15 * i), str(y))
+            app.frame()
+        xdo("mouseup", "1")
+        frames(app, 2)
+        assert app.state.scene.camera.yaw != yaw
