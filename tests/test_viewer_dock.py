@@ -472,3 +472,41 @@ def test_real_x_keys_and_drags_as_a_person_makes_them():
         xdo("mouseup", "1")
         frames(app, 2)
         assert app.state.scene.camera.yaw != yaw
+
+
+@pytest.mark.window
+@needs_display
+def test_the_view_follows_a_resized_window_and_a_widened_panel(small_app):
+    from imgui_bundle import imgui
+
+    app = small_app
+    io = imgui.get_io()
+    frames(app, 3)
+    w, h = app.window_size()
+    app.window.set_size(w + 200, h + 100)
+    for _ in range(20):                                   # the X server applies the resize asynchronously
+        app.window.wait(0.05)
+        app.frame()
+        if app.window_size() == (w + 200, h + 100):
+            break
+    frames(app, 2)
+    view = app.dock().view
+    assert app.window_size() == (w + 200, h + 100) and view.size == (480 + 200, 270 + 100)
+    assert app.compositor.lanes.targets[0].size == view.size
+    # drag the panel's right edge 80 pixels to the right
+    edge, y = app.dock().panel.w - 1, 300
+
+    def move(x):
+        app.window.glfw.set_cursor_pos(app.window.handle, x, y)
+        io.add_mouse_pos_event(x, y)
+        app.frame()
+
+    move(edge)
+    io.add_mouse_button_event(0, True), app.frame()
+    for dx in range(10, 81, 10):
+        move(edge + dx)
+    io.add_mouse_button_event(0, False), app.frame()
+    frames(app, 2)
+    assert abs(app.ui.panel_width - (440 + 80)) <= 10
+    assert app.dock().view.x == app.ui.panel_width and app.compositor.lanes.targets[0].size[0] == \
+        app.window_size()[0] - app.ui.panel_width
