@@ -175,8 +175,10 @@ class Renderer:
         return self._frame_targets(size)[3:]
 
     def _frame_targets(self, size: tuple[int, int]):
-        target = self._targets.get(size)
-        if target is None:
+        target = self._targets.pop(size, None)
+        if target is not None:
+            self._targets[size] = target        # the most recently used last
+        else:
             ctx = self.ctx
             color = ctx.texture(size, 4, dtype=self.hdr_dtype)
             depth = ctx.depth_renderbuffer(size)
@@ -184,10 +186,12 @@ class Renderer:
             position = ctx.texture(size, 4, dtype="f4")
             target = (color, ctx.framebuffer(color_attachments=[color], depth_attachment=depth), depth,
                       normal, position, ctx.framebuffer(color_attachments=[normal, position], depth_attachment=depth))
-            for old in self._targets.values():
-                for item in old:
+            # two sizes at most: the viewer's interaction scale and its full frame (no reallocation of the
+            # G-buffer each time an interaction starts or stops); headless jobs use one
+            while len(self._targets) >= 2:
+                for item in self._targets.pop(next(iter(self._targets))):
                     item.release()
-            self._targets = {size: target}  # one size at a time
+            self._targets[size] = target
             self._gbuffer_key = None
         return target
 

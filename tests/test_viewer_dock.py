@@ -135,8 +135,10 @@ def test_shortcuts_work_from_the_first_frame_and_the_view_does_not_change_while_
     # ... and a real event (the X pointer moved, through glfw's callbacks, which imgui's backend chains) wakes it
     events = app.window.events
     view = app.dock().view
-    app.window.glfw.set_cursor_pos(app.window.handle, view.x + 20, view.y + 20)
-    assert app.run(max_frames=2) >= 1 and app.window.events > events
+    cx, cy = app.window.glfw.get_cursor_pos(app.window.handle)
+    x = view.x + 20 if abs(cx - (view.x + 20)) > 5 else view.x + 60      # somewhere the pointer is not
+    app.window.glfw.set_cursor_pos(app.window.handle, x, view.y + 20)
+    assert app.run(max_frames=4) >= 1 and app.window.events > events
     # a text field being typed into keeps its keys
     app.ui.expand_all = True
     frames(app, 2)
