@@ -512,3 +512,36 @@ def test_the_view_follows_a_resized_window_and_a_widened_panel(small_app):
     assert abs(app.ui.panel_width - (440 + 80)) <= 10
     assert app.dock().view.x == app.ui.panel_width and app.compositor.lanes.targets[0].size[0] == \
         app.window_size()[0] - app.ui.panel_width
+
+
+@pytest.mark.window
+@needs_display
+def test_a_drag_held_still_refines_to_the_full_frame(small_app):
+    from imgui_bundle import imgui
+
+    from lookdev.viewer.app import REFINE_AFTER_S
+
+    app = small_app
+    io = imgui.get_io()
+    app.governor.budget_ms = 1e-3                        # whatever this machine does: a reduced scale
+    frames(app, 3)
+    view = app.dock().view
+    x, y = view.x + view.w / 2, view.y + view.h / 2
+
+    def move(px):
+        app.window.glfw.set_cursor_pos(app.window.handle, px, y)
+        io.add_mouse_pos_event(px, y)
+        app.frame()
+
+    move(x)
+    io.add_mouse_button_event(0, True), app.frame()
+    for i in range(1, 5):
+        move(x + 12 * i)
+    assert app.interacting and app.last_scale < 1.0 and app.last_frame_drew == [0]
+    time.sleep(REFINE_AFTER_S * 1.5)                     # the button still down, the pointer still
+    app.frame()
+    assert app.interacting and app.last_scale == 1.0 and app.last_frame_drew == [0]
+    assert not app.renderer.use_proxy
+    app.frame()
+    assert app.last_frame_drew == []                     # and then nothing more to draw
+    io.add_mouse_button_event(0, False), app.frame()

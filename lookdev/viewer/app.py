@@ -41,6 +41,7 @@ from .timers import FrameTimers
 _CAMERA_KEYS = ("yaw", "pitch", "distance", "fov_y")
 SETTLE_FRAMES = 3        # imgui needs a frame or two after an event to settle hover and layout
 IDLE_WAIT_S = 0.25       # the longest sleep on events: the shader watcher's poll interval
+REFINE_AFTER_S = 0.1     # a drag held still this long (no input event) refines to the full frame
 
 
 def reachable_configs(cfg: ShaderConfig, has_env: bool, light_count: int, values: dict) -> set[ShaderConfig]:
@@ -108,6 +109,7 @@ class ViewerApp:
         self.sleeps = 0                         # turns of the loop that slept instead of drawing
         self.last_scale = 1.0
         self.proxy_while_moving = True          # draw the mesh's decimated proxy while the camera moves
+        self._events_seen, self._last_input = self.window.events, time.perf_counter()
         self.always_redraw = False       # benchmarks: redraw every lane every frame
         self.force_interactive = False   # benchmarks and tests: behave as if something were being dragged
         self.warm_up = warm_up
@@ -245,6 +247,12 @@ class ViewerApp:
         if self.state.turntable:
             self.state.scene.camera.orbit(self.state.turntable_speed * dt, 0.0)
         self.interacting = interacting
+        moved = self.ui is not None and self.ui.pointer_moved
+        if self.window.events != self._events_seen or moved:
+            self._events_seen, self._last_input = self.window.events, now
+        held_still = (interacting and not self.state.turntable and not self.force_interactive
+                      and now - self._last_input > REFINE_AFTER_S)
+        interacting = interacting and not held_still     # for the scale and the proxy: the full frame
         scale = self.interaction_scale() if interacting else 1.0
         camera = tuple(getattr(self.state.scene.camera, k) for k in _CAMERA_KEYS)
         moving = interacting and camera != getattr(self, "_last_camera", camera)
@@ -285,7 +293,7 @@ class ViewerApp:
         self.idle = not drawn and not interacting and not self.state.turntable
         if self.warm_up:
             self._queue_warm_up()
-            if not interacting:
+            if not self.interacting:
                 self._warm_one()
 
     def _clear_uncovered(self, dock: DockLayout) -> None:

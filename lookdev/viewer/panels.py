@@ -139,6 +139,7 @@ class ViewerUI:
         self.preset_text = "my-look"
         self.shot_text = ""
         self.dragging_wipe = False
+        self.pointer_moved = False         # the pointer or the wheel moved this frame (a drag held still: not)
         self.show_timers = True
         self.panel_width = PANEL_WIDTH     # resizable by the panel's right edge
         self.error_overlay = ErrorOverlay()
@@ -207,6 +208,8 @@ class ViewerUI:
         self._overlays(layout.view)
         self.error_overlay.build(imgui, self.app, layout.view)
         self.interacting = imgui.is_any_item_active() or self._view_dragging or self.dragging_wipe
+        io = imgui.get_io()
+        self.pointer_moved = bool(io.mouse_delta.x or io.mouse_delta.y or io.mouse_wheel or io.mouse_wheel_h)
 
     def _section_header(self, title: str, default_open: bool = False) -> bool:
         imgui = self.imgui
