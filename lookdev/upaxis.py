@@ -40,6 +40,8 @@ def oriented(mesh, up: str):
     check_up(up, getattr(mesh, "path", None))
     if up == "y":
         return mesh
-    # a new MeshData: its bounds (centre, radius) are measured afresh, on the turned positions
+    # a new MeshData: its bounds (centre, radius) are measured afresh, on the turned positions; the framing's
+    # offset turns with them, so that file_positions() are the file's positions turned
     return replace(mesh, positions=np.ascontiguousarray(z_up_to_y_up(mesh.positions)),
-                   normals=np.ascontiguousarray(z_up_to_y_up(mesh.normals)))
+                   normals=np.ascontiguousarray(z_up_to_y_up(mesh.normals)),
+                   source_center=z_up_to_y_up(np.asarray(mesh.source_center, np.float64)))

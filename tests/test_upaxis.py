@@ -20,7 +20,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def tall_z_cylinder(tmp_path) -> Path:
     """A cylinder 4 units tall along +Z (trimesh's default axis), 1 wide: a Z-up 'standing' mesh."""
     path = tmp_path / "post.stl"
-    trimesh.creation.cylinder(radius=0.5, height=4.0, sections=32).export(path)
+    post = trimesh.creation.cylinder(radius=0.5, height=4.0, sections=32)
+    post.apply_translation([0.3, -0.2, 2.0])                                # standing on z = 0, off the axis
+    post.export(path)
     return path
 
 
@@ -33,12 +35,16 @@ def test_z_up_becomes_y_up_by_a_rotation_about_x():
 
 def test_a_z_up_mesh_stands_and_is_framed_standing(tmp_path):
     mesh = load_mesh(tall_z_cylinder(tmp_path))
-    extent = mesh.positions.max(axis=0) - mesh.positions.min(axis=0)
+    file = mesh.file_positions()
+    extent = file.max(axis=0) - file.min(axis=0)
     assert extent[2] == pytest.approx(4.0, rel=1e-5)                        # on its side in a Y-up world
     turned = oriented(mesh, "z")
-    extent = turned.positions.max(axis=0) - turned.positions.min(axis=0)
+    file = turned.file_positions()
+    extent = file.max(axis=0) - file.min(axis=0)
     assert extent[1] == pytest.approx(4.0, rel=1e-5) and extent[2] == pytest.approx(1.0, abs=1e-3)
-    assert turned.radius == pytest.approx(mesh.radius) and np.allclose(turned.center, [0, 0, 0], atol=1e-6)
+    np.testing.assert_allclose(file, z_up_to_y_up(mesh.file_positions()), atol=1e-5)
+    assert turned.radius == pytest.approx(mesh.radius)
+    np.testing.assert_allclose(turned.center, [0.3, 2.0, 0.2], atol=1e-5)
     assert np.allclose(np.linalg.norm(turned.normals, axis=1), 1.0, atol=1e-5)
     assert oriented(mesh, "y") is mesh
 
