@@ -317,7 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write per-pass frame times as JSON to FILE (or stdout)")
     p.set_defaults(func=cmd_render)
 
-    p = sub.add_parser("view", help="open the interactive viewer (--size is the window size; needs a display: xvfb-run where there is none)")
+    p = sub.add_parser("view", help="open the interactive viewer (--size is the 3D view's size: the window adds the docked panel and timers and fits the screen; needs a display: xvfb-run where there is none)")
     scene_options(p)
     p.add_argument("--shader-root", type=Path, help="shader folder to load and watch (default: shaders/)")
     p.add_argument("--frames", type=int, metavar="N", help="quit after N frames (scripted runs)")
