@@ -132,13 +132,6 @@ def test_shortcuts_work_from_the_first_frame_and_the_view_does_not_change_while_
     app.settle = 0
     drawn = app.run(max_seconds=0.8)
     assert drawn == 0 and app.sleeps >= 2
-    # ... and a real event (the X pointer moved, through glfw's callbacks, which imgui's backend chains) wakes it
-    events = app.window.events
-    view = app.dock().view
-    cx, cy = app.window.glfw.get_cursor_pos(app.window.handle)
-    x = view.x + 20 if abs(cx - (view.x + 20)) > 5 else view.x + 60      # somewhere the pointer is not
-    app.window.glfw.set_cursor_pos(app.window.handle, x, view.y + 20)
-    assert app.run(max_frames=4) >= 1 and app.window.events > events
     # a text field being typed into keeps its keys
     app.ui.expand_all = True
     frames(app, 2)
@@ -474,6 +467,14 @@ def test_real_x_keys_and_drags_as_a_person_makes_them():
         xdo("mouseup", "1")
         frames(app, 2)
         assert app.state.scene.camera.yaw != yaw
+        # left alone the loop sleeps; a real pointer motion (through glfw's callbacks, which imgui's backend
+        # chains) wakes it (glfw ignores the motion of its own warps: xdotool moves the pointer)
+        app.settle = 0
+        frames(app, 4)
+        assert app.run(max_seconds=0.6) == 0
+        events = app.window.events
+        xdo("mousemove", str(x - 40), str(y - 30))
+        assert app.run(max_frames=4) >= 1 and app.window.events > events
 
 
 @pytest.mark.window
