@@ -244,6 +244,7 @@ def test_a_log_control_spans_its_range_in_one_drag_has_fine_control_and_resets(s
             io.add_key_event(imgui.Key.mod_alt, True)
         for i in range(1, steps + 1):
             move(x + dx * i / steps, y)
+        move(x + dx, y)                                  # held at the end: a late pointer event catches up
         io.add_mouse_button_event(0, False), app.frame()
         time.sleep(imgui.get_io().mouse_double_click_time)      # the next press is not a double click
         if alt:
@@ -261,7 +262,7 @@ def test_a_log_control_spans_its_range_in_one_drag_has_fine_control_and_resets(s
     frames(app, 2)
     drag(width / 2)
     half = app.state.lanes[0].params["shininess"]
-    assert 10 ** 2.0 < half < 10 ** 3.0                  # half the width: about half the decades
+    assert 10 ** 2.2 < half < 10 ** 2.6                  # half the width: half the decades
     assert app.actions.set_param(0, "shininess", 64.0)
     frames(app, 2)
     drag(48.0)
