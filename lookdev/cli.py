@@ -48,6 +48,8 @@ def _scene_from_args(args):
         scene.background = False
     if args.two_sided:
         scene.two_sided = True
+    if args.up:
+        scene.up = args.up
     if args.light:
         scene.set_lights([parse_light(text) for text in args.light])
     return scene
@@ -139,7 +141,7 @@ def cmd_sheet(args) -> int:
     from .executor import executor_from_args
 
     rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out),
-                              executor_from_args(args))
+                              executor_from_args(args), labels=not args.no_labels)
     print(f"wrote {args.out}: {rows} x {cols} tiles of {scene.width}x{scene.height}")
     return 0
 
@@ -307,6 +309,8 @@ def build_parser() -> argparse.ArgumentParser:
                             "write --light=-1,1,0 when the first number is negative")
         p.add_argument("--two-sided", action="store_true",
                        help="shade back faces too (open meshes) instead of culling them")
+        p.add_argument("--up", choices=("y", "z"),
+                       help="the mesh's up axis (default y; z for Blender / 3ds Max exports; glTF is y)")
 
     p = sub.add_parser("render", help="render a scene headlessly to PNG (sRGB) or EXR (linear)")
     scene_options(p)
@@ -315,7 +319,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write per-pass frame times as JSON to FILE (or stdout)")
     p.set_defaults(func=cmd_render)
 
-    p = sub.add_parser("view", help="open the interactive viewer (--size is the window size; needs a display: xvfb-run where there is none)")
+    p = sub.add_parser("view", help="open the interactive viewer (--size is the 3D view's size: the window adds the docked panel and timers and fits the screen; needs a display: xvfb-run where there is none)")
     scene_options(p)
     p.add_argument("--shader-root", type=Path, help="shader folder to load and watch (default: shaders/)")
     p.add_argument("--frames", type=int, metavar="N", help="quit after N frames (scripted runs)")
@@ -330,6 +334,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--turntable", type=int, metavar="N", help="N camera positions around the mesh")
     p.add_argument("--env-sweep", type=int, metavar="N", help="N environment rotations")
     p.add_argument("--out", default="sheet.png")
+    p.add_argument("--no-labels", action="store_true",
+                   help="a bare grid of tiles: no title, row or column labels")
     from .executor import add_executor_arguments
 
     add_executor_arguments(p)

@@ -109,6 +109,10 @@ class Renderer:
         self.ctx = ctx or headless_context()
         self.programs = ProgramCache(self.ctx)
         self.mesh: MeshBuffers | None = None
+        # a decimated copy of the mesh (lookdev/lod.py) drawn instead of it while `use_proxy` is set: the viewer
+        # sets it while the camera moves; None: no proxy (the mesh is light enough)
+        self.proxy: MeshBuffers | None = None
+        self.use_proxy = False
         self.env: EnvironmentResources | None = None
         self._ambient_brdf = None
         self._targets: dict[tuple[int, int], tuple] = {}
@@ -121,13 +125,30 @@ class Renderer:
         # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
         # manager wrapped around each pass; None costs nothing
         self.timer = None
+        # debug view: the display pass paints non-finite (NaN, Inf) HDR pixels magenta (a uniform: no recompile)
+        self.mark_nonfinite = False
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
         self._gbuffer_key = None
+        self.set_proxy(None)
         if self.mesh is not None:
             self.mesh.release()
         self.mesh = MeshBuffers(self.ctx, mesh)
+
+    def set_proxy(self, proxy) -> None:
+        """A decimated copy of the current mesh, framed as the mesh itself (its model matrix), or None."""
+        self._gbuffer_key = None
+        if self.proxy is not None:
+            self.proxy.release()
+        self.proxy = None
+        if proxy is not None and self.mesh is not None:
+            self.proxy = MeshBuffers(self.ctx, proxy)
+            self.proxy.model = self.mesh.model
+
+    def geometry(self) -> MeshBuffers | None:
+        """The mesh the geometry pass draws this frame: the proxy while `use_proxy` is set and one exists."""
+        return self.proxy if self.use_proxy and self.proxy is not None else self.mesh
 
     def set_environment(self, env) -> None:
         if self.env is not None:
@@ -154,8 +175,10 @@ class Renderer:
         return self._frame_targets(size)[3:]
 
     def _frame_targets(self, size: tuple[int, int]):
-        target = self._targets.get(size)
-        if target is None:
+        target = self._targets.pop(size, None)
+        if target is not None:
+            self._targets[size] = target        # the most recently used last
+        else:
             ctx = self.ctx
             color = ctx.texture(size, 4, dtype=self.hdr_dtype)
             depth = ctx.depth_renderbuffer(size)
@@ -163,10 +186,12 @@ class Renderer:
             position = ctx.texture(size, 4, dtype="f4")
             target = (color, ctx.framebuffer(color_attachments=[color], depth_attachment=depth), depth,
                       normal, position, ctx.framebuffer(color_attachments=[normal, position], depth_attachment=depth))
-            for old in self._targets.values():
-                for item in old:
+            # two sizes at most: the viewer's interaction scale and its full frame (no reallocation of the
+            # G-buffer each time an interaction starts or stops); headless jobs use one
+            while len(self._targets) >= 2:
+                for item in self._targets.pop(next(iter(self._targets))):
                     item.release()
-            self._targets = {size: target}  # one size at a time
+            self._targets[size] = target
             self._gbuffer_key = None
         return target
 
@@ -240,7 +265,7 @@ class Renderer:
 
     def forget_program(self, program) -> None:
         """Drop the vertex arrays built for `program` (hot reload replaced it); the caller releases it."""
-        for cache in (self._fullscreen, self.mesh.vaos if self.mesh is not None else {}):
+        for cache in (self._fullscreen, *(m.vaos for m in (self.mesh, self.proxy) if m is not None)):
             vao = cache.pop(program.glo, None)
             if vao is not None:
                 vao.release()
@@ -284,7 +309,8 @@ class Renderer:
         It always covers the whole image, whatever the frame's scissor, and is skipped when nothing it depends on
         changed since the last frame (same mesh, camera, size and culling): comparison lanes, the two sides of a
         wipe and value edits reuse it and pay for shading only."""
-        key = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
+        mesh = self.geometry()
+        key = (id(mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
         if key == self._gbuffer_key:
             return
         self._gbuffer_key = key
@@ -293,12 +319,12 @@ class Renderer:
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
         program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer",), {}, [])
-        program["u_model"].value = gl_matrix(self.mesh.model)
+        program["u_model"].value = gl_matrix(mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
         if not scene.two_sided:
             self.ctx.enable(moderngl.CULL_FACE)
-        self.mesh.vao(program).render(moderngl.TRIANGLES)
+        mesh.vao(program).render(moderngl.TRIANGLES)
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.disable(moderngl.DEPTH_TEST)
 
@@ -354,6 +380,8 @@ class Renderer:
         hdr_texture.use(_UNIT_HDR)
         program["t_hdr"].value = _UNIT_HDR
         program["u_exposure"].value = float(exposure)
+        if "u_mark_nonfinite" in program:
+            program["u_mark_nonfinite"].value = int(self.mark_nonfinite)
         self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
         if scissor is not None:
             self.ctx.scissor = None

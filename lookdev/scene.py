@@ -51,6 +51,7 @@ class Scene:
     tonemap: str = "aces"
     background: bool = True
     two_sided: bool = False      # shade back faces (open meshes) instead of culling them
+    up: str = "y"                # the mesh's up axis, turned to the world's +Y on load (lookdev/upaxis.py)
     width: int = 1280
     height: int = 720
     base_dir: Path = field(default_factory=Path.cwd)
@@ -84,6 +85,7 @@ class Scene:
             "tonemap": self.tonemap,
             "background": self.background,
             "two_sided": self.two_sided,
+            "up": self.up,
             "size": [self.width, self.height],
         }
 
@@ -115,7 +117,7 @@ def check_size(w: int, h: int) -> None:
         raise LookdevError(f"image size {w}x{h} is out of range: each side must be in [1, 8192]")
 
 
-_TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view"}
+_TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view", "viewer"}
 # camera key -> (lowest, highest, whether the ends are allowed, what it is); yaw is any finite angle
 CAMERA_RANGES = {
     "yaw": (-1e6, 1e6, True, "degrees about +Y"),
@@ -126,7 +128,7 @@ CAMERA_RANGES = {
 _CAMERA_KEYS = set(CAMERA_RANGES)
 LIGHT_WEIGHT_MAX = 1.0e4
 LIGHT_COMPONENT_MAX = 1.0e30
-_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height"}
+_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height", "up"}
 
 
 def _check_keys(table: dict, allowed: set[str], where: str, path: Path) -> None:
@@ -159,6 +161,7 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
     _check_keys(data, _TOP_KEYS, "the top level", path)
     base = path.parent
     try:
+        _table(data.get("viewer", {}), "viewer")   # the viewer's lane layout (lookdev/viewer/layout_preset.py)
         if "mesh" in data:
             scene.mesh = _string(data["mesh"], "mesh", path)
             scene.base_dir = base
@@ -182,6 +185,10 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
         _check_keys(view, _VIEW_KEYS, "[view]", path)
         if "tonemap" in view:
             scene.tonemap = _choice(view["tonemap"], TONEMAPPERS, "view.tonemap")
+        if "up" in view:
+            from .upaxis import UP_AXES
+
+            scene.up = _choice(view["up"], UP_AXES, "view.up")
         for key in ("background", "two_sided"):
             if key in view:
                 if not isinstance(view[key], bool):

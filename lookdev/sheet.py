@@ -65,7 +65,8 @@ def apply_step(scene: Scene, key: str, value) -> None:
         scene.params.set(key, value)
 
 
-def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path, executor=None) -> tuple[int, int]:
+def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path, executor=None,
+                 labels: bool = True) -> tuple[int, int]:
     """Render every tile (through `executor`: in-process by default, or processes / Dask) and tile them."""
     from .executor import Executor, render_frame
     from .headless import check_output_path, metadata
@@ -95,5 +96,12 @@ def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path, exec
     sheet = np.ascontiguousarray(np.vstack(grid))
     meta = metadata(scene, frames[0].renderer, f"sheet: rows {rows.label}, columns {columns.label or '-'}")
     meta["lookdev:tiles"] = json.dumps(tiles_meta, default=list)
+    if labels:
+        from .sheet_labels import label_sheet, scene_title, step_text
+
+        sheet, origin = label_sheet(sheet, (scene.width, scene.height), [step_text(k, v) for k, v in rows.steps],
+                                    [step_text(k, v) for k, v in columns.steps] if columns.label else None,
+                                    scene_title(scene, {k for k, _ in rows.steps + columns.steps}))
+        meta["lookdev:grid_origin"] = json.dumps(list(origin))
     write_png_atomic(out, sheet, meta)
     return len(rows.steps), len(columns.steps)

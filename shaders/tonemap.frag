@@ -5,11 +5,18 @@
 
 uniform sampler2D t_hdr;
 uniform float u_exposure;    // EV
+uniform int u_mark_nonfinite;   // debug view: non-finite (NaN, Inf) pixels painted magenta
 in vec2 v_uv;
 out vec4 o_color;
 
 void main() {
-    vec3 hdr = max(texture(t_hdr, v_uv).rgb, vec3(0.0)) * exp2(u_exposure);
+    // the HDR image has the output's size: fetch the pixel itself (a filtered read would spread a NaN)
+    vec3 raw = texelFetch(t_hdr, ivec2(gl_FragCoord.xy), 0).rgb;
+    if (u_mark_nonfinite != 0 && (any(isnan(raw)) || any(isinf(raw)))) {
+        o_color = vec4(1.0, 0.0, 1.0, 1.0);
+        return;
+    }
+    vec3 hdr = max(raw, vec3(0.0)) * exp2(u_exposure);
 #if TONEMAP_MODE == TONEMAP_LINEAR
     vec3 ldr = tonemap_linear(hdr);
 #elif TONEMAP_MODE == TONEMAP_REINHARD

@@ -5,9 +5,12 @@ call `ViewerActions`; a slider's value is in place before anything is drawn) -> 
 whose render key changed (`Renderer.draw`, the headless call) -> blit the view to the window -> draw the
 interface -> swap. A value changed by a slider therefore shows in the frame that handled the input.
 
-While the user drags (a slider, the camera, the wipe line) lanes may render at `interactive_scale` of the full
-resolution; the frame after the drag ends redraws at full resolution. When nothing changed nothing is
-redrawn, and `run()` waits for events instead of spinning.
+While the user interacts (a slider, the camera, the wipe line, the turntable) lanes render at the scale the
+governor picks from the measured frame cost (lookdev/viewer/adaptive.py; or a fixed `interactive_scale`), and
+while the camera moves the geometry pass draws the mesh's decimated proxy (lookdev/lod.py); the frame after
+the interaction ends redraws at full resolution with the full mesh. When nothing changed nothing is
+redrawn, and `run()` sleeps on events (`step`) instead of spinning: no frame at all until an input event, a
+resize, a dropped file or a changed shader file.
 """
 
 from __future__ import annotations
@@ -22,17 +25,23 @@ from ..config import ShaderConfig
 from ..errors import LookdevError
 from ..gl import is_software, renderer_string
 from ..headless import load_scene_assets, metadata
+from ..lod import proxy_mesh
 from ..renderer import Renderer
 from ..scene import Scene
 from ..shading.params import BY_NAME as PARAMS
-from ..window import Window
+from ..window import Window, screen_size
 from .actions import ViewerActions
+from .adaptive import ResolutionGovernor
+from .dock import DockLayout, dock_layout, window_size_for
 from .hotreload import ReloadingProgramCache, ShaderWatcher
 from .lanes import LaneCompositor
 from .state import ViewerState
 from .timers import FrameTimers
 
 _CAMERA_KEYS = ("yaw", "pitch", "distance", "fov_y")
+SETTLE_FRAMES = 3        # imgui needs a frame or two after an event to settle hover and layout
+IDLE_WAIT_S = 0.25       # the longest sleep on events: the shader watcher's poll interval
+REFINE_AFTER_S = 0.1     # a drag held still this long (no input event) refines to the full frame
 
 
 def reachable_configs(cfg: ShaderConfig, has_env: bool, light_count: int, values: dict) -> set[ShaderConfig]:
@@ -70,7 +79,8 @@ class ViewerApp:
         self.strict = strict
         scene = scene or Scene()
         size = size or (scene.width, scene.height)
-        self.window = Window(size[0], size[1], title, visible=visible, vsync=vsync)
+        window_size = window_size_for(size, screen_size()) if ui else tuple(size)
+        self.window = Window(window_size[0], window_size[1], title, visible=visible, vsync=vsync)
         try:
             self._setup(scene, shader_root, fence_every, load_assets, ui, warm_up)
         except BaseException:
@@ -93,7 +103,13 @@ class ViewerApp:
         self.compositor = LaneCompositor(self.ctx, self.renderer)
         self.actions = ViewerActions(self)
         self.home_camera = {k: getattr(scene.camera, k) for k in _CAMERA_KEYS}
-        self.state.interactive_scale = 0.5 if self.software else 1.0
+        self.state.interactive_scale = None     # adaptive: the governor picks the scale while interacting
+        self.governor = ResolutionGovernor()
+        self.settle = SETTLE_FRAMES             # frames still to draw before the loop may sleep on events
+        self.sleeps = 0                         # turns of the loop that slept instead of drawing
+        self.last_scale = 1.0
+        self.proxy_while_moving = True          # draw the mesh's decimated proxy while the camera moves
+        self._events_seen, self._last_input = self.window.events, time.perf_counter()
         self.always_redraw = False       # benchmarks: redraw every lane every frame
         self.force_interactive = False   # benchmarks and tests: behave as if something were being dragged
         self.warm_up = warm_up
@@ -107,6 +123,7 @@ class ViewerApp:
         self._screenshot_n = itertools.count(1)
         if load_assets:
             load_scene_assets(self.renderer, scene, log=self.state.notify)
+            self.renderer.set_proxy(proxy_mesh(self.renderer.mesh.mesh))
         self.ui = None
         if ui:
             from .panels import ViewerUI
@@ -118,9 +135,19 @@ class ViewerApp:
         self.renderer.forget_program(program)
         self.compositor.forget_program(program)
 
-    def view_size(self) -> tuple[int, int]:
+    def window_size(self) -> tuple[int, int]:
         w, h = self.window.framebuffer_size()
         return max(1, w), max(1, h)
+
+    def dock(self) -> DockLayout:
+        """Where the panel, the timers and the 3D view sit in the window this frame."""
+        if self.ui is None:
+            return dock_layout(self.window_size(), None, None)
+        return self.ui.dock(self.window_size())
+
+    def view_size(self) -> tuple[int, int]:
+        """The 3D view: the window less the docked panel and timers. Lanes tile it; screenshots are its size."""
+        return self.dock().view.size
 
     def poll_shaders(self, force: bool = False):
         changed = self.watcher.poll(force)
@@ -201,11 +228,11 @@ class ViewerApp:
             self.window.wait(0.1)
         else:
             self.window.poll()
+        t_start = time.perf_counter()
         dropped = self.window.take_dropped()
         if dropped:
             self.actions.drop(dropped)
         self.poll_shaders()
-        fb = self.view_size()
         interacting = False
         if self.ui is not None:
             self.ui.begin_frame()
@@ -216,18 +243,34 @@ class ViewerApp:
                     raise
                 self.state.notify(f"interface error: {type(exc).__name__}: {exc}", "error")
             interacting = self.ui.interacting
-        interacting = interacting or self.force_interactive
+        interacting = interacting or self.force_interactive or self.state.turntable
         if self.state.turntable:
             self.state.scene.camera.orbit(self.state.turntable_speed * dt, 0.0)
         self.interacting = interacting
-        scale = self.state.interactive_scale if interacting else 1.0
+        moved = self.ui is not None and self.ui.pointer_moved
+        if self.window.events != self._events_seen or moved:
+            self._events_seen, self._last_input = self.window.events, now
+        held_still = (interacting and not self.state.turntable and not self.force_interactive
+                      and now - self._last_input > REFINE_AFTER_S)
+        interacting = interacting and not held_still     # for the scale and the proxy: the full frame
+        scale = self.interaction_scale() if interacting else 1.0
+        camera = tuple(getattr(self.state.scene.camera, k) for k in _CAMERA_KEYS)
+        moving = interacting and camera != getattr(self, "_last_camera", camera)
+        self._last_camera = camera
+        # the proxy while the camera moves (the geometry pass is redrawn anyway); held through the
+        # interaction so that a pause in the drag does not switch meshes back and forth
+        self.renderer.use_proxy = self.proxy_while_moving and interacting and (moving or self.renderer.use_proxy)
         timers = self.timers
+        dock = self.dock()
+        window = dock.window
+        view = dock.view
         timers.begin_frame()
         with timers.section("frame"):
-            drawn = self.compositor.render(self.state, fb, scale, timers, force=self.always_redraw)
+            drawn = self.compositor.render(self.state, view.size, scale, timers, force=self.always_redraw,
+                                           origin=view.gl_origin(window[1]))
             with timers.section("present"):
                 self.ctx.screen.use()
-                self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0) if not self.compositor.placements else None
+                self._clear_uncovered(dock)
                 self.compositor.present(self.state)
             if self.ui is not None:
                 with timers.section("interface"):
@@ -237,26 +280,68 @@ class ViewerApp:
             import numpy as np
 
             self.ctx.screen.use()
-            w, h = fb
+            w, h = window
             data = self.ctx.screen.read(viewport=(0, 0, w, h), components=3)
             self.window_image = np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
         self.window.swap()
         timers.presented()
+        if interacting or not drawn:
+            self.governor.observe((time.perf_counter() - t_start) * 1e3, scale, bool(drawn))
+        self.last_scale = scale
         self.last_frame_drew = drawn
         self.frames += 1
         self.idle = not drawn and not interacting and not self.state.turntable
         if self.warm_up:
             self._queue_warm_up()
-            if not interacting:
+            if not self.interacting:
                 self._warm_one()
 
-    def run(self, max_frames: int | None = None) -> None:
-        n = 0
+    def _clear_uncovered(self, dock: DockLayout) -> None:
+        """Clear what neither a lane nor an opaque dock covers this frame (a software rasteriser pays for
+        every pixel cleared): the whole window in the first frames and without an interface, else the view
+        only where the lanes leave a gap (three lanes in a 2x2 grid, a rounding column)."""
+        view = dock.view
+        covered = sum(p.rect()[2] * p.rect()[3] for p in self.compositor.placements)
+        if self.ui is None or self.frames < SETTLE_FRAMES:
+            self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0)
+        elif covered < view.w * view.h:
+            x, y = view.gl_origin(dock.window[1])
+            self.ctx.scissor = (x, y, view.w, view.h)
+            self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0)
+            self.ctx.scissor = None
+
+    def interaction_scale(self) -> float:
+        """The render scale while the user interacts: the governor's (adaptive) or the one the panel fixed."""
+        fixed = self.state.interactive_scale
+        return self.governor.choose() if fixed is None else float(fixed)
+
+    def step(self) -> bool:
+        """One turn of the loop: a frame, or, when nothing changes, a sleep until an event (input, a resize, a
+        dropped file) or a changed shader file. Returns whether a frame was drawn."""
+        if self.idle and not self._warm_queue and self.settle <= 0:
+            events = self.window.events
+            self.window.wait(IDLE_WAIT_S)
+            if self.window.events == events and not self.window.dropped and self.poll_shaders() is None:
+                self.sleeps += 1
+                return False
+            self.settle = SETTLE_FRAMES
+        self.frame()
+        self.settle = self.settle - 1 if self.idle else SETTLE_FRAMES
+        return True
+
+    def run(self, max_frames: int | None = None, max_seconds: float | None = None) -> int:
+        """The frame loop until the window closes, `max_frames` turns of the loop (frames or sleeps) were
+        taken or `max_seconds` passed; returns the frames drawn."""
+        n = turns = 0
+        stop = None if max_seconds is None else time.perf_counter() + max_seconds
         while not self.window.should_close():
-            self.frame(block=self.idle and not self._warm_queue)
-            n += 1
-            if max_frames is not None and n >= max_frames:
+            n += self.step()
+            turns += 1
+            if max_frames is not None and turns >= max_frames:
                 break
+            if stop is not None and time.perf_counter() >= stop:
+                break
+        return n
 
     def close(self) -> None:
         if getattr(self, "_closed", False):

@@ -1,7 +1,7 @@
 """Side-by-side comparison: where each lane goes, drawing the lanes through `Renderer.draw`, the wipe, the
 difference heat map and the RMSE / PSNR metrics.
 
-Layouts (over the whole window; the interface floats above it):
+Layouts (over the 3D view: the window less the docked panel and timers, lookdev/viewer/dock.py):
 
 * ``grid``: 1 lane full size, 2 side by side, 3-4 in a 2x2 grid; each lane renders at its cell's size.
 * ``wipe``: two lanes at full size; each draws only its side of the line (`Renderer.draw(..., scissor=)`), so
@@ -24,12 +24,13 @@ from __future__ import annotations
 
 import ctypes
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import moderngl
 import numpy as np
 
 from ..errors import LookdevError
+from ..nonfinite import NonFiniteCounter
 from .state import ViewerState
 from .timers import _gl
 
@@ -74,7 +75,12 @@ def grid_shape(n: int) -> tuple[int, int]:
 
 
 def placements(layout: str, n: int, size: tuple[int, int], wipe: float = 0.5,
-               wipe_lanes: tuple[int, int] = (0, 1)) -> list[Placement]:
+               wipe_lanes: tuple[int, int] = (0, 1), origin: tuple[int, int] = (0, 0)) -> list[Placement]:
+    """The lanes tiling a view of `size` whose bottom-left corner sits at `origin` (window GL pixels)."""
+    if origin != (0, 0):
+        ox, oy = origin
+        return [replace(p, offset=(p.offset[0] + ox, p.offset[1] + oy))
+                for p in placements(layout, n, size, wipe, wipe_lanes)]
     w, h = int(size[0]), int(size[1])
     if w < 1 or h < 1 or n < 1:
         return []
@@ -171,6 +177,7 @@ class LaneCompositor:
         self.last_drawn: list[int] = []
         self.placements: list[Placement] = []     # window placements of the last frame
         self.scale = 1.0
+        self.nonfinite = NonFiniteCounter(ctx, renderer.programs)   # lane -> NaN / Inf pixels of its last draw
 
     def invalidate(self) -> None:
         self.keys.clear()
@@ -185,8 +192,8 @@ class LaneCompositor:
         return (p.size, p.scissor, lane.cfg, tuple(sorted(scene.params.values.items())),
                 (cam.yaw, cam.pitch, cam.distance, cam.fov_y),
                 tuple((l.direction, l.weight) for l in scene.lights), scene.tonemap, scene.background,
-                id(self.renderer.env), id(self.renderer.mesh),
-                getattr(programs, "generation", 0), getattr(programs, "reloads", 0))
+                id(self.renderer.env), id(self.renderer.geometry()),
+                getattr(programs, "generation", 0), getattr(programs, "reloads", 0), self.renderer.mark_nonfinite)
 
     def draw_lane(self, state: ViewerState, p: Placement, target: Target, timers=None):
         """One lane into `target` through `Renderer.draw`: the headless call. Returns the lane's scene."""
@@ -197,22 +204,35 @@ class LaneCompositor:
             with section:
                 self.renderer.draw(scene, target.fbo, p.size, lane.cfg, scissor=p.scissor)
             lane.error = None
+            self._count_nonfinite(p)
         except LookdevError as exc:        # a shader that does not compile: the lane keeps its last image
             lane.error = str(exc)
             self.ctx.scissor = None
         return scene
 
-    def render(self, state: ViewerState, window_size: tuple[int, int], scale: float = 1.0, timers=None,
-               force: bool = False) -> list[int]:
-        """Bring every shown lane (and heat map) up to date; returns the lanes drawn this frame."""
+    def _count_nonfinite(self, p: Placement) -> None:
+        """Queue the count of the lane's NaN / Inf pixels (read a frame later); a lane whose count cannot be
+        taken (the reduction shader does not compile) shows no count rather than a wrong one."""
+        hdr = self.renderer.hdr_target(p.size)[0]
+        try:
+            self.nonfinite.queue(p.lane, hdr, p.region)
+        except LookdevError:
+            self.nonfinite.counts.pop(p.lane, None)
+
+    def render(self, state: ViewerState, view_size: tuple[int, int], scale: float = 1.0, timers=None,
+               force: bool = False, origin: tuple[int, int] = (0, 0)) -> list[int]:
+        """Bring every shown lane (and heat map) up to date for a view of `view_size` whose bottom-left corner
+        is at `origin` in the window; returns the lanes drawn this frame."""
         self.frame += 1
-        places = placements(state.layout, len(state.lanes), window_size, state.wipe, state.wipe_lanes)
+        places = placements(state.layout, len(state.lanes), view_size, state.wipe, state.wipe_lanes, origin)
         if places != self.placements or scale != self.scale:
             self.placements, self.scale = places, scale
             self.invalidate()
         if force:
             self.keys.clear()
         self.lanes.keep_only({p.lane for p in places})
+        self.nonfinite.collect()
+        self.nonfinite.forget({p.lane for p in places})
         drawn = []
         for p in places:
             rp = p.scaled(scale)
@@ -409,6 +429,7 @@ class LaneCompositor:
         return ldr, hdr
 
     def release(self) -> None:
+        self.nonfinite.release()
         for vao in self._vaos.values():
             vao.release()
         self._vaos.clear()

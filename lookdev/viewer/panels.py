@@ -9,13 +9,17 @@ compile), the wipe line and the metrics.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from .. import ASSET_DIR, HDRI_DIR
 from ..config import CHOICES, CONFIGS, used_param_decls
 from ..params import Param
 from ..tonemap import TONEMAPPERS
-from .lanes import grid_shape
+from ..upaxis import UP_AXES
+from .dock import PANEL_WIDTH, TIMERS_HEIGHT, DockLayout, clamp_panel_width, dock_layout
+from .lanes import placements
+from .overlay import ErrorOverlay
 from .state import BACKGROUND_MODES, LAYOUTS, LIGHTING_LOCKS, MAX_LANES
 from .timers import METHODS
 
@@ -52,23 +56,69 @@ def clamp_value(decl: Param, value: Any) -> Any:
     return bool(value)
 
 
+LOG_DECADES = 5.0          # a logarithmic control spans this many decades below its upper bound (at most)
+ITEM_RECTS: dict[str, tuple[float, float, float, float]] = {}   # name -> (x0, y0, x1, y1) of its last frame
+
+
+def log_floor(decl: Param) -> float:
+    """The low end of a logarithmic control: the declared lower bound, or LOG_DECADES below the upper one
+    when the declaration starts at 0 (0 and the values below stay reachable by typing, right-click menu)."""
+    return float(decl.lo) if decl.lo > 0 else float(decl.hi) * 10.0 ** -LOG_DECADES
+
+
+def log_drag(imgui, label: str, decl: Param, value: float) -> tuple[bool, float]:
+    """A logarithmic control: a drag of the exponent t = log10(value) over [log10(log_floor), log10(hi)], one
+    widget width spanning the whole range (imgui's drag modifiers: Alt 100x finer, Shift 10x coarser). The
+    widget shows the value itself; typing one (0 included) goes through the right-click menu."""
+    lo, hi = math.log10(log_floor(decl)), math.log10(float(decl.hi))
+    t = math.log10(min(max(float(value), log_floor(decl)), float(decl.hi)))
+    speed = (hi - lo) / max(imgui.calc_item_width(), 1.0)
+    text = f"{float(value):.4g}" + (f" {decl.unit}" if decl.unit else "")
+    changed, t = imgui.drag_float(label, t, speed, lo, hi, text.replace("%", "%%"),
+                                  imgui.SliderFlags_.no_input | imgui.SliderFlags_.always_clamp)
+    return changed, 10.0 ** t if changed else value
+
+
 def param_widget(imgui, decl: Param, value: Any, label: str) -> tuple[bool, Any]:
-    """One widget for one declaration; returns (changed, value clamped into the declared range)."""
+    """One widget for one declaration; returns (changed, value clamped into the declared range).
+
+    Linear floats are sliders (Ctrl+click types a value); logarithmic ones are `log_drag`s. Colours have a
+    picker. A right click offers the reset to the declared default and, for a logarithmic value, a field to
+    type it."""
+    frame_width = imgui.calc_item_width()
     if decl.kind == "color":
         flags = imgui.ColorEditFlags_.float
         if decl.hi > 1.0:
             flags |= imgui.ColorEditFlags_.hdr
         changed, rgb = imgui.color_edit3(label, list(value), flags)
         new = tuple(rgb)
+    elif decl.kind == "float" and decl.log:
+        changed, new = log_drag(imgui, label, decl, value)
     elif decl.kind == "float":
-        fmt = ("%.4g" if decl.log else "%.3f") + (f" {decl.unit}" if decl.unit else "")
-        flags = imgui.SliderFlags_.logarithmic if decl.log else 0
-        changed, new = imgui.slider_float(label, float(value), float(decl.lo), float(decl.hi), fmt, flags)
+        fmt = "%.3f" + (f" {decl.unit}" if decl.unit else "")
+        changed, new = imgui.slider_float(label, float(value), float(decl.lo), float(decl.hi), fmt)
     elif decl.kind == "int":
         changed, new = imgui.slider_int(label, int(value), int(decl.lo), int(decl.hi))
     else:
         changed, new = imgui.checkbox(label, bool(value))
-    imgui.set_item_tooltip(tooltip(decl))
+    lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+    ITEM_RECTS[decl.name] = (lo.x, lo.y, lo.x + frame_width, hi.y)     # the frame, less the label
+    imgui.set_item_tooltip(tooltip(decl) + "\nright click: reset to the default" +
+                           (", type a value" if decl.log else ""))
+    if imgui.begin_popup_context_item(f"reset {decl.name}"):
+        default = decl.default
+        text = ", ".join(f"{v:g}" for v in default) if decl.kind == "color" else f"{default:g}" \
+            if decl.kind in ("float", "int") else str(default)
+        if imgui.menu_item(f"reset to the default ({text})", "", False)[0]:
+            changed, new = True, default
+        r0, r1 = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+        ITEM_RECTS["reset " + decl.name] = (r0.x, r0.y, r1.x, r1.y)
+        if decl.kind == "float" and decl.log:
+            typed, v = imgui.input_float("value", float(value), 0.0, 0.0, "%.6g",
+                                         imgui.InputTextFlags_.enter_returns_true)
+            if typed:
+                changed, new = True, v
+        imgui.end_popup()
     return changed, clamp_value(decl, new) if changed else value
 
 
@@ -101,7 +151,10 @@ class ViewerUI:
         self.preset_text = "my-look"
         self.shot_text = ""
         self.dragging_wipe = False
+        self.pointer_moved = False         # the pointer or the wheel moved this frame (a drag held still: not)
         self.show_timers = True
+        self.panel_width = PANEL_WIDTH     # resizable by the panel's right edge
+        self.error_overlay = ErrorOverlay()
         self.expand_all = False        # tests: open every section so every widget is built
         self.show_demo = False
 
@@ -126,13 +179,29 @@ class ViewerUI:
         imgui.destroy_context(self.context)
 
     # -- the interface ----------------------------------------------------------------------------------
+    def dock(self, window: tuple[int, int]) -> DockLayout:
+        return dock_layout(window, self.panel_width, TIMERS_HEIGHT if self.show_timers else None)
+
+    def _window_size(self) -> tuple[int, int]:
+        size = self.imgui.get_io().display_size
+        return int(size.x), int(size.y)
+
     def build(self, dt: float) -> None:
         imgui = self.imgui
-        self._navigate()
+        layout = self.dock(self._window_size())
+        self._navigate(layout.view)
         self._keys()
-        imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size((360, 640), imgui.Cond_.first_use_ever)
-        imgui.begin("lookdev")
+        panel = layout.panel
+        imgui.set_next_window_pos((panel.x, panel.y), imgui.Cond_.always)
+        imgui.set_next_window_size((panel.w, panel.h), imgui.Cond_.always)
+        imgui.set_next_window_size_constraints((min(panel.w, 320), panel.h), (max(panel.w, 900), panel.h))
+        flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.no_title_bar
+        imgui.set_next_window_bg_alpha(1.0)        # opaque: the window behind a dock is never cleared
+        imgui.begin("lookdev", None, flags)
+        width = imgui.get_window_width()
+        if abs(width - panel.w) >= 1:              # dragged by its right edge
+            self.panel_width = clamp_panel_width(width)
+        imgui.push_item_width(-imgui.get_font_size() * 10.5)   # room for the longest label, "background_blur"
         self._header()
         if self._section_header("Lanes", True):
             self._lanes_panel()
@@ -144,11 +213,15 @@ class ViewerUI:
         if self._section_header("Presets and screenshots"):
             self._files_panel()
         self._errors_panel()
+        imgui.pop_item_width()
         imgui.end()
-        if self.show_timers:
-            self._timers_window()
-        self._overlays()
+        if self.show_timers and layout.timers is not None:
+            self._timers_window(layout.timers)
+        self._overlays(layout.view)
+        self.error_overlay.build(imgui, self.app, layout.view)
         self.interacting = imgui.is_any_item_active() or self._view_dragging or self.dragging_wipe
+        io = imgui.get_io()
+        self.pointer_moved = bool(io.mouse_delta.x or io.mouse_delta.y or io.mouse_wheel or io.mouse_wheel_h)
 
     def _section_header(self, title: str, default_open: bool = False) -> bool:
         imgui = self.imgui
@@ -162,6 +235,8 @@ class ViewerUI:
         interval = app.timers.interval.mean
         fps = f"{1000.0 / interval:.1f} fps" if interval else "-"
         drew = ", ".join(chr(65 + i) for i in app.last_frame_drew) or "nothing (unchanged)"
+        if app.last_frame_drew and app.last_scale != 1.0:
+            drew += f" at {app.last_scale:.2f} scale" + (" (proxy mesh)" if app.renderer.use_proxy else "")
         imgui.text(f"{fps} (present interval)  drew: {drew}")
         if app.software:
             imgui.text_colored((1.0, 0.75, 0.3, 1.0), "software renderer: GPU timer queries untrustworthy")
@@ -321,15 +396,24 @@ class ViewerUI:
             act.set_turntable(state.turntable, speed)
         if imgui.button("reset framing (F)"):
             act.reset_camera()
-        scales = {"full": 1.0, "1/2": 0.5, "1/4": 0.25}
-        current = next((k for k, v in scales.items() if v == state.interactive_scale), "full")
-        changed, label = _combo(imgui, "while dragging", current, scales,
-                                "resolution of the lanes while a slider or the camera is dragged")
+        scales = {"adaptive": None, "full": 1.0, "1/2": 0.5, "1/4": 0.25}
+        current = next((k for k, v in scales.items() if v == state.interactive_scale), "adaptive")
+        changed, label = _combo(imgui, "interacting", current, scales,
+                                "resolution of the lanes while a slider, the camera, the wipe or the turntable "
+                                "moves; adaptive: as high as holds 30 fps (full resolution the frame after)")
         if changed:
             act.set_interactive_scale(scales[label])
         imgui.separator()
         imgui.text(f"mesh: {scene.mesh}")
-        changed, self.mesh_text = imgui.input_text("mesh file", self.mesh_text)
+        changed, up = _combo(imgui, "up axis", scene.up, UP_AXES,
+                             "the mesh's up axis: y, or z for Blender / 3ds Max exports (glTF is y by its "
+                             "specification); turned to the world's +Y and framed standing")
+        if changed:
+            act.set_up(up)
+        imgui.set_next_item_width(-imgui.calc_text_size("load").x - 2 * imgui.get_style().frame_padding.x
+                                  - imgui.get_style().item_spacing.x)
+        changed, self.mesh_text = imgui.input_text("##mesh file", self.mesh_text)
+        imgui.set_item_tooltip("a mesh file path (or drop one on the window)")
         imgui.same_line()
         if imgui.button("load##mesh") and self.mesh_text:
             act.load_mesh(self.mesh_text)
@@ -340,7 +424,10 @@ class ViewerUI:
                     act.load_mesh(name)
             imgui.end_combo()
         imgui.text(f"environment: {scene.environment or 'none'}")
-        changed, self.env_text = imgui.input_text("environment file", self.env_text)
+        imgui.set_next_item_width(-imgui.calc_text_size("load").x - 2 * imgui.get_style().frame_padding.x
+                                  - imgui.get_style().item_spacing.x)
+        changed, self.env_text = imgui.input_text("##environment file", self.env_text)
+        imgui.set_item_tooltip("a environment file path (or drop one on the window)")
         imgui.same_line()
         if imgui.button("load##env") and self.env_text:
             act.load_environment(self.env_text)
@@ -389,13 +476,16 @@ class ViewerUI:
                 else:
                     imgui.text_wrapped(m.text)
 
-    def _timers_window(self) -> None:
+    def _timers_window(self, rect) -> None:
         imgui, implot, app = self.imgui, self.implot, self.app
         timers, state = app.timers, app.state
-        w, h = imgui.get_io().display_size
-        imgui.set_next_window_pos((w - 428, 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size((420, 360), imgui.Cond_.first_use_ever)
-        imgui.begin("timers")
+        imgui.set_next_window_pos((rect.x, rect.y), imgui.Cond_.always)
+        imgui.set_next_window_size((rect.w, rect.h), imgui.Cond_.always)
+        flags = (imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
+                 | imgui.WindowFlags_.no_title_bar)
+        imgui.set_next_window_bg_alpha(1.0)
+        imgui.begin("timers", None, flags)
+        imgui.begin_child("timer figures", (rect.w * 0.5, 0))
         method = timers.primary
         imgui.text_wrapped(f"method: {METHODS[method]}")
         if timers.query_warning:
@@ -434,7 +524,9 @@ class ViewerUI:
             imgui.text("cost vs baseline: " + "  ".join(
                 f"{chr(65 + i)} {rel[n]:.2f}x" if rel[n] is not None else f"{chr(65 + i)} -"
                 for i, n in enumerate(names)))
-        if implot.begin_plot("history (ms)", (-1, 150)):
+        imgui.end_child()
+        imgui.same_line()
+        if implot.begin_plot("history (ms)", (-1, -1)):
             implot.setup_axes("sample", "ms", implot.AxisFlags_.auto_fit, implot.AxisFlags_.auto_fit)
             for name in ["frame"] + [n for n in sorted(table) if n.count("/") == 1 and n.startswith("frame/lane")]:
                 s = table.get(name)
@@ -448,7 +540,7 @@ class ViewerUI:
     def _view_dragging(self) -> bool:
         return getattr(self, "_orbiting", False)
 
-    def _navigate(self) -> None:
+    def _navigate(self, view) -> None:
         imgui, app = self.imgui, self.app
         io = imgui.get_io()
         state, act = app.state, app.actions
@@ -456,14 +548,15 @@ class ViewerUI:
         if io.want_capture_mouse and not self.dragging_wipe:
             return
         mx, my = io.mouse_pos.x, io.mouse_pos.y
-        w = io.display_size.x
-        wipe_x = state.wipe * w
+        if not view.contains(mx, my) and not (imgui.is_mouse_down(0) or imgui.is_mouse_down(1)):
+            return
+        wipe_x = view.x + state.wipe * view.w
         wipe_on = state.layout == "wipe" and len(state.lanes) > 1
         if wipe_on and imgui.is_mouse_clicked(0) and abs(mx - wipe_x) <= WIPE_GRAB_PX:
             self.dragging_wipe = True
         if self.dragging_wipe:
             if imgui.is_mouse_down(0):
-                act.set_wipe(mx / max(w, 1.0))
+                act.set_wipe((mx - view.x) / max(view.w, 1.0))
                 return
             self.dragging_wipe = False
         d = io.mouse_delta
@@ -481,8 +574,11 @@ class ViewerUI:
             act.reset_camera()
 
     def _keys(self) -> None:
+        """The shortcuts work whatever window was clicked last: only a text field being typed into takes
+        the keyboard (imgui's want_capture_keyboard is also set by a merely focused panel)."""
         imgui, act = self.imgui, self.app.actions
-        if imgui.get_io().want_capture_keyboard:
+        io = imgui.get_io()
+        if io.want_text_input or io.key_ctrl or io.key_alt or io.key_super:
             return
         K = imgui.Key
         if imgui.is_key_pressed(K.f12, False) or imgui.is_key_pressed(K.p, False):
@@ -499,38 +595,45 @@ class ViewerUI:
             if imgui.is_key_pressed(key, False) and n < len(self.app.state.lanes):
                 act.focus(n)
 
-    def _overlays(self) -> None:
+    def _overlays(self, view) -> None:
+        """Over the view, each inside its own lane (clipped to it): the lane's name and configuration, the
+        wipe line, the lane's draw error."""
         imgui, app = self.imgui, self.app
         state = app.state
-        draw = imgui.get_foreground_draw_list()
-        io = imgui.get_io()
-        w, h = io.display_size.x, io.display_size.y
+        draw = imgui.get_background_draw_list()
         white = imgui.get_color_u32((1.0, 1.0, 1.0, 0.9))
+        shadow = imgui.get_color_u32((0.0, 0.0, 0.0, 0.75))
         red = imgui.get_color_u32((1.0, 0.35, 0.35, 1.0))
         n = len(state.lanes)
+        cells = lane_cells(state, view)
         if n > 1 and state.layout == "wipe":
-            a, b = state.wipe_lanes
-            x = state.wipe * w
-            draw.add_line((x, 0), (x, h), white, 2.0)
-            draw.add_text((x - 120, h - 24), white, state.lanes[a].label(a)[:18])
-            draw.add_text((x + 8, h - 24), white, state.lanes[b].label(b)[:18])
-            cells = [(a, (0, 0, x, h)), (b, (x, 0, w - x, h))]
-        elif n > 1:
-            cols, rows = grid_shape(n)
-            cw, ch = w / cols, h / rows
-            cells = [(i, ((i % cols) * cw, (i // cols) * ch, cw, ch)) for i in range(n)]
-            for i, (x, y, cw_, ch_) in cells:
-                draw.add_rect((x, y), (x + cw_, y + ch_), imgui.get_color_u32((0, 0, 0, 0.6)), 0.0, 1.0)
+            x = view.x + state.wipe * view.w
+            draw.add_line((x, view.y), (x, view.y + view.h), white, 2.0)
+        for i, (x, y, cw, ch) in cells:
+            draw.push_clip_rect((x, y), (x + cw, y + ch), True)
+            if n > 1:
+                if state.layout != "wipe":
+                    draw.add_rect((x, y), (x + cw, y + ch), shadow, 0.0, 1.0)
                 label = state.lanes[i].label(i)
                 if state.layout == "difference" and i != state.reference:
                     label = f"|{chr(65 + i)} - {chr(65 + state.reference)}| x {state.diff_gain:g}"
-                draw.add_text((x + 8, y + ch_ - 22), white, label)
-        else:
-            cells = [(0, (0, 0, w, h))]
-        for i, (x, y, cw_, ch_) in cells:
+                tx = x + 8 if state.layout != "wipe" or i == state.wipe_lanes[0] else x + 10
+                draw.add_text((tx + 1, y + ch - 21), shadow, label)
+                draw.add_text((tx, y + ch - 22), white, label)
             err = state.lanes[i].error
             if err:
-                draw.add_text((x + 8, y + 8), red, _wrap(f"{chr(65 + i)}: {err}", max(20, int(cw_ / 7.5))))
+                draw.add_text((x + 8, y + 8), red, _wrap(f"{chr(65 + i)}: {err}", max(20, int(cw / 7.5))))
+            draw.pop_clip_rect()
+
+
+def lane_cells(state, view) -> list[tuple[int, tuple[float, float, float, float]]]:
+    """(lane, (x, y, w, h)) of each lane's visible part, window pixels with a top-left origin: the same split
+    as the compositor's placements."""
+    out = []
+    for p in placements(state.layout, len(state.lanes), view.size, state.wipe, state.wipe_lanes):
+        x, y, w, h = p.rect()
+        out.append((p.lane, (view.x + x, view.y + view.h - y - h, w, h)))
+    return out
 
 
 def _wrap(text: str, width: int) -> str:
