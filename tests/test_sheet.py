@@ -102,7 +102,7 @@ def test_tiles_rendered_in_processes_match_in_process(tmp_path):
     for jobs in ("1", "2"):
         outs.append(tmp_path / f"sheet{jobs}.png")
         result = lookdev("sheet", "--mesh", "teapot", "--vary", "shininess=4,100,1000", "--size", "40x30",
-                         "--jobs", jobs, "--out", str(outs[-1]))
+                         "--jobs", jobs, "--no-labels", "--out", str(outs[-1]))
         assert result.returncode == 0, result.stderr
     (one, meta_one), (two, meta_two) = read_image(outs[0]), read_image(outs[1])
     assert one.shape == (3 * 30, 40, 3) and np.array_equal(one, two)
