@@ -12,107 +12,62 @@ Every choice becomes a `#define` through `defines()`; the enumerated values are 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 from .errors import LookdevError
+from .registry import evaluate, split_macros, twin_namespace
+from .models import ALL_CHOICES, ALWAYS_READ, MAX_LIGHTS  # noqa: F401  (MAX_LIGHTS: re-exported)
+from .models import BY_NAME as CHOICE_DECLS
 from .shading.params import BY_NAME as PARAMS
 
-# choice name -> allowed values, in the order that gives each its GLSL constant
-CHOICES: dict[str, tuple[str, ...]] = {
-    "diffuse": ("lambert", "on_full", "on_qualitative", "on_eq24", "on_eq25", "fon", "eon"),
-    "roughness_source": ("sigma", "shininess"),
-    "normalization": ("exact", "linear"),
-    "absorption": ("none", "exact", "linear"),
-    "bottom_fresnel": ("exact", "constant"),
-    "layer_solo": ("both", "top", "bottom"),
-    "sh_diffuse": ("none", "eq28", "eq28_29", "eq28_29_half", "exact"),
-    "layered_ibl": ("linear", "exponential"),
-    "debug_view": ("none", "normal", "n_dot_e", "diffuse", "specular"),
-}
-# GLSL constant prefix for each choice
-_PREFIX = {
-    "diffuse": "DIFFUSE",
-    "roughness_source": "ROUGHNESS_FROM",
-    "normalization": "NORMALIZATION",
-    "absorption": "ABSORPTION",
-    "bottom_fresnel": "BOTTOM_FRESNEL",
-    "layer_solo": "LAYER",
-    "sh_diffuse": "SH_DIFFUSE",
-    "layered_ibl": "LAYERED_IBL",
-    "debug_view": "DEBUG",
-}
-MAX_LIGHTS = 8
+# enumerated choice name -> allowed values, in the order that gives each its GLSL constant (from lookdev.models)
+CHOICES: dict[str, tuple[str, ...]] = {c.name: c.names for c in ALL_CHOICES if c.kind == "enum"}
+# choices a configuration override (`NAME:choice=value`) may set
+USER_CHOICES = tuple(c for c in ALL_CHOICES if not c.derived)
 
 
-@dataclass(frozen=True)
-class ShaderConfig:
-    """Structural choices. Field order is the cache key order; all fields are hashable."""
-
-    diffuse: str = "lambert"
-    roughness_source: str = "sigma"
-    normalization: str = "exact"
-    layered: bool = False
-    absorption: str = "exact"
-    bottom_fresnel: str = "exact"
-    layer_solo: str = "both"
-    sh_bands: int = 3
-    sh_diffuse: str = "none"
-    layered_ibl: str = "exponential"
-    debug_view: str = "none"
-    # scene features: derived by `specialise`, not chosen
-    has_env: bool = True
-    light_count: int = 1
-    has_specular: bool = True
+class _ConfigMethods:
+    """Methods of `ShaderConfig`; its fields are the declarations of lookdev.models, in their order."""
 
     def __post_init__(self) -> None:
-        for name, allowed in CHOICES.items():
-            value = getattr(self, name)
-            if value not in allowed:
-                raise LookdevError(f"configuration choice {name}={value!r} is not one of {', '.join(allowed)}")
-        if not 2 <= self.sh_bands <= 5:
-            raise LookdevError(f"configuration choice sh_bands={self.sh_bands} is not in [2, 5]")
-        if not 0 <= self.light_count <= MAX_LIGHTS:
-            raise LookdevError(f"light count {self.light_count} is not in [0, {MAX_LIGHTS}]")
+        for choice in ALL_CHOICES:
+            choice.validate(getattr(self, choice.name))
 
     # -- derived views ------------------------------------------------------------------------------------
     @property
     def is_oren_nayar(self) -> bool:
         return self.diffuse != "lambert"
 
+    def applies(self, name: str) -> bool:
+        """Whether the choice `name` matters to this configuration (its declaration's `applies`)."""
+        return CHOICE_DECLS[name].applies(self)
+
+    def canonical(self) -> "ShaderConfig":
+        """The configuration with every choice that does not apply reset to its default: two configurations with
+        the same canonical form compile the same shading code."""
+        reset = {c.name: c.default for c in ALL_CHOICES if not c.applies(self) and getattr(self, c.name) != c.default}
+        return replace(self, **reset) if reset else self
+
     def used_params(self) -> tuple[str, ...]:
-        """Names of the parameters this configuration's program reads (uniforms it declares)."""
-        names = ["base_color", "exposure"]
-        if self.has_specular:
-            names += ["shininess", "specular_scale"]
-            if not self.layered:
-                names.append("f0")
-        if self.is_oren_nayar:
-            names.append("shininess" if self.roughness_source == "shininess" else "sigma")
-        if self.layered:
-            names += ["coat_ior", "base_ior", "coat_shininess"]
-            if self.absorption != "none":
-                names.append("coat_absorption")
-        if self.light_count:
-            names += ["light_intensity", "light_color"]
-        if self.has_env:
-            names += ["env_rotation", "env_intensity", "background_blur"]
+        """Names of the parameters this configuration's program reads (uniforms it declares): those every program
+        reads plus what each applicable choice's value declares."""
+        cfg = self.canonical()
+        names = list(ALWAYS_READ)
+        for choice in ALL_CHOICES:
+            names += choice.params_read(cfg)
         return tuple(dict.fromkeys(names))
 
     def defines(self) -> dict[str, str]:
-        """All preprocessor defines of this configuration, named constants included."""
+        """All preprocessor defines of the canonical configuration: named constants, modes, and the dispatch
+        macros of the model choices (`DIFFUSE_RADIANCE(N, L, E, rho, sigma, shininess)` -> the model's call)."""
+        cfg = self.canonical()
         out: dict[str, str] = {}
-        for name, allowed in CHOICES.items():
-            prefix = _PREFIX[name]
-            for index, value in enumerate(allowed):
-                out[f"{prefix}_{value.upper()}"] = str(index)
-            out[f"{prefix}_MODE"] = str(allowed.index(getattr(self, name)))
-        out["LAYERED"] = str(int(self.layered))
-        out["HAS_ENV"] = str(int(self.has_env))
-        out["SH_BANDS"] = str(self.sh_bands)
-        out["SH_COEFFS"] = str(self.sh_bands * self.sh_bands)
-        out["LIGHT_COUNT"] = str(self.light_count)
-        out["HAS_SPECULAR"] = str(int(self.has_specular))
+        for choice in ALL_CHOICES:
+            out.update(choice.defines(getattr(cfg, choice.name)))
+        for choice in ALL_CHOICES:
+            out.update(choice.macros(cfg))
         return out
 
     def key(self) -> tuple:
@@ -131,19 +86,28 @@ class ShaderConfig:
         return "; ".join(parts)
 
     def specialise(self, *, has_env: bool, light_count: int, params: dict[str, Any]) -> "ShaderConfig":
-        """Derive the scene part of the configuration and compile out the terms the values make no-ops."""
+        """Derive the scene part of the configuration and compile out the terms the values make no-ops (each
+        choice's `specialise` / each value's `compiles_to`), then drop the choices that no longer apply."""
         cfg = replace(self, has_env=bool(has_env), light_count=int(light_count))
-        # specular_scale = 0 is the only exact no-op: with Schlick, F0 = 0 still reflects at grazing angles
-        spec_off = params.get("specular_scale", 1.0) == 0.0
-        if spec_off and not cfg.layered:
-            cfg = replace(cfg, has_specular=False)
-        if cfg.is_oren_nayar and cfg.roughness_source == "sigma" and params.get("sigma", 1.0) == 0.0:
-            cfg = replace(cfg, diffuse="lambert")  # every Oren-Nayar variant is exactly Lambert at sigma = 0
-        if cfg.layered and tuple(params.get("coat_absorption", (1, 1, 1))) == (0.0, 0.0, 0.0):
-            cfg = replace(cfg, absorption="none")
-        if not cfg.is_oren_nayar:
-            cfg = replace(cfg, sh_diffuse="none")
-        return cfg
+        for choice in ALL_CHOICES:
+            value = getattr(cfg, choice.name)
+            if choice.kind == "enum" and choice.applies(cfg):
+                rule = choice.variant(value).compiles_to
+                target = rule(cfg, params) if rule else None
+            else:
+                target = choice.specialise(cfg, params) if choice.specialise else None
+            if target is not None and target != value:
+                cfg = replace(cfg, **{choice.name: target})
+        return cfg.canonical()
+
+
+ShaderConfig = dataclass(frozen=True)(type("ShaderConfig", (_ConfigMethods,), {
+    "__doc__": "Structural choices (lookdev.models). Field order is the cache key order; all fields are hashable.",
+    "__module__": __name__,
+    "__qualname__": "ShaderConfig",
+    "__annotations__": {c.name: c.type.__name__ for c in ALL_CHOICES},
+    **{c.name: c.default for c in ALL_CHOICES},
+}))
 
 
 _PAPER = dict(roughness_source="shininess", sh_diffuse="eq28_29")
@@ -170,32 +134,55 @@ DEFAULT_CONFIG = "bp-lambert"
 
 
 def parse_config(text: str) -> ShaderConfig:
-    """`NAME` or `NAME:choice=value,choice=value`, for example `layered-bp-lambert:absorption=linear`."""
-    name, _, rest = text.partition(":")
+    """`NAME` or `NAME:choice=value,choice=value`, for example `layered-bp-lambert:absorption=linear`.
+
+    Every override is checked against its declaration (lookdev.models): an unknown or derived choice, a value
+    outside the declared set, an empty or repeated override, and a choice that does not apply to the resulting
+    configuration are errors that name the choice and what it allows."""
+    name, colon, rest = text.partition(":")
     if name not in CONFIGS:
         raise LookdevError(f"unknown configuration '{name}'; known: {', '.join(CONFIGS)}")
     cfg = CONFIGS[name][0]
-    if not rest:
+    if not colon:
         return cfg
+    known = {c.name: c for c in USER_CHOICES}
     changes: dict[str, Any] = {}
-    allowed_keys = set(CHOICES) | {"layered", "sh_bands"}
+    if not rest.strip():
+        raise LookdevError(f"configuration '{text}': nothing after ':'; expected CHOICE=VALUE[,CHOICE=VALUE...]")
     for item in rest.split(","):
-        key, eq, value = item.partition("=")
-        key = key.strip()
-        if not eq or key not in allowed_keys:
-            raise LookdevError(
-                f"configuration override '{item}' must be CHOICE=VALUE with CHOICE one of {', '.join(sorted(allowed_keys))}"
-            )
-        if key == "layered":
-            changes[key] = value.strip().lower() in ("1", "true", "yes", "on")
-        elif key == "sh_bands":
-            try:
-                changes[key] = int(value)
-            except ValueError:
-                raise LookdevError(f"sh_bands must be an integer in [2, 5], got '{value}'") from None
-        else:
-            changes[key] = value.strip()
-    return replace(cfg, **changes)
+        key, eq, value = (part.strip() for part in item.partition("="))
+        if not eq or not value or key not in known:
+            raise LookdevError(f"configuration override '{item}' must be CHOICE=VALUE with CHOICE one of "
+                               f"{', '.join(sorted(known))}")
+        if key in changes:
+            raise LookdevError(f"configuration choice '{key}' is given twice in '{text}'")
+        changes[key] = known[key].coerce(value)
+    cfg = replace(cfg, **changes)
+    for key in changes:
+        if not known[key].applies(cfg):
+            raise LookdevError(f"configuration choice '{key}' does not apply to '{text}': {known[key].doc}; "
+                               f"it matters only when {known[key].when}")
+    return cfg
+
+
+@functools.lru_cache(maxsize=512)
+def _macros(cfg: ShaderConfig) -> dict:
+    return split_macros(cfg.defines())
+
+
+_TWINS = tuple(dict.fromkeys(m for c in ALL_CHOICES for m in c.twin_modules))
+
+
+def twin_call(cfg: ShaderConfig, choice: str, op: str, **args):
+    """The numpy twin of the GLSL dispatch macro `<CHOICE>_<OP>(...)`: the chosen variant's call template of
+    operation `op`, evaluated with the twin modules (lookdev.registry.evaluate). `args` are the macro's parameters
+    by name."""
+    macros = _macros(cfg)
+    name = f"{CHOICE_DECLS[choice].macro_prefix}_{op.upper()}"
+    params, _ = macros[name]
+    if set(args) != set(params):
+        raise LookdevError(f"{name} takes ({', '.join(params)}), got ({', '.join(args)})")
+    return evaluate(f"{name}({', '.join(params)})", args, twin_namespace(_TWINS), macros)
 
 
 def used_param_decls(cfg: ShaderConfig):

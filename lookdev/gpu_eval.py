@@ -13,21 +13,11 @@ import numpy as np
 from .config import ShaderConfig, used_param_decls
 from .errors import LookdevError
 from .gl import headless_context
-from .shaderlib import ProgramCache, preprocess, uniform_declarations
+from .shaderlib import ProgramSpec, material_spec, shared_cache
 from .uniforms import write_uniforms
 
 _WIDTH = 1024
 _FIRST_INPUT_UNIT = 8  # texture units below this are left to the caller's own samplers
-_caches: dict[int, ProgramCache] = {}
-
-
-def _cache(ctx) -> ProgramCache:
-    cache = _caches.get(id(ctx))
-    if cache is None:
-        cache = _caches[id(ctx)] = ProgramCache(ctx)
-    return cache
-
-
 def _grid(n: int) -> tuple[int, int]:
     width = min(_WIDTH, max(1, n))
     return width, -(-n // width)
@@ -82,10 +72,8 @@ def eval_direct(cfg: ShaderConfig, params: dict, dirs: np.ndarray, ctx=None) -> 
     dirs = check_dirs(dirs)
     ctx = ctx or headless_context()
     cfg = replace(cfg, has_env=False, light_count=1)
-    decls = used_param_decls(cfg)
-    program = _cache(ctx).get("fullscreen.vert", "eval/direct.frag", cfg.key(), cfg.defines(),
-                              uniform_declarations(decls))
-    write_uniforms(program, decls, params)
+    program = shared_cache(ctx).get(material_spec("eval/direct.frag", cfg))
+    write_uniforms(program, used_param_decls(cfg), params)
     width, rows = _grid(len(dirs))
     packed = _pad(dirs.astype(np.float32), width, rows).reshape(rows, width, 2, 3)
     packed = packed.transpose(0, 2, 1, 3).reshape(rows * 2, width, 3)
@@ -124,35 +112,10 @@ def eval_glsl(includes: list[str], expr: str, inputs: dict[str, np.ndarray], def
     pad = {1: "vec4({}, 0.0, 0.0, 0.0)", 2: "vec4({}, 0.0, 0.0)", 3: "vec4({}, 0.0)", 4: "{}"}[out_components]
     lines += ["out vec4 o_color;", "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);", *fetch,
               f"    {out_type} r = {expr};", f"    o_color = {pad.format('r')};", "}"]
-    text = "\n".join(lines)
-    key = ("eval_glsl", text, tuple(sorted((defines or {}).items())), tuple(prelude or ()))
-    cache = _cache(ctx)
-    program = cache.programs.get(key)
-    if program is None:
-        fs = preprocess("<eval>", defines, prelude or (), reader=_virtual(text))
-        vs = preprocess("fullscreen.vert")
-        try:
-            program = ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
-        except Exception as exc:
-            from .errors import ShaderError
-
-            raise ShaderError(f"compiling eval expression:\n{fs.translate_log(str(exc))}") from None
-        cache.programs[key] = program
+    spec = ProgramSpec.of("fullscreen.vert", "<eval>", defines, prelude or (), generated={"<eval>": "\n".join(lines)})
+    program = shared_cache(ctx).get(spec)
     for name, value in (uniforms or {}).items():
         if name in program:
             program[name].value = value
     out = _run(ctx, program, textures, (width, rows))
     return out[:n, :out_components].astype(np.float64)
-
-
-def _virtual(text: str):
-    from . import SHADER_DIR
-
-    virtual_path = (SHADER_DIR / "<eval>").resolve()
-
-    def reader(path):
-        if path == virtual_path:
-            return text
-        return path.read_text(encoding="utf-8")
-
-    return reader

@@ -14,6 +14,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from .errors import ParamError
+from .registry import parse_bool
 
 KINDS = ("float", "color", "int", "bool")
 _GLSL_TYPES = {"float": "float", "color": "vec3", "int": "int", "bool": "bool"}
@@ -89,12 +90,7 @@ class Param:
         """Parse a command-line value: `0.5`, `true`, or a colour as `0.8,0.2,0.1` (one number means grey)."""
         text = text.strip()
         if self.kind == "bool":
-            lowered = text.lower()
-            if lowered in ("1", "true", "yes", "on"):
-                return True
-            if lowered in ("0", "false", "no", "off"):
-                return False
-            raise ParamError(f"parameter '{self.name}' must be true or false, got '{text}'")
+            return parse_bool(text, f"parameter '{self.name}'", ParamError)
         parts = [p for p in text.replace(" ", ",").split(",") if p]
         try:
             numbers = [float(p) for p in parts]

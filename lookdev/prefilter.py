@@ -16,6 +16,7 @@ import moderngl
 import numpy as np
 
 from . import latlong
+from .shaderlib import ProgramSpec
 
 HALF_MAX = 65504.0
 
@@ -95,7 +96,7 @@ class PrefilteredEnvironment:
         kilobytes in all); level 0 is the source radiance itself.
         """
         ctx = self.ctx
-        program = programs.get("fullscreen.vert", "prefilter.frag", ("prefilter",), {}, [])
+        program = programs.get(ProgramSpec.of("fullscreen.vert", "prefilter.frag"))
         vao = ctx.vertex_array(program, [])
         self.source.use(0)
         program["t_source"].value = 0

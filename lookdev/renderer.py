@@ -21,7 +21,7 @@ from .camera import gl_matrix
 from .config import ShaderConfig, used_param_decls
 from .gl import headless_context
 from .prefilter import PrefilteredEnvironment
-from .shaderlib import ProgramCache, uniform_declarations
+from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from .shading.params import BY_NAME as PARAMS
 from .tonemap import tonemap_defines
 from .uniforms import write_uniforms
@@ -105,9 +105,15 @@ class PassTimes:
 
 
 class Renderer:
-    def __init__(self, ctx=None):
+    def __init__(self, ctx=None, programs: ProgramCache | None = None, timer=None):
+        """`programs`: the program cache to build from: the viewer's reloading one, or the context's shared cache
+        (lookdev.shaderlib.shared_cache) that `lookdev eval` and the Monte Carlo integrator use, as the report
+        does; by default a cache of its own (a headless job run while a window's context is current, as the
+        viewer's tests do, must not draw with programs of another context).
+        `timer`: an optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a
+        context manager wrapped around each pass; None costs nothing."""
         self.ctx = ctx or headless_context()
-        self.programs = ProgramCache(self.ctx)
+        self.programs = programs if programs is not None else ProgramCache(self.ctx)
         self.mesh: MeshBuffers | None = None
         self.env: EnvironmentResources | None = None
         self._ambient_brdf = None
@@ -118,9 +124,7 @@ class Renderer:
         # linear HDR target: RGBA half floats (relative precision 4.9e-4, range 65504); measured 2-3 ms a frame
         # cheaper than float32 at 1280x720 on llvmpipe
         self.hdr_dtype = "f2"
-        # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
-        # manager wrapped around each pass; None costs nothing
-        self.timer = None
+        self.timer = timer
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
@@ -176,16 +180,15 @@ class Renderer:
                               params=scene.params.values)
 
     @staticmethod
-    def surface_key(cfg: ShaderConfig) -> tuple:
-        """The program cache key of a configuration's surface program."""
-        return ("fullscreen.vert", "surface.frag", cfg.key())
+    def surface_spec(cfg: ShaderConfig) -> ProgramSpec:
+        """The program spec of a configuration's surface program (built once per specialised configuration)."""
+        return material_spec("surface.frag", cfg)
 
     def surface_program(self, cfg: ShaderConfig):
-        return self.programs.get("fullscreen.vert", "surface.frag", cfg.key(), cfg.defines(),
-                                 uniform_declarations(used_param_decls(cfg)))
+        return self.programs.get(self.surface_spec(cfg))
 
-    def _fullscreen_program(self, fragment: str, key: tuple, defines: dict, decls):
-        return self.programs.get("fullscreen.vert", fragment, key, defines, uniform_declarations(decls))
+    def _fullscreen_program(self, fragment: str, defines: dict, decls):
+        return self.programs.get(ProgramSpec.of("fullscreen.vert", fragment, defines, uniform_declarations(decls)))
 
     # -- drawing -----------------------------------------------------------------------------------------
     def render_hdr(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None,
@@ -217,14 +220,18 @@ class Renderer:
             fbo.depth_mask = False            # the depth buffer belongs to the G-buffer: clear colour only
             fbo.clear(*clear, 1.0)
             fbo.depth_mask = True
-        with self._section("surface"):
+        with self._section("geometry"):
             if self.mesh is not None:
                 self._draw_gbuffer(scene, view_proj, size)
+        tg = self._fence(measure)
+        times["geometry"] = (tg - t0) * 1e3
+        with self._section("surface"):
+            if self.mesh is not None:
                 self.ctx.scissor = scissor
                 fbo.use()
                 self._draw_surface(cfg, scene, values, size)
         t1 = self._fence(measure)
-        times["surface"] = (t1 - t0) * 1e3
+        times["surface"] = (t1 - tg) * 1e3
         with self._section("background"):
             if show_env:
                 self._draw_background(view_proj, values)
@@ -270,8 +277,8 @@ class Renderer:
             _write_array(program, "u_sh", [tuple(float(c) for c in row) for row in coeffs])
 
     def _draw_background(self, view_proj, values) -> None:
-        program = self.programs.get("background.vert", "background.frag", ("background",), {},
-                                    uniform_declarations(_ENV_PARAMS))
+        program = self.programs.get(ProgramSpec.of("background.vert", "background.frag", {},
+                                                   uniform_declarations(_ENV_PARAMS)))
         write_uniforms(program, _ENV_PARAMS, values)
         program["u_inv_view_proj"].value = gl_matrix(np.linalg.inv(view_proj))
         self._bind_environment(program, None, values)
@@ -292,7 +299,7 @@ class Renderer:
         _, _, fbo = self.gbuffer(size)
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
-        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer",), {}, [])
+        program = self.programs.get(ProgramSpec.of("surface.vert", "gbuffer.frag"))
         program["u_model"].value = gl_matrix(self.mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
@@ -346,7 +353,7 @@ class Renderer:
                 scissor: tuple[int, int, int, int] | None = None) -> None:
         """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one),
         limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given."""
-        program = self._fullscreen_program("tonemap.frag", ("tonemap", tonemap), tonemap_defines(tonemap), [])
+        program = self._fullscreen_program("tonemap.frag", tonemap_defines(tonemap), [])
         fbo.use()
         self.ctx.viewport = (0, 0) + tuple(size)
         if scissor is not None:

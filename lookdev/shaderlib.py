@@ -20,7 +20,8 @@ from .errors import ShaderError
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
 _VERSION = re.compile(r"^\s*#\s*version\s+\d+")
 _LOG_LINE = re.compile(r"^(\d+):(\d+)(\(\d+\))?:?\s*(.*)$")
-_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+# a define's name, or a function-like macro's `NAME(a, b)` (the registry's dispatch macros)
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\([A-Za-z_][A-Za-z0-9_]*(, [A-Za-z_][A-Za-z0-9_]*)*\))?$")
 LINE_BASE = 100000
 
 
@@ -122,8 +123,61 @@ def uniform_declarations(decls) -> list[str]:
     return [f"uniform {p.glsl_type} {p.uniform};" for p in decls]
 
 
+@dataclass(frozen=True)
+class ProgramSpec:
+    """Everything a program is built from: entry files, defines, prelude lines (generated declarations) and any
+    generated source files (name -> text, for `lookdev eval` expressions). Frozen and hashable: the spec *is* its
+    cache key, so two callers asking for the same program share it and no caller chooses a key."""
+
+    vertex: str
+    fragment: str
+    defines: tuple[tuple[str, str], ...] = ()
+    prelude: tuple[str, ...] = ()
+    generated: tuple[tuple[str, str], ...] = ()
+
+    @classmethod
+    def of(cls, vertex: str, fragment: str, defines: dict | None = None, prelude: Iterable[str] = (),
+           generated: dict[str, str] | None = None) -> "ProgramSpec":
+        return cls(vertex, fragment, tuple((k, str(v)) for k, v in (defines or {}).items()), tuple(prelude),
+                   tuple((generated or {}).items()))
+
+    @property
+    def label(self) -> str:
+        return f"{self.vertex} + {self.fragment}"
+
+    def sources(self, root: Path) -> tuple[Source, Source]:
+        """The preprocessed vertex and fragment sources (generated files read in place of files under root)."""
+        generated = {(root / name).resolve(): text for name, text in self.generated}
+
+        def reader(path: Path) -> str:
+            return generated[path] if path in generated else path.read_text(encoding="utf-8")
+
+        defines = dict(self.defines)
+        return (preprocess(self.vertex, defines, self.prelude, root=root, reader=reader),
+                preprocess(self.fragment, defines, self.prelude, root=root, reader=reader))
+
+
+def material_spec(fragment: str, cfg, vertex: str = "fullscreen.vert") -> ProgramSpec:
+    """The spec of a program that shades with the material of `cfg` (a lookdev.config.ShaderConfig; the surface
+    pass, `lookdev eval`, the Monte Carlo integrator): its defines and the uniforms of the parameters it reads."""
+    from .config import used_param_decls
+
+    return ProgramSpec.of(vertex, fragment, cfg.defines(), uniform_declarations(used_param_decls(cfg)))
+
+
+_SHARED: dict[int, "ProgramCache"] = {}
+
+
+def shared_cache(ctx) -> "ProgramCache":
+    """The context's one program cache: the renderer, `lookdev eval` and the Monte Carlo integrator ask it."""
+    cache = _SHARED.get(id(ctx))
+    if cache is None or cache.ctx is not ctx:
+        cache = _SHARED[id(ctx)] = ProgramCache(ctx)
+    return cache
+
+
 class ProgramCache:
-    """Compiled programs keyed on (vertex entry, fragment entry, configuration key).
+    """Compiled programs keyed on their `ProgramSpec`.
 
     A value change never reaches this cache; a structural change looks its program up, compiling once.
     `compile_count` lets tests assert that value changes did not recompile.
@@ -132,35 +186,29 @@ class ProgramCache:
     def __init__(self, ctx, root: Path = SHADER_DIR):
         self.ctx = ctx
         self.root = root
-        self.programs: dict[tuple, object] = {}
-        self.sources: dict[tuple, tuple[Source, Source]] = {}
+        self.programs: dict[ProgramSpec, object] = {}
+        self.sources: dict[ProgramSpec, tuple[Source, Source]] = {}
         self.compile_count = 0
 
-    def get(self, vertex: str, fragment: str, key: tuple, defines: dict, prelude: list[str]):
-        full_key = (vertex, fragment, key)
-        program = self.programs.get(full_key)
+    def get(self, spec: ProgramSpec):
+        program = self.programs.get(spec)
         if program is None:
-            program, sources = self.build(vertex, fragment, defines, prelude)
-            self.programs[full_key] = program
-            self.sources[full_key] = sources
+            program, sources = self.build(spec)
+            self.programs[spec] = program
+            self.sources[spec] = sources
         return program
 
-    def build(self, vertex: str, fragment: str, defines: dict, prelude: list[str]):
-        vs = preprocess(vertex, defines, prelude, root=self.root)
-        fs = preprocess(fragment, defines, prelude, root=self.root)
+    def build(self, spec: ProgramSpec):
+        vs, fs = spec.sources(self.root)
         try:
             program = self.ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
         except Exception as exc:  # moderngl raises a plain Error carrying the driver log
             log = str(exc)
-            stage, source = (vs, vertex) if "vertex_shader" in log.split("\n", 1)[0] else (fs, fragment)
+            stage, source = (vs, spec.vertex) if "vertex_shader" in log.split("\n", 1)[0] else (fs, spec.fragment)
             raise ShaderError(f"compiling {source}:\n{stage.translate_log(log)}") from None
         self.compile_count += 1
         return program, (vs, fs)
 
-    def invalidate(self, changed_files: set[str]) -> list[tuple]:
-        """Drop the programs whose sources include any of `changed_files`; return their keys."""
-        dropped = []
-        for key, (vs, fs) in list(self.sources.items()):
-            if changed_files & (set(vs.files) | set(fs.files)):
-                dropped.append(key)
-        return dropped
+    def programs_including(self, changed_files: set[str]) -> list[ProgramSpec]:
+        """The specs of the cached programs whose sources include any of `changed_files` (nothing is dropped)."""
+        return [spec for spec, (vs, fs) in self.sources.items() if changed_files & (set(vs.files) | set(fs.files))]

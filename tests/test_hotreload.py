@@ -46,9 +46,8 @@ def test_watcher_reports_modified_added_and_removed_files(root):
 def display(gl_ctx, root):
     """The renderer's display pass (tonemap.frag + tonemap.glsl) over a constant HDR image, from `root`."""
     ctx = gl_ctx
-    renderer = Renderer(ctx)
-    cache = ReloadingProgramCache(ctx, root, on_replace=renderer.forget_program)
-    renderer.programs = cache
+    cache = ReloadingProgramCache(ctx, root, on_replace=lambda program: renderer.forget_program(program))
+    renderer = Renderer(ctx, programs=cache)
     hdr = ctx.texture((8, 8), 4, np.full((8, 8, 4), 0.5, np.float32).tobytes(), dtype="f4")
     tex = ctx.texture((8, 8), 4)
     fbo = ctx.framebuffer(color_attachments=[tex])

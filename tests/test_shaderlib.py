@@ -3,7 +3,7 @@
 import pytest
 
 from lookdev.errors import ShaderError
-from lookdev.shaderlib import ProgramCache, preprocess
+from lookdev.shaderlib import ProgramCache, ProgramSpec, preprocess
 
 
 @pytest.fixture
@@ -80,7 +80,7 @@ def test_compile_error_reports_the_users_file_and_line(tree, gl_ctx):
     write("lib.glsl", "float f() {\n    return 1.0;\n    undefined_name += 1.0;\n}\n")
     cache = ProgramCache(gl_ctx, root=root)
     with pytest.raises(ShaderError) as info:
-        cache.get("v.vert", "f.frag", ("k",), {}, [])
+        cache.get(ProgramSpec.of("v.vert", "f.frag"))
     assert "lib.glsl:3:" in str(info.value)
     assert cache.compile_count == 0
 
@@ -91,7 +91,7 @@ def test_cache_compiles_once_per_key(tree, gl_ctx):
     write("v.vert", "#version 450 core\nvoid main() { gl_Position = vec4(0.0); }\n")
     write("f.frag", "#version 450 core\nout vec4 c;\nvoid main() { c = vec4(X); }\n")
     cache = ProgramCache(gl_ctx, root=root)
-    a = cache.get("v.vert", "f.frag", (1,), {"X": "1.0"}, [])
-    assert cache.get("v.vert", "f.frag", (1,), {"X": "1.0"}, []) is a
-    cache.get("v.vert", "f.frag", (2,), {"X": "2.0"}, [])
+    a = cache.get(ProgramSpec.of("v.vert", "f.frag", {"X": "1.0"}))
+    assert cache.get(ProgramSpec.of("v.vert", "f.frag", {"X": "1.0"})) is a     # the spec is the key
+    cache.get(ProgramSpec.of("v.vert", "f.frag", {"X": "2.0"}))
     assert cache.compile_count == 2

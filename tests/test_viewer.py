@@ -39,7 +39,8 @@ def test_config_text_round_trips_every_choice():
         for choice, values in CHOICES.items():
             for value in values:
                 changed = dataclasses.replace(cfg, **{choice: value})
-                assert parse_config(config_text(name, changed)) == changed
+                # a choice that does not apply is left out of the text: equal up to `canonical`
+                assert parse_config(config_text(name, changed)).canonical() == changed.canonical()
         layered = dataclasses.replace(cfg, layered=not cfg.layered, sh_bands=5)
         assert parse_config(config_text(name, layered)) == layered
 

@@ -156,7 +156,7 @@ def cpu_checks(env: str, ctx=None, frames: int = 3, size=(64, 36)) -> dict:
     from ..environment import load_environment
     from ..prefilter import PrefilteredEnvironment
     from ..scene import HDRI_DIR
-    from ..shaderlib import ProgramCache
+    from ..shaderlib import shared_cache
     from ..gl import headless_context
 
     ctx = ctx or headless_context()
@@ -197,7 +197,7 @@ def cpu_checks(env: str, ctx=None, frames: int = 3, size=(64, 36)) -> dict:
     e = load_environment(HDRI_DIR / f"{env}.exr")
     load_ms = (time.perf_counter() - t0) * 1e3
     sh_ms = _median_ms(lambda: sh.project(e.radiance, 3), 3)
-    programs = ProgramCache(ctx)
+    programs = shared_cache(ctx)
 
     def prefilter():
         pre = PrefilteredEnvironment(ctx, programs, e.radiance)

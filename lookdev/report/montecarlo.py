@@ -42,162 +42,17 @@ from dataclasses import dataclass, replace
 import moderngl
 import numpy as np
 
-from .. import SHADER_DIR
 from ..config import ShaderConfig, used_param_decls
 from ..environment import LUMINANCE, Environment
-from ..errors import ShaderError
 from ..latlong import texel_solid_angles
-from ..shaderlib import preprocess, uniform_declarations
+from ..shaderlib import ProgramCache, material_spec, shared_cache
 from ..uniforms import write_uniforms
 
 PACK_WIDTH = 512
 _UNIT0 = 8  # texture units below this belong to the renderer
 
-MC_FRAG = r"""#version 450 core
-// Monte Carlo IBL ground truth (lookdev/report/montecarlo.py): one-sample MIS over environment luminance,
-// cosine and Blinn-Phong lobes; estimator L_env(L) material_direct(N, L, E) / p(L). latlong.glsl comes first:
-// material.glsl includes it inside `#if HAS_ENV`, and every file is included once.
-#include "latlong.glsl"
-#include "material/material.glsl"
+MC_FRAG = "report/montecarlo.frag"  # under shaders/: includes, #line and hot reload like every program
 
-uniform sampler2D t_mc_normal;       // packed points: N
-uniform sampler2D t_mc_eye;          // packed points: E
-uniform sampler2D t_mc_control;      // packed points: control-variate coefficient c (RGB)
-uniform sampler2D t_mc_env;          // radiance, texel (i, j) = image column i, row j (row 0 = top)
-uniform sampler2D t_mc_env_pdf;      // solid-angle pdf of luminance sampling, per texel
-uniform sampler2D t_mc_marginal;     // (H + 1) x 1 CDF over rows
-uniform sampler2D t_mc_conditional;  // (W + 1) x H CDF over columns, per row
-uniform int u_mc_count;
-uniform int u_mc_width;
-uniform int u_mc_samples;
-uniform uint u_mc_seed;
-uniform vec4 u_mc_weights;           // mixture weights: environment, cosine, lobe A, lobe B
-uniform vec2 u_mc_lobe_s;            // Blinn-Phong powers of lobes A and B
-out vec4 o_color;
-
-const float MC_PI = 3.14159265358979;
-// frac(phi_5^-i) * 2^32, i = 1..5 (phi_5 = 1.1673039782614187, the real root of x^6 = x + 1): Roberts' R_5 sequence
-const uvec4 MC_ALPHA_A = uvec4(3679390609u, 3152041523u, 2700274805u, 2313257605u);
-const uint MC_ALPHA_B = 1981709690u;
-
-// pcg4d (Jarzynski and Olano 2020, "Hash Functions for GPU Rendering")
-uvec4 mc_pcg4d(uvec4 v) {
-    v = v * 1664525u + 1013904223u;
-    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
-    v ^= v >> 16u;
-    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
-    return v;
-}
-
-vec4 mc_uniform4(uvec4 v) {
-    return vec4(mc_pcg4d(v) >> 8u) * (1.0 / 16777216.0);   // [0, 1), 24 bits
-}
-
-// orthonormal basis around n (Duff et al. 2017, "Building an Orthonormal Basis, Revisited")
-void mc_basis(vec3 n, out vec3 t, out vec3 b) {
-    float s = n.z >= 0.0 ? 1.0 : -1.0;
-    float a = -1.0 / (s + n.z);
-    float c = n.x * n.y * a;
-    t = vec3(1.0 + s * n.x * n.x * a, s * c, -s * n.x);
-    b = vec3(c, s + n.y * n.y * a, -n.y);
-}
-
-// largest k in [0, n) with cdf[k] <= u, for a CDF of n + 1 entries from 0 to 1 (u < 1): a zero-weight entry is
-// never returned
-int mc_search(sampler2D cdf, int row, int n, float u) {
-    int lo = 0, hi = n;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (texelFetch(cdf, ivec2(mid, row), 0).r <= u) lo = mid; else hi = mid;
-    }
-    return lo;
-}
-
-ivec2 mc_texel(vec3 d) {
-    ivec2 size = textureSize(t_mc_env, 0);
-    vec2 uv = latlong_uv(d);
-    int i = int(floor(uv.x * float(size.x)));
-    i = ((i % size.x) + size.x) % size.x;
-    int j = clamp(int(floor(uv.y * float(size.y))), 0, size.y - 1);
-    return ivec2(i, j);
-}
-
-vec3 mc_sample_env(vec4 u) {
-    ivec2 size = textureSize(t_mc_env, 0);
-    int j = mc_search(t_mc_marginal, 0, size.y, u.x);
-    int i = mc_search(t_mc_conditional, j, size.x, u.y);
-    float c0 = cos(MC_PI * float(j) / float(size.y));
-    float c1 = cos(MC_PI * float(j + 1) / float(size.y));
-    float ct = mix(c0, c1, u.z);
-    float st = sqrt(max(1.0 - ct * ct, 0.0));
-    float phi = 2.0 * MC_PI * ((float(i) + u.w) / float(size.x) - 0.5);
-    return vec3(st * sin(phi), ct, -st * cos(phi));
-}
-
-vec3 mc_sample_cos(vec3 N, vec2 u) {
-    vec3 t, b;
-    mc_basis(N, t, b);
-    float r = sqrt(u.x), phi = 2.0 * MC_PI * u.y;
-    return r * cos(phi) * t + r * sin(phi) * b + sqrt(max(1.0 - u.x, 0.0)) * N;
-}
-
-vec3 mc_sample_lobe(vec3 N, vec3 E, vec2 u, float s) {
-    vec3 t, b;
-    mc_basis(N, t, b);
-    float ch = exp2(log2(max(u.x, 1e-30)) / (s + 1.0));
-    float sh = sqrt(max(1.0 - ch * ch, 0.0));
-    float phi = 2.0 * MC_PI * u.y;
-    vec3 h = sh * cos(phi) * t + sh * sin(phi) * b + ch * N;
-    return 2.0 * dot(E, h) * h - E;
-}
-
-float mc_pdf_lobe(vec3 N, vec3 E, vec3 L, float s) {
-    vec3 h = L + E;
-    float len = length(h);
-    if (len < 1e-6) return 0.0;
-    h /= len;
-    float nh = dot(N, h), eh = dot(E, h);
-    if (nh <= 0.0 || eh <= 1e-7) return 0.0;
-    return (s + 1.0) / (2.0 * MC_PI) * exp2(s * log2(nh)) / (4.0 * eh);
-}
-
-void main() {
-    ivec2 p = ivec2(gl_FragCoord.xy);
-    int index = p.y * u_mc_width + p.x;
-    if (index >= u_mc_count) { o_color = vec4(0.0); return; }
-    vec3 N = normalize(texelFetch(t_mc_normal, p, 0).xyz);
-    vec3 E = normalize(texelFetch(t_mc_eye, p, 0).xyz);
-    vec3 c = texelFetch(t_mc_control, p, 0).rgb;
-    vec4 w = u_mc_weights;
-    vec3 cw = vec3(w.x, w.x + w.y, w.x + w.y + w.z);
-    vec3 sum = vec3(0.0);
-    // randomised quasi-Monte Carlo: a 5-d Kronecker sequence (Roberts 2018, alpha_i = phi_5^-i) in 32-bit fixed
-    // point, Cranley-Patterson rotated by a hash of (point, batch seed); each batch is an independent estimate
-    uvec4 shift_a = mc_pcg4d(uvec4(uint(index), u_mc_seed, 0x9e3779b9u, 0x85ebca6bu));
-    uvec4 shift_b = mc_pcg4d(uvec4(uint(index), u_mc_seed, 0xc2b2ae35u, 0x27d4eb2fu));
-    for (int k = 0; k < u_mc_samples; ++k) {
-        uint kk = uint(k);
-        vec4 a = vec4((shift_a + kk * MC_ALPHA_A) >> 8u) * (1.0 / 16777216.0);
-        vec4 b = vec4(uvec4(shift_b.x + kk * MC_ALPHA_B, (shift_a.yzw + kk * MC_ALPHA_A.yzw)) >> 8u)
-               * (1.0 / 16777216.0);
-        vec3 L;
-        if (a.x < cw.x) L = mc_sample_env(b);
-        else if (a.x < cw.y) L = mc_sample_cos(N, b.xy);
-        else if (a.x < cw.z) L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
-        else L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.y);
-        if (dot(N, L) <= 0.0) continue;
-        float pdf = w.y * max(dot(N, L), 0.0) / MC_PI;
-        if (w.x > 0.0) pdf += w.x * texelFetch(t_mc_env_pdf, mc_texel(L), 0).r;
-        if (w.z > 0.0) pdf += w.z * mc_pdf_lobe(N, E, L, u_mc_lobe_s.x);
-        if (w.w > 0.0) pdf += w.w * mc_pdf_lobe(N, E, L, u_mc_lobe_s.y);
-        if (pdf <= 0.0) continue;
-        // control variate c (N.L)+ L_env, whose integral c E(N) is added on the CPU
-        vec3 f = material_direct(N, L, E) - c * max(dot(N, L), 0.0);
-        sum += f * texelFetch(t_mc_env, mc_texel(L), 0).rgb / pdf;
-    }
-    o_color = vec4(sum / float(u_mc_samples), 1.0);
-}
-"""
 
 
 @dataclass(frozen=True)
@@ -390,32 +245,16 @@ def control_coefficient(cfg: ShaderConfig, params: dict, normals: np.ndarray, ey
 class MonteCarlo:
     """GPU Monte Carlo integrator of one environment (module docstring)."""
 
-    def __init__(self, ctx, env: Environment):
+    def __init__(self, ctx, env: Environment, programs: ProgramCache | None = None):
         self.ctx = ctx
         self.env = env
         self.sampler = EnvironmentSampler(ctx, env)
-        self._programs: dict[tuple, moderngl.Program] = {}
+        self.programs = programs if programs is not None else shared_cache(ctx)
         self._irradiance: tuple[int, np.ndarray, np.ndarray] | None = None
 
     def program(self, cfg: ShaderConfig):
         cfg = replace(cfg, has_env=False, light_count=1)
-        key = cfg.key()
-        prog = self._programs.get(key)
-        if prog is None:
-            decls = used_param_decls(cfg)
-            virtual = (SHADER_DIR / "<report-mc>").resolve()
-
-            def reader(path):
-                return MC_FRAG if path == virtual else path.read_text(encoding="utf-8")
-
-            fs = preprocess("<report-mc>", cfg.defines(), uniform_declarations(decls), reader=reader)
-            vs = preprocess("fullscreen.vert")
-            try:
-                prog = self.ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
-            except Exception as exc:
-                raise ShaderError(f"compiling the Monte Carlo program:\n{fs.translate_log(str(exc))}") from None
-            self._programs[key] = prog
-        return prog, cfg
+        return self.programs.get(material_spec(MC_FRAG, cfg)), cfg
 
     def irradiance(self, normals: np.ndarray) -> np.ndarray:
         """E(N) of the control variate, cached for the last point set."""
@@ -499,8 +338,7 @@ class MonteCarlo:
         return result, result.noise_rms_rel <= target_noise
 
     def release(self) -> None:
-        for prog in self._programs.values():
-            prog.release()
+        """Release the sampler's textures (the programs belong to the cache)."""
         self.sampler.release()
 
 

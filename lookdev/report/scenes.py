@@ -11,7 +11,7 @@ import numpy as np
 from ..gl import headless_context
 from ..renderer import Renderer
 from ..scene import Light, Scene
-from ..shaderlib import ProgramCache
+from ..shaderlib import shared_cache
 
 LIGHT = Light((0.55, 0.75, 0.35))          # one directional light, above and to the right of the camera
 ENVIRONMENTS = ("studio", "courtyard", "sunset")
@@ -37,13 +37,11 @@ class Renderers:
     mesh_name: str = "shaderball"
     renderer_class: type = Renderer
     _by_env: dict = field(default_factory=dict)
-    _programs: ProgramCache | None = None
     _mesh: object = None
     _envs: dict = field(default_factory=dict)
 
     def __post_init__(self):
         self.ctx = self.ctx or headless_context()
-        self._programs = ProgramCache(self.ctx)
 
     def environment(self, name: str):
         from ..environment import load_environment
@@ -60,8 +58,7 @@ class Renderers:
 
             if self._mesh is None:
                 self._mesh = load_mesh(Scene(mesh=self.mesh_name).mesh_path())
-            r = self.renderer_class(self.ctx)
-            r.programs = self._programs
+            r = self.renderer_class(self.ctx, programs=shared_cache(self.ctx))   # with eval and Monte Carlo
             r.set_mesh(self._mesh)
             r.set_environment(self.environment(env) if env else None)
             self._by_env[env] = r

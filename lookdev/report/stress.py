@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import CHOICES, CONFIGS, ShaderConfig, used_param_decls
+from ..config import CONFIGS, USER_CHOICES, ShaderConfig, used_param_decls
 from ..shading.params import BY_NAME as PARAMS
 
 ALBEDO_MAX = 0.9
@@ -44,16 +44,16 @@ _SKIP_AXES = ("debug_view", "layer_solo")
 PROBLEMS = ("nan", "inf", "negative", "energy")
 
 
+def _values(choice) -> tuple:
+    """Every value a declared choice can take."""
+    if choice.kind == "enum":
+        return choice.names
+    return (False, True) if choice.kind == "bool" else tuple(range(choice.lo, choice.hi + 1))
+
+
 def _canonical(cfg: ShaderConfig) -> tuple:
-    """The configuration with the choices its program ignores reset to their defaults (two configurations with
-    the same canonical key compile the same shading code)."""
-    base = ShaderConfig()
-    if not cfg.layered:
-        cfg = replace(cfg, absorption=base.absorption, bottom_fresnel=base.bottom_fresnel,
-                      layered_ibl=base.layered_ibl, layer_solo=base.layer_solo)
-    if not cfg.is_oren_nayar:
-        cfg = replace(cfg, roughness_source=base.roughness_source, sh_diffuse=base.sh_diffuse)
-    return cfg.key()
+    """Two configurations with the same canonical key compile the same shading code (`ShaderConfig.canonical`)."""
+    return cfg.canonical().key()
 
 
 def configurations(quick: bool) -> list[tuple[str, ShaderConfig, bool]]:
@@ -65,8 +65,7 @@ def configurations(quick: bool) -> list[tuple[str, ShaderConfig, bool]]:
     if quick:
         return out
     for name, (cfg, _) in CONFIGS.items():
-        variants = [("sh_bands", b) for b in (2, 3, 4, 5)] + [("layered", not cfg.layered)]
-        variants += [(axis, v) for axis, values in CHOICES.items() if axis not in _SKIP_AXES for v in values]
+        variants = [(c.name, v) for c in USER_CHOICES if c.name not in _SKIP_AXES for v in _values(c)]
         for axis, value in variants:
             v = replace(cfg, **{axis: value})
             if _canonical(v) in seen:

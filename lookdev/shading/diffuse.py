@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import ShaderConfig
+from ..config import ShaderConfig, twin_call
 
 INV_PI = 1.0 / np.pi
 EPS = 1.0e-4  # EQ.md §7: N·E floor and denominator guard (the fp32 value; numpy uses it too so both agree)
@@ -310,35 +310,22 @@ def _g_fujii(mu) -> Array:
     return _g_plus(mu) - (2.0 / 3.0) * np.sqrt(np.maximum(1.0 - mu * mu, 0.0))
 
 
+# -- GLSL names of the shared helpers (the registry's call templates use one name in both languages) -----------
+diffuse_sigma_from_shininess = sigma_from_shininess
+on_qon_coefficients = qon_coefficients
+on_qon_coefficients_shininess = qon_coefficients_shininess
+on_eq25_coefficients = eq25_coefficients
+on_eq25_coefficients_shininess = eq25_coefficients_shininess
+
+
 # -- dispatch --------------------------------------------------------------------------------------------------
 def effective_sigma(cfg: ShaderConfig, sigma, shininess) -> Array:
-    """σ the configuration uses: Eq 21 from the shininess when ROUGHNESS_FROM_SHININESS, else σ itself."""
-    if cfg.roughness_source == "shininess":
-        return sigma_from_shininess(shininess)
-    return np.asarray(sigma, dtype=np.float64)
+    """σ the configuration uses (its roughness_source's `sigma` operation): Eq 21 from the shininess when
+    ROUGHNESS_FROM_SHININESS, else σ itself."""
+    return np.asarray(twin_call(cfg, "roughness_source", "sigma", sigma=sigma, shininess=shininess), np.float64)
 
 
 def diffuse_radiance(cfg: ShaderConfig, N, L, E, rho, sigma, shininess) -> Array:
-    """The configuration's diffuse model (DIFFUSE_MODE): Lr = f_r·N·L per unit irradiance, (n, 3)."""
-    shi = cfg.roughness_source == "shininess"
-    d = cfg.diffuse
-    if d == "lambert":
-        return lambert(N, L, E, rho)
-    if d == "on_qualitative":
-        return on_qualitative_shininess(N, L, E, rho, shininess) if shi else on_qualitative(N, L, E, rho, sigma)
-    if d == "on_eq24":
-        return on_eq24_shininess(N, L, E, rho, shininess) if shi else on_eq24(N, L, E, rho, sigma)
-    if d == "on_eq25":
-        return on_eq25_shininess(N, L, E, rho, shininess) if shi else on_eq25(N, L, E, rho, sigma)
-    model = {"on_full": on_full, "fon": fon, "eon": eon}[d]
-    return model(N, L, E, rho, effective_sigma(cfg, sigma, shininess))
-
-
-def _coefficients(cfg: ShaderConfig, sigma, shininess) -> tuple[Array, Array]:
-    """(C1, C2)-type pair of QON / Eq 24 / Eq 25 / FON / EON in the configuration's roughness form."""
-    shi = cfg.roughness_source == "shininess"
-    if cfg.diffuse == "on_qualitative":
-        return qon_coefficients_shininess(shininess) if shi else qon_coefficients(sigma)
-    if cfg.diffuse in ("on_eq24", "on_eq25"):
-        return eq25_coefficients_shininess(shininess) if shi else eq25_coefficients(sigma)
-    return fon_coefficients(effective_sigma(cfg, sigma, shininess))
+    """The configuration's diffuse model (its `radiance` operation, lookdev/models.py): Lr = f_r·N·L per unit
+    irradiance, (n, 3)."""
+    return twin_call(cfg, "diffuse", "radiance", N=N, L=L, E=E, rho=rho, sigma=sigma, shininess=shininess)

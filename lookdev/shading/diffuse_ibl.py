@@ -9,37 +9,71 @@ from typing import Callable
 
 import numpy as np
 
-from ..config import ShaderConfig
+from ..config import ShaderConfig, twin_call
 from .albedo import on_full_k_fit
-from .diffuse import (
-    C1_FON, C2_FON, INV_PI, ON_FULL_K0, Array, _coefficients, _dot, _g_fujii, _g_plus, _normalize, _rgb, _rows,
-    effective_sigma,
-)
+from .diffuse import C1_FON, C2_FON, INV_PI, ON_FULL_K0, Array, _dot, _g_fujii, _g_plus, _normalize, _rgb
 
 
-def directional_albedo(cfg: ShaderConfig, mu, rho, sigma, shininess) -> Array:
-    """Eq 26 per unit ρ (the SH_DIFFUSE_EXACT DC scale), (n, 3): closed forms of §4/§5; the K fit for the full
-    model; printed (unclamped) Eq 24. mu, sigma, shininess: (n,) or scalars; rho: (3,) or (n, 3)."""
-    mu = np.clip(np.atleast_1d(np.asarray(mu, dtype=np.float64)), 0.0, 1.0)
-    rho = _rgb(rho, len(mu))
-    d = cfg.diffuse
-    if d == "lambert":
-        return np.ones_like(rho)
-    if d == "on_full":
-        s2 = np.square(_rows(effective_sigma(cfg, sigma, shininess), len(mu)))
-        single = 1.0 - 0.5 * s2 / (s2 + 0.33) + s2 / (s2 + 0.09) * on_full_k_fit(mu)
-        return single[:, None] + rho * (0.17 * s2 / (s2 + 0.13))[:, None]
-    a, b = (np.broadcast_to(c, mu.shape) for c in _coefficients(cfg, sigma, shininess))
-    if d == "on_qualitative":
-        e = a + b * INV_PI * _g_plus(mu)
-    elif d == "on_eq24":
-        e = a * 1.0
-    else:
-        e = a + b * INV_PI * _g_fujii(mu)
-    if d == "eon":
-        m = _eon_ms_ratio(rho, a, b)
-        return m + (1.0 - m) * e[:, None]
-    return np.repeat(e[:, None], 3, axis=1)
+# -- per-model IBL terms: the `albedo` and `eq28` operations of lookdev/models.py (GLSL names and arguments;
+# mu, x (n,); s = sin θr (n,), unused here: numpy derives it from μ in float64; rho (n, 3); ab a coefficient pair)
+def _column(v, n: int) -> Array:
+    return np.broadcast_to(np.asarray(v, dtype=np.float64), (n,))[:, None]
+
+
+def unit_albedo(mu, rho) -> Array:
+    """Lambert: Eq 26 albedo and Eq 28 scale are 1; also the neutral SH DC scale."""
+    return np.ones((len(np.atleast_1d(mu)), 3))
+
+
+def unit_scale(x) -> Array:
+    """The neutral SH linear-band scale."""
+    return np.ones(len(np.atleast_1d(x)))
+
+
+def on_full_albedo(mu, rho, sigma) -> Array:
+    """Full ON Eq 26 (K fit, EQ.md §4): C1 + σ²/(σ²+0.09)·K_fit(μ) + ρ·0.17σ²/(σ²+0.13)."""
+    mu = np.clip(mu, 0.0, 1.0)
+    s2 = np.square(_column(sigma, len(mu)))
+    single = 1.0 - 0.5 * s2 / (s2 + 0.33) + s2 / (s2 + 0.09) * on_full_k_fit(mu)[:, None]
+    return single + _rgb(rho, len(mu)) * (0.17 * s2 / (s2 + 0.13))
+
+
+def on_full_eq28(x, rho, sigma) -> Array:
+    """Full ON Eq 28 (DERIVED, endpoint-exact): f = C1 + ρ·0.17σ²/(σ²+0.13), g = σ²/(σ²+0.09)·K(0)."""
+    x = np.clip(x, 0.0, 1.0)[:, None]
+    s2 = np.square(_column(sigma, len(x)))
+    f = (1.0 - 0.5 * s2 / (s2 + 0.33)) + _rgb(rho, len(x)) * (0.17 * s2 / (s2 + 0.13))
+    return f + s2 / (s2 + 0.09) * ON_FULL_K0 * (1.0 - x)
+
+
+def qon_albedo(mu, s, ab) -> Array:
+    """QON Eq 26 closed form (EQ.md §4): A + (B/π)G₊(μ)."""
+    n = len(mu)
+    return np.repeat(_column(ab[0], n) + _column(ab[1], n) * INV_PI * _g_plus(mu)[:, None], 3, axis=1)
+
+
+def qon_eq28(x, ab) -> Array:
+    """QON Eq 28 (DERIVED): f = A, g = B/2 (G₊(0) = π/2)."""
+    n = len(x)
+    return np.repeat(_column(ab[0], n) + 0.5 * _column(ab[1], n) * (1.0 - np.clip(x, 0.0, 1.0))[:, None], 3, axis=1)
+
+
+def eq24_albedo(mu, ab) -> Array:
+    """Printed (unclamped) Eq 24: Eq 26 albedo and Eq 28 scale are both C1' (EQ.md §4)."""
+    return np.repeat(_column(ab[0], len(mu)), 3, axis=1)
+
+
+def fujii_albedo(mu, s, ab) -> Array:
+    """Eq 25 / FON Eq 26 closed form (EQ.md §4/§5): C1 + (C2/π)·G_F(μ)."""
+    n = len(mu)
+    return np.repeat(_column(ab[0], n) + _column(ab[1], n) * INV_PI * _g_fujii(mu)[:, None], 3, axis=1)
+
+
+def fujii_eq28(x, ab) -> Array:
+    """Eq 25 / FON Eq 28 (DERIVED): f = C1, g = C2·c1 with c1 = G_F(0)/π = 1/2 − 2/(3π)."""
+    n = len(x)
+    g = C1_FON * _column(ab[1], n)
+    return np.repeat(_column(ab[0], n) + g * (1.0 - np.clip(x, 0.0, 1.0))[:, None], 3, axis=1)
 
 
 def _eon_ms_ratio(rho: Array, a, b) -> Array:
@@ -48,54 +82,68 @@ def _eon_ms_ratio(rho: Array, a, b) -> Array:
     return rho * e_avg / (1.0 - rho * (1.0 - e_avg))
 
 
-def eq28_coefficients(cfg: ShaderConfig, rho, sigma, shininess, n: int = 1) -> tuple[Array, Array]:
-    """Eq 28 (SOURCED-PARTIAL; f, g DERIVED): endpoint-exact f = E(1), g = E(0⁺) − E(1) of the variant's Eq 26,
-    per unit ρ, each (n, 3). QON: A, B/2; Eq 25: C1', C2(1/2 − 2/(3π)); Eq 24: C1', 0; FON: A_F, B_F·c1;
-    EON: m + (1−m)A_F, (1−m)B_F·c1 with m = ρ_ms/ρ; full ON: C1 + ρ·0.17σ²/(σ²+0.13), σ²/(σ²+0.09)·K(0)."""
-    rho = _rgb(rho, n)
-    d = cfg.diffuse
-    if d == "lambert":
-        return np.ones_like(rho), np.zeros_like(rho)
-    if d == "on_full":
-        s2 = np.square(_rows(effective_sigma(cfg, sigma, shininess), n))
-        f = (1.0 - 0.5 * s2 / (s2 + 0.33))[:, None] + rho * (0.17 * s2 / (s2 + 0.13))[:, None]
-        return f, np.repeat((s2 / (s2 + 0.09) * ON_FULL_K0)[:, None], 3, axis=1)
-    a, b = (_rows(c, n) for c in _coefficients(cfg, sigma, shininess))
-    # E(0⁺) − E(1): B/2 (G₊(0) = π/2), 0 (Eq 24), or the G_F(0)/π = 1/2 − 2/(3π) = c1 share of C2 or B_F
-    g = {"on_qualitative": 0.5 * b, "on_eq24": 0.0 * b}.get(d, C1_FON * b)
-    f, g = np.repeat(a[:, None], 3, axis=1), np.repeat(g[:, None], 3, axis=1)
-    if d == "eon":
-        m = _eon_ms_ratio(rho, a, b)
-        return m + (1.0 - m) * f, (1.0 - m) * g
-    return f, g
+def eon_albedo(mu, s, rho, ab) -> Array:
+    """EON Eq 26 (EQ.md §5): m + (1 − m)·E_F(μ), m = ρ_ms/ρ."""
+    n = len(mu)
+    m = _eon_ms_ratio(_rgb(rho, n), _column(ab[0], n)[:, 0], _column(ab[1], n)[:, 0])
+    return m + (1.0 - m) * fujii_albedo(mu, s, ab)
 
 
-def eq29_scale(sigma, x, half: bool = False) -> Array:
+def eon_eq28(x, rho, ab) -> Array:
+    """EON Eq 28 (DERIVED): f = m + (1 − m)A_F, g = (1 − m)B_F·c1."""
+    n = len(x)
+    a, b = _column(ab[0], n), _column(ab[1], n)
+    m = _eon_ms_ratio(_rgb(rho, n), a[:, 0], b[:, 0])
+    return m + (1.0 - m) * a + (1.0 - m) * (C1_FON * b) * (1.0 - np.clip(x, 0.0, 1.0))[:, None]
+
+
+def diffuse_eq29_scale(sigma, x, half=False) -> Array:
     """Eq 29 (SOURCED-PARTIAL; S DERIVED, EQ.md §4): S = 1 − 0.3σ(1 + x), σ clamped to [0, 1], x = N·E to [0, 1];
-    `half` gives the half-strength S_half = (1 + S)/2 of the Figure 10 caption."""
+    the half-strength S_half = (1 + S)/2 of the Figure 10 caption."""
     sigma = np.clip(np.asarray(sigma, dtype=np.float64), 0.0, 1.0)
     s = 1.0 - 0.3 * sigma * (1.0 + np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0))
     return 0.5 * (1.0 + s) if half else s
 
 
+eq29_scale = diffuse_eq29_scale
+
+
+# -- the configuration's terms (dispatch through the registry, lookdev/models.py) --------------------------------
+def _angles(mu) -> tuple[Array, Array]:
+    mu = np.clip(np.atleast_1d(np.asarray(mu, dtype=np.float64)), 0.0, 1.0)
+    return mu, np.sqrt(np.maximum(1.0 - mu * mu, 0.0))
+
+
+def directional_albedo(cfg: ShaderConfig, mu, rho, sigma, shininess) -> Array:
+    """Eq 26 per unit ρ (the SH_DIFFUSE_EXACT DC scale), (n, 3): the model's `albedo` operation. mu, sigma,
+    shininess: (n,) or scalars; rho: (3,) or (n, 3)."""
+    mu, s = _angles(mu)
+    return twin_call(cfg, "diffuse", "albedo", mu=mu, s=s, rho=_rgb(rho, len(mu)), sigma=sigma, shininess=shininess)
+
+
+def eq28_coefficients(cfg: ShaderConfig, rho, sigma, shininess, n: int = 1) -> tuple[Array, Array]:
+    """Eq 28 (SOURCED-PARTIAL; f, g DERIVED): endpoint-exact f = E(1), g = E(0⁺) − E(1) of the variant's Eq 26,
+    per unit ρ, each (n, 3), read off the model's linear `eq28` operation at x = 1 and x = 0."""
+    rho = _rgb(rho, n)
+
+    def at(x: float) -> Array:
+        return twin_call(cfg, "diffuse", "eq28", x=np.full(n, x), rho=rho, sigma=sigma, shininess=shininess)
+
+    f = np.asarray(at(1.0), dtype=np.float64)
+    return f, at(0.0) - f
+
+
 def sh_dc_scale(cfg: ShaderConfig, x, rho, sigma, shininess) -> Array:
-    """Multiplier of the SH DC (L00) irradiance band by SH_DIFFUSE_MODE, (n, 3); x = N·E (clamped to [0, 1])."""
-    x = np.clip(np.atleast_1d(np.asarray(x, dtype=np.float64)), 0.0, 1.0)
-    if cfg.diffuse == "lambert" or cfg.sh_diffuse == "none":
-        return np.ones((len(x), 3))
-    if cfg.sh_diffuse == "exact":
-        return directional_albedo(cfg, x, rho, sigma, shininess)
-    f, g = eq28_coefficients(cfg, rho, sigma, shininess, len(x))
-    return f + g * (1.0 - x)[:, None]
+    """Multiplier of the SH DC (L00) irradiance band by the configuration's sh_diffuse, (n, 3); x = N·E."""
+    x, s = _angles(x)
+    return twin_call(cfg, "sh_diffuse", "dc", x=x, s=s, rho=_rgb(rho, len(x)), sigma=sigma, shininess=shininess)
 
 
 def sh_linear_scale(cfg: ShaderConfig, x, sigma, shininess) -> Array:
     """Multiplier of the SH linear (l = 1) band: Eq 29's S in EQ28_29 / EQ28_29_HALF, else 1; (n,)."""
     x = np.atleast_1d(np.asarray(x, dtype=np.float64))
-    if cfg.diffuse == "lambert" or cfg.sh_diffuse not in ("eq28_29", "eq28_29_half"):
-        return np.ones(len(x))
-    s = eq29_scale(_rows(effective_sigma(cfg, sigma, shininess), len(x)), x, cfg.sh_diffuse == "eq28_29_half")
-    return np.broadcast_to(s, x.shape) * 1.0
+    out = twin_call(cfg, "sh_diffuse", "linear", x=x, sigma=sigma, shininess=shininess)
+    return np.broadcast_to(out, x.shape) * 1.0
 
 
 def diffuse_ibl(cfg: ShaderConfig, N, E, rho, sigma, shininess,

@@ -81,15 +81,14 @@ class ViewerApp:
         self.ctx = self.window.ctx
         self.software = is_software(self.ctx)
         self.renderer_name = renderer_string(self.ctx)
-        self.renderer = Renderer(self.ctx)
         self.shader_root = Path(shader_root) if shader_root else SHADER_DIR
-        self.renderer.programs = ReloadingProgramCache(self.ctx, self.shader_root, on_replace=self._forget_program)
-        self.watcher = ShaderWatcher(self.shader_root)
-        self.state = ViewerState.from_scene(scene)
         if fence_every is None:
             fence_every = 2 if self.software else 0   # fencing stalls a real GPU's pipeline: off by default there
         self.timers = FrameTimers(self.ctx, fence_every=fence_every)
-        self.renderer.timer = self.timers
+        programs = ReloadingProgramCache(self.ctx, self.shader_root, on_replace=self._forget_program)
+        self.renderer = Renderer(self.ctx, programs=programs, timer=self.timers)
+        self.watcher = ShaderWatcher(self.shader_root)
+        self.state = ViewerState.from_scene(scene)
         self.compositor = LaneCompositor(self.ctx, self.renderer)
         self.actions = ViewerActions(self)
         self.home_camera = {k: getattr(scene.camera, k) for k in _CAMERA_KEYS}
@@ -182,8 +181,8 @@ class ViewerApp:
         programs = self.renderer.programs
         while self._warm_queue:
             cfg = self._warm_queue.pop(0)
-            key = self.renderer.surface_key(cfg)
-            if key in programs.programs or key in programs.never_built:
+            spec = self.renderer.surface_spec(cfg)
+            if spec in programs.programs or spec in programs.never_built:
                 continue
             try:
                 self.renderer.surface_program(cfg)

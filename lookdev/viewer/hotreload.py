@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import ShaderError
-from ..shaderlib import ProgramCache
+from ..shaderlib import ProgramCache, ProgramSpec
 
 SHADER_SUFFIXES = (".glsl", ".vert", ".frag", ".comp", ".geom", ".tesc", ".tese")
 
@@ -66,8 +66,8 @@ class ShaderWatcher:
 @dataclass
 class ReloadReport:
     changed: set[str]
-    recompiled: list[tuple] = field(default_factory=list)
-    failed: dict[tuple, str] = field(default_factory=dict)
+    recompiled: list[ProgramSpec] = field(default_factory=list)
+    failed: dict[ProgramSpec, str] = field(default_factory=dict)
 
     def summary(self) -> str:
         names = ", ".join(sorted(self.changed))
@@ -77,36 +77,28 @@ class ReloadReport:
         return f"{names}: {len(self.recompiled)} program(s) recompiled"
 
 
-def key_label(key: tuple) -> str:
-    vertex, fragment, _ = key
-    return f"{vertex} + {fragment}"
-
-
 class ReloadingProgramCache(ProgramCache):
     def __init__(self, ctx, root: Path | None = None, on_replace: Callable | None = None):
         if root is None:
             super().__init__(ctx)
         else:
             super().__init__(ctx, Path(root))
-        self.build_args: dict[tuple, tuple[dict, list[str]]] = {}
-        self.errors: dict[tuple, str] = {}          # key -> error of the latest failed build (last good kept)
-        self.never_built: dict[tuple, str] = {}     # key -> error; no good program to fall back on
+        self.errors: dict[ProgramSpec, str] = {}       # spec -> error of the latest failed build (last good kept)
+        self.never_built: dict[ProgramSpec, str] = {}  # spec -> error; no good program to fall back on
         self.on_replace = on_replace
-        self.generation = 0                         # bumps whenever a program is replaced
+        self.generation = 0                            # bumps whenever a program is replaced
         self.reloads = 0
 
-    def get(self, vertex: str, fragment: str, key: tuple, defines: dict, prelude: list[str]):
-        full_key = (vertex, fragment, key)
-        program = self.programs.get(full_key)
+    def get(self, spec: ProgramSpec):
+        program = self.programs.get(spec)
         if program is not None:
             return program
-        if full_key in self.never_built:
-            raise ShaderError(self.never_built[full_key])
-        self.build_args[full_key] = (dict(defines), list(prelude))
+        if spec in self.never_built:
+            raise ShaderError(self.never_built[spec])
         try:
-            program = super().get(vertex, fragment, key, defines, prelude)
+            program = super().get(spec)
         except ShaderError as exc:
-            self.never_built[full_key] = str(exc)
+            self.never_built[spec] = str(exc)
             raise
         return program
 
@@ -117,20 +109,18 @@ class ReloadingProgramCache(ProgramCache):
             return report
         self.reloads += 1
         self.never_built.clear()        # their include lists may be unknown (a missing file): retry them all
-        for full_key in self.invalidate(set(changed)):
-            vertex, fragment, _ = full_key
-            defines, prelude = self.build_args.get(full_key, ({}, []))
+        for spec in self.programs_including(set(changed)):
             try:
-                program, sources = self.build(vertex, fragment, defines, prelude)
+                program, sources = self.build(spec)
             except ShaderError as exc:
-                self.errors[full_key] = str(exc)
-                report.failed[full_key] = str(exc)
+                self.errors[spec] = str(exc)
+                report.failed[spec] = str(exc)
                 continue
-            old = self.programs[full_key]
-            self.programs[full_key] = program
-            self.sources[full_key] = sources
-            self.errors.pop(full_key, None)
-            report.recompiled.append(full_key)
+            old = self.programs[spec]
+            self.programs[spec] = program
+            self.sources[spec] = sources
+            self.errors.pop(spec, None)
+            report.recompiled.append(spec)
             self.generation += 1
             if self.on_replace is not None:
                 self.on_replace(old)
@@ -139,5 +129,5 @@ class ReloadingProgramCache(ProgramCache):
 
     def error_text(self) -> str | None:
         """Every current error, each headed by its program: what the interface shows."""
-        parts = [f"[{key_label(k)}] {msg}" for k, msg in {**self.never_built, **self.errors}.items()]
+        parts = [f"[{spec.label}] {msg}" for spec, msg in {**self.never_built, **self.errors}.items()]
         return "\n\n".join(parts) if parts else None

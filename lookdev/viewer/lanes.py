@@ -30,6 +30,7 @@ import moderngl
 import numpy as np
 
 from ..errors import LookdevError
+from ..shaderlib import ProgramSpec
 from .state import ViewerState
 from .timers import _gl
 
@@ -255,7 +256,7 @@ class LaneCompositor:
 
     # -- difference -------------------------------------------------------------------------------------
     def _program(self, fragment: str):
-        return self.renderer.programs.get("fullscreen.vert", fragment, ("viewer", fragment), {}, [])
+        return self.renderer.programs.get(ProgramSpec.of("fullscreen.vert", fragment))
 
     def _vao(self, program):
         vao = self._vaos.get(program.glo)

@@ -1,7 +1,7 @@
 """The imgui interface. Widgets for parameters are generated from their declarations (lookdev/params.py):
 a colour picker for a "color", a logarithmic slider when `log` is set, the range from `lo`/`hi`, the unit in
 the format and the declaration's `doc` (with its range) as the tooltip. Structural choices are combos built
-from `lookdev.config.CHOICES`. Every widget calls `ViewerActions`; nothing here touches the state directly.
+from their declarations (lookdev/models.py), shown where they apply. Every widget calls `ViewerActions`; nothing here touches the state directly.
 
 Overlays drawn over the view: each lane's name and configuration, its error (a shader that does not
 compile), the wipe line and the metrics.
@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 from .. import ASSET_DIR, HDRI_DIR
-from ..config import CHOICES, CONFIGS, used_param_decls
+from ..config import CONFIGS, USER_CHOICES, used_param_decls
 from ..params import Param
 from ..tonemap import TONEMAPPERS
 from .lanes import grid_shape
@@ -22,17 +22,6 @@ from .timers import METHODS
 GROUP_ORDER = ("material", "coat", "light", "environment", "view")
 GROUP_TITLES = {"material": "Material", "coat": "Coat (top layer)", "light": "Lights",
                 "environment": "Environment", "view": "View"}
-CHOICE_DOCS = {
-    "diffuse": "diffuse model: Lambert or an Oren-Nayar variant",
-    "roughness_source": "Oren-Nayar roughness from sigma or from the Blinn-Phong shininess (Eq 21)",
-    "normalization": "Blinn-Phong normalisation: exact or the linear fit",
-    "absorption": "absorption law of the coat (Eq 2 exact, Eq 3 linear, or none)",
-    "bottom_fresnel": "Fresnel at the bottom interface (Eq 4-5 exact, or constant)",
-    "layer_solo": "show both layers, or the top or bottom layer alone",
-    "sh_diffuse": "SH diffuse irradiance for Oren-Nayar (Eq 28 / 28+29 / ...)",
-    "layered_ibl": "image-based lighting through the coat",
-    "debug_view": "debug views: normal, N.E, diffuse only, specular only",
-}
 MESH_CHOICES = ("shaderball", "bunny", "teapot", "suzanne", "sphere")
 WIPE_GRAB_PX = 6.0
 
@@ -247,16 +236,11 @@ class ViewerUI:
         changed, layered = imgui.checkbox("layered", cfg.layered)
         if changed:
             act.set_choice(i, "layered", layered)
-        shown = ["diffuse", "normalization", "debug_view"]
-        if cfg.is_oren_nayar:
-            shown += ["roughness_source", "sh_diffuse"]
-        if cfg.layered:
-            shown += ["absorption", "bottom_fresnel", "layer_solo", "layered_ibl"]
-        for name in CHOICES:
-            if name in shown:
-                changed, value = _combo(imgui, name, getattr(cfg, name), CHOICES[name], CHOICE_DOCS.get(name))
+        for choice in USER_CHOICES:  # the combos of the choices that apply (lookdev/models.py)
+            if choice.kind == "enum" and choice.applies(cfg):
+                changed, value = _combo(imgui, choice.name, getattr(cfg, choice.name), choice.names, choice.doc)
                 if changed:
-                    act.set_choice(i, name, value)
+                    act.set_choice(i, choice.name, value)
         if app.renderer.env is not None:
             changed, band = _combo(imgui, "sh_bands", str(cfg.sh_bands), ("2", "3", "4", "5"),
                                    "spherical-harmonic bands of the diffuse environment lighting")

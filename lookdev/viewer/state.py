@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from ..config import CHOICES, CONFIGS, ShaderConfig, parse_config
+from ..config import CONFIGS, USER_CHOICES, ShaderConfig, parse_config
 from ..errors import LookdevError
 from ..params import ParamValues
 from ..scene import Light, Scene
@@ -25,17 +25,21 @@ BACKGROUND_MODES = ("shown", "blurred", "hidden")
 LIGHTING_LOCKS = ("world", "camera")
 BLUR_DEFAULT = 0.35
 # structural choices a lane can change besides its named configuration
-LANE_CHOICES = tuple(CHOICES) + ("layered", "sh_bands")
+LANE_CHOICES = tuple(c.name for c in USER_CHOICES)
+_LANE_DECLS = {c.name: c for c in USER_CHOICES}
 # choices kept when a lane switches its named configuration (viewing aids, not the model)
 _KEPT_ON_SWITCH = ("debug_view", "layer_solo")
 
 
 def config_text(base: str, cfg: ShaderConfig) -> str:
-    """`base` plus the overrides that turn its configuration into `cfg`: what `parse_config` reads back."""
+    """`base` plus the overrides that turn its configuration into `cfg` (those that apply to it): what
+    `parse_config` reads back, up to the choices that do not apply (`ShaderConfig.canonical`)."""
     ref = CONFIGS[base][0]
     overrides = []
     for name in LANE_CHOICES:
         value = getattr(cfg, name)
+        if not cfg.applies(name):
+            continue
         if value != getattr(ref, name):
             overrides.append(f"{name}={str(value).lower() if isinstance(value, bool) else value}")
     return base + (":" + ",".join(overrides) if overrides else "")
@@ -43,23 +47,9 @@ def config_text(base: str, cfg: ShaderConfig) -> str:
 
 def choice_value(name: str, value: Any) -> Any:
     """Validate one structural choice: the value in the type `ShaderConfig` holds, or LookdevError."""
-    if name == "layered":
-        if isinstance(value, str):
-            return value.lower() in ("1", "true", "yes", "on")
-        return bool(value)
-    if name == "sh_bands":
-        try:
-            bands = int(value)
-        except (TypeError, ValueError):
-            raise LookdevError(f"sh_bands must be an integer in [2, 5], got {value!r}") from None
-        if not 2 <= bands <= 5:
-            raise LookdevError(f"sh_bands must be in [2, 5], got {bands}")
-        return bands
-    if name not in CHOICES:
+    if name not in _LANE_DECLS:
         raise LookdevError(f"unknown structural choice '{name}'; known: {', '.join(LANE_CHOICES)}")
-    if value not in CHOICES[name]:
-        raise LookdevError(f"{name} must be one of {', '.join(CHOICES[name])}, got {value!r}")
-    return value
+    return _LANE_DECLS[name].coerce(value)
 
 
 @dataclass

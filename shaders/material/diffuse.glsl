@@ -215,61 +215,58 @@ vec3 eon(vec3 N, vec3 L, vec3 E, vec3 rho, float r) {
     return rho * (DIFFUSE_INV_PI * fon_bracket(g, ab)) + rho_ms * (DIFFUSE_INV_PI * (g.x * lobe));
 }
 
-// The sigma a configuration uses: Eq 21 when ROUGHNESS_FROM_SHININESS, else sigma itself.
-float diffuse_effective_sigma(float sigma, float shininess) {
-#if ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
-    return diffuse_sigma_from_shininess(shininess);
-#else
-    return sigma;
-#endif
+// -- per-model IBL terms (the `albedo` and `eq28` operations of lookdev/models.py), numpy twins in
+// lookdev/shading/diffuse_ibl.py. x = mu = N.E, s = sin(theta_r) (see on_albedo_g_plus), ab = the model's pair.
+
+// Lambert: Eq 26 albedo and Eq 28 scale are 1; also the neutral SH DC scale.
+vec3 unit_albedo(float mu, vec3 rho) {
+    return vec3(1.0);
 }
 
-// Dispatcher on DIFFUSE_MODE: Lr = f_r N.L per unit irradiance.
-vec3 diffuse_radiance(vec3 N, vec3 L, vec3 E, vec3 rho, float sigma, float shininess) {
-#if DIFFUSE_MODE == DIFFUSE_LAMBERT
-    return lambert(N, L, E, rho);
-#elif DIFFUSE_MODE == DIFFUSE_ON_FULL
-    return on_full(N, L, E, rho, diffuse_effective_sigma(sigma, shininess));
-#elif DIFFUSE_MODE == DIFFUSE_FON
-    return fon(N, L, E, rho, diffuse_effective_sigma(sigma, shininess));
-#elif DIFFUSE_MODE == DIFFUSE_EON
-    return eon(N, L, E, rho, diffuse_effective_sigma(sigma, shininess));
-#elif ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
-#if DIFFUSE_MODE == DIFFUSE_ON_QUALITATIVE
-    return on_qualitative_shininess(N, L, E, rho, shininess);
-#elif DIFFUSE_MODE == DIFFUSE_ON_EQ24
-    return on_eq24_shininess(N, L, E, rho, shininess);
-#else
-    return on_eq25_shininess(N, L, E, rho, shininess);
-#endif
-#else
-#if DIFFUSE_MODE == DIFFUSE_ON_QUALITATIVE
-    return on_qualitative(N, L, E, rho, sigma);
-#elif DIFFUSE_MODE == DIFFUSE_ON_EQ24
-    return on_eq24(N, L, E, rho, sigma);
-#else
-    return on_eq25(N, L, E, rho, sigma);
-#endif
-#endif
+// The neutral SH linear-band scale.
+float unit_scale(float x) {
+    return 1.0;
 }
 
-// (C1, C2)-type pair of QON / Eq 24 / Eq 25 / FON / EON in the configuration's roughness form.
-vec2 diffuse_coefficients(float sigma, float shininess) {
-#if DIFFUSE_MODE == DIFFUSE_ON_QUALITATIVE
-#if ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
-    return on_qon_coefficients_shininess(shininess);
-#else
-    return on_qon_coefficients(sigma);
-#endif
-#elif DIFFUSE_MODE == DIFFUSE_ON_EQ24 || DIFFUSE_MODE == DIFFUSE_ON_EQ25
-#if ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
-    return on_eq25_coefficients_shininess(shininess);
-#else
-    return on_eq25_coefficients(sigma);
-#endif
-#else
-    return fon_coefficients(diffuse_effective_sigma(sigma, shininess));
-#endif
+// Full ON Eq 26 (K fit, EQ.md sec 4): C1 + s2/(s2+0.09) K(mu) + rho 0.17 s2/(s2+0.13).
+vec3 on_full_albedo(float mu, vec3 rho, float sigma) {
+    mu = clamp(mu, 0.0, 1.0);
+    float s2 = sigma * sigma;
+    float single = 1.0 - 0.5 * s2 / (s2 + 0.33) + s2 / (s2 + 0.09) * on_full_k_fit(mu);
+    return vec3(single) + rho * (0.17 * s2 / (s2 + 0.13));
+}
+
+// Full ON Eq 28 (DERIVED, endpoint-exact): f = C1 + rho 0.17 s2/(s2+0.13), g = s2/(s2+0.09) K(0).
+vec3 on_full_eq28(float x, vec3 rho, float sigma) {
+    x = clamp(x, 0.0, 1.0);
+    float s2 = sigma * sigma;
+    vec3 f = vec3(1.0 - 0.5 * s2 / (s2 + 0.33)) + rho * (0.17 * s2 / (s2 + 0.13));
+    return f + vec3(s2 / (s2 + 0.09) * DIFFUSE_ON_FULL_K0 * (1.0 - x));
+}
+
+// QON Eq 26 closed form (EQ.md sec 4): A + (B/pi) G+(mu).
+vec3 qon_albedo(float mu, float s, vec2 ab) {
+    return vec3(ab.x + ab.y * DIFFUSE_INV_PI * on_albedo_g_plus(clamp(mu, 0.0, 1.0), s));
+}
+
+// QON Eq 28 (DERIVED): f = A, g = B/2.
+vec3 qon_eq28(float x, vec2 ab) {
+    return vec3(ab.x + 0.5 * ab.y * (1.0 - clamp(x, 0.0, 1.0)));
+}
+
+// Printed (unclamped) Eq 24: Eq 26 albedo and Eq 28 scale are both C1' (EQ.md sec 4).
+vec3 eq24_albedo(float mu, vec2 ab) {
+    return vec3(ab.x);
+}
+
+// Eq 25 / FON Eq 26 closed form (EQ.md sec 4/sec 5): C1 + (C2/pi) G_F(mu).
+vec3 fujii_albedo(float mu, float s, vec2 ab) {
+    return vec3(ab.x + ab.y * DIFFUSE_INV_PI * on_albedo_g_fujii(clamp(mu, 0.0, 1.0), s));
+}
+
+// Eq 25 / FON Eq 28 (DERIVED): f = C1, g = C2 c1, c1 = G_F(0)/pi.
+vec3 fujii_eq28(float x, vec2 ab) {
+    return vec3(ab.x + DIFFUSE_C1_FON * ab.y * (1.0 - clamp(x, 0.0, 1.0)));
 }
 
 // EON: rho_ms / rho = rho E_avg / (1 - rho (1 - E_avg)), finite at rho = 0.
@@ -278,63 +275,16 @@ vec3 eon_ms_ratio(vec3 rho, vec2 ab) {
     return rho * e_avg / (vec3(1.0) - rho * (1.0 - e_avg));
 }
 
-// Eq 26 per unit rho (the SH_DIFFUSE_EXACT DC scale): closed forms of EQ.md sec 4/sec 5, the K fit for the full model,
-// the printed (unclamped) Eq 24. s = sin(theta_r) (see on_albedo_g_plus).
-vec3 diffuse_directional_albedo(float mu, float s, vec3 rho, float sigma, float shininess) {
-    mu = clamp(mu, 0.0, 1.0);
-#if DIFFUSE_MODE == DIFFUSE_LAMBERT
-    return vec3(1.0);
-#elif DIFFUSE_MODE == DIFFUSE_ON_FULL
-    float sig = diffuse_effective_sigma(sigma, shininess);
-    float s2 = sig * sig;
-    float single = 1.0 - 0.5 * s2 / (s2 + 0.33) + s2 / (s2 + 0.09) * on_full_k_fit(mu);
-    return vec3(single) + rho * (0.17 * s2 / (s2 + 0.13));
-#else
-    vec2 ab = diffuse_coefficients(sigma, shininess);
-#if DIFFUSE_MODE == DIFFUSE_ON_QUALITATIVE
-    return vec3(ab.x + ab.y * DIFFUSE_INV_PI * on_albedo_g_plus(mu, s));
-#elif DIFFUSE_MODE == DIFFUSE_ON_EQ24
-    return vec3(ab.x);
-#else
-    float e = ab.x + ab.y * DIFFUSE_INV_PI * on_albedo_g_fujii(mu, s);
-#if DIFFUSE_MODE == DIFFUSE_EON
+// EON Eq 26 (EQ.md sec 5): m + (1 - m) E_F(mu), m = rho_ms/rho.
+vec3 eon_albedo(float mu, float s, vec3 rho, vec2 ab) {
     vec3 m = eon_ms_ratio(rho, ab);
-    return m + (vec3(1.0) - m) * e;
-#else
-    return vec3(e);
-#endif
-#endif
-#endif
+    return m + (vec3(1.0) - m) * fujii_albedo(mu, s, ab);
 }
 
-// Eq 28 (SOURCED-PARTIAL; f, g DERIVED, endpoint-exact): DC scale f + g (1 - N.E), per unit rho.
-// QON: A, B/2; Eq 25: C1', C2 c1; Eq 24: C1', 0; FON: A_F, B_F c1; EON: m + (1-m) A_F, (1-m) B_F c1 with
-// m = rho_ms/rho; full ON: C1 + rho 0.17 s2/(s2+0.13), s2/(s2+0.09) K(0).
-vec3 diffuse_eq28_scale(float x, vec3 rho, float sigma, float shininess) {
-    x = clamp(x, 0.0, 1.0);
-#if DIFFUSE_MODE == DIFFUSE_LAMBERT
-    return vec3(1.0);
-#elif DIFFUSE_MODE == DIFFUSE_ON_FULL
-    float sig = diffuse_effective_sigma(sigma, shininess);
-    float s2 = sig * sig;
-    vec3 f = vec3(1.0 - 0.5 * s2 / (s2 + 0.33)) + rho * (0.17 * s2 / (s2 + 0.13));
-    return f + vec3(s2 / (s2 + 0.09) * DIFFUSE_ON_FULL_K0 * (1.0 - x));
-#else
-    vec2 ab = diffuse_coefficients(sigma, shininess);
-#if DIFFUSE_MODE == DIFFUSE_ON_QUALITATIVE
-    float g = 0.5 * ab.y;
-#elif DIFFUSE_MODE == DIFFUSE_ON_EQ24
-    float g = 0.0;
-#else
-    float g = DIFFUSE_C1_FON * ab.y;
-#endif
-#if DIFFUSE_MODE == DIFFUSE_EON
+// EON Eq 28 (DERIVED): m + (1-m) A_F, (1-m) B_F c1.
+vec3 eon_eq28(float x, vec3 rho, vec2 ab) {
     vec3 m = eon_ms_ratio(rho, ab);
-    return m + (vec3(1.0) - m) * ab.x + (vec3(1.0) - m) * g * (1.0 - x);
-#else
-    return vec3(ab.x + g * (1.0 - x));
-#endif
-#endif
+    return m + (vec3(1.0) - m) * ab.x + (vec3(1.0) - m) * (DIFFUSE_C1_FON * ab.y) * (1.0 - clamp(x, 0.0, 1.0));
 }
 
 // Eq 29 (SOURCED-PARTIAL; S DERIVED, EQ.md sec 4): S = 1 - 0.3 sigma (1 + x), sigma and x clamped to [0, 1];
@@ -344,26 +294,31 @@ float diffuse_eq29_scale(float sigma, float x, bool half_strength) {
     return half_strength ? 0.5 * (1.0 + s) : s;
 }
 
-// Multiplier of the SH DC (L00) band by SH_DIFFUSE_MODE; x = N.E, s = sin(theta_r).
+// -- dispatch: each is the macro the configuration's defines name (lookdev/models.py), never an #if ladder --
+
+// The configuration's diffuse model: Lr = f_r N.L per unit irradiance.
+vec3 diffuse_radiance(vec3 N, vec3 L, vec3 E, vec3 rho, float sigma, float shininess) {
+    return DIFFUSE_RADIANCE(N, L, E, rho, sigma, shininess);
+}
+
+// Eq 26 per unit rho (the SH_DIFFUSE_EXACT DC scale). s = sin(theta_r) (see on_albedo_g_plus).
+vec3 diffuse_directional_albedo(float mu, float s, vec3 rho, float sigma, float shininess) {
+    return DIFFUSE_ALBEDO(clamp(mu, 0.0, 1.0), s, rho, sigma, shininess);
+}
+
+// Eq 28 (SOURCED-PARTIAL; f, g DERIVED, endpoint-exact): DC scale f + g (1 - N.E), per unit rho.
+vec3 diffuse_eq28_scale(float x, vec3 rho, float sigma, float shininess) {
+    return DIFFUSE_EQ28(x, rho, sigma, shininess);
+}
+
+// Multiplier of the SH DC (L00) band by the configuration's sh_diffuse; x = N.E, s = sin(theta_r).
 vec3 diffuse_sh_dc_scale(float x, float s, vec3 rho, float sigma, float shininess) {
-#if DIFFUSE_MODE == DIFFUSE_LAMBERT || SH_DIFFUSE_MODE == SH_DIFFUSE_NONE
-    return vec3(1.0);
-#elif SH_DIFFUSE_MODE == SH_DIFFUSE_EXACT
-    return diffuse_directional_albedo(x, s, rho, sigma, shininess);
-#else
-    return diffuse_eq28_scale(x, rho, sigma, shininess);
-#endif
+    return SH_DIFFUSE_DC(x, s, rho, sigma, shininess);
 }
 
 // Multiplier of the SH linear (l = 1) band: Eq 29's S in EQ28_29 / EQ28_29_HALF, else 1.
 float diffuse_sh_linear_scale(float x, float sigma, float shininess) {
-#if DIFFUSE_MODE != DIFFUSE_LAMBERT && SH_DIFFUSE_MODE == SH_DIFFUSE_EQ28_29
-    return diffuse_eq29_scale(diffuse_effective_sigma(sigma, shininess), x, false);
-#elif DIFFUSE_MODE != DIFFUSE_LAMBERT && SH_DIFFUSE_MODE == SH_DIFFUSE_EQ28_29_HALF
-    return diffuse_eq29_scale(diffuse_effective_sigma(sigma, shininess), x, true);
-#else
-    return 1.0;
-#endif
+    return SH_DIFFUSE_LINEAR(x, sigma, shininess);
 }
 
 #if HAS_ENV

@@ -1,0 +1,186 @@
+"""Every structural choice and every model, declared once (machinery: lookdev/registry.py; how to add a model:
+docs/registry.md). `lookdev.config.ShaderConfig` is built from `ALL_CHOICES`, in this order (the cache-key order).
+
+Diffuse models fill the `diffuse` choice. Each declares, per operation, the GLSL call that computes it; the same
+call is evaluated with the numpy twins (same function names and arguments):
+
+    radiance(N, L, E, rho, sigma, shininess)  Lr = f_r N.L per unit irradiance (shaders/material/diffuse.glsl)
+    albedo(mu, s, rho, sigma, shininess)      Eq 26 directional albedo per unit rho, the SH_DIFFUSE_EXACT DC scale
+    eq28(x, rho, sigma, shininess)            Eq 28's linear DC scale f + g (1 - x), x = N.E
+
+`sigma` and `shininess` are the material's roughness pair (lookdev/shading/model.py); a model reads the one its
+`roughness_source` form names: the printed shininess forms of Eq 23-25, or sigma (`ROUGHNESS_SIGMA`, Eq 21 from
+the shininess when roughness comes from it). `sh_diffuse` (how SH lighting adapts to the model, Eq 28-29) selects
+its DC and linear-band scales the same way, from the chosen model's operations.
+"""
+
+from __future__ import annotations
+
+from .registry import Choice, Variant
+
+MAX_LIGHTS = 8
+
+
+_OREN_NAYAR = "the diffuse model is an Oren-Nayar variant"
+_LAYERED = "the configuration is layered (layered=true)"
+
+
+def _is_oren_nayar(cfg) -> bool:
+    return cfg.diffuse != "lambert"
+
+
+def _layered(cfg) -> bool:
+    return cfg.layered
+
+
+def _lambert_at_zero_sigma(cfg, params) -> str | None:
+    """Every Oren-Nayar variant is exactly Lambert at sigma = 0 (equations.md section 3)."""
+    if cfg.roughness_source == "sigma" and params.get("sigma", 1.0) == 0.0:
+        return "lambert"
+    return None
+
+
+def _no_absorption(cfg, params) -> str | None:
+    """Zero coat absorption makes either law the identity (Eq 2, Eq 3)."""
+    return "none" if tuple(params.get("coat_absorption", (1, 1, 1))) == (0.0, 0.0, 0.0) else None
+
+
+# -- diffuse models ---------------------------------------------------------------------------------------------
+_SIGMA = "ROUGHNESS_SIGMA(sigma, shininess)"
+
+
+def _printed(radiance: str, coefficients: str) -> dict:
+    """Forms of a model with printed shininess constants (Eq 23-25): `<fn>` / `<fn>_shininess`."""
+    return {"sigma": {"fn": radiance, "r": "sigma", "ab": f"{coefficients}(sigma)"},
+            "shininess": {"fn": f"{radiance}_shininess", "r": "shininess",
+                          "ab": f"{coefficients}_shininess(shininess)"}}
+
+
+def _oren_nayar(name, doc, cite, ops, forms=None) -> Variant:
+    return Variant(name, doc, cite, ops=ops, form_by="roughness_source" if forms else None, forms=forms or {},
+                   compiles_to=_lambert_at_zero_sigma)
+
+
+DIFFUSE_MODELS = (
+    Variant("lambert", "Lambert", "equations.md section 1, Eq 8 integrand",
+            ops={"radiance": "lambert(N, L, E, rho)", "albedo": "unit_albedo(mu, rho)",
+                 "eq28": "unit_albedo(x, rho)"}),
+    _oren_nayar("on_full", "full Oren-Nayar (reference)", "Oren & Nayar 1994 Eq 27 + inter-reflection",
+                {"radiance": f"on_full(N, L, E, rho, {_SIGMA})", "albedo": f"on_full_albedo(mu, rho, {_SIGMA})",
+                 "eq28": f"on_full_eq28(x, rho, {_SIGMA})"}),
+    _oren_nayar("on_qualitative", "qualitative Oren-Nayar", "Gotanda 2012 Eq 10 / Eq 20 (Eq 23 from shininess)",
+                {"radiance": "{fn}(N, L, E, rho, {r})", "albedo": "qon_albedo(mu, s, {ab})",
+                 "eq28": "qon_eq28(x, {ab})"}, _printed("on_qualitative", "on_qon_coefficients")),
+    _oren_nayar("on_eq24", "Gotanda's Eq 24", "Gotanda 2012 Eq 24",
+                {"radiance": "{fn}(N, L, E, rho, {r})", "albedo": "eq24_albedo(mu, {ab})",
+                 "eq28": "eq24_albedo(x, {ab})"}, _printed("on_eq24", "on_eq25_coefficients")),
+    _oren_nayar("on_eq25", "Gotanda's improved Oren-Nayar, Eq 25", "Gotanda 2012 Eq 25",
+                {"radiance": "{fn}(N, L, E, rho, {r})", "albedo": "fujii_albedo(mu, s, {ab})",
+                 "eq28": "fujii_eq28(x, {ab})"}, _printed("on_eq25", "on_eq25_coefficients")),
+    _oren_nayar("fon", "Fujii's improved Oren-Nayar (FON)", "equations.md section 5 (Fujii)",
+                {"radiance": f"fon(N, L, E, rho, {_SIGMA})",
+                 "albedo": f"fujii_albedo(mu, s, fon_coefficients({_SIGMA}))",
+                 "eq28": f"fujii_eq28(x, fon_coefficients({_SIGMA}))"}),
+    _oren_nayar("eon", "energy-preserving Oren-Nayar (EON, OpenPBR)", "Portsmouth, Kutz, Hill 2025",
+                {"radiance": f"eon(N, L, E, rho, {_SIGMA})",
+                 "albedo": f"eon_albedo(mu, s, rho, fon_coefficients({_SIGMA}))",
+                 "eq28": f"eon_eq28(x, rho, fon_coefficients({_SIGMA}))"}),
+)
+_DIFFUSE_SOURCES = dict(glsl_sources=("material/diffuse.glsl",),
+                        twin_modules=("lookdev.shading.diffuse", "lookdev.shading.diffuse_ibl"))
+
+DIFFUSE = Choice(
+    "diffuse", "enum", "lambert", "diffuse model: Lambert or an Oren-Nayar variant", "DIFFUSE",
+    values=DIFFUSE_MODELS,
+    ops={"radiance": ("N", "L", "E", "rho", "sigma", "shininess"),
+         "albedo": ("mu", "s", "rho", "sigma", "shininess"),
+         "eq28": ("x", "rho", "sigma", "shininess")},
+    **_DIFFUSE_SOURCES)
+
+ROUGHNESS_SOURCE = Choice(
+    "roughness_source", "enum", "sigma", "Oren-Nayar roughness from sigma or from the Blinn-Phong shininess (Eq 21)",
+    "ROUGHNESS_FROM",
+    values=(Variant("sigma", "sigma itself", params=("sigma",), ops={"sigma": "sigma"}),
+            Variant("shininess", "sigma = sqrt(2/s)", "Gotanda 2012 Eq 21", params=("shininess",),
+                    ops={"sigma": "diffuse_sigma_from_shininess(shininess)"})),
+    applies=_is_oren_nayar, when=_OREN_NAYAR, ops={"sigma": ("sigma", "shininess")}, macro="ROUGHNESS",
+    **_DIFFUSE_SOURCES)
+
+NORMALIZATION = Choice(
+    "normalization", "enum", "exact", "Blinn-Phong normalisation: exact or the linear fit", "NORMALIZATION",
+    values=(Variant("exact", "K(s) = (s+2)/(4 pi (2 - 2^(-s/2)))", "Gotanda 2010, Eq 1"),
+            Variant("linear", "0.0397436 s + 0.0856832", "Gotanda 2010/2012, Eq 1")))
+
+LAYERED = Choice(
+    "layered", "bool", False, "dual-layer coat over the single-layer material (Gotanda 2012 section 2)", "LAYERED",
+    reads=lambda on, cfg: ("coat_ior", "base_ior", "coat_shininess") if on else ())
+
+ABSORPTION = Choice(
+    "absorption", "enum", "exact", "absorption law of the coat (Eq 2 exact, Eq 3 linear, or none)", "ABSORPTION",
+    values=(Variant("none", "no absorption"),
+            Variant("exact", "Eq 2", "Gotanda 2012 Eq 2", params=("coat_absorption",), compiles_to=_no_absorption),
+            Variant("linear", "Eq 3", "Gotanda 2012 Eq 3", params=("coat_absorption",), compiles_to=_no_absorption)),
+    applies=_layered, when=_LAYERED)
+
+BOTTOM_FRESNEL = Choice(
+    "bottom_fresnel", "enum", "exact", "Fresnel at the bottom interface (Eq 4-5 exact, or constant)", "BOTTOM_FRESNEL",
+    values=(Variant("exact", "Eq 4", "Gotanda 2012 Eq 4"), Variant("constant", "Eq 5", "Gotanda 2012 Eq 5")),
+    applies=_layered, when=_LAYERED)
+
+LAYER_SOLO = Choice(
+    "layer_solo", "enum", "both", "show both layers, or the top or bottom layer alone", "LAYER",
+    values=(Variant("both", "both layers"), Variant("top", "the coat alone"), Variant("bottom", "the bottom alone")),
+    applies=_layered, when=_LAYERED)
+
+SH_BANDS = Choice(
+    "sh_bands", "int", 3, "spherical-harmonic bands of the diffuse environment lighting", "SH_BANDS", lo=2, hi=5,
+    extra_defines=lambda bands: {"SH_COEFFS": str(bands * bands)})
+
+SH_DIFFUSE = Choice(
+    "sh_diffuse", "enum", "none", "SH diffuse irradiance for Oren-Nayar (Eq 28 / 28+29 / ...)", "SH_DIFFUSE",
+    values=(
+        Variant("none", "Lambert's irradiance", ops={"dc": "unit_albedo(x, rho)", "linear": "unit_scale(x)"}),
+        Variant("eq28", "DC band scaled by Eq 28", "Gotanda 2012 Eq 28",
+                ops={"dc": "DIFFUSE_EQ28(x, rho, sigma, shininess)", "linear": "unit_scale(x)"}),
+        Variant("eq28_29", "Eq 28 and the linear band scaled by Eq 29", "Gotanda 2012 Eq 28-29",
+                ops={"dc": "DIFFUSE_EQ28(x, rho, sigma, shininess)",
+                     "linear": f"diffuse_eq29_scale({_SIGMA}, x, false)"}),
+        Variant("eq28_29_half", "Eq 28 and half-strength Eq 29", "Gotanda 2012 Eq 28-29, Figure 10",
+                ops={"dc": "DIFFUSE_EQ28(x, rho, sigma, shininess)",
+                     "linear": f"diffuse_eq29_scale({_SIGMA}, x, true)"}),
+        Variant("exact", "DC band scaled by the exact Eq 26 albedo", "Gotanda 2012 Eq 26",
+                ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)"}),
+    ),
+    applies=_is_oren_nayar, when=_OREN_NAYAR, ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess")},
+    **_DIFFUSE_SOURCES)
+
+LAYERED_IBL = Choice(
+    "layered_ibl", "enum", "exponential", "image-based lighting through the coat", "LAYERED_IBL",
+    values=(Variant("linear", "Eq 6-9 as printed", "Gotanda 2012 Eq 6-9"),
+            Variant("exponential", "the exponential forms", "equations.md section 2")),
+    applies=_layered, when=_LAYERED)
+
+DEBUG_VIEW = Choice(
+    "debug_view", "enum", "none", "debug views: normal, N.E, diffuse only, specular only", "DEBUG",
+    values=tuple(Variant(n, d) for n, d in (("none", "the shaded image"), ("normal", "the normal"),
+                                              ("n_dot_e", "N.E"), ("diffuse", "the diffuse part alone"),
+                                              ("specular", "the specular part alone"))))
+
+# scene features: derived by ShaderConfig.specialise from what the scene holds
+HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",
+                 "HAS_ENV", derived=True,
+                 reads=lambda on, cfg: ("env_rotation", "env_intensity", "background_blur") if on else ())
+LIGHT_COUNT = Choice("light_count", "int", 1, "directional lights in the scene", "LIGHT_COUNT", lo=0, hi=MAX_LIGHTS,
+                     derived=True,
+                     reads=lambda n, cfg: ("light_intensity", "light_color") if n else ())
+HAS_SPECULAR = Choice(
+    "has_specular", "bool", True, "the single-layer or bottom specular term exists", "HAS_SPECULAR", derived=True,
+    reads=lambda on, cfg: (("shininess", "specular_scale") + (() if cfg.layered else ("f0",))) if on else (),
+    # specular_scale = 0 is the only exact no-op: with Schlick, F0 = 0 still reflects at grazing angles
+    specialise=lambda cfg, p: cfg.has_specular and (cfg.layered or p.get("specular_scale", 1.0) != 0.0))
+
+ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
+               SH_DIFFUSE, LAYERED_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR)
+BY_NAME = {c.name: c for c in ALL_CHOICES}
+# parameters every program reads, whatever its choices
+ALWAYS_READ = ("base_color", "exposure")
