@@ -56,7 +56,8 @@ class _ConfigMethods:
         cfg = self.canonical()
         names = list(ALWAYS_READ)
         for choice in ALL_CHOICES:
-            names += choice.params_read(cfg)
+            if choice.applies(cfg):
+                names += choice.params_read(cfg)
         return tuple(dict.fromkeys(names))
 
     def defines(self) -> dict[str, str]:
@@ -173,16 +174,22 @@ def _macros(cfg: ShaderConfig) -> dict:
 _TWINS = tuple(dict.fromkeys(m for c in ALL_CHOICES for m in c.twin_modules))
 
 
-def twin_call(cfg: ShaderConfig, choice: str, op: str, **args):
+def twin_call(cfg: ShaderConfig, choice: str, op: str, scope: dict | None = None, **args):
     """The numpy twin of the GLSL dispatch macro `<CHOICE>_<OP>(...)`: the chosen variant's call template of
     operation `op`, evaluated with the twin modules (lookdev.registry.evaluate). `args` are the macro's parameters
-    by name."""
+    by name; `scope` the uniform values (`u_<param>`) and caller-supplied functions the template may use."""
+    cfg = cfg.canonical()
     macros = _macros(cfg)
     name = f"{CHOICE_DECLS[choice].macro_prefix}_{op.upper()}"
     params, _ = macros[name]
     if set(args) != set(params):
         raise LookdevError(f"{name} takes ({', '.join(params)}), got ({', '.join(args)})")
-    return evaluate(f"{name}({', '.join(params)})", args, twin_namespace(_TWINS), macros)
+    return evaluate(f"{name}({', '.join(params)})", args, twin_namespace(_TWINS), macros, cfg, scope)
+
+
+def tables() -> dict[str, str]:
+    """Every pre-integrated table a value declares: sampler uniform -> "module:function" (lookdev.models)."""
+    return {name: builder for c in ALL_CHOICES for v in c.values for name, builder in v.tables.items()}
 
 
 def used_param_decls(cfg: ShaderConfig):

@@ -166,6 +166,34 @@ DEBUG_VIEW = Choice(
                                               ("n_dot_e", "N.E"), ("diffuse", "the diffuse part alone"),
                                               ("specular", "the specular part alone"))))
 
+# -- specular lobes ---------------------------------------------------------------------------------------------
+# The single-layer specular (Eq 1's k-weighted lobe) and its image-based lighting, per operation:
+#   radiance(N, L, E, f0)   f_spec N.L per unit irradiance of one directional light
+#   ambient(NE, f0)         the lobe pre-integrated under constant radiance (the AmbientBRDF of Gotanda 2010)
+#   env(R)                  the prefiltered environment along the reflection vector R for this lobe
+# (radiance from the environment: ambient x env, the split of Gotanda 2010 / equations.md section 1). Templates read
+# the lobe's parameters as uniforms `u_<param>`; `env_specular` is the environment lookup the caller supplies.
+_LOBE_SOURCES = dict(glsl_sources=("material/specular.glsl", "material/ambient_brdf.glsl"),
+                     twin_modules=("lookdev.shading.specular", "lookdev.shading.ambient_brdf"),
+                     supplied=("env_specular",))
+SPECULAR_LOBES = (
+    Variant("blinn_phong", "physically based Blinn-Phong (the paper's)", "Gotanda 2010, Eq 1", params=("shininess",),
+            ops={"radiance": "specular_radiance(N, L, E, f0, u_shininess)",
+                 "ambient": "ambient_specular(NE, u_shininess, f0)",
+                 "env": "env_specular(R, u_shininess)"},
+            tables={"t_ambient_brdf": "lookdev.shading.ambient_brdf:table"}),
+)
+
+
+def _single_specular(cfg) -> bool:
+    return cfg.has_specular and not cfg.layered
+
+
+SPECULAR = Choice(
+    "specular", "enum", "blinn_phong", "specular lobe of the single-layer material", "SPECULAR", values=SPECULAR_LOBES,
+    applies=_single_specular, when="the material is single-layer with a specular term",
+    ops={"radiance": ("N", "L", "E", "f0"), "ambient": ("NE", "f0"), "env": ("R",)}, macro="LOBE", **_LOBE_SOURCES)
+
 # scene features: derived by ShaderConfig.specialise from what the scene holds
 HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",
                  "HAS_ENV", derived=True,
@@ -180,7 +208,7 @@ HAS_SPECULAR = Choice(
     specialise=lambda cfg, p: cfg.has_specular and (cfg.layered or p.get("specular_scale", 1.0) != 0.0))
 
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR)
+               SH_DIFFUSE, LAYERED_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR, SPECULAR)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 # parameters every program reads, whatever its choices
 ALWAYS_READ = ("base_color", "exposure")

@@ -65,6 +65,11 @@ class Variant:
     ops:        operation -> call template (see the module docstring). `{key}` fields are filled from
                 `forms[value of the choice named by form_by]`, for models whose functions depend on another choice.
     compiles_to: (cfg, params) -> the value this one is an exact no-op of at these parameter values, or None.
+    tables:     sampler uniform -> "module:function" building the float32 (rows, cols, channels) table it reads
+                (a pre-integrated term); the renderer binds every declared table a program samples.
+
+    A template may read the uniform `u_<param>` of a parameter the variant declares in `params`; the numpy
+    evaluation is given the same names (`lookdev.shading.model` passes the parameter values).
     """
 
     name: str
@@ -75,6 +80,7 @@ class Variant:
     form_by: str | None = None
     forms: Mapping[str, Mapping[str, str]] = field(default_factory=dict)
     compiles_to: Callable[[Any, Mapping[str, Any]], str | None] | None = None
+    tables: Mapping[str, str] = field(default_factory=dict)
 
     def templates(self, cfg) -> dict[str, str]:
         """The operation templates with their form fields filled for `cfg`."""
@@ -99,6 +105,8 @@ class Choice:
     ops:       for a choice whose variants are models: operation -> the macro's parameter names; the macro is
                `<macro or glsl>_<OP>`.
     sources:   GLSL files (under shaders/) and numpy twin modules that define the variants' functions.
+    supplied:  functions the templates call that the caller provides (the environment lookup in numpy; a test of
+               the operations on their own skips the operations that call them).
     reads:     (value, cfg) -> parameters a bool/int choice reads (enum choices use Variant.params).
     specialise: (cfg, params) -> the value these parameter values make it (bool/int choices).
     """
@@ -121,6 +129,7 @@ class Choice:
     specialise: Callable[[Any, Mapping[str, Any]], Any] | None = None
     extra_defines: Callable[[Any], Mapping[str, str]] | None = None
     macro: str = ""
+    supplied: tuple[str, ...] = ()
 
     @property
     def macro_prefix(self) -> str:
@@ -245,17 +254,26 @@ def split_macros(macros: Mapping[str, str]) -> dict[str, tuple[tuple[str, ...], 
     return out
 
 
+def reads_config(function: Callable) -> Callable:
+    """Mark a numpy twin that takes the configuration first: its GLSL twin reads another choice's define (the
+    Blinn-Phong normalisation, say), so the template does not pass it and the evaluation does."""
+    function.reads_config = True
+    return function
+
+
 def evaluate(template: str, args: Mapping[str, Any], namespace: Mapping[str, Any],
-             macros: Mapping[str, tuple[tuple[str, ...], str]]) -> Any:
-    """Evaluate a call template with numpy twins: names are arguments, macros (expanded with their own
-    arguments) or functions of `namespace`; nothing else (no attribute, operator or literal but true/false)."""
+             macros: Mapping[str, tuple[tuple[str, ...], str]], cfg: Any = None,
+             globals_: Mapping[str, Any] | None = None) -> Any:
+    """Evaluate a call template with numpy twins: names are arguments, `globals_` (uniform values `u_<param>`,
+    functions the caller supplies such as the environment lookup), macros (expanded with their own arguments)
+    or functions of `namespace`; nothing else (no attribute, operator or literal but true/false)."""
+    outer = globals_ or {}
 
     def value(node: ast.expr, scope: Mapping[str, Any]) -> Any:
         if isinstance(node, ast.Name):
-            if node.id in scope:
-                return scope[node.id]
-            if node.id in _CONSTANTS:
-                return _CONSTANTS[node.id]
+            for table in (scope, outer, _CONSTANTS):
+                if node.id in table:
+                    return table[node.id]
             raise LookdevError(f"call template {template!r}: unknown name '{node.id}'")
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
             actual = [value(a, scope) for a in node.args]
@@ -263,9 +281,14 @@ def evaluate(template: str, args: Mapping[str, Any], namespace: Mapping[str, Any
             if name in macros:
                 params, body = macros[name]
                 return value(_parse(body), dict(zip(params, actual)))
-            if name not in namespace:
-                raise LookdevError(f"call template {template!r}: no numpy twin named '{name}'")
-            return namespace[name](*actual)
+            function = outer.get(name) if callable(outer.get(name)) else None
+            if function is None:
+                if name not in namespace:
+                    raise LookdevError(f"call template {template!r}: no numpy twin named '{name}'")
+                function = namespace[name]
+                if getattr(function, "reads_config", False):
+                    return function(cfg, *actual)
+            return function(*actual)
         raise LookdevError(f"call template {template!r}: only names and calls are allowed")
 
     return value(_parse(template), args)

@@ -11,6 +11,7 @@ prefiltered chain is built the first time a program or the background samples it
 from __future__ import annotations
 
 import contextlib
+import importlib
 import time
 from dataclasses import dataclass, field
 
@@ -18,7 +19,7 @@ import moderngl
 import numpy as np
 
 from .camera import gl_matrix
-from .config import ShaderConfig, used_param_decls
+from .config import ShaderConfig, tables, used_param_decls
 from .gl import headless_context
 from .prefilter import PrefilteredEnvironment
 from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
@@ -28,7 +29,8 @@ from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION = 0, 1, 2, 3, 4
+_UNIT_ENV, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_TABLES = 0, 2, 3, 4, 5
+TABLES = tables()          # the pre-integrated tables the models declare: sampler -> builder
 
 
 class EnvironmentResources:
@@ -116,7 +118,7 @@ class Renderer:
         self.programs = programs if programs is not None else ProgramCache(self.ctx)
         self.mesh: MeshBuffers | None = None
         self.env: EnvironmentResources | None = None
-        self._ambient_brdf = None
+        self._tables: dict[str, moderngl.Texture] = {}
         self._targets: dict[tuple[int, int], tuple] = {}
         self._gbuffer_key = None
         self._fullscreen = {}
@@ -138,16 +140,17 @@ class Renderer:
             self.env.release()
         self.env = EnvironmentResources(self.ctx, self.programs, env) if env is not None else None
 
-    def ambient_brdf_texture(self):
-        if self._ambient_brdf is None:
-            from .shading.ambient_brdf import table
-
-            t = np.ascontiguousarray(table(), np.float32)
-            tex = self.ctx.texture((t.shape[1], t.shape[0]), 2, t.tobytes(), dtype="f4")
+    def table_texture(self, sampler: str):
+        """The texture of a pre-integrated table a model declares (lookdev/models.py `tables`), built on first
+        use: float32, one channel per table component."""
+        if sampler not in self._tables:
+            module, _, function = TABLES[sampler].partition(":")
+            t = np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)
+            tex = self.ctx.texture((t.shape[1], t.shape[0]), t.shape[2], t.tobytes(), dtype="f4")
             tex.repeat_x = tex.repeat_y = False
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            self._ambient_brdf = tex
-        return self._ambient_brdf
+            self._tables[sampler] = tex
+        return self._tables[sampler]
 
     def hdr_target(self, size: tuple[int, int]):
         """(colour, HDR framebuffer, depth) of `size`; the G-buffer shares the depth buffer (`gbuffer`)."""
@@ -327,9 +330,10 @@ class Renderer:
             _write_array(program, "u_light_weight", [float(l.weight) for l in scene.lights])
         if cfg.has_env:
             self._bind_environment(program, cfg.sh_bands, values)
-            if "t_ambient_brdf" in program:
-                self.ambient_brdf_texture().use(_UNIT_BRDF)
-                program["t_ambient_brdf"].value = _UNIT_BRDF
+            for unit, sampler in enumerate(TABLES, start=_UNIT_TABLES):
+                if sampler in program:
+                    self.table_texture(sampler).use(unit)
+                    program[sampler].value = unit
         self._draw_far_plane(program, ">")       # only where the geometry pass stored a nearer depth
 
     def _draw_far_plane(self, program, depth_func: str) -> None:

@@ -45,7 +45,7 @@ def test_scene_without_environment_does_no_environment_work(gl_ctx):
     r.render_hdr(scene, SIZE)
     cfg = r.frame_config(scene.shader_config(), scene)
     assert not cfg.has_env and "env_rotation" not in cfg.used_params()
-    assert r._ambient_brdf is None          # the AmbientBRDF table was never built or uploaded
+    assert r._tables == {}                  # no pre-integrated table (AmbientBRDF) was built or uploaded
 
 
 def test_environment_work_is_done_once(gl_ctx):

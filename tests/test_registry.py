@@ -57,7 +57,7 @@ def test_every_called_function_exists_in_glsl_and_numpy(case):
     glsl = "\n".join((SHADER_DIR / name).read_text() for name in choice.glsl_sources)
     twins = twin_namespace(choice.twin_modules)
     for op, template in variant.templates(cfg).items():
-        for name in called_names(template) - _macro_names():
+        for name in called_names(template) - _macro_names() - set(choice.supplied):
             assert re.search(_DEFINITION.format(name), glsl), f"{variant.name}.{op}: no GLSL function {name}"
             assert name in twins, f"{variant.name}.{op}: no numpy twin {name} in {choice.twin_modules}"
 
@@ -92,10 +92,11 @@ def _inputs(params: tuple[str, ...]) -> dict[str, np.ndarray]:
     dirs = direction_grid(6, 8)
     n = len(dirs)
     rng = np.random.default_rng(11)
-    base = {"N": np.tile([0.0, 0.0, 1.0], (n, 1)), "L": dirs[:, 0], "E": dirs[:, 1],
-            "rho": rng.uniform(0.0, 1.0, (n, 3))}
+    colours = np.concatenate([[[0.0] * 3, [1.0] * 3, [0.04] * 3], rng.uniform(0.0, 1.0, (n - 3, 3))])
+    base = {"N": np.tile([0.0, 0.0, 1.0], (n, 1)), "L": dirs[:, 0], "E": dirs[:, 1], "R": dirs[:, 1],
+            "rho": rng.uniform(0.0, 1.0, (n, 3)), "f0": colours}
     mu = np.concatenate([[0.0, 1e-6, 1e-3, 1.0], rng.uniform(0.0, 1.0, n - 4)])
-    base.update(mu=mu, x=mu)
+    base.update(mu=mu, x=mu, NE=np.maximum(mu, 1e-4))
     swept = [p for p in params if p in PARAMS and PARAMS[p].kind == "float"]
     grids = np.meshgrid(*[_stress_values(p) for p in swept], indexing="ij")
     combos = np.stack([g.ravel() for g in grids], axis=-1) if swept else np.zeros((1, 0))
@@ -119,23 +120,62 @@ def _rel_error(gpu, ref):
     return (np.abs(gpu - ref) / np.maximum(np.abs(ref), floor)).max()
 
 
+def _uniform_sets(variant) -> list[dict]:
+    """Values of the uniforms a variant's templates read (`u_<param>`): each stress value of each parameter."""
+    sets = [{}]
+    for name in variant.params:
+        if PARAMS[name].kind == "float":
+            sets = [dict(s, **{name: float(v)}) for s in sets for v in _stress_values(name)]
+    return sets
+
+
+@pytest.fixture(scope="module")
+def table_textures(gl_ctx):
+    """Every declared pre-integrated table as a texture, bound at a unit below the inputs' (lookdev.gpu_eval)."""
+    import importlib
+
+    from lookdev.config import tables
+
+    out = {}
+    for unit, (sampler, builder) in enumerate(tables().items(), start=4):
+        module, _, function = builder.partition(":")
+        t = np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)
+        tex = gl_ctx.texture((t.shape[1], t.shape[0]), t.shape[2], t.tobytes(), dtype="f4")
+        tex.use(unit)
+        out[sampler] = (unit, tex)
+    yield out
+    for _, tex in out.values():
+        tex.release()
+
+
 @pytest.mark.gpu
 @pytest.mark.parametrize("case", CASES, ids=_id)
-def test_gpu_matches_numpy_for_every_operation(case, gl_ctx):
+def test_gpu_matches_numpy_for_every_operation(case, gl_ctx, table_textures):
     from lookdev.gpu_eval import eval_glsl
+    from lookdev.shaderlib import uniform_declarations
 
     choice, variant, cfg = case
+    prelude = uniform_declarations([PARAMS[name] for name in variant.params])
+    for unit, tex in table_textures.values():
+        tex.use(unit)
+    samplers = {name: unit for name, (unit, _) in table_textures.items()}
+    templates = variant.templates(cfg)
     for op, params in choice.ops.items():
+        if called_names(templates[op]) & set(choice.supplied):
+            continue                      # reads what the caller supplies (the environment): tested with it
         inputs = _inputs(params)
-        macro = f"{choice.macro_prefix}_{op.upper()}"
-        expr = f"{macro}({', '.join(params)})"
-        ref = np.asarray(twin_call(cfg, choice.name, op, **inputs), np.float64)
-        width = 1 if ref.ndim == 1 else ref.shape[-1]
-        gpu = eval_glsl(list(choice.glsl_sources), expr, inputs, cfg.defines(), out_components=width, ctx=gl_ctx)
-        gpu = gpu[:, 0] if width == 1 else gpu
-        ref = np.broadcast_to(ref, gpu.shape)
-        assert np.all(np.isfinite(gpu)) and np.all(np.isfinite(ref)), (op, expr)
-        assert _rel_error(gpu, ref) <= 1e-4, (op, expr, _rel_error(gpu, ref))
+        expr = f"{choice.macro_prefix}_{op.upper()}({', '.join(params)})"
+        for values in _uniform_sets(variant):
+            scope = {f"u_{k}": np.float32(v).astype(np.float64) for k, v in values.items()}
+            ref = np.asarray(twin_call(cfg, choice.name, op, scope, **inputs), np.float64)
+            width = 1 if ref.ndim == 1 else ref.shape[-1]
+            uniforms = {**{f"u_{k}": v for k, v in values.items()}, **samplers}
+            gpu = eval_glsl(list(choice.glsl_sources), expr, inputs, cfg.defines(), out_components=width,
+                            prelude=prelude, uniforms=uniforms, ctx=gl_ctx)
+            gpu = gpu[:, 0] if width == 1 else gpu
+            ref = np.broadcast_to(ref, gpu.shape)
+            assert np.all(np.isfinite(gpu)) and np.all(np.isfinite(ref)), (op, expr, values)
+            assert _rel_error(gpu, ref) <= 1e-4, (op, expr, values, _rel_error(gpu, ref))
 
 
 # -- typed choices ----------------------------------------------------------------------------------------------------

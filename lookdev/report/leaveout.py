@@ -172,7 +172,7 @@ def cpu_checks(env: str, ctx=None, frames: int = 3, size=(64, 36)) -> dict:
         out = {"environment_loaded": res is not None,
                "sh_projections": res.sh_projections if res is not None else 0,
                "prefiltered": bool(res is not None and res.is_prefiltered),
-               "ambient_brdf_texture": r._ambient_brdf is not None}
+               "ambient_brdf_texture": "t_ambient_brdf" in r._tables}
         if res is not None:
             res.release()
         return out

@@ -35,6 +35,8 @@ import functools
 
 import numpy as np
 
+from ..registry import reads_config
+
 from .specular import EPS, bp_norm, bp_norm_exact
 
 S_MAX = 1.0e5
@@ -153,6 +155,7 @@ def norm_ratio(cfg, s):
     return bp_norm(cfg, s) / bp_norm_exact(s)
 
 
+@reads_config
 def ambient_specular(cfg, NE, s, f0) -> np.ndarray:
     """Gotanda 2010 AmbientBRDF R(N.E, s, F0) = (F0 A + B) K(s)/K_exact(s), N.E clamped to [EPS, 1] (the Eq 1
     back-facing policy). NE (n,), s scalar or (n,), f0 (3,) or (n, 3) -> (n, 3)."""

@@ -32,13 +32,15 @@ from typing import Callable
 
 import numpy as np
 
+from ..config import twin_call
 from ..errors import LookdevError
+from ..models import BY_NAME as CHOICE_DECLS
 from . import diffuse as diffuse_models
 from . import diffuse_ibl
-from .ambient_brdf import S_MAX, ambient_specular
+from .ambient_brdf import S_MAX
 from .layered import combine_layers, layered_direct_terms, layered_ibl_terms
 from .params import BY_NAME as PARAMS
-from .specular import EPS, dot, safe_normalize, specular_radiance
+from .specular import EPS, dot, safe_normalize
 
 
 def param(cfg, p: dict, name: str) -> np.ndarray:
@@ -88,6 +90,18 @@ def _specular_params(cfg, p: dict) -> tuple[np.ndarray, np.ndarray]:
     return param(cfg, p, "specular_scale"), param(cfg, p, "shininess")
 
 
+def _lobe_scope(cfg, p: dict, shape: tuple | None = None, env_specular: Callable | None = None) -> dict:
+    """What the specular lobe's templates read besides their arguments (lookdev/models.py): the uniforms
+    `u_<param>` of its parameters (broadcast to `shape`) and the environment lookup env_specular(R, s)."""
+    lobe = CHOICE_DECLS["specular"].variant(cfg.canonical().specular)
+    scope = {f"u_{name}": param(cfg, p, name) for name in lobe.params}
+    if shape is not None:
+        scope = {k: np.broadcast_to(v, shape) for k, v in scope.items()}
+    if env_specular is not None:
+        scope["env_specular"] = env_specular
+    return scope
+
+
 def _single_layer(cfg, p: dict, k, diffuse: np.ndarray, specular: Callable) -> tuple[np.ndarray, np.ndarray]:
     """Eq 1 single layer (Gotanda 2010): ((1 - k F0) diffuse, k specular(F0)); without a specular term the diffuse
     alone. `specular(f0)` gives the direct lobe or its image-based counterpart."""
@@ -113,7 +127,8 @@ def direct(cfg, p: dict, N, L, E) -> np.ndarray:
         diffuse_part, specular_part = combine_layers(cfg, *terms)
     else:
         diffuse_part, specular_part = _single_layer(
-            cfg, p, k, diffuse, lambda f0: specular_radiance(cfg, N, L, E, f0, s))
+            cfg, p, k, diffuse, lambda f0: twin_call(cfg, "specular", "radiance", _lobe_scope(cfg, p), N=N, L=L, E=E,
+                                                     f0=f0))
     out = _view(cfg, diffuse_part, specular_part)
     return np.where((dot(N, L) > 0.0)[..., None], out, 0.0)
 
@@ -140,8 +155,9 @@ def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable) 
         def lobe(f0):
             n_dot_e = dot(N, E)
             R = 2.0 * n_dot_e[..., None] * N - E
-            s_n = np.broadcast_to(s, n_dot_e.shape)
-            return ambient_specular(cfg, np.maximum(n_dot_e, EPS), s_n, f0) * env_specular(R, s_n)
+            scope = _lobe_scope(cfg, p, n_dot_e.shape, env_specular)
+            return (twin_call(cfg, "specular", "ambient", scope, NE=np.maximum(n_dot_e, EPS), f0=f0)
+                    * twin_call(cfg, "specular", "env", scope, R=R))
 
         diffuse_part, specular_part = _single_layer(cfg, p, k, diffuse, lobe)
     return _view(cfg, diffuse_part, specular_part)

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..registry import reads_config
+
 EPS = 1e-4            # fp32 epsilon of equations.md section 7: floor of N.E and of max(N.L, N.E)
 TINY = 1e-30          # floor of n.h inside log2 (finite in fp32)
 H_MIN_LENGTH = 1e-5   # |L + E| below this: L = -E, H is undefined and N is used instead
@@ -83,6 +85,7 @@ def bp_lobe(cfg, n_dot_l, n_dot_e, n_dot_h, s):
     return np.where(nl > 0.0, lobe, 0.0)
 
 
+@reads_config
 def specular_radiance(cfg, N, L, E, f0, s):
     """Eq 1 specular (Gotanda 2010): K(s) F_schlick(F0, L.h) (n.h)^s N.L / max(N.L, N.E), per unit irradiance.
     N, L, E unit (n, 3); f0 (3,) or (n, 3); s scalar or (n,). -> (n, 3)"""

@@ -1,7 +1,8 @@
 // The material dispatchers (numpy twin: lookdev/shading/model.py, whose docstring documents the choices).
 //   material_direct(N, L, E): outgoing radiance per unit irradiance (f_r N.L) of one directional light.
 //   material_ibl(N, E):       outgoing radiance from the environment (HAS_ENV only).
-// Single layer, Eq 1 (Gotanda 2010):  (1 - k F0) diffuse + k specular, k = u_specular_scale.
+// Single layer, Eq 1 (Gotanda 2010):  (1 - k F0) diffuse + k specular, k = u_specular_scale; the specular is the
+//                                     configuration's lobe (LOBE_RADIANCE / LOBE_AMBIENT / LOBE_ENV, lookdev/models.py).
 // Layered, section 2:                 lookdev/shading/layered.py / material/layered.glsl.
 // Uniforms are read only where ShaderConfig.used_params() declares them (the #if conditions below mirror it).
 #include "material/specular.glsl"
@@ -86,7 +87,7 @@ vec3 material_direct(vec3 N, vec3 L, vec3 E) {
                                         material_coat_absorption());
     combine_layers(t, diffuse_part, specular_part);
 #elif HAS_SPECULAR
-    material_single_layer(diffuse, specular_radiance(N, L, E, u_f0, spec.y), spec.x, diffuse_part, specular_part);
+    material_single_layer(diffuse, LOBE_RADIANCE(N, L, E, u_f0), spec.x, diffuse_part, specular_part);
 #else
     diffuse_part = diffuse;
     specular_part = vec3(0.0);
@@ -111,7 +112,7 @@ vec3 material_ibl(vec3 N, vec3 E) {
 #elif HAS_SPECULAR
     float n_dot_e = dot(N, E);
     vec3 R = 2.0 * n_dot_e * N - E;
-    vec3 lobe = ambient_specular(max(n_dot_e, BP_EPS), spec.y, u_f0) * env_specular(R, spec.y);
+    vec3 lobe = LOBE_AMBIENT(max(n_dot_e, BP_EPS), u_f0) * LOBE_ENV(R);
     material_single_layer(diffuse, lobe, spec.x, diffuse_part, specular_part);
 #else
     diffuse_part = diffuse;
