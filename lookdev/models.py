@@ -151,8 +151,8 @@ SH_DIFFUSE = Choice(
         Variant("exact", "DC band scaled by the exact Eq 26 albedo", "Gotanda 2012 Eq 26",
                 ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)"}),
     ),
-    applies=_is_oren_nayar, when=_OREN_NAYAR, ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess")},
-    **_DIFFUSE_SOURCES)
+    applies=_is_oren_nayar, when=_OREN_NAYAR,
+    ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess")}, **_DIFFUSE_SOURCES)
 
 LAYERED_IBL = Choice(
     "layered_ibl", "enum", "exponential", "image-based lighting through the coat", "LAYERED_IBL",
@@ -173,8 +173,8 @@ DEBUG_VIEW = Choice(
 #   env(R)                  the prefiltered environment along the reflection vector R for this lobe
 # (radiance from the environment: ambient x env, the split of Gotanda 2010 / equations.md section 1). Templates read
 # the lobe's parameters as uniforms `u_<param>`; `env_specular` is the environment lookup the caller supplies.
-_LOBE_SOURCES = dict(glsl_sources=("material/specular.glsl", "material/ambient_brdf.glsl"),
-                     twin_modules=("lookdev.shading.specular", "lookdev.shading.ambient_brdf"),
+_LOBE_SOURCES = dict(glsl_sources=("material/specular.glsl", "material/ambient_brdf.glsl", "material/ggx.glsl"),
+                     twin_modules=("lookdev.shading.specular", "lookdev.shading.ambient_brdf", "lookdev.shading.ggx"),
                      supplied=("env_specular",))
 SPECULAR_LOBES = (
     Variant("blinn_phong", "physically based Blinn-Phong (the paper's)", "Gotanda 2010, Eq 1", params=("shininess",),
@@ -182,6 +182,12 @@ SPECULAR_LOBES = (
                  "ambient": "ambient_specular(NE, u_shininess, f0)",
                  "env": "env_specular(R, u_shininess)"},
             tables={"t_ambient_brdf": "lookdev.shading.ambient_brdf:table"}),
+    Variant("ggx", "GGX: Trowbridge-Reitz, Smith height-correlated, Schlick", "Walter et al. 2007; Heitz 2014",
+            params=("roughness",),
+            ops={"radiance": "ggx_radiance(N, L, E, f0, u_roughness)",
+                 "ambient": "ggx_ambient(NE, u_roughness, f0)",
+                 "env": "env_specular(R, ggx_bp_power(u_roughness))"},
+            tables={"t_ggx_brdf": "lookdev.shading.ggx:ggx_table"}),
 )
 
 

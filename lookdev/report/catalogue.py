@@ -121,6 +121,12 @@ IBL = tuple(
               "ibl", image_params=_LAQ, kind="ibl"),
        Approx("ibl_bp_lambert", "whole material under IBL", "bp-lambert (SH 3 + AmbientBRDF)", "Eq 1, RH 2001",
               "bp-lambert", "bp-lambert", "bp-lambert", "ibl", kind="ibl")]
+    + [Approx(f"ibl_{lobe}_specular", "specular IBL by lobe", label, eq,
+              f"bp-lambert:specular={lobe},debug_view=specular", f"bp-lambert:specular={lobe},debug_view=specular",
+              f"bp-lambert:specular={lobe}", "ibl", image_params=params, kind="ibl")
+       for lobe, label, eq, params in (
+           ("blinn_phong", "Blinn-Phong s = 30 (prefiltered x AmbientBRDF)", "Gotanda 2010", (("shininess", 30.0),)),
+           ("ggx", "GGX r = 0.5 (prefiltered x pre-integrated)", "Walter 2007, Karis 2013", (("roughness", 0.5),)))]
 
 )
 

@@ -16,6 +16,8 @@ MATERIAL = (
           "Blinn-Phong specular power s (Eq 1); in a layered material, the bottom layer's", log=True),
     Param("sigma", "float", 0.5, 0.0, 10.0,
           "Oren-Nayar roughness: standard deviation of the facet slope angle, radians", unit="rad"),
+    Param("roughness", "float", 0.5, 0.0, 1.0,
+          "GGX roughness r of the single-layer specular (specular = ggx): alpha = r^2, glTF / Filament convention"),
     Param("specular_scale", "float", 1.0, 0.0, 1.0,
           "artist weight of the single-layer or bottom-layer specular term (0 compiles it out)"),
 )

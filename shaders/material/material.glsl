@@ -6,6 +6,7 @@
 // Layered, section 2:                 lookdev/shading/layered.py / material/layered.glsl.
 // Uniforms are read only where ShaderConfig.used_params() declares them (the #if conditions below mirror it).
 #include "material/specular.glsl"
+#include "material/ggx.glsl"
 #include "material/ambient_brdf.glsl"
 #include "material/diffuse.glsl"
 #if HAS_ENV

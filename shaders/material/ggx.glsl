@@ -1,0 +1,82 @@
+// GGX specular: the Trowbridge-Reitz distribution (Walter et al. 2007, Eq 33) with Smith height-correlated
+// masking-shadowing (Heitz 2014, Eq 99) and Schlick's Fresnel; alpha = roughness^2 (the glTF / Filament convention).
+// numpy twin: lookdev/shading/ggx.py (same names, same clamps). The `ggx` value of the `specular` choice
+// (lookdev/models.py). Policy of the Blinn-Phong lobe (equations.md section 7): N.L <= 0 gives 0, N.E is clamped to
+// [BP_EPS, 1], the half vector is N when L = -E.
+#include "material/specular.glsl"
+
+uniform sampler2D t_ggx_brdf;
+
+const float GGX_ALPHA_MIN = 1.0e-3;   // alpha floor: roughness 0 would be a delta lobe
+const float GGX_PI = 3.14159265358979;
+
+// alpha = max(roughness^2, GGX_ALPHA_MIN).
+float ggx_alpha(float roughness) {
+    return max(roughness * roughness, GGX_ALPHA_MIN);
+}
+
+// Walter 2007 Eq 33, D(h) = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2), written a^2 / (pi (|n x h|^2 + (n.h)^2 a^2)^2)
+// so that fp32 keeps 1 - (n.h)^2 = |n x h|^2 near the mirror direction; 0 for n.h <= 0.
+float ggx_d(float n_dot_h, float sin2_h, float a) {
+    if (n_dot_h <= 0.0) return 0.0;
+    float a2 = a * a;
+    float d = sin2_h + n_dot_h * n_dot_h * a2;
+    return a2 / (GGX_PI * d * d);
+}
+
+// Heitz 2014 Eq 99 (height-correlated Smith G2) divided by 4 N.L N.E:
+// V = 0.5 / (N.E sqrt((N.L)^2 (1 - a^2) + a^2) + N.L sqrt((N.E)^2 (1 - a^2) + a^2)).
+float ggx_visibility(float n_dot_l, float n_dot_e, float a) {
+    float a2 = a * a;
+    float lambda_l = n_dot_e * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);
+    float lambda_e = n_dot_l * sqrt(n_dot_e * n_dot_e * (1.0 - a2) + a2);
+    return 0.5 / (lambda_l + lambda_e);
+}
+
+// v / |v| with one Newton step on inversesqrt. Near the mirror direction D depends on |n x h|^2 ~ alpha^2, the
+// difference of nearly opposite components of L and E: the driver's normalisation (a few ulp on llvmpipe) moved
+// D by 1e-4 relative at roughness 0.05, so L, E and h are renormalised here (measured: 1.1e-4 -> 4.7e-5 RMS).
+vec3 ggx_unit(vec3 v) {
+    float d = max(dot(v, v), 1.0e-30);
+    float r = inversesqrt(d);
+    return v * (r * (1.5 - 0.5 * d * r * r));
+}
+
+// GGX specular, per unit irradiance: D(h) V F_schlick(F0, L.h) N.L (Walter 2007 Eq 20 with Heitz 2014's G2).
+vec3 ggx_radiance(vec3 N, vec3 L, vec3 E, vec3 f0, float roughness) {
+    float n_dot_l = dot(N, L);
+    if (n_dot_l <= 0.0) return vec3(0.0);
+    float n_dot_e = max(dot(N, E), BP_EPS);
+    vec3 v = ggx_unit(L) + ggx_unit(E);         // L, E renormalised (see ggx_unit)
+    vec3 h = dot(v, v) < BP_H_MIN_LENGTH * BP_H_MIN_LENGTH ? N : ggx_unit(v);
+    vec3 c = cross(N, h);
+    float a = ggx_alpha(roughness);
+    return (ggx_d(dot(N, h), dot(c, c), a) * ggx_visibility(n_dot_l, n_dot_e, a) * n_dot_l) * schlick(f0, dot(L, h));
+}
+
+// The Blinn-Phong power whose lobe matches the GGX distribution's (s = 2/alpha^2 - 2, Walter 2007 section 5.2): the
+// level of the prefiltered chain a GGX lobe reads.
+float ggx_bp_power(float roughness) {
+    float a = ggx_alpha(roughness);
+    return max(2.0 / (a * a) - 2.0, 0.0);
+}
+
+// (A, B) of the GGX lobe pre-integrated under constant radiance (lookdev/shading/ggx.py ggx_table): bilinear between
+// texel centres (column mu = N.E = j/(n-1), row roughness = i/(n-1)), from texelFetch in fp32.
+vec2 ggx_brdf(float NE, float roughness) {
+    ivec2 size = textureSize(t_ggx_brdf, 0);
+    vec2 xy = vec2(clamp(NE, 0.0, 1.0) * float(size.x - 1), clamp(roughness, 0.0, 1.0) * float(size.y - 1));
+    ivec2 i0 = min(ivec2(floor(xy)), size - ivec2(2));
+    vec2 f = xy - vec2(i0);
+    vec2 a = texelFetch(t_ggx_brdf, i0, 0).xy;
+    vec2 b = texelFetch(t_ggx_brdf, i0 + ivec2(1, 0), 0).xy;
+    vec2 c = texelFetch(t_ggx_brdf, i0 + ivec2(0, 1), 0).xy;
+    vec2 d = texelFetch(t_ggx_brdf, i0 + ivec2(1, 1), 0).xy;
+    return mix(a * (1.0 - f.x) + b * f.x, c * (1.0 - f.x) + d * f.x, f.y);
+}
+
+// The GGX lobe under constant radiance: F0 A + B (the split-sum pre-integration; Karis 2013), N.E >= BP_EPS.
+vec3 ggx_ambient(float NE, float roughness, vec3 f0) {
+    vec2 ab = ggx_brdf(max(NE, BP_EPS), roughness);
+    return f0 * ab.x + ab.y;
+}
