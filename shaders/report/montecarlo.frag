@@ -4,6 +4,7 @@
 // material.glsl includes it inside `#if HAS_ENV`, and every file is included once.
 #include "latlong.glsl"
 #include "material/material.glsl"
+#include "report/mc_sampling.glsl"
 
 uniform sampler2D t_mc_normal;       // packed points: N
 uniform sampler2D t_mc_eye;          // packed points: E
@@ -20,7 +21,6 @@ uniform vec4 u_mc_weights;           // mixture weights: environment, cosine, lo
 uniform vec2 u_mc_lobe_s;            // Blinn-Phong powers of lobes A and B
 out vec4 o_color;
 
-const float MC_PI = 3.14159265358979;
 // frac(phi_5^-i) * 2^32, i = 1..5 (phi_5 = 1.1673039782614187, the real root of x^6 = x + 1): Roberts' R_5 sequence
 const uvec4 MC_ALPHA_A = uvec4(3679390609u, 3152041523u, 2700274805u, 2313257605u);
 const uint MC_ALPHA_B = 1981709690u;
@@ -36,15 +36,6 @@ uvec4 mc_pcg4d(uvec4 v) {
 
 vec4 mc_uniform4(uvec4 v) {
     return vec4(mc_pcg4d(v) >> 8u) * (1.0 / 16777216.0);   // [0, 1), 24 bits
-}
-
-// orthonormal basis around n (Duff et al. 2017, "Building an Orthonormal Basis, Revisited")
-void mc_basis(vec3 n, out vec3 t, out vec3 b) {
-    float s = n.z >= 0.0 ? 1.0 : -1.0;
-    float a = -1.0 / (s + n.z);
-    float c = n.x * n.y * a;
-    t = vec3(1.0 + s * n.x * n.x * a, s * c, -s * n.x);
-    b = vec3(c, s + n.y * n.y * a, -n.y);
 }
 
 // largest k in [0, n) with cdf[k] <= u, for a CDF of n + 1 entries from 0 to 1 (u < 1): a zero-weight entry is
@@ -77,33 +68,6 @@ vec3 mc_sample_env(vec4 u) {
     float st = sqrt(max(1.0 - ct * ct, 0.0));
     float phi = 2.0 * MC_PI * ((float(i) + u.w) / float(size.x) - 0.5);
     return vec3(st * sin(phi), ct, -st * cos(phi));
-}
-
-vec3 mc_sample_cos(vec3 N, vec2 u) {
-    vec3 t, b;
-    mc_basis(N, t, b);
-    float r = sqrt(u.x), phi = 2.0 * MC_PI * u.y;
-    return r * cos(phi) * t + r * sin(phi) * b + sqrt(max(1.0 - u.x, 0.0)) * N;
-}
-
-vec3 mc_sample_lobe(vec3 N, vec3 E, vec2 u, float s) {
-    vec3 t, b;
-    mc_basis(N, t, b);
-    float ch = exp2(log2(max(u.x, 1e-30)) / (s + 1.0));
-    float sh = sqrt(max(1.0 - ch * ch, 0.0));
-    float phi = 2.0 * MC_PI * u.y;
-    vec3 h = sh * cos(phi) * t + sh * sin(phi) * b + ch * N;
-    return 2.0 * dot(E, h) * h - E;
-}
-
-float mc_pdf_lobe(vec3 N, vec3 E, vec3 L, float s) {
-    vec3 h = L + E;
-    float len = length(h);
-    if (len < 1e-6) return 0.0;
-    h /= len;
-    float nh = dot(N, h), eh = dot(E, h);
-    if (nh <= 0.0 || eh <= 1e-7) return 0.0;
-    return (s + 1.0) / (2.0 * MC_PI) * exp2(s * log2(nh)) / (4.0 * eh);
 }
 
 void main() {

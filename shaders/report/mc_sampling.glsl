@@ -1,0 +1,41 @@
+// Direction sampling of the Monte Carlo ground truth (shaders/report/montecarlo.frag): the cosine lobe around N
+// and the normalised Blinn-Phong half-vector lobe, p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h), with their
+// pdfs. tests/test_mc_sampling.py checks each sampler against its pdf (chi-square, as Mitsuba tests its samplers).
+
+const float MC_PI = 3.14159265358979;
+
+// orthonormal basis around n (Duff et al. 2017, "Building an Orthonormal Basis, Revisited")
+void mc_basis(vec3 n, out vec3 t, out vec3 b) {
+    float s = n.z >= 0.0 ? 1.0 : -1.0;
+    float a = -1.0 / (s + n.z);
+    float c = n.x * n.y * a;
+    t = vec3(1.0 + s * n.x * n.x * a, s * c, -s * n.x);
+    b = vec3(c, s + n.y * n.y * a, -n.y);
+}
+
+vec3 mc_sample_cos(vec3 N, vec2 u) {
+    vec3 t, b;
+    mc_basis(N, t, b);
+    float r = sqrt(u.x), phi = 2.0 * MC_PI * u.y;
+    return r * cos(phi) * t + r * sin(phi) * b + sqrt(max(1.0 - u.x, 0.0)) * N;
+}
+
+vec3 mc_sample_lobe(vec3 N, vec3 E, vec2 u, float s) {
+    vec3 t, b;
+    mc_basis(N, t, b);
+    float ch = exp2(log2(max(u.x, 1e-30)) / (s + 1.0));
+    float sh = sqrt(max(1.0 - ch * ch, 0.0));
+    float phi = 2.0 * MC_PI * u.y;
+    vec3 h = sh * cos(phi) * t + sh * sin(phi) * b + ch * N;
+    return 2.0 * dot(E, h) * h - E;
+}
+
+float mc_pdf_lobe(vec3 N, vec3 E, vec3 L, float s) {
+    vec3 h = L + E;
+    float len = length(h);
+    if (len < 1e-6) return 0.0;
+    h /= len;
+    float nh = dot(N, h), eh = dot(E, h);
+    if (nh <= 0.0 || eh <= 1e-7) return 0.0;
+    return (s + 1.0) / (2.0 * MC_PI) * exp2(s * log2(nh)) / (4.0 * eh);
+}

@@ -1,0 +1,125 @@
+"""The Monte Carlo ground truth's direction samplers (shaders/report/mc_sampling.glsl) against their pdfs: a
+chi-square goodness-of-fit test of GPU samples over equal-solid-angle bins of the sphere (expected counts from the
+pdf integrated per bin), as Mitsuba's ChiSquareTest checks its BSDF samplers; and the GLSL pdf against the pdf
+written here from its formula. An estimator whose sampler and pdf disagree is biased; this catches it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import stats
+
+pytestmark = pytest.mark.gpu
+
+N_SAMPLES = 200_000
+Z_BINS, PHI_BINS = 20, 40
+INCLUDE = ["report/mc_sampling.glsl"]
+
+
+def lobe_pdf(L, E, s):
+    """Solid-angle pdf of the normalised Blinn-Phong half-vector lobe around N = +z: p_h = (s+1)/(2 pi) (n.h)^s,
+    p_L = p_h / (4 E.h) with h = (L + E)/|L + E| (0 where n.h <= 0 or E.h <= 0)."""
+    h = L + E
+    h = h / np.maximum(np.linalg.norm(h, axis=-1, keepdims=True), 1e-300)
+    nh, eh = h[..., 2], np.sum(E * h, axis=-1)
+    ok = (nh > 0.0) & (eh > 0.0)
+    return np.where(ok, (s + 1.0) / (2.0 * np.pi) * np.maximum(nh, 0.0) ** s / (4.0 * np.where(ok, eh, 1.0)), 0.0)
+
+
+def cosine_pdf(L, E, s):
+    return np.maximum(L[..., 2], 0.0) / np.pi
+
+
+def _bin_probabilities(pdf, E, s, sub=32):
+    """The pdf integrated over each (z, phi) bin (equal solid angle: d omega = dz dphi), midpoint rule."""
+    z = -1.0 + (np.arange(Z_BINS * sub) + 0.5) * 2.0 / (Z_BINS * sub)
+    phi = (np.arange(PHI_BINS * sub) + 0.5) * 2.0 * np.pi / (PHI_BINS * sub)
+    zz, pp = np.meshgrid(z, phi, indexing="ij")
+    r = np.sqrt(1.0 - zz * zz)
+    L = np.stack([r * np.cos(pp), r * np.sin(pp), zz], -1)
+    dens = pdf(L, np.broadcast_to(E, L.shape), s) * (2.0 / (Z_BINS * sub)) * (2.0 * np.pi / (PHI_BINS * sub))
+    return dens.reshape(Z_BINS, sub, PHI_BINS, sub).sum(axis=(1, 3))
+
+
+def _histogram(L):
+    z = np.clip(L[:, 2] / np.linalg.norm(L, axis=1), -1.0, 1.0 - 1e-12)
+    phi = np.mod(np.arctan2(L[:, 1], L[:, 0]), 2.0 * np.pi)
+    zi = np.minimum(((z + 1.0) * 0.5 * Z_BINS).astype(int), Z_BINS - 1)
+    pi = np.minimum((phi / (2.0 * np.pi) * PHI_BINS).astype(int), PHI_BINS - 1)
+    return np.bincount(zi * PHI_BINS + pi, minlength=Z_BINS * PHI_BINS).reshape(Z_BINS, PHI_BINS)
+
+
+def _chi_square_p(observed, expected):
+    """Pool the bins expecting fewer than 5 samples into one, then the chi-square p-value."""
+    small = expected < 5.0
+    obs = np.append(observed[~small], observed[small].sum())
+    exp = np.append(expected[~small], expected[small].sum())
+    keep = exp > 0.0
+    assert np.all(obs[~keep] == 0), "samples where the pdf is zero"
+    obs, exp = obs[keep], exp[keep]
+    chi2 = np.sum((obs - exp) ** 2 / exp)
+    return stats.chi2.sf(chi2, len(obs) - 1)
+
+
+def _directions(theta_deg):
+    t = np.radians(theta_deg)
+    return np.array([np.sin(t), 0.0, np.cos(t)])
+
+
+CASES = [("mc_sample_cos(vec3(0.0, 0.0, 1.0), u)", cosine_pdf, 1.0, 30.0)] + [
+    ("mc_sample_lobe(vec3(0.0, 0.0, 1.0), E, u, s)", lobe_pdf, s, theta)
+    for s in (2.0, 10.0, 60.0) for theta in (0.0, 40.0, 70.0)]
+
+
+@pytest.mark.parametrize("expr, pdf, s, theta", CASES, ids=[f"{c[1].__name__}-s{c[2]:g}-E{c[3]:g}" for c in CASES])
+def test_samples_follow_their_pdf(expr, pdf, s, theta, gl_ctx):
+    from lookdev.gpu_eval import eval_glsl
+
+    rng = np.random.default_rng(int(s * 100 + theta))
+    E = _directions(theta)
+    u = rng.random((N_SAMPLES, 2))
+    L = eval_glsl(INCLUDE, expr, {"E": np.tile(E, (N_SAMPLES, 1)), "u": u, "s": np.full(N_SAMPLES, s)}, ctx=gl_ctx)
+    probabilities = _bin_probabilities(pdf, E, s).ravel()
+    # a half vector facing away from E (E.h <= 0) reflects E below the horizon, where every BRDF is 0: the sampler
+    # returns it and the pdf gives it 0 (a sub-probability density), so those samples form one more bin, expected
+    # to hold the pdf's missing mass
+    lost = pdf(L, np.broadcast_to(E, L.shape), s) == 0.0
+    assert probabilities.sum() <= 1.0 + 2e-3
+    assert np.all(L[lost, 2] <= 1e-6), "a sample the pdf misses above the horizon"
+    observed = np.append(_histogram(L[~lost]).ravel(), lost.sum())
+    expected = N_SAMPLES * np.append(probabilities, max(1.0 - probabilities.sum(), 0.0))
+    p = _chi_square_p(observed, expected)
+    assert p > 1e-3 / len(CASES), f"chi-square p = {p:.2e}"
+
+
+def test_a_wrong_pdf_is_rejected(gl_ctx):
+    """The test has power: the lobe's samples against the pdf of a lobe 20% wider fail."""
+    from lookdev.gpu_eval import eval_glsl
+
+    rng = np.random.default_rng(1)
+    E = _directions(40.0)
+    u = rng.random((N_SAMPLES, 2))
+    L = eval_glsl(INCLUDE, "mc_sample_lobe(vec3(0.0, 0.0, 1.0), E, u, s)",
+                  {"E": np.tile(E, (N_SAMPLES, 1)), "u": u, "s": np.full(N_SAMPLES, 10.0)}, ctx=gl_ctx)
+    lost = lobe_pdf(L, np.broadcast_to(E, L.shape), 8.0) == 0.0
+    probabilities = _bin_probabilities(lobe_pdf, E, 8.0).ravel()
+    observed = np.append(_histogram(L[~lost]).ravel(), lost.sum())
+    expected = N_SAMPLES * np.append(probabilities, max(1.0 - probabilities.sum(), 0.0))
+    assert _chi_square_p(observed, expected) < 1e-6
+
+
+@pytest.mark.parametrize("s", (2.0, 60.0))
+def test_glsl_pdf_matches_its_formula(s, gl_ctx):
+    from lookdev.gpu_eval import eval_glsl
+
+    rng = np.random.default_rng(2)
+    n = 4096
+    L = rng.normal(size=(n, 3))
+    L /= np.linalg.norm(L, axis=1, keepdims=True)
+    E = np.tile(_directions(40.0), (n, 1))
+    L32 = L.astype(np.float32).astype(np.float64)
+    gpu = eval_glsl(INCLUDE, "mc_pdf_lobe(vec3(0.0, 0.0, 1.0), E, L, s)", {"E": E, "L": L32, "s": np.full(n, s)},
+                    out_components=1, ctx=gl_ctx)[:, 0]
+    ref = lobe_pdf(L32, E.astype(np.float32).astype(np.float64), s)
+    floor = 1e-3 * ref.max()
+    assert np.max(np.abs(gpu - ref) / np.maximum(ref, floor)) < 1e-4
