@@ -13,6 +13,7 @@ import numpy as np
 from . import __version__
 from .errors import LookdevError
 from .gl import headless_context, renderer_string
+from .offscreen import Offscreen
 from .renderer import Renderer
 from .scene import Scene
 
@@ -75,25 +76,6 @@ def metadata(scene: Scene, renderer_name: str, cfg_label: str) -> dict[str, str]
         "lookdev:settings": json.dumps(scene.settings(), sort_keys=True),
         "Software": f"lookdev {__version__}",
     }
-
-
-class Offscreen:
-    """An 8-bit display target of one size for the shared renderer: `frame()` draws the whole frame (the same
-    `Renderer.draw` the window calls) and returns the display-referred pixels, top row first."""
-
-    def __init__(self, ctx, size: tuple[int, int]):
-        self.size = size
-        self.texture = ctx.texture(size, 4)
-        self.fbo = ctx.framebuffer(color_attachments=[self.texture])
-
-    def frame(self, renderer: Renderer, scene: Scene, cfg=None, measure: bool = False) -> np.ndarray:
-        renderer.draw(scene, self.fbo, self.size, cfg, measure=measure)
-        w, h = self.size
-        return np.frombuffer(self.fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1].copy()
-
-    def release(self) -> None:
-        self.fbo.release()
-        self.texture.release()
 
 
 def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> RenderResult:

@@ -30,6 +30,7 @@ import moderngl
 import numpy as np
 
 from ..errors import LookdevError
+from ..offscreen import Offscreen as Target  # the one offscreen target type (lanes call it Target)
 from ..shaderlib import ProgramSpec
 from .state import ViewerState
 from .timers import _gl
@@ -109,26 +110,6 @@ def _blit_fn():
     fn = _gl().glBlitNamedFramebuffer
     fn.argtypes = [ctypes.c_uint, ctypes.c_uint] + [ctypes.c_int] * 8 + [ctypes.c_uint, ctypes.c_uint]
     return fn
-
-
-class Target:
-    """An RGBA8 colour target of one size: what the headless job renders into."""
-
-    def __init__(self, ctx, size: tuple[int, int]):
-        self.size = tuple(size)
-        self.texture = ctx.texture(self.size, 4)
-        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.fbo = ctx.framebuffer(color_attachments=[self.texture])
-        self.fbo.clear(0.0, 0.0, 0.0, 1.0)
-
-    def read_rgb(self) -> np.ndarray:
-        """(h, w, 3) uint8, top row first."""
-        data = np.frombuffer(self.fbo.read(components=3), np.uint8)
-        return np.ascontiguousarray(data.reshape(self.size[1], self.size[0], 3)[::-1])
-
-    def release(self) -> None:
-        self.fbo.release()
-        self.texture.release()
 
 
 class _TargetSet:
