@@ -132,22 +132,28 @@ def table(n_mu: int = 32, n_s: int = 32) -> np.ndarray:
     return out
 
 
-def ambient_brdf_lookup(NE, s, tab: np.ndarray | None = None) -> np.ndarray:
-    """Bilinear lookup of (A, B) in `table()`, exactly as GL_LINEAR with CLAMP_TO_EDGE at the texel centres of the
-    module docstring (the GLSL `ambient_brdf`). NE, s broadcastable -> (..., 2) float64."""
-    tab = table() if tab is None else tab
-    n_s, n_mu = tab.shape[:2]
-    NE, s = np.broadcast_arrays(np.asarray(NE, dtype=np.float64), np.asarray(s, dtype=np.float64))
-    x = np.clip(NE, 0.0, 1.0) * (n_mu - 1)
-    y = np.clip(s_to_t(np.maximum(s, 0.0)), 0.0, 1.0) * (n_s - 1)
-    i0 = np.minimum(np.floor(x).astype(int), n_mu - 2)
-    j0 = np.minimum(np.floor(y).astype(int), n_s - 2)
+def table_lookup(tab: np.ndarray, x01, y01) -> np.ndarray:
+    """Bilinear lookup in a pre-integrated table at coordinates in [0, 1] that put the first and last texel centres
+    on 0 and 1, exactly as GL_LINEAR with CLAMP_TO_EDGE (the GLSL `table_lookup`, shaders/material/table.glsl).
+    tab (rows, cols, k); x01 (column), y01 (row) broadcastable -> (..., k) float64."""
+    rows, cols = tab.shape[:2]
+    x01, y01 = np.broadcast_arrays(np.asarray(x01, dtype=np.float64), np.asarray(y01, dtype=np.float64))
+    x = np.clip(x01, 0.0, 1.0) * (cols - 1)
+    y = np.clip(y01, 0.0, 1.0) * (rows - 1)
+    i0 = np.minimum(np.floor(x).astype(int), cols - 2)
+    j0 = np.minimum(np.floor(y).astype(int), rows - 2)
     fx = (x - i0)[..., None]
     fy = (y - j0)[..., None]
     t = tab.astype(np.float64)
     bottom = t[j0, i0] * (1.0 - fx) + t[j0, i0 + 1] * fx
     top = t[j0 + 1, i0] * (1.0 - fx) + t[j0 + 1, i0 + 1] * fx
     return bottom * (1.0 - fy) + top * fy
+
+
+def ambient_brdf_lookup(NE, s, tab: np.ndarray | None = None) -> np.ndarray:
+    """Bilinear lookup of (A, B) in `table()` at the texel centres of the module docstring (the GLSL
+    `ambient_brdf`). NE, s broadcastable -> (..., 2) float64."""
+    return table_lookup(table() if tab is None else tab, NE, s_to_t(np.maximum(np.asarray(s, dtype=np.float64), 0.0)))
 
 
 def norm_ratio(cfg, s):

@@ -13,6 +13,7 @@ import functools
 
 import numpy as np
 
+from .ambient_brdf import table_lookup
 from .specular import EPS, dot, half_vector, schlick
 
 ALPHA_MIN = 1.0e-3   # alpha floor: roughness 0 would be a delta lobe
@@ -97,18 +98,7 @@ def ggx_table(n_mu: int = 32, n_r: int = 32, n_quad: int = 64) -> np.ndarray:
 
 def ggx_brdf(NE, roughness, tab: np.ndarray | None = None) -> np.ndarray:
     """Bilinear lookup of (A, B) in `ggx_table()` between texel centres, as the GLSL ggx_brdf. -> (..., 2)"""
-    tab = ggx_table() if tab is None else tab
-    n_r, n_mu = tab.shape[:2]
-    NE, r = np.broadcast_arrays(np.asarray(NE, dtype=np.float64), np.asarray(roughness, dtype=np.float64))
-    x = np.clip(NE, 0.0, 1.0) * (n_mu - 1)
-    y = np.clip(r, 0.0, 1.0) * (n_r - 1)
-    i0 = np.minimum(np.floor(x).astype(int), n_mu - 2)
-    j0 = np.minimum(np.floor(y).astype(int), n_r - 2)
-    fx, fy = (x - i0)[..., None], (y - j0)[..., None]
-    t = tab.astype(np.float64)
-    bottom = t[j0, i0] * (1.0 - fx) + t[j0, i0 + 1] * fx
-    top = t[j0 + 1, i0] * (1.0 - fx) + t[j0 + 1, i0 + 1] * fx
-    return bottom * (1.0 - fy) + top * fy
+    return table_lookup(ggx_table() if tab is None else tab, NE, roughness)
 
 
 def ggx_ambient(NE, roughness, f0) -> np.ndarray:

@@ -4,6 +4,7 @@
 // (lookdev/models.py). Policy of the Blinn-Phong lobe (equations.md section 7): N.L <= 0 gives 0, N.E is clamped to
 // [BP_EPS, 1], the half vector is N when L = -E.
 #include "material/specular.glsl"
+#include "material/table.glsl"
 
 uniform sampler2D t_ggx_brdf;
 
@@ -61,18 +62,10 @@ float ggx_bp_power(float roughness) {
     return max(2.0 / (a * a) - 2.0, 0.0);
 }
 
-// (A, B) of the GGX lobe pre-integrated under constant radiance (lookdev/shading/ggx.py ggx_table): bilinear between
-// texel centres (column mu = N.E = j/(n-1), row roughness = i/(n-1)), from texelFetch in fp32.
+// (A, B) of the GGX lobe pre-integrated under constant radiance (lookdev/shading/ggx.py ggx_table): column
+// mu = N.E = j/(n-1), row roughness = i/(n-1), bilinear between texel centres (table.glsl).
 vec2 ggx_brdf(float NE, float roughness) {
-    ivec2 size = textureSize(t_ggx_brdf, 0);
-    vec2 xy = vec2(clamp(NE, 0.0, 1.0) * float(size.x - 1), clamp(roughness, 0.0, 1.0) * float(size.y - 1));
-    ivec2 i0 = min(ivec2(floor(xy)), size - ivec2(2));
-    vec2 f = xy - vec2(i0);
-    vec2 a = texelFetch(t_ggx_brdf, i0, 0).xy;
-    vec2 b = texelFetch(t_ggx_brdf, i0 + ivec2(1, 0), 0).xy;
-    vec2 c = texelFetch(t_ggx_brdf, i0 + ivec2(0, 1), 0).xy;
-    vec2 d = texelFetch(t_ggx_brdf, i0 + ivec2(1, 1), 0).xy;
-    return mix(a * (1.0 - f.x) + b * f.x, c * (1.0 - f.x) + d * f.x, f.y);
+    return table_lookup(t_ggx_brdf, vec2(NE, roughness));
 }
 
 // The GGX lobe under constant radiance: F0 A + B (the split-sum pre-integration; Karis 2013), N.E >= BP_EPS.
