@@ -202,7 +202,7 @@ def run(quick: bool = False, out_dir: Path | None = None, progress_factory=None,
     from .scenes import Renderers, make_scene, mesh_mask, render_image
 
     ctx = ctx or headless_context()
-    configs = configurations(quick)
+    configs = configurations(quick and not only)      # a named variant is found among all, quick or not
     if only:
         configs = [c for c in configs if c[0] in only]
     psets = param_sets(quick)
