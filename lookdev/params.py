@@ -31,6 +31,7 @@ class Param:
     doc:     one line for `lookdev params`, tooltips and the README.
     log:     the slider is logarithmic (ranges spanning decades, such as shininess).
     group:   "material", "coat", "light", "environment" or "view": where the interface shows it.
+    stress:  values inside the range that are stiff cases besides its ends (`lookdev stress` sweeps them).
     """
 
     name: str
@@ -42,6 +43,7 @@ class Param:
     log: bool = False
     group: str = "material"
     unit: str = ""
+    stress: tuple = ()
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:

@@ -36,11 +36,13 @@ import numpy as np
 
 from ..config import CONFIGS, USER_CHOICES, ShaderConfig, used_param_decls
 from ..shading.params import BY_NAME as PARAMS
+from ..shading.params import COAT, MATERIAL
 
 ALBEDO_MAX = 0.9
 ENERGY_TOL = 1e-3
 ENV_VALUES = (1e-6, 1.0, 6.0e4, 1.0e5)
 _SKIP_AXES = ("debug_view", "layer_solo")
+SWEPT = MATERIAL + COAT          # the parameters swept one at a time, at the stiff values of their declarations
 PROBLEMS = ("nan", "inf", "negative", "energy")
 
 
@@ -75,13 +77,26 @@ def configurations(quick: bool) -> list[tuple[str, ShaderConfig, bool]]:
     return out
 
 
+def stress_values(p) -> tuple:
+    """A declared parameter's stiff values: the ends of its range, 1e-3 above a zero lower end (the first step off
+    the value that compiles a term out) and the values its declaration marks (`Param.stress`)."""
+    values = [p.lo, p.hi] + ([1e-3] if p.lo == 0.0 else []) + list(p.stress)
+    return tuple(sorted(set(values)))
+
+
+def _random_value(p, rng) -> float:
+    """Log-uniform over a range spanning decades (from 1e-3 where it starts at 0), else uniform."""
+    if p.log or p.hi / max(p.lo, 1e-3) >= 1e3:
+        return float(10 ** rng.uniform(np.log10(max(p.lo, 1e-3)), np.log10(p.hi)))
+    return float(rng.uniform(p.lo, p.hi))
+
+
 def param_sets(quick: bool, seed: int = 5) -> list[dict]:
+    """The defaults; each material and coat parameter alone at its stiff values (from its declaration); two joint
+    extremes; and (full sweep) random sets over the declared ranges, albedo below ALBEDO_MAX."""
     sets = [{}]
-    for name, values in (("shininess", (0.0, 1e-3, 1e5)), ("sigma", (0.0, 1e-3, 10.0)), ("f0", (0.0, 1.0)),
-                         ("base_color", (0.0, 1.0)), ("specular_scale", (0.0,)), ("coat_ior", (0.5, 1.0, 3.0)),
-                         ("base_ior", (1.0, 3.0)), ("coat_shininess", (0.0, 1e5)),
-                         ("coat_absorption", (0.0, 10.0))):
-        sets += [{name: v} for v in values]
+    for p in SWEPT:
+        sets += [{p.name: v} for v in stress_values(p)]
     sets.append({"shininess": 1e5, "coat_shininess": 1e5, "f0": 1.0, "base_color": 0.9, "coat_ior": 3.0,
                  "base_ior": 1.0, "coat_absorption": 10.0, "sigma": 10.0})
     sets.append({"shininess": 0.0, "coat_shininess": 0.0, "sigma": 0.0, "coat_ior": 0.5, "base_ior": 3.0,
@@ -89,15 +104,8 @@ def param_sets(quick: bool, seed: int = 5) -> list[dict]:
     if not quick:
         rng = np.random.default_rng(seed)
         for _ in range(8):
-            s = {}
-            for name in ("shininess", "coat_shininess"):
-                s[name] = float(10 ** rng.uniform(-3, 5))
-            s["sigma"] = float(10 ** rng.uniform(-3, 1))
-            s["f0"] = float(rng.uniform(0, 1))
+            s = {p.name: _random_value(p, rng) for p in SWEPT if p.name != "specular_scale"}
             s["base_color"] = float(rng.uniform(0, ALBEDO_MAX))
-            s["coat_ior"] = float(rng.uniform(0.5, 3.0))
-            s["base_ior"] = float(rng.uniform(1.0, 3.0))
-            s["coat_absorption"] = float(10 ** rng.uniform(-3, 1))
             sets.append(s)
     return sets
 

@@ -23,7 +23,8 @@ MATERIAL = (
 )
 
 COAT = (
-    Param("coat_ior", "float", 1.5, 0.5, 3.0, "refractive index n1 of the top (coat) layer", group="coat"),
+    Param("coat_ior", "float", 1.5, 0.5, 3.0, "refractive index n1 of the top (coat) layer", group="coat",
+          stress=(1.0,)),   # index-matched coat: no top reflection, Fresnel terms at their limits
     Param("base_ior", "float", 1.8, 1.0, 3.0,
           "refractive index n2 of the bottom layer (bottom Fresnel, Eq 4-5)", group="coat"),
     Param("coat_shininess", "float", 1000.0, 0.0, 1.0e5,
