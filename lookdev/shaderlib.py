@@ -23,6 +23,7 @@ _LOG_LINE = re.compile(r"^(\d+):(\d+)(\(\d+\))?:?\s*(.*)$")
 # a define's name, or a function-like macro's `NAME(a, b)` (the registry's dispatch macros)
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\([A-Za-z_][A-Za-z0-9_]*(, [A-Za-z_][A-Za-z0-9_]*)*\))?$")
 LINE_BASE = 100000
+GENERATED_CONSTANTS = "constants.glsl"   # generated from lookdev/constants.py, never read from disk
 
 
 @dataclass
@@ -75,6 +76,10 @@ def preprocess(
         return len(src.files) - 1
 
     def load(name: str, where: str) -> list[str]:
+        if name == GENERATED_CONSTANTS:
+            from .constants import glsl_constants
+
+            return glsl_constants().splitlines()
         path = (root / name).resolve()
         try:
             return read(path).splitlines()

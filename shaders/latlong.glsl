@@ -9,7 +9,8 @@
 // derivatives are wrong there: sample with textureLod (or textureGrad), never with implicit-LOD texture().
 // No uniforms.
 
-const float LATLONG_PI = 3.14159265358979;
+#include "constants.glsl"
+const float LATLONG_PI = LOOKDEV_PI;
 
 // docs/conventions.md "Latitude-longitude": inverse mapping; d need not be unit length (not zero).
 // v = acos(d.y) / pi is computed as atan(|d.xz|, d.y) / pi, the same angle, accurate near the poles.

@@ -12,7 +12,8 @@ uniform vec2 u_source_size;    // level-0 size of t_source
 in vec2 v_uv;
 out vec4 o_color;
 
-const float PI = 3.14159265358979;
+#include "constants.glsl"
+const float PI = LOOKDEV_PI;
 
 // Hammersley point i of n (radical inverse in base 2).
 vec2 hammersley(uint i, uint n) {

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from lookdev import SHADER_DIR
+from lookdev import SHADER_DIR, constants
 from lookdev.config import CONFIGS, ShaderConfig
 from lookdev.shading import model
 from lookdev.shading import specular as sp
@@ -219,8 +219,8 @@ def test_single_layer_stiff_sweep_is_finite_and_non_negative(name):
 
 def test_glsl_constants_match_numpy():
     text = (SHADER_DIR / "material" / "specular.glsl").read_text()
-    consts = dict(re.findall(r"const float (BP_\w+) = ([-+0-9.eE]+);", text))
-    assert float(consts["BP_EPS"]) == sp.EPS
+    consts = dict(re.findall(r"const float (BP_\w+) = ([-+0-9.eE]+|LOOKDEV_\w+);", text))
+    assert consts["BP_EPS"] == "LOOKDEV_EPS" and sp.EPS == constants.EPS    # shared: lookdev/constants.py
     assert float(consts["BP_TINY"]) == sp.TINY
     assert float(consts["BP_H_MIN_LENGTH"]) == sp.H_MIN_LENGTH
     assert "0.0397436 * s + 0.0856832" in text

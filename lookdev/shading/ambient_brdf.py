@@ -35,11 +35,12 @@ import functools
 
 import numpy as np
 
+from .. import constants
 from ..registry import reads_config
 
 from .specular import EPS, bp_norm, bp_norm_exact
 
-S_MAX = 1.0e5
+S_MAX = constants.S_MAX   # top of the shininess range
 _LOG2_S = np.log2(1.0 + S_MAX)
 
 

@@ -43,10 +43,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import constants
 from ..config import ShaderConfig, twin_call
 
 INV_PI = 1.0 / np.pi
-EPS = 1.0e-4  # EQ.md §7: N·E floor and denominator guard (the fp32 value; numpy uses it too so both agree)
+EPS = constants.EPS  # EQ.md §7: N·E floor and denominator guard (the fp32 value; numpy uses it too so both agree)
 SHININESS_MIN = 1.0e-6  # Eq 21 guard: s = 0 maps to σ = sqrt(2e6), where every σ²/(σ²+k) is 1 to 1e-7
 C1_FON = 0.5 - 2.0 / (3.0 * np.pi)  # Fujii / EON constant1_FON = G_F(0)/π
 C2_FON = 2.0 / 3.0 - 28.0 / (15.0 * np.pi)  # EON constant2_FON (cosine-weighted mean of G_F/π)

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import constants
 from ..registry import reads_config
 
-EPS = 1e-4            # fp32 epsilon of equations.md section 7: floor of N.E and of max(N.L, N.E)
+EPS = constants.EPS   # fp32 epsilon of equations.md section 7: floor of N.E and of max(N.L, N.E)
 TINY = 1e-30          # floor of n.h inside log2 (finite in fp32)
 H_MIN_LENGTH = 1e-5   # |L + E| below this: L = -E, H is undefined and N is used instead
 

@@ -8,7 +8,8 @@
 
 uniform sampler2D t_ambient_brdf;
 
-const float AMBIENT_BRDF_S_MAX = 1.0e5;
+#include "constants.glsl"
+const float AMBIENT_BRDF_S_MAX = LOOKDEV_S_MAX;
 
 // Row coordinate in [0, 1] of a shininess: t = log2(1 + s)/log2(1 + S_MAX).
 float ambient_brdf_t(float s) {

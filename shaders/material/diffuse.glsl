@@ -8,9 +8,10 @@
 // Roughness (Eq 21): with ROUGHNESS_FROM_SHININESS, QON / Eq 24 / Eq 25 use their printed shininess forms and
 // the other models sigma = sqrt(2/s); FON / EON use Fujii's r = clamp(sigma, 0, 1).
 
-const float DIFFUSE_PI = 3.14159265358979;
+#include "constants.glsl"
+const float DIFFUSE_PI = LOOKDEV_PI;
 const float DIFFUSE_INV_PI = 0.318309886183791;
-const float DIFFUSE_EPS = 1.0e-4;
+const float DIFFUSE_EPS = LOOKDEV_EPS;
 const float DIFFUSE_SHININESS_MIN = 1.0e-6;
 const float DIFFUSE_C1_FON = 0.287793409210806;  // 1/2 - 2/(3 pi)
 const float DIFFUSE_C2_FON = 0.0724882124569239;  // 2/3 - 28/(15 pi)

@@ -8,8 +8,9 @@
 
 uniform sampler2D t_ggx_brdf;
 
+#include "constants.glsl"
 const float GGX_ALPHA_MIN = 1.0e-3;   // alpha floor: roughness 0 would be a delta lobe
-const float GGX_PI = 3.14159265358979;
+const float GGX_PI = LOOKDEV_PI;
 
 // alpha = max(roughness^2, GGX_ALPHA_MIN).
 float ggx_alpha(float roughness) {

@@ -14,7 +14,8 @@
 #endif
 #include "material/layered.glsl"
 
-const float MATERIAL_S_MAX = 1.0e5;   // top of the shininess range (lookdev/shading/params.py)
+#include "constants.glsl"
+const float MATERIAL_S_MAX = LOOKDEV_S_MAX;   // top of the shininess range
 
 #define MATERIAL_IS_OREN_NAYAR (DIFFUSE_MODE != DIFFUSE_LAMBERT)
 

@@ -3,10 +3,11 @@
 // All functions take unit vectors and return radiance per unit irradiance (f_spec * N.L).
 // Back-facing policy (equations.md section 7): N.L <= 0 gives 0; N.E is clamped to [BP_EPS, 1], not zeroed.
 
-const float BP_EPS = 1e-4;          // floor of N.E and of max(N.L, N.E) (fp32 epsilon, section 7)
+#include "constants.glsl"
+const float BP_EPS = LOOKDEV_EPS;   // floor of N.E and of max(N.L, N.E) (fp32 epsilon, section 7)
 const float BP_TINY = 1e-30;        // floor of n.h inside log2
 const float BP_H_MIN_LENGTH = 1e-5; // |L + E| below this: L = -E, use N as the half vector
-const float BP_PI = 3.14159265358979;
+const float BP_PI = LOOKDEV_PI;
 
 // Eq 1 exact normalisation (Gotanda 2010): K(s) = (s+2) / (4 pi (2 - 2^(-s/2))) = 1 / integral of (n.h)^s, E = n.
 float bp_norm_exact(float s) {

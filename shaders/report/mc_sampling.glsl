@@ -2,7 +2,8 @@
 // and the normalised Blinn-Phong half-vector lobe, p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h), with their
 // pdfs. tests/test_mc_sampling.py checks each sampler against its pdf (chi-square, as Mitsuba tests its samplers).
 
-const float MC_PI = 3.14159265358979;
+#include "constants.glsl"
+const float MC_PI = LOOKDEV_PI;
 
 // orthonormal basis around n (Duff et al. 2017, "Building an Orthonormal Basis, Revisited")
 void mc_basis(vec3 n, out vec3 t, out vec3 b) {
