@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
+from .shaderlib import ProgramSpec
+
 BLOCK = 16
 FRAGMENT = "nonfinite.frag"
 
@@ -40,7 +42,7 @@ class NonFiniteCounter:
         self.counts: dict[object, NonFinite] = {}
 
     def _program(self):
-        return self.programs.get("fullscreen.vert", FRAGMENT, ("nonfinite",), {}, [])
+        return self.programs.get(ProgramSpec.of("fullscreen.vert", FRAGMENT))
 
     def _target(self, rsize):
         t = self._targets.get(rsize)

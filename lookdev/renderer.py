@@ -11,6 +11,7 @@ prefiltered chain is built the first time a program or the background samples it
 from __future__ import annotations
 
 import contextlib
+import importlib
 import time
 from dataclasses import dataclass, field
 
@@ -18,17 +19,18 @@ import moderngl
 import numpy as np
 
 from .camera import gl_matrix
-from .config import ShaderConfig, used_param_decls
+from .config import ShaderConfig, tables, used_param_decls
 from .gl import headless_context
 from .prefilter import PrefilteredEnvironment
-from .shaderlib import ProgramCache, uniform_declarations
+from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from .shading.params import BY_NAME as PARAMS
 from .tonemap import tonemap_defines
 from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION = 0, 1, 2, 3, 4
+_UNIT_ENV, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_TABLES = 0, 2, 3, 4, 5
+TABLES = tables()          # the pre-integrated tables the models declare: sampler -> builder
 
 
 class EnvironmentResources:
@@ -105,16 +107,22 @@ class PassTimes:
 
 
 class Renderer:
-    def __init__(self, ctx=None):
+    def __init__(self, ctx=None, programs: ProgramCache | None = None, timer=None):
+        """`programs`: the program cache to build from: the viewer's reloading one, or the context's shared cache
+        (lookdev.shaderlib.shared_cache) that `lookdev eval` and the Monte Carlo integrator use, as the report
+        does; by default a cache of its own (a headless job run while a window's context is current, as the
+        viewer's tests do, must not draw with programs of another context).
+        `timer`: an optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a
+        context manager wrapped around each pass; None costs nothing."""
         self.ctx = ctx or headless_context()
-        self.programs = ProgramCache(self.ctx)
+        self.programs = programs if programs is not None else ProgramCache(self.ctx)
         self.mesh: MeshBuffers | None = None
         # a decimated copy of the mesh (lookdev/lod.py) drawn instead of it while `use_proxy` is set: the viewer
         # sets it while the camera moves; None: no proxy (the mesh is light enough)
         self.proxy: MeshBuffers | None = None
         self.use_proxy = False
         self.env: EnvironmentResources | None = None
-        self._ambient_brdf = None
+        self._tables: dict[str, moderngl.Texture] = {}
         self._targets: dict[tuple[int, int], tuple] = {}
         self._gbuffer_key = None
         self._fullscreen = {}
@@ -122,9 +130,7 @@ class Renderer:
         # linear HDR target: RGBA half floats (relative precision 4.9e-4, range 65504); measured 2-3 ms a frame
         # cheaper than float32 at 1280x720 on llvmpipe
         self.hdr_dtype = "f2"
-        # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
-        # manager wrapped around each pass; None costs nothing
-        self.timer = None
+        self.timer = timer
         # debug view: the display pass paints non-finite (NaN, Inf) HDR pixels magenta (a uniform: no recompile)
         self.mark_nonfinite = False
 
@@ -155,16 +161,17 @@ class Renderer:
             self.env.release()
         self.env = EnvironmentResources(self.ctx, self.programs, env) if env is not None else None
 
-    def ambient_brdf_texture(self):
-        if self._ambient_brdf is None:
-            from .shading.ambient_brdf import table
-
-            t = np.ascontiguousarray(table(), np.float32)
-            tex = self.ctx.texture((t.shape[1], t.shape[0]), 2, t.tobytes(), dtype="f4")
+    def table_texture(self, sampler: str):
+        """The texture of a pre-integrated table a model declares (lookdev/models.py `tables`), built on first
+        use: float32, one channel per table component."""
+        if sampler not in self._tables:
+            module, _, function = TABLES[sampler].partition(":")
+            t = np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)
+            tex = self.ctx.texture((t.shape[1], t.shape[0]), t.shape[2], t.tobytes(), dtype="f4")
             tex.repeat_x = tex.repeat_y = False
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            self._ambient_brdf = tex
-        return self._ambient_brdf
+            self._tables[sampler] = tex
+        return self._tables[sampler]
 
     def hdr_target(self, size: tuple[int, int]):
         """(colour, HDR framebuffer, depth) of `size`; the G-buffer shares the depth buffer (`gbuffer`)."""
@@ -201,16 +208,15 @@ class Renderer:
                               params=scene.params.values)
 
     @staticmethod
-    def surface_key(cfg: ShaderConfig) -> tuple:
-        """The program cache key of a configuration's surface program."""
-        return ("fullscreen.vert", "surface.frag", cfg.key())
+    def surface_spec(cfg: ShaderConfig) -> ProgramSpec:
+        """The program spec of a configuration's surface program (built once per specialised configuration)."""
+        return material_spec("surface.frag", cfg)
 
     def surface_program(self, cfg: ShaderConfig):
-        return self.programs.get("fullscreen.vert", "surface.frag", cfg.key(), cfg.defines(),
-                                 uniform_declarations(used_param_decls(cfg)))
+        return self.programs.get(self.surface_spec(cfg))
 
-    def _fullscreen_program(self, fragment: str, key: tuple, defines: dict, decls):
-        return self.programs.get("fullscreen.vert", fragment, key, defines, uniform_declarations(decls))
+    def _fullscreen_program(self, fragment: str, defines: dict, decls):
+        return self.programs.get(ProgramSpec.of("fullscreen.vert", fragment, defines, uniform_declarations(decls)))
 
     # -- drawing -----------------------------------------------------------------------------------------
     def render_hdr(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None,
@@ -242,14 +248,18 @@ class Renderer:
             fbo.depth_mask = False            # the depth buffer belongs to the G-buffer: clear colour only
             fbo.clear(*clear, 1.0)
             fbo.depth_mask = True
-        with self._section("surface"):
+        with self._section("geometry"):
             if self.mesh is not None:
                 self._draw_gbuffer(scene, view_proj, size)
+        tg = self._fence(measure)
+        times["geometry"] = (tg - t0) * 1e3
+        with self._section("surface"):
+            if self.mesh is not None:
                 self.ctx.scissor = scissor
                 fbo.use()
                 self._draw_surface(cfg, scene, values, size)
         t1 = self._fence(measure)
-        times["surface"] = (t1 - t0) * 1e3
+        times["surface"] = (t1 - tg) * 1e3
         with self._section("background"):
             if show_env:
                 self._draw_background(view_proj, values)
@@ -295,8 +305,8 @@ class Renderer:
             _write_array(program, "u_sh", [tuple(float(c) for c in row) for row in coeffs])
 
     def _draw_background(self, view_proj, values) -> None:
-        program = self.programs.get("background.vert", "background.frag", ("background",), {},
-                                    uniform_declarations(_ENV_PARAMS))
+        program = self.programs.get(ProgramSpec.of("background.vert", "background.frag", {},
+                                                   uniform_declarations(_ENV_PARAMS)))
         write_uniforms(program, _ENV_PARAMS, values)
         program["u_inv_view_proj"].value = gl_matrix(np.linalg.inv(view_proj))
         self._bind_environment(program, None, values)
@@ -318,7 +328,7 @@ class Renderer:
         _, _, fbo = self.gbuffer(size)
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
-        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer",), {}, [])
+        program = self.programs.get(ProgramSpec.of("surface.vert", "gbuffer.frag"))
         program["u_model"].value = gl_matrix(mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
@@ -346,9 +356,10 @@ class Renderer:
             _write_array(program, "u_light_weight", [float(l.weight) for l in scene.lights])
         if cfg.has_env:
             self._bind_environment(program, cfg.sh_bands, values)
-            if "t_ambient_brdf" in program:
-                self.ambient_brdf_texture().use(_UNIT_BRDF)
-                program["t_ambient_brdf"].value = _UNIT_BRDF
+            for unit, sampler in enumerate(TABLES, start=_UNIT_TABLES):
+                if sampler in program:
+                    self.table_texture(sampler).use(unit)
+                    program[sampler].value = unit
         self._draw_far_plane(program, ">")       # only where the geometry pass stored a nearer depth
 
     def _draw_far_plane(self, program, depth_func: str) -> None:
@@ -372,7 +383,7 @@ class Renderer:
                 scissor: tuple[int, int, int, int] | None = None) -> None:
         """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one),
         limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given."""
-        program = self._fullscreen_program("tonemap.frag", ("tonemap", tonemap), tonemap_defines(tonemap), [])
+        program = self._fullscreen_program("tonemap.frag", tonemap_defines(tonemap), [])
         fbo.use()
         self.ctx.viewport = (0, 0) + tuple(size)
         if scissor is not None:

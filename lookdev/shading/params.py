@@ -16,12 +16,15 @@ MATERIAL = (
           "Blinn-Phong specular power s (Eq 1); in a layered material, the bottom layer's", log=True),
     Param("sigma", "float", 0.5, 0.0, 10.0,
           "Oren-Nayar roughness: standard deviation of the facet slope angle, radians", unit="rad"),
+    Param("roughness", "float", 0.5, 0.0, 1.0,
+          "GGX roughness r of the single-layer specular (specular = ggx): alpha = r^2, glTF / Filament convention"),
     Param("specular_scale", "float", 1.0, 0.0, 1.0,
           "artist weight of the single-layer or bottom-layer specular term (0 compiles it out)"),
 )
 
 COAT = (
-    Param("coat_ior", "float", 1.5, 0.5, 3.0, "refractive index n1 of the top (coat) layer", group="coat"),
+    Param("coat_ior", "float", 1.5, 0.5, 3.0, "refractive index n1 of the top (coat) layer", group="coat",
+          stress=(1.0,)),   # index-matched coat: no top reflection, Fresnel terms at their limits
     Param("base_ior", "float", 1.8, 1.0, 3.0,
           "refractive index n2 of the bottom layer (bottom Fresnel, Eq 4-5)", group="coat"),
     Param("coat_shininess", "float", 1000.0, 0.0, 1.0e5,
