@@ -518,11 +518,14 @@ def test_the_view_follows_a_resized_window_and_a_widened_panel(small_app):
 
 @pytest.mark.window
 @needs_display
-def test_a_drag_held_still_refines_to_the_full_frame(small_app):
+def test_a_drag_held_still_refines_to_the_full_frame(small_app, monkeypatch):
     from imgui_bundle import imgui
 
-    from lookdev.viewer.app import REFINE_AFTER_S
+    import lookdev.viewer.app as viewer_app
 
+    # a pause long against one frame on a loaded machine, so that only the deliberate one below counts as still
+    REFINE_AFTER_S = 1.0
+    monkeypatch.setattr(viewer_app, "REFINE_AFTER_S", REFINE_AFTER_S)
     app = small_app
     io = imgui.get_io()
     app.governor.budget_ms = 1e-3                        # whatever this machine does: a reduced scale
