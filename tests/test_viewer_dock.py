@@ -533,16 +533,21 @@ def test_a_drag_held_still_refines_to_the_full_frame(small_app, monkeypatch):
     view = app.dock().view
     x, y = view.x + view.w / 2, view.y + view.h / 2
 
+    drawn = []
+
     def move(px):
         app.window.glfw.set_cursor_pos(app.window.handle, px, y)
         io.add_mouse_pos_event(px, y)
         app.frame()
+        drawn.append((app.last_frame_drew, app.last_scale))
 
     move(x)
     io.add_mouse_button_event(0, True), app.frame()
     for i in range(1, 5):
         move(x + 12 * i)
-    assert app.interacting and app.last_scale < 1.0 and app.last_frame_drew == [0]
+    assert app.interacting and any(lanes == [0] and scale < 1.0 for lanes, scale in drawn[1:])
+    frames(app, 3)                                       # a pointer event glfw delivers late is consumed here
+    assert app.interacting and app.last_frame_drew == []  # nothing moves: nothing drawn, not yet refined
     time.sleep(REFINE_AFTER_S * 1.5)                     # the button still down, the pointer still
     app.frame()
     assert app.interacting and app.last_scale == 1.0 and app.last_frame_drew == [0]
