@@ -38,6 +38,10 @@ def _scene_from_args(args):
         scene.config = args.config
     for assignment in args.set or []:
         scene.params.set_text(assignment)
+    if getattr(args, "map", None):
+        from .maps import parse_map_arg
+
+        scene.maps.update((spec.param, spec) for spec in (parse_map_arg(t, Path.cwd()) for t in args.map))
     size = args.size or getattr(args, "size_default", None)
     if size:
         scene.width, scene.height = parse_size(size)
@@ -274,6 +278,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--config", help=f"shader configuration: {', '.join(CONFIGS)} "
                                         "(NAME:choice=value,... overrides structural choices)")
         p.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a parameter (repeatable)")
+        p.add_argument("--map", action="append", metavar="NAME=FILE[;range=LO,HI;log=true;...]",
+                       help="drive a parameter with a texture map (repeatable; options: lookdev/maps.py)")
         p.add_argument("--size", metavar="WxH", help="image size, for example 1280x720")
         p.add_argument("--tonemap", choices=TONEMAPPERS)
         p.add_argument("--no-background", action="store_true", help="hide the environment behind the mesh")

@@ -28,7 +28,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "layer_solo": ("both", "top", "bottom"),
     "sh_diffuse": ("none", "eq28", "eq28_29", "eq28_29_half", "exact"),
     "layered_ibl": ("linear", "exponential"),
-    "debug_view": ("none", "normal", "n_dot_e", "diffuse", "specular"),
+    "debug_view": ("none", "normal", "n_dot_e", "diffuse", "specular", "uv", "mapped_value"),
 }
 # GLSL constant prefix for each choice
 _PREFIX = {
@@ -64,6 +64,7 @@ class ShaderConfig:
     has_env: bool = True
     light_count: int = 1
     has_specular: bool = True
+    maps: tuple[str, ...] = ()   # parameters read from texture maps (lookdev/maps.py), from the scene's maps
 
     def __post_init__(self) -> None:
         for name, allowed in CHOICES.items():

@@ -106,6 +106,10 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
     ctx = headless_context()
     renderer = Renderer(ctx)
     load_ms = load_scene_assets(renderer, scene, log)
+    if scene.maps:
+        from .map_resources import check_scene_maps
+
+        check_scene_maps(scene.maps, renderer.frame_config(cfg, scene), renderer.mesh.mesh)
     size = (scene.width, scene.height)
     target = Offscreen(ctx, size)
     try:

@@ -37,6 +37,7 @@ class MeshData:
     path: Path | None = None
     normals_source: str = "computed"   # "file", "computed", "file+computed" (a scene mixing both) or "analytic"
     fixed_normals: int = 0
+    uvs: np.ndarray | None = None      # float32 (n, 2) texture coordinates, v = 0 at the bottom (mesh_parts.py)
 
     @property
     def triangles(self) -> int:
@@ -197,12 +198,16 @@ def load_mesh(path) -> MeshData:
         loaded = trimesh.load(str(path), file_type=ext[1:], process=False)
     except Exception as exc:  # trimesh's parsers raise anything from KeyError to struct.error on bad input
         raise AssetError(f"{path}: cannot parse as {ext[1:].upper()}: {type(exc).__name__}: {exc}") from None
-    return _build(_parts(loaded, path), name=path.stem, path=path)
+    from .mesh_parts import with_texcoords
+
+    return with_texcoords(_build(_parts(loaded, path), name=path.stem, path=path), loaded)
 
 
 def from_trimesh(mesh: trimesh.Trimesh, name: str) -> MeshData:
     """MeshData of an in-memory trimesh (its own vertex normals if cached, else computed as for files)."""
-    return _build(_parts(mesh, Path(name)), name=name, path=None)
+    from .mesh_parts import with_texcoords
+
+    return with_texcoords(_build(_parts(mesh, Path(name)), name=name, path=None), mesh)
 
 
 def sphere(subdivisions: int = 4) -> MeshData:

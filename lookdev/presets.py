@@ -79,9 +79,10 @@ def _asset_entry(name: str, resolve) -> str:
     return str(Path(path).resolve()) if path is not None else name
 
 
-def preset_text(scene: Scene, material: bool = True, view: bool = True) -> str:
-    """The TOML of a preset: the configuration and every parameter value (material), and the mesh,
-    environment, lights, camera and view settings (view); `load_preset` reads it back."""
+def preset_text(scene: Scene, material: bool = True, view: bool = True, base_dir: Path | None = None) -> str:
+    """The TOML of a preset: the configuration, every parameter value and the maps (material; map files
+    relative to `base_dir`, the preset's folder), and the mesh, environment, lights, camera and view settings
+    (view); `load_preset` reads it back."""
     from . import __version__
 
     lines = [f"# lookdev {__version__} preset: apply with `lookdev render --preset FILE` or `lookdev view --preset FILE`"]
@@ -98,6 +99,11 @@ def preset_text(scene: Scene, material: bool = True, view: bool = True) -> str:
         for name in scene.params.decls:
             if name in scene.params.values:
                 lines.append(f"{name} = {_toml_value(scene.params.values[name])}")
+        if scene.maps:
+            lines += ["", "[maps]"]
+            for name, spec in sorted(scene.maps.items()):
+                entry = ", ".join(f"{k} = {_toml_value(v)}" for k, v in spec.settings(base_dir).items())
+                lines.append(f"{name} = {{ {entry} }}")
     if view:
         cam = scene.camera
         lines += ["", "[camera]"] + [f"{k} = {_toml_value(float(getattr(cam, k)))}"
@@ -118,5 +124,5 @@ def save_preset(scene: Scene, name_or_path: str | Path, material: bool = True, v
     path = save_path(name_or_path)
     if path.parent == user_preset_dir():
         path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, preset_text(scene, material, view))
+    write_text_atomic(path, preset_text(scene, material, view, base_dir=path.parent))
     return path

@@ -12,14 +12,17 @@ from __future__ import annotations
 
 import contextlib
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import moderngl
 import numpy as np
 
 from .camera import gl_matrix
 from .config import ShaderConfig, used_param_decls
+from .errors import LookdevError
 from .gl import headless_context
+from .map_resources import MapTextures, check_scene_maps, frame_maps
+from .maps import glsl_declarations
 from .prefilter import PrefilteredEnvironment
 from .shaderlib import ProgramCache, uniform_declarations
 from .shading.params import BY_NAME as PARAMS
@@ -28,7 +31,8 @@ from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION = 0, 1, 2, 3, 4
+_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_UV, _UNIT_UV_DY = 0, 1, 2, 3, 4, 5, 6
+_UNIT_MAPS = 7                           # the first of the mapped parameters' textures
 
 
 class EnvironmentResources:
@@ -74,6 +78,8 @@ class MeshBuffers:
         data = np.hstack([mesh.positions, mesh.normals]).astype("f4")
         self.vbo = ctx.buffer(data.tobytes())
         self.ibo = ctx.buffer(np.ascontiguousarray(mesh.indices, np.uint32).tobytes())
+        uvs = getattr(mesh, "uvs", None)
+        self.uv_vbo = None if uvs is None else ctx.buffer(np.ascontiguousarray(uvs, "f4").tobytes())
         self.vaos: dict[int, moderngl.VertexArray] = {}
         self.ctx = ctx
         scale = 1.0 / mesh.radius
@@ -85,8 +91,10 @@ class MeshBuffers:
     def vao(self, program) -> moderngl.VertexArray:
         vao = self.vaos.get(program.glo)
         if vao is None:
-            vao = self.ctx.vertex_array(program, [(self.vbo, "3f 3f", "in_position", "in_normal")],
-                                        index_buffer=self.ibo, index_element_size=4)
+            layout = [(self.vbo, "3f 3f", "in_position", "in_normal")]
+            if "in_uv" in program:
+                layout.append((self.uv_vbo, "2f", "in_uv"))
+            vao = self.ctx.vertex_array(program, layout, index_buffer=self.ibo, index_element_size=4)
             self.vaos[program.glo] = vao
         return vao
 
@@ -95,6 +103,8 @@ class MeshBuffers:
             vao.release()
         self.vbo.release()
         self.ibo.release()
+        if self.uv_vbo is not None:
+            self.uv_vbo.release()
 
 
 @dataclass
@@ -112,6 +122,8 @@ class Renderer:
         self.env: EnvironmentResources | None = None
         self._ambient_brdf = None
         self._targets: dict[tuple[int, int], tuple] = {}
+        self._uv_targets: dict[tuple[int, int], tuple] = {}
+        self.maps = MapTextures(self.ctx)
         self._gbuffer_key = None
         self._fullscreen = {}
         self.last_times = PassTimes()
@@ -153,6 +165,22 @@ class Renderer:
         """(normal texture, position texture, framebuffer) of the geometry pass, float32 world space."""
         return self._frame_targets(size)[3:]
 
+    def gbuffer_uv(self, size: tuple[int, int]):
+        """(uv texture, uv_dy texture, framebuffer) of a geometry pass that also writes texture coordinates
+        and their derivatives (for maps); the normal, position and depth are those of `gbuffer`."""
+        target = self._uv_targets.get(size)
+        if target is None:
+            normal, position, _ = self.gbuffer(size)
+            depth = self._frame_targets(size)[2]
+            uv, uv_dy = (self.ctx.texture(size, 4, dtype="f4") for _ in range(2))
+            fbo = self.ctx.framebuffer(color_attachments=[normal, position, uv, uv_dy], depth_attachment=depth)
+            for old in self._uv_targets.values():
+                for item in old:
+                    item.release()
+            self._uv_targets = {size: (uv, uv_dy, fbo)}
+            target = self._uv_targets[size]
+        return target
+
     def _frame_targets(self, size: tuple[int, int]):
         target = self._targets.get(size)
         if target is None:
@@ -163,17 +191,22 @@ class Renderer:
             position = ctx.texture(size, 4, dtype="f4")
             target = (color, ctx.framebuffer(color_attachments=[color], depth_attachment=depth), depth,
                       normal, position, ctx.framebuffer(color_attachments=[normal, position], depth_attachment=depth))
-            for old in self._targets.values():
+            for old in list(self._targets.values()) + list(self._uv_targets.values()):
                 for item in old:
                     item.release()
             self._targets = {size: target}  # one size at a time
+            self._uv_targets = {}
             self._gbuffer_key = None
         return target
 
     # -- configuration ----------------------------------------------------------------------------------
     def frame_config(self, cfg: ShaderConfig, scene) -> ShaderConfig:
-        return cfg.specialise(has_env=self.env is not None, light_count=len(scene.lights),
-                              params=scene.params.values)
+        """The configuration specialised to the scene; a mapped parameter's slider value is not the value the
+        surface shows, so it never compiles a term out (lookdev/maps.py)."""
+        maps = getattr(scene, "maps", {})
+        values = {k: v for k, v in scene.params.values.items() if k not in maps}
+        cfg = cfg.specialise(has_env=self.env is not None, light_count=len(scene.lights), params=values)
+        return replace(cfg, maps=frame_maps(maps, cfg.used_params())) if maps else cfg
 
     @staticmethod
     def surface_key(cfg: ShaderConfig) -> tuple:
@@ -181,8 +214,16 @@ class Renderer:
         return ("fullscreen.vert", "surface.frag", cfg.key())
 
     def surface_program(self, cfg: ShaderConfig):
-        return self.programs.get("fullscreen.vert", "surface.frag", cfg.key(), cfg.defines(),
-                                 uniform_declarations(used_param_decls(cfg)))
+        decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
+        defines = {**cfg.defines(), "GBUFFER_UV": int(self.reads_uv(cfg))}
+        return self.programs.get("fullscreen.vert", "surface.frag", cfg.key(), defines,
+                                 uniform_declarations(decls) + glsl_declarations(cfg.maps))
+
+    @staticmethod
+    def reads_uv(cfg: ShaderConfig) -> bool:
+        """Whether the surface program reads texture coordinates (maps, the UV debug view): only then does the
+        geometry pass write them."""
+        return bool(cfg.maps) or cfg.debug_view == "uv"
 
     def _fullscreen_program(self, fragment: str, key: tuple, defines: dict, decls):
         return self.programs.get("fullscreen.vert", fragment, key, defines, uniform_declarations(decls))
@@ -195,6 +236,10 @@ class Renderer:
         `scissor` (x, y, w, h), in pixels of the image, limits the pixels drawn (and cleared); the rest of the
         target is left as it was (the viewer's wipe draws each lane on its side of the line only)."""
         cfg = self.frame_config(cfg or scene.shader_config(), scene)
+        if self.reads_uv(cfg) and self.mesh is not None:
+            check_scene_maps({name: scene.maps[name] for name in cfg.maps}, cfg, self.mesh.mesh)
+            if self.mesh.uv_vbo is None:
+                raise LookdevError(f"the mesh '{self.mesh.mesh.name}' has no texture coordinates to show")
         if self.env is not None and (scene.background or (cfg.has_env and self.reads_prefiltered(cfg))):
             self.env.prefiltered  # built (once) before any target is bound: building it binds its own targets
         color, fbo, _ = self.hdr_target(size)
@@ -219,7 +264,7 @@ class Renderer:
             fbo.depth_mask = True
         with self._section("surface"):
             if self.mesh is not None:
-                self._draw_gbuffer(scene, view_proj, size)
+                self._draw_gbuffer(scene, view_proj, size, uv=self.reads_uv(cfg))
                 self.ctx.scissor = scissor
                 fbo.use()
                 self._draw_surface(cfg, scene, values, size)
@@ -277,22 +322,23 @@ class Renderer:
         self._bind_environment(program, None, values)
         self._draw_far_plane(program, "<=")      # only where the geometry pass left the far depth
 
-    def _draw_gbuffer(self, scene, view_proj, size) -> None:
+    def _draw_gbuffer(self, scene, view_proj, size, uv: bool = False) -> None:
         """Geometry pass: depth, normal and position of the visible surface. Back faces are culled unless the
         scene is two-sided (culling saves about 40% of the shader ball's geometry cost on llvmpipe).
 
         It always covers the whole image, whatever the frame's scissor, and is skipped when nothing it depends on
         changed since the last frame (same mesh, camera, size and culling): comparison lanes, the two sides of a
-        wipe and value edits reuse it and pay for shading only."""
-        key = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
-        if key == self._gbuffer_key:
+        wipe and value edits reuse it and pay for shading only. With `uv` (a configuration reads maps) it also
+        writes the texture coordinates and their screen derivatives (gbuffer_uv)."""
+        key = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided, uv)
+        if key == self._gbuffer_key or (not uv and self._gbuffer_key == key[:-1] + (True,)):
             return
         self._gbuffer_key = key
         self.ctx.scissor = None
-        _, _, fbo = self.gbuffer(size)
+        fbo = self.gbuffer_uv(size)[2] if uv else self.gbuffer(size)[2]
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
-        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer",), {}, [])
+        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer", uv), {"GBUFFER_UV": int(uv)}, [])
         program["u_model"].value = gl_matrix(self.mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
@@ -308,8 +354,13 @@ class Renderer:
         program = self.surface_program(cfg)
         write_uniforms(program, used_param_decls(cfg), values)
         normal, position, _ = self.gbuffer(size)
-        for unit, name, tex in ((_UNIT_NORMAL, "t_gbuffer_normal", normal),
-                                (_UNIT_POSITION, "t_gbuffer_position", position)):
+        units = [(_UNIT_NORMAL, "t_gbuffer_normal", normal), (_UNIT_POSITION, "t_gbuffer_position", position)]
+        if self.reads_uv(cfg):
+            uv, uv_dy, _ = self.gbuffer_uv(size)
+            units += [(_UNIT_UV, "t_gbuffer_uv", uv), (_UNIT_UV_DY, "t_gbuffer_uv_dy", uv_dy)]
+        if cfg.maps:
+            self.maps.bind(program, cfg.maps, scene.maps, _UNIT_MAPS)
+        for unit, name, tex in units:
             if name in program:
                 tex.use(unit)
                 program[name].value = unit
@@ -324,6 +375,8 @@ class Renderer:
                 self.ambient_brdf_texture().use(_UNIT_BRDF)
                 program["t_ambient_brdf"].value = _UNIT_BRDF
         self._draw_far_plane(program, ">")       # only where the geometry pass stored a nearer depth
+        if cfg.maps:
+            self.maps.unbind(cfg.maps, _UNIT_MAPS)
 
     def _draw_far_plane(self, program, depth_func: str) -> None:
         """The full-screen triangle (on the far plane, z = 1) depth-tested against the G-buffer's depth with

@@ -53,6 +53,7 @@ class Scene:
     width: int = 1280
     height: int = 720
     base_dir: Path = field(default_factory=Path.cwd)
+    maps: dict = field(default_factory=dict)   # parameter name -> lookdev.maps.MapSpec
 
     def set_lights(self, lights: list[Light]) -> None:
         if len(lights) > MAX_LIGHTS:
@@ -84,6 +85,7 @@ class Scene:
             "background": self.background,
             "two_sided": self.two_sided,
             "size": [self.width, self.height],
+            **({"maps": {name: spec.settings() for name, spec in sorted(self.maps.items())}} if self.maps else {}),
         }
 
 
@@ -114,7 +116,7 @@ def check_size(w: int, h: int) -> None:
         raise LookdevError(f"image size {w}x{h} is out of range: each side must be in [1, 8192]")
 
 
-_TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view"}
+_TOP_KEYS = {"mesh", "environment", "config", "params", "maps", "lights", "camera", "view"}
 _CAMERA_KEYS = {"yaw", "pitch", "distance", "fov_y"}
 _VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height"}
 
@@ -159,6 +161,10 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
         if not isinstance(params, dict):
             raise LookdevError("[params] must be a table")
         scene.params.update(params)
+        if "maps" in data:
+            from .maps import maps_from_table
+
+            scene.maps.update(maps_from_table(data["maps"], base))
         if "lights" in data:
             scene.set_lights([light_from_table(entry, f"lights[{i}]")
                               for i, entry in enumerate(_list(data["lights"], "lights"))])

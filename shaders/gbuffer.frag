@@ -6,10 +6,20 @@ in vec3 v_position;
 in vec3 v_normal;
 layout(location = 0) out vec4 o_normal;
 layout(location = 1) out vec4 o_position;
+#if GBUFFER_UV
+// texture coordinates and their screen derivatives, for the maps the shading pass samples (maps.glsl)
+in vec2 v_uv;
+layout(location = 2) out vec4 o_uv;
+layout(location = 3) out vec4 o_uv_dy;
+#endif
 
 void main() {
     vec3 N = normalize(v_normal);
     if (!gl_FrontFacing) N = -N;
     o_normal = vec4(N, 1.0);
     o_position = vec4(v_position, 1.0);
+#if GBUFFER_UV
+    o_uv = vec4(v_uv, dFdx(v_uv));
+    o_uv_dy = vec4(dFdy(v_uv), 0.0, 0.0);
+#endif
 }

@@ -4,6 +4,7 @@
 // the mesh leaves uncovered are skipped. Which terms exist is decided by the configuration's defines
 // (lookdev/config.py), never by a uniform.
 #include "material/material.glsl"
+#include "maps.glsl"
 
 uniform sampler2D t_gbuffer_normal;
 uniform sampler2D t_gbuffer_position;
@@ -17,6 +18,9 @@ uniform float u_light_weight[LIGHT_COUNT]; // per-light multiplier on light_inte
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
+#if MAP_COUNT > 0
+    maps_fetch(pixel);
+#endif
     vec3 N = texelFetch(t_gbuffer_normal, pixel, 0).xyz;
     vec3 position = texelFetch(t_gbuffer_position, pixel, 0).xyz;
     vec3 E = normalize(u_camera_pos - position);
@@ -26,6 +30,12 @@ void main() {
     return;
 #elif DEBUG_MODE == DEBUG_N_DOT_E
     o_color = vec4(vec3(clamp(dot(N, E), 0.0, 1.0)), 1.0);
+    return;
+#elif DEBUG_MODE == DEBUG_UV
+    o_color = vec4(fract(texelFetch(t_gbuffer_uv, pixel, 0).xy), 0.0, 1.0);
+    return;
+#elif DEBUG_MODE == DEBUG_MAPPED_VALUE
+    o_color = vec4(MAP_DEBUG_VALUE, 1.0);
     return;
 #endif
 #if LIGHT_COUNT > 0

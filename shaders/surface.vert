@@ -7,10 +7,17 @@ uniform mat4 u_view_proj;
 
 out vec3 v_position;         // world space
 out vec3 v_normal;           // world space, not normalised (interpolated)
+#if GBUFFER_UV
+in vec2 in_uv;
+out vec2 v_uv;
+#endif
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
     v_position = world.xyz;
     v_normal = mat3(u_model) * in_normal;   // u_model is a uniform scale + translation: no inverse-transpose needed
     gl_Position = u_view_proj * world;
+#if GBUFFER_UV
+    v_uv = in_uv;
+#endif
 }

@@ -1,0 +1,86 @@
+"""The renderer's side of texture maps: which maps a frame's configuration reads, and their GPU textures.
+
+`frame_maps` decides, from the scene's maps and a configuration, the mapped parameters of the program
+(`ShaderConfig.maps`); `check_scene_maps` is the strict check run when a scene is loaded (a map for a parameter
+the configuration does not read, or a mesh without UVs, is an error naming the parameter and the file).
+`MapTextures` loads each file once (OpenImageIO, lookdev.textures), keeps its texel range for the remap check
+and binds samplers and remap uniforms to a program.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .errors import LookdevError
+from .maps import MapSpec, check_range
+from .textures import load_texture, samplers, upload
+
+
+def frame_maps(maps: dict[str, MapSpec], used_params) -> tuple[str, ...]:
+    """The mapped parameters a program with `used_params` reads, in a stable order (the cache key)."""
+    return tuple(sorted(name for name in maps if name in used_params))
+
+
+def check_scene_maps(maps: dict[str, MapSpec], cfg, mesh=None) -> None:
+    """Every map drives a parameter `cfg` reads, and the mesh (if given) has texture coordinates."""
+    used = cfg.used_params()
+    for name, spec in sorted(maps.items()):
+        if name not in used:
+            raise LookdevError(f"{spec.what} ({spec.path}): configuration '{cfg.label()}' does not read "
+                               f"'{name}'; it reads {', '.join(used)}")
+        if mesh is not None and getattr(mesh, "uvs", None) is None:
+            raise LookdevError(f"{spec.what} ({spec.path}): the mesh '{mesh.name}' has no texture coordinates")
+
+
+class MapTextures:
+    """GPU textures of map files, loaded once per (file, kind, channel) and kept until `release`."""
+
+    def __init__(self, ctx):
+        self.ctx = ctx
+        self._cache: dict[tuple, tuple] = {}
+        self._samplers = None
+
+    def get(self, spec: MapSpec):
+        key = (Path(spec.path).resolve(), spec.kind, spec.channel)
+        entry = self._cache.get(key)
+        if entry is None:
+            texture = load_texture(spec.path, spec.kind, spec.what, spec.channel)
+            extremes = np.stack([texture.texels.min(axis=(0, 1)), texture.texels.max(axis=(0, 1))])
+            entry = self._cache[key] = (upload(self.ctx, texture), extremes)
+        tex, extremes = entry
+        check_range(spec, extremes)      # the remap is monotonic per channel: the extremes bound every texel
+        return tex
+
+    def bind(self, program, names: tuple[str, ...], maps: dict[str, MapSpec], first_unit: int) -> None:
+        """Bind the textures (two units each: the minifying and the magnifying sampler) and write the remap
+        uniforms of the mapped parameters `names`."""
+        if self._samplers is None:
+            self._samplers = samplers(self.ctx)
+        for index, name in enumerate(names):
+            spec = maps[name]
+            if f"t_map_{name}" not in program:     # read only by a term the configuration compiles out
+                continue
+            tex = self.get(spec)
+            for unit, sampler, uniform in ((first_unit + 2 * index, self._samplers[0], f"t_map_{name}"),
+                                           (first_unit + 2 * index + 1, self._samplers[1], f"t_map_{name}_mag")):
+                tex.use(unit)
+                sampler.use(unit)
+                if uniform in program:
+                    program[uniform].value = unit
+            program[f"u_map_{name}"].value = spec.remap_uniform()
+
+    def unbind(self, names: tuple[str, ...], first_unit: int) -> None:
+        """Unbind the sampler objects `bind` set, so later users of those units get their textures' own state."""
+        if self._samplers is not None:
+            for unit in range(first_unit, first_unit + 2 * len(names)):
+                self._samplers[0].clear(unit)
+
+    def release(self) -> None:
+        for tex, _ in self._cache.values():
+            tex.release()
+        self._cache.clear()
+        for sampler in self._samplers or ():
+            sampler.release()
+        self._samplers = None

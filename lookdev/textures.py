@@ -1,0 +1,153 @@
+"""Texture maps through OpenImageIO: reading, validation, colour decoding, the GPU upload and a numpy sampler.
+
+A map file is read by `load_texture(path, kind, what)`; `kind` says how its texels are interpreted:
+
+* "color":  3 or 4 channels (alpha dropped) or 1 (grey, replicated to RGB). Integer files (8/16-bit PNG, JPEG,
+            TIFF, ...) are display-referred and decoded from sRGB to linear (IEC 61966-2-1); float files (EXR,
+            HDR, float TIFF) are taken as linear.
+* "scalar": linear whatever the file type (a gloss or roughness map holds data, not colour). One channel, or one
+            chosen channel of a multi-channel file (`channel`, 0-3; glTF packs roughness in G and metallic in B).
+* "normal": 3 or 4 channels, linear; the tangent-space vector is 2 t - 1 (decoded in the shader).
+
+Every problem is an AssetError that names what the map is for (`what`, for example "map for 'shininess'") and
+the file: a missing or unreadable file, a 0x0 or volume image, a channel count that does not fit the kind, and a
+non-finite texel (a map is data; no texel is silently replaced).
+
+On the GPU (`upload`) the texels go bottom row first (texture coordinate v = 0 is the bottom of the image, the
+OpenGL and OBJ convention, which trimesh also gives glTF UVs), with a full mip chain built by glGenerateMipmap
+on the *linear* texels (so filtering never averages sRGB-encoded values), trilinear filtering, anisotropic
+filtering up to 16x where the driver offers it, and repeat wrapping (UVs outside [0, 1] tile).
+
+`sample_bilinear` is the numpy twin of one texture() lookup at mip level 0, for tests at 1:1 texel-to-pixel
+scale where the GPU reads level 0 exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+from .environment import srgb_to_linear
+from .errors import AssetError
+from .imageio import read_pixels
+
+KINDS = ("color", "scalar", "normal")
+MAX_ANISOTROPY = 16.0
+_FLOAT_TYPES = (oiio.BASETYPE.HALF, oiio.BASETYPE.FLOAT, oiio.BASETYPE.DOUBLE)
+# the GPU texel type of each kind: half floats for colours and normals (relative precision 4.9e-4), float32 for
+# scalar data, which a log remap amplifies (shininess 1-10^4: 9.2 x the map's relative error)
+_GPU_DTYPE = {"color": "f2", "scalar": "f4", "normal": "f2"}
+
+
+@dataclass(eq=False)
+class Texture:
+    """Decoded linear texels, top row first: (h, w, 3) for colour and normal maps, (h, w, 1) for scalar maps."""
+
+    texels: np.ndarray
+    kind: str
+    path: Path
+    srgb_decoded: bool
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.texels.shape[1], self.texels.shape[0]
+
+    def summary(self) -> str:
+        w, h = self.size
+        decode = "sRGB decoded" if self.srgb_decoded else "linear"
+        return f"{self.path.name}: {w}x{h} {self.kind} map, {decode}"
+
+
+def _check_spec(path: Path, what: str):
+    def check(spec: oiio.ImageSpec) -> None:
+        if spec.width < 1 or spec.height < 1:
+            raise AssetError(f"{what}: {path}: the image is {spec.width}x{spec.height} (empty)")
+        if spec.depth > 1:
+            raise AssetError(f"{what}: {path}: a volume image ({spec.width}x{spec.height}x{spec.depth}) "
+                             "is not a texture map")
+    return check
+
+
+def _channels(pixels: np.ndarray, kind: str, channel: int | None, path: Path, what: str) -> np.ndarray:
+    n = pixels.shape[2]
+    if kind == "scalar":
+        if channel is not None:
+            if not 0 <= channel < n:
+                raise AssetError(f"{what}: {path}: channel {channel} asked for, the file has {n} channel(s)")
+            return pixels[..., channel:channel + 1]
+        if n == 1 or (n == 2):          # grey, or grey + alpha
+            return pixels[..., :1]
+        raise AssetError(f"{what}: {path}: a scalar map needs one channel, the file has {n}; "
+                         "pick one with channel = 0-3 (glTF: roughness is 1, metallic 2)")
+    if channel is not None:
+        raise AssetError(f"{what}: {path}: 'channel' applies to scalar maps only")
+    if n in (3, 4):
+        return pixels[..., :3]
+    if kind == "color" and n in (1, 2):
+        return np.repeat(pixels[..., :1], 3, axis=2)
+    need = "3 or 4" if kind == "normal" else "1, 3 or 4"
+    raise AssetError(f"{what}: {path}: a {kind} map needs {need} channels, the file has {n}")
+
+
+def load_texture(path, kind: str, what: str = "map", channel: int | None = None) -> Texture:
+    """Read and validate a map file (module docstring); `what` names its use in every error message."""
+    if kind not in KINDS:
+        raise ValueError(f"unknown texture kind {kind!r}")
+    path = Path(path)
+    try:
+        pixels, spec = read_pixels(path, _check_spec(path, what))
+    except AssetError as exc:
+        text = str(exc)
+        raise AssetError(text if text.startswith(what) else f"{what}: {text}") from None
+    pixels = _channels(pixels, kind, channel, path, what)
+    bad = ~np.isfinite(pixels)
+    if bad.any():
+        raise AssetError(f"{what}: {path}: {int(bad.any(axis=2).sum())} texels are NaN or Inf")
+    decode = kind == "color" and spec.format.basetype not in _FLOAT_TYPES
+    if decode:
+        pixels = srgb_to_linear(pixels)
+    return Texture(np.ascontiguousarray(pixels, np.float32), kind, path, decode)
+
+
+def upload(ctx, texture: Texture):
+    """A moderngl texture of `texture` with a full mip chain (sampled through `samplers`)."""
+    h, w, n = texture.texels.shape
+    data = np.ascontiguousarray(texture.texels[::-1])          # bottom row first: v = 0 at the bottom
+    dtype = _GPU_DTYPE[texture.kind]
+    tex = ctx.texture((w, h), n, data.astype("f2" if dtype == "f2" else "f4").tobytes(), dtype=dtype)
+    tex.build_mipmaps()
+    return tex
+
+
+def samplers(ctx):
+    """(minifying, magnifying) sampler objects shared by every map: repeat wrapping; trilinear with anisotropic
+    filtering up to 16x where the driver offers it; bilinear at level 0 (shaders/maps.glsl picks per pixel)."""
+    import moderngl
+
+    anisotropy = min(MAX_ANISOTROPY, float(ctx.max_anisotropy))
+    minify = ctx.sampler(filter=(moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR), anisotropy=anisotropy)
+    magnify = ctx.sampler(filter=(moderngl.LINEAR, moderngl.LINEAR), max_lod=0.0)
+    return minify, magnify
+
+
+def sample_bilinear(texels: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """Numpy twin of texture() at mip level 0 with LINEAR filtering and REPEAT wrapping.
+
+    texels: (h, w, c) top row first (as `Texture.texels`); uv: (..., 2) with v = 0 at the bottom row.
+    Texel centres sit at ((i + 0.5) / w, (j + 0.5) / h) (OpenGL 4.5 core profile, section 8.14.2)."""
+    h, w, _ = texels.shape
+    gl_rows = texels[::-1]
+    uv = np.asarray(uv, dtype=np.float64)
+    x = uv[..., 0] * w - 0.5
+    y = uv[..., 1] * h - 0.5
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = (x - x0)[..., None], (y - y0)[..., None]
+    i0, j0 = x0.astype(np.int64) % w, y0.astype(np.int64) % h
+    i1, j1 = (i0 + 1) % w, (j0 + 1) % h
+    t = gl_rows.astype(np.float64)
+    top = t[j0, i0] * (1 - fx) + t[j0, i1] * fx
+    bottom = t[j1, i0] * (1 - fx) + t[j1, i1] * fx
+    return top * (1 - fy) + bottom * fy
