@@ -28,7 +28,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "layer_solo": ("both", "top", "bottom"),
     "sh_diffuse": ("none", "eq28", "eq28_29", "eq28_29_half", "exact"),
     "layered_ibl": ("linear", "exponential"),
-    "debug_view": ("none", "normal", "n_dot_e", "diffuse", "specular", "uv", "mapped_value"),
+    "debug_view": ("none", "normal", "n_dot_e", "diffuse", "specular", "uv", "tangent", "mapped_value"),
 }
 # GLSL constant prefix for each choice
 _PREFIX = {
@@ -94,6 +94,8 @@ class ShaderConfig:
             names += ["coat_ior", "base_ior", "coat_shininess"]
             if self.absorption != "none":
                 names.append("coat_absorption")
+        if "normal" in self.maps:
+            names.append("normal_strength")
         if self.light_count:
             names += ["light_intensity", "light_color"]
         if self.has_env:

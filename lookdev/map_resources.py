@@ -14,20 +14,20 @@ from pathlib import Path
 import numpy as np
 
 from .errors import LookdevError
-from .maps import MapSpec, check_range
+from .maps import NORMAL, MapSpec, check_range
 from .textures import load_texture, samplers, upload
 
 
 def frame_maps(maps: dict[str, MapSpec], used_params) -> tuple[str, ...]:
     """The mapped parameters a program with `used_params` reads, in a stable order (the cache key)."""
-    return tuple(sorted(name for name in maps if name in used_params))
+    return tuple(sorted(name for name in maps if name in used_params or name == NORMAL))
 
 
 def check_scene_maps(maps: dict[str, MapSpec], cfg, mesh=None) -> None:
     """Every map drives a parameter `cfg` reads, and the mesh (if given) has texture coordinates."""
     used = cfg.used_params()
     for name, spec in sorted(maps.items()):
-        if name not in used:
+        if name not in used and name != NORMAL:
             raise LookdevError(f"{spec.what} ({spec.path}): configuration '{cfg.label()}' does not read "
                                f"'{name}'; it reads {', '.join(used)}")
         if mesh is not None and getattr(mesh, "uvs", None) is None:
@@ -50,7 +50,8 @@ class MapTextures:
             extremes = np.stack([texture.texels.min(axis=(0, 1)), texture.texels.max(axis=(0, 1))])
             entry = self._cache[key] = (upload(self.ctx, texture), extremes)
         tex, extremes = entry
-        check_range(spec, extremes)      # the remap is monotonic per channel: the extremes bound every texel
+        if spec.param != NORMAL:
+            check_range(spec, extremes)  # the remap is monotonic per channel: the extremes bound every texel
         return tex
 
     def bind(self, program, names: tuple[str, ...], maps: dict[str, MapSpec], first_unit: int) -> None:

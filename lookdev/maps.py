@@ -25,6 +25,10 @@ Scene and preset files:
     f0 = { file = "spec.png", scale = 0.08, bias = 0.0, channel = 0 }
 
 on the command line `--map base_color=albedo.png` or `--map "shininess=gloss.exr;range=1,1e4;log=true"`.
+
+`normal` is the tangent-space normal map (`normal = "n.png"`, `normal = { file = "n.png", directx = true }`):
+not a parameter but the shading normal, OpenGL +Y green by default; its strength is the parameter
+`normal_strength` (shaders/normal_map.glsl).
 """
 
 from __future__ import annotations
@@ -41,7 +45,9 @@ from .errors import LookdevError
 from .shading.params import BY_NAME as PARAMS
 
 MAPPABLE_GROUPS = ("material", "coat")
-_OPTION_KEYS = ("file", "scale", "bias", "range", "log", "gain", "channel")
+NORMAL = "normal"        # the tangent-space normal map: not a parameter, the shading normal (normal_map.glsl)
+_OPTION_KEYS = ("file", "scale", "bias", "range", "log", "gain", "channel", "directx")
+_REMAP_KEYS = ("scale", "bias", "range", "log", "gain", "channel")
 
 
 @dataclass(frozen=True)
@@ -55,6 +61,7 @@ class MapSpec:
     log: bool = False
     gain: float = 1.0
     channel: int | None = None
+    directx: bool = False        # normal maps: green is -Y (DirectX) instead of +Y (OpenGL)
 
     @property
     def what(self) -> str:
@@ -62,9 +69,13 @@ class MapSpec:
 
     @property
     def kind(self) -> str:
+        if self.param == NORMAL:
+            return "normal"
         return "color" if PARAMS[self.param].kind == "color" else "scalar"
 
     def remap_uniform(self) -> tuple[float, float, float, float]:
+        if self.param == NORMAL:
+            return (-1.0 if self.directx else 1.0, 0.0, 0.0, 0.0)
         return (float(self.scale), float(self.bias), 1.0 if self.log else 0.0, float(self.gain))
 
     def with_gain(self, gain: float) -> "MapSpec":
@@ -83,11 +94,15 @@ class MapSpec:
             out["gain"] = self.gain
         if self.channel is not None:
             out["channel"] = self.channel
+        if self.param == NORMAL:
+            out = {"file": out["file"], "directx": self.directx}
         return out
 
 
 def check_mappable(name: str) -> None:
-    """A map may drive a declared float or colour parameter of the material or coat groups."""
+    """A map may drive a declared float or colour parameter of the material or coat groups, or the normal."""
+    if name == NORMAL:
+        return
     param = PARAMS.get(name)
     if param is None:
         known = ", ".join(sorted(mappable_names()))
@@ -98,7 +113,7 @@ def check_mappable(name: str) -> None:
 
 
 def mappable_names() -> list[str]:
-    return [p.name for p in PARAMS.values() if p.kind in ("float", "color") and p.group in MAPPABLE_GROUPS]
+    return [p.name for p in PARAMS.values() if p.kind in ("float", "color") and p.group in MAPPABLE_GROUPS] + [NORMAL]
 
 
 def _finite(value: Any, where: str) -> float:
@@ -131,9 +146,17 @@ def map_from_table(name: str, entry: Any, base_dir: Path) -> MapSpec:
     path = Path(file).expanduser()
     if not path.is_absolute():
         path = base_dir / path
-    log = entry.get("log", False)
-    if not isinstance(log, bool):
-        raise LookdevError(f"{what}: 'log' must be true or false")
+    log, directx = entry.get("log", False), entry.get("directx", False)
+    if not isinstance(log, bool) or not isinstance(directx, bool):
+        raise LookdevError(f"{what}: 'log' and 'directx' must be true or false")
+    if name == NORMAL:
+        extra = sorted(set(entry) & set(_REMAP_KEYS))
+        if extra:
+            raise LookdevError(f"{what}: {', '.join(extra)} do not apply to a normal map (its strength is the "
+                               "parameter normal_strength)")
+        return MapSpec(name, path, directx=directx)
+    if directx:
+        raise LookdevError(f"{what}: 'directx' applies to the normal map only")
     if "range" in entry and ("scale" in entry or "bias" in entry):
         raise LookdevError(f"{what}: give either 'range' or 'scale'/'bias', not both")
     if "range" in entry:
@@ -178,7 +201,7 @@ def parse_map_arg(text: str, base_dir: Path) -> MapSpec:
 
 def _option_value(key: str, value: str, name: str) -> Any:
     try:
-        if key == "log":
+        if key in ("log", "directx"):
             if value.lower() not in ("true", "false", "1", "0", "yes", "no", "on", "off"):
                 raise ValueError
             return value.lower() in ("true", "1", "yes", "on")
@@ -218,6 +241,7 @@ def glsl_declarations(names: tuple[str, ...]) -> list[str]:
     """Prelude lines of the mapped parameters: a sampler, a remap uniform and the per-pixel value each, the
     fetch statement maps_fetch() runs, and the macro that makes the material read the mapped value instead of
     the uniform (the material code is unchanged: `u_NAME` is the value at this pixel)."""
+    names = tuple(n for n in names if n != NORMAL)
     lines = [f"#define MAP_COUNT {len(names)}"]
     fetch = []
     for name in names:

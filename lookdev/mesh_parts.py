@@ -1,4 +1,4 @@
-"""Per-vertex attributes beyond positions and normals: texture coordinates (and, later, tangents and parts).
+"""Per-vertex attributes beyond positions and normals: texture coordinates and tangent frames.
 
 `lookdev.mesh` flattens a file's triangle meshes in scene-graph order; `texcoords` walks the same geometries in the
 same order and concatenates their UVs, so row i of the UVs belongs to vertex i of `MeshData`.
@@ -45,3 +45,53 @@ def with_texcoords(mesh, loaded):
     if uv is None or len(uv) != len(mesh.positions):
         return mesh
     return replace(mesh, uvs=np.ascontiguousarray(uv))
+
+
+def tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Per-vertex tangent frames (n, 4) float32: a unit tangent T orthogonal to the normal and the handedness
+    sign w, with the bitangent B = w cross(N, T) rebuilt per pixel (the MikkTSpace convention).
+
+    The construction follows MikkTSpace (Mikkelsen 2008, "Simulation of wrinkled surfaces revisited", section
+    2.6, the reference implementation's weighting): each face's tangent is the direction of increasing u,
+    T_f = (e1 dv2 - e2 dv1) / (du1 dv2 - du2 dv1) and B_f = (e2 du1 - e1 du2) / (...) (Lengyel 2001); at each
+    corner T_f is projected into the plane of the vertex normal, normalised and weighted by the corner angle,
+    then summed per vertex; w = sign(cross(N, T) . B). Vertices are the file's (already split at UV seams);
+    MikkTSpace additionally splits a vertex whose faces disagree in handedness, which this does not (such a
+    vertex gets the majority sign). Faces with degenerate UVs (zero UV area) add nothing; a vertex left without
+    a tangent gets one perpendicular to its normal."""
+    p = np.asarray(positions, np.float64)
+    n = np.asarray(normals, np.float64)
+    uv = np.asarray(uvs, np.float64)
+    f = np.asarray(faces, np.int64)
+    e1, e2 = p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]]
+    d1, d2 = uv[f[:, 1]] - uv[f[:, 0]], uv[f[:, 2]] - uv[f[:, 0]]
+    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    ok = np.abs(det) > 1e-20
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)[:, None]
+    t_face = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * inv
+    b_face = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * inv
+    t_acc = np.zeros_like(p)
+    b_acc = np.zeros_like(p)
+    for corner in range(3):
+        v = f[:, corner]
+        a = p[f[:, (corner + 1) % 3]] - p[v]
+        b = p[f[:, (corner + 2) % 3]] - p[v]
+        cos = (a * b).sum(1) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-30)
+        angle = np.arccos(np.clip(cos, -1.0, 1.0)) * ok
+        nv = n[v]
+        for face_vec, acc in ((t_face, t_acc), (b_face, b_acc)):
+            proj = face_vec - nv * (face_vec * nv).sum(1, keepdims=True)
+            length = np.linalg.norm(proj, axis=1, keepdims=True)
+            unit = np.divide(proj, length, out=np.zeros_like(proj), where=length > 1e-30)
+            np.add.at(acc, v, unit * angle[:, None])
+    t = t_acc - n * (t_acc * n).sum(1, keepdims=True)
+    length = np.linalg.norm(t, axis=1, keepdims=True)
+    missing = length[:, 0] <= 1e-12
+    if missing.any():        # any unit vector perpendicular to N
+        helper = np.where(np.abs(n[missing, 0:1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        fallback = np.cross(n[missing], helper)
+        t[missing] = fallback
+        length[missing] = np.linalg.norm(fallback, axis=1, keepdims=True)
+    t = t / np.maximum(length, 1e-30)
+    sign = np.where((np.cross(n, t) * b_acc).sum(1) < 0.0, -1.0, 1.0)
+    return np.ascontiguousarray(np.hstack([t, sign[:, None]]), np.float32)

@@ -31,8 +31,8 @@ from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_UV, _UNIT_UV_DY = 0, 1, 2, 3, 4, 5, 6
-_UNIT_MAPS = 7                           # the first of the mapped parameters' textures
+_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_UV, _UNIT_UV_DY, _UNIT_TANGENT = range(8)
+_UNIT_MAPS = 8                           # the first of the mapped parameters' textures
 
 
 class EnvironmentResources:
@@ -80,6 +80,7 @@ class MeshBuffers:
         self.ibo = ctx.buffer(np.ascontiguousarray(mesh.indices, np.uint32).tobytes())
         uvs = getattr(mesh, "uvs", None)
         self.uv_vbo = None if uvs is None else ctx.buffer(np.ascontiguousarray(uvs, "f4").tobytes())
+        self.tangent_vbo = None          # built the first time a normal map needs it (tangent_buffer)
         self.vaos: dict[int, moderngl.VertexArray] = {}
         self.ctx = ctx
         scale = 1.0 / mesh.radius
@@ -94,17 +95,29 @@ class MeshBuffers:
             layout = [(self.vbo, "3f 3f", "in_position", "in_normal")]
             if "in_uv" in program:
                 layout.append((self.uv_vbo, "2f", "in_uv"))
+            if "in_tangent" in program:
+                layout.append((self.tangent_buffer(), "4f", "in_tangent"))
             vao = self.ctx.vertex_array(program, layout, index_buffer=self.ibo, index_element_size=4)
             self.vaos[program.glo] = vao
         return vao
+
+    def tangent_buffer(self):
+        """Per-vertex tangent frames (lookdev/mesh_parts.py), computed on first use."""
+        if self.tangent_vbo is None:
+            from .mesh_parts import tangents
+
+            m = self.mesh
+            self.tangent_vbo = self.ctx.buffer(tangents(m.positions, m.normals, m.uvs, m.indices).tobytes())
+        return self.tangent_vbo
 
     def release(self) -> None:
         for vao in self.vaos.values():
             vao.release()
         self.vbo.release()
         self.ibo.release()
-        if self.uv_vbo is not None:
-            self.uv_vbo.release()
+        for vbo in (self.uv_vbo, self.tangent_vbo):
+            if vbo is not None:
+                vbo.release()
 
 
 @dataclass
@@ -165,21 +178,20 @@ class Renderer:
         """(normal texture, position texture, framebuffer) of the geometry pass, float32 world space."""
         return self._frame_targets(size)[3:]
 
-    def gbuffer_uv(self, size: tuple[int, int]):
-        """(uv texture, uv_dy texture, framebuffer) of a geometry pass that also writes texture coordinates
-        and their derivatives (for maps); the normal, position and depth are those of `gbuffer`."""
+    def gbuffer_uv(self, size: tuple[int, int], tangent: bool = False):
+        """(uv texture, uv_dy texture, tangent texture, framebuffer) of a geometry pass that also writes texture
+        coordinates and their derivatives (for maps) and, with `tangent`, the tangent frame (normal maps); the
+        normal, position and depth are those of `gbuffer`."""
         target = self._uv_targets.get(size)
         if target is None:
             normal, position, _ = self.gbuffer(size)
             depth = self._frame_targets(size)[2]
-            uv, uv_dy = (self.ctx.texture(size, 4, dtype="f4") for _ in range(2))
-            fbo = self.ctx.framebuffer(color_attachments=[normal, position, uv, uv_dy], depth_attachment=depth)
-            for old in self._uv_targets.values():
-                for item in old:
-                    item.release()
-            self._uv_targets = {size: (uv, uv_dy, fbo)}
+            uv, uv_dy, frame = (self.ctx.texture(size, 4, dtype="f4") for _ in range(3))
+            fbos = [self.ctx.framebuffer(color_attachments=[normal, position, uv, uv_dy] + extra,
+                                         depth_attachment=depth) for extra in ([], [frame])]
+            self._uv_targets = {size: (uv, uv_dy, frame, *fbos)}
             target = self._uv_targets[size]
-        return target
+        return target[:3] + (target[4] if tangent else target[3],)
 
     def _frame_targets(self, size: tuple[int, int]):
         target = self._targets.get(size)
@@ -191,7 +203,7 @@ class Renderer:
             position = ctx.texture(size, 4, dtype="f4")
             target = (color, ctx.framebuffer(color_attachments=[color], depth_attachment=depth), depth,
                       normal, position, ctx.framebuffer(color_attachments=[normal, position], depth_attachment=depth))
-            for old in list(self._targets.values()) + list(self._uv_targets.values()):
+            for old in list(self._uv_targets.values()) + list(self._targets.values()):
                 for item in old:
                     item.release()
             self._targets = {size: target}  # one size at a time
@@ -215,7 +227,8 @@ class Renderer:
 
     def surface_program(self, cfg: ShaderConfig):
         decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
-        defines = {**cfg.defines(), "GBUFFER_UV": int(self.reads_uv(cfg))}
+        defines = {**cfg.defines(), "GBUFFER_UV": int(self.reads_uv(cfg)),
+                   "GBUFFER_TANGENT": int(self.reads_tangent(cfg)), "NORMAL_MAP": int("normal" in cfg.maps)}
         return self.programs.get("fullscreen.vert", "surface.frag", cfg.key(), defines,
                                  uniform_declarations(decls) + glsl_declarations(cfg.maps))
 
@@ -223,7 +236,12 @@ class Renderer:
     def reads_uv(cfg: ShaderConfig) -> bool:
         """Whether the surface program reads texture coordinates (maps, the UV debug view): only then does the
         geometry pass write them."""
-        return bool(cfg.maps) or cfg.debug_view == "uv"
+        return bool(cfg.maps) or cfg.debug_view in ("uv", "tangent")
+
+    @staticmethod
+    def reads_tangent(cfg: ShaderConfig) -> bool:
+        """Whether the surface program reads the tangent frame (a normal map, the tangent debug view)."""
+        return "normal" in cfg.maps or cfg.debug_view == "tangent"
 
     def _fullscreen_program(self, fragment: str, key: tuple, defines: dict, decls):
         return self.programs.get("fullscreen.vert", fragment, key, defines, uniform_declarations(decls))
@@ -264,7 +282,7 @@ class Renderer:
             fbo.depth_mask = True
         with self._section("surface"):
             if self.mesh is not None:
-                self._draw_gbuffer(scene, view_proj, size, uv=self.reads_uv(cfg))
+                self._draw_gbuffer(scene, view_proj, size, uv=self.reads_uv(cfg), tangent=self.reads_tangent(cfg))
                 self.ctx.scissor = scissor
                 fbo.use()
                 self._draw_surface(cfg, scene, values, size)
@@ -322,23 +340,26 @@ class Renderer:
         self._bind_environment(program, None, values)
         self._draw_far_plane(program, "<=")      # only where the geometry pass left the far depth
 
-    def _draw_gbuffer(self, scene, view_proj, size, uv: bool = False) -> None:
+    def _draw_gbuffer(self, scene, view_proj, size, uv: bool = False, tangent: bool = False) -> None:
         """Geometry pass: depth, normal and position of the visible surface. Back faces are culled unless the
         scene is two-sided (culling saves about 40% of the shader ball's geometry cost on llvmpipe).
 
         It always covers the whole image, whatever the frame's scissor, and is skipped when nothing it depends on
         changed since the last frame (same mesh, camera, size and culling): comparison lanes, the two sides of a
         wipe and value edits reuse it and pay for shading only. With `uv` (a configuration reads maps) it also
-        writes the texture coordinates and their screen derivatives (gbuffer_uv)."""
-        key = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided, uv)
-        if key == self._gbuffer_key or (not uv and self._gbuffer_key == key[:-1] + (True,)):
+        writes the texture coordinates and their screen derivatives, with `tangent` the tangent frame too
+        (gbuffer_uv); a pass that wrote more serves a frame that needs less."""
+        base = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
+        last = self._gbuffer_key
+        if last is not None and last[:4] == base and last[4] >= uv and last[5] >= tangent:
             return
-        self._gbuffer_key = key
+        self._gbuffer_key = base + (uv, tangent)
         self.ctx.scissor = None
-        fbo = self.gbuffer_uv(size)[2] if uv else self.gbuffer(size)[2]
+        fbo = self.gbuffer_uv(size, tangent)[3] if uv else self.gbuffer(size)[2]
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
-        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer", uv), {"GBUFFER_UV": int(uv)}, [])
+        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer", uv, tangent),
+                                    {"GBUFFER_UV": int(uv), "GBUFFER_TANGENT": int(tangent)}, [])
         program["u_model"].value = gl_matrix(self.mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
@@ -356,8 +377,9 @@ class Renderer:
         normal, position, _ = self.gbuffer(size)
         units = [(_UNIT_NORMAL, "t_gbuffer_normal", normal), (_UNIT_POSITION, "t_gbuffer_position", position)]
         if self.reads_uv(cfg):
-            uv, uv_dy, _ = self.gbuffer_uv(size)
-            units += [(_UNIT_UV, "t_gbuffer_uv", uv), (_UNIT_UV_DY, "t_gbuffer_uv_dy", uv_dy)]
+            uv, uv_dy, frame, _ = self.gbuffer_uv(size)
+            units += [(_UNIT_UV, "t_gbuffer_uv", uv), (_UNIT_UV_DY, "t_gbuffer_uv_dy", uv_dy),
+                      (_UNIT_TANGENT, "t_gbuffer_tangent", frame)]
         if cfg.maps:
             self.maps.bind(program, cfg.maps, scene.maps, _UNIT_MAPS)
         for unit, name, tex in units:

@@ -12,6 +12,12 @@ in vec2 v_uv;
 layout(location = 2) out vec4 o_uv;
 layout(location = 3) out vec4 o_uv_dy;
 #endif
+#if GBUFFER_TANGENT
+// the tangent frame of a normal map (normal_map.glsl): T orthogonalised against N (Gram-Schmidt) and w, both
+// flipped with N on back faces so that B = w cross(N, T) keeps its direction
+in vec4 v_tangent;
+layout(location = 4) out vec4 o_tangent;
+#endif
 
 void main() {
     vec3 N = normalize(v_normal);
@@ -21,5 +27,10 @@ void main() {
 #if GBUFFER_UV
     o_uv = vec4(v_uv, dFdx(v_uv));
     o_uv_dy = vec4(dFdy(v_uv), 0.0, 0.0);
+#endif
+#if GBUFFER_TANGENT
+    vec3 T = v_tangent.xyz - dot(v_tangent.xyz, N) * N;
+    T *= inversesqrt(max(dot(T, T), 1e-30));
+    o_tangent = vec4(T, gl_FrontFacing ? v_tangent.w : -v_tangent.w);
 #endif
 }

@@ -6,7 +6,7 @@
 uniform sampler2D t_gbuffer_uv;      // (u, v, du/dx, dv/dx) of the visible surface (gbuffer.frag)
 uniform sampler2D t_gbuffer_uv_dy;   // (du/dy, dv/dy, 0, 0)
 #endif
-#if MAP_COUNT > 0
+#if MAP_COUNT > 0 || NORMAL_MAP
 
 // value = clamp(gain * (log ? exp(scale t + bias) : scale t + bias), lo, hi), per channel
 vec3 map_remap(vec3 t, vec4 remap, float lo, float hi) {
@@ -35,6 +35,9 @@ float map_scalar(sampler2D t, sampler2D t_mag, vec4 remap, vec2 uv, vec2 dx, vec
     return map_remap(vec3(map_lookup(t, t_mag, uv, dx, dy).r), remap, lo, hi).x;
 }
 
+#endif
+
+#if MAP_COUNT > 0
 void maps_fetch(ivec2 pixel) {
     vec4 a = texelFetch(t_gbuffer_uv, pixel, 0);
     vec2 uv = a.xy, dx = a.zw, dy = texelFetch(t_gbuffer_uv_dy, pixel, 0).xy;

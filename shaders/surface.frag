@@ -5,6 +5,7 @@
 // (lookdev/config.py), never by a uniform.
 #include "material/material.glsl"
 #include "maps.glsl"
+#include "normal_map.glsl"
 
 uniform sampler2D t_gbuffer_normal;
 uniform sampler2D t_gbuffer_position;
@@ -24,12 +25,18 @@ void main() {
     vec3 N = texelFetch(t_gbuffer_normal, pixel, 0).xyz;
     vec3 position = texelFetch(t_gbuffer_position, pixel, 0).xyz;
     vec3 E = normalize(u_camera_pos - position);
+#if NORMAL_MAP
+    N = normal_map_apply(N, E, pixel);
+#endif
     vec3 radiance = vec3(0.0);
 #if DEBUG_MODE == DEBUG_NORMAL
     o_color = vec4(N * 0.5 + 0.5, 1.0);
     return;
 #elif DEBUG_MODE == DEBUG_N_DOT_E
     o_color = vec4(vec3(clamp(dot(N, E), 0.0, 1.0)), 1.0);
+    return;
+#elif DEBUG_MODE == DEBUG_TANGENT
+    o_color = vec4(texelFetch(t_gbuffer_tangent, pixel, 0).xyz * 0.5 + 0.5, 1.0);
     return;
 #elif DEBUG_MODE == DEBUG_UV
     o_color = vec4(fract(texelFetch(t_gbuffer_uv, pixel, 0).xy), 0.0, 1.0);

@@ -11,6 +11,10 @@ out vec3 v_normal;           // world space, not normalised (interpolated)
 in vec2 in_uv;
 out vec2 v_uv;
 #endif
+#if GBUFFER_TANGENT
+in vec4 in_tangent;          // unit tangent and handedness w (lookdev/mesh_parts.py)
+out vec4 v_tangent;
+#endif
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
@@ -19,5 +23,8 @@ void main() {
     gl_Position = u_view_proj * world;
 #if GBUFFER_UV
     v_uv = in_uv;
+#endif
+#if GBUFFER_TANGENT
+    v_tangent = vec4(mat3(u_model) * in_tangent.xyz, in_tangent.w);
 #endif
 }

@@ -18,6 +18,8 @@ MATERIAL = (
           "Oren-Nayar roughness: standard deviation of the facet slope angle, radians", unit="rad"),
     Param("specular_scale", "float", 1.0, 0.0, 1.0,
           "artist weight of the single-layer or bottom-layer specular term (0 compiles it out)"),
+    Param("normal_strength", "float", 1.0, 0.0, 8.0,
+          "scale of the normal map's tangent-space slope (x, y); 0 gives the mesh normal (read with a normal map)"),
 )
 
 COAT = (
