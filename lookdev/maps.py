@@ -9,6 +9,9 @@ surface properties). The parameter keeps its name, range and doc; its value at a
     v      = exp(scale * t + bias)   if log              log remap: range = [lo, hi] sets scale = ln(hi/lo), bias = ln lo
     value  = clamp(gain * v, param.lo, param.hi)
 
+    v      = 2 / clamp(scale t + bias, R_MIN, 1)^4 - 2   if roughness (shininess only: glTF roughness r, GGX
+                                                         alpha = r^2, Blinn-Phong s = 2/alpha^2 - 2)
+
 so a 0-1 gloss map drives shininess 1-10^4 on a log scale with `range = [1, 1e4], log = true`, and a linear
 `range = [lo, hi]` is scale = hi - lo, bias = lo. `gain` is the value slider that still scales the map (1 by
 default). The remap (scale, bias, log, gain) is a uniform: editing it never recompiles. Which parameters are
@@ -46,8 +49,13 @@ from .shading.params import BY_NAME as PARAMS
 
 MAPPABLE_GROUPS = ("material", "coat")
 NORMAL = "normal"        # the tangent-space normal map: not a parameter, the shading normal (normal_map.glsl)
-_OPTION_KEYS = ("file", "scale", "bias", "range", "log", "gain", "channel", "directx")
-_REMAP_KEYS = ("scale", "bias", "range", "log", "gain", "channel")
+_OPTION_KEYS = ("file", "scale", "bias", "range", "log", "gain", "channel", "directx", "roughness")
+_REMAP_KEYS = ("scale", "bias", "range", "log", "gain", "channel", "roughness")
+ROUGHNESS_PARAMS = ("shininess", "coat_shininess")
+# the roughness curve: perceptual roughness r (glTF), GGX alpha = r^2, Blinn-Phong s = 2 / alpha^2 - 2 (Walter et
+# al. 2007, section 5.2 "Beckmann ... Phong" equivalence as used by Karis 2013); r is kept in [R_MIN, 1] so that
+# s stays in the declared shininess range [0, 1e5]
+R_MIN = (2.0 / (1.0e5 + 2.0)) ** 0.25
 
 
 @dataclass(frozen=True)
@@ -62,6 +70,7 @@ class MapSpec:
     gain: float = 1.0
     channel: int | None = None
     directx: bool = False        # normal maps: green is -Y (DirectX) instead of +Y (OpenGL)
+    roughness: bool = False      # the map holds glTF / GGX perceptual roughness: converted to shininess
 
     @property
     def what(self) -> str:
@@ -76,7 +85,8 @@ class MapSpec:
     def remap_uniform(self) -> tuple[float, float, float, float]:
         if self.param == NORMAL:
             return (-1.0 if self.directx else 1.0, 0.0, 0.0, 0.0)
-        return (float(self.scale), float(self.bias), 1.0 if self.log else 0.0, float(self.gain))
+        curve = 2.0 if self.roughness else 1.0 if self.log else 0.0
+        return (float(self.scale), float(self.bias), curve, float(self.gain))
 
     def with_gain(self, gain: float) -> "MapSpec":
         return replace(self, gain=_finite(gain, f"{self.what}: gain"))
@@ -90,6 +100,8 @@ class MapSpec:
         out: dict[str, Any] = {"file": path.as_posix(), "scale": self.scale, "bias": self.bias}
         if self.log:
             out["log"] = True
+        if self.roughness:
+            out["roughness"] = True
         if self.gain != 1.0:
             out["gain"] = self.gain
         if self.channel is not None:
@@ -146,9 +158,12 @@ def map_from_table(name: str, entry: Any, base_dir: Path) -> MapSpec:
     path = Path(file).expanduser()
     if not path.is_absolute():
         path = base_dir / path
-    log, directx = entry.get("log", False), entry.get("directx", False)
-    if not isinstance(log, bool) or not isinstance(directx, bool):
-        raise LookdevError(f"{what}: 'log' and 'directx' must be true or false")
+    log, directx, rough = (entry.get(k, False) for k in ("log", "directx", "roughness"))
+    if not all(isinstance(v, bool) for v in (log, directx, rough)):
+        raise LookdevError(f"{what}: 'log', 'directx' and 'roughness' must be true or false")
+    if rough and (name not in ROUGHNESS_PARAMS or log):
+        raise LookdevError(f"{what}: 'roughness' converts to a shininess ({', '.join(ROUGHNESS_PARAMS)}) and "
+                           "excludes 'log'")
     if name == NORMAL:
         extra = sorted(set(entry) & set(_REMAP_KEYS))
         if extra:
@@ -167,7 +182,8 @@ def map_from_table(name: str, entry: Any, base_dir: Path) -> MapSpec:
     channel = entry.get("channel")
     if channel is not None and (isinstance(channel, bool) or not isinstance(channel, int) or not 0 <= channel <= 3):
         raise LookdevError(f"{what}: 'channel' must be an integer 0-3, got {channel!r}")
-    return MapSpec(name, path, scale, bias, log, _finite(entry.get("gain", 1.0), f"{what}: gain"), channel)
+    return MapSpec(name, path, scale, bias, log, _finite(entry.get("gain", 1.0), f"{what}: gain"), channel,
+                   roughness=rough)
 
 
 def _range_remap(value: Any, log: bool, what: str) -> tuple[float, float]:
@@ -201,7 +217,7 @@ def parse_map_arg(text: str, base_dir: Path) -> MapSpec:
 
 def _option_value(key: str, value: str, name: str) -> Any:
     try:
-        if key in ("log", "directx"):
+        if key in ("log", "directx", "roughness"):
             if value.lower() not in ("true", "false", "1", "0", "yes", "no", "on", "off"):
                 raise ValueError
             return value.lower() in ("true", "1", "yes", "on")
@@ -214,21 +230,30 @@ def _option_value(key: str, value: str, name: str) -> Any:
         raise LookdevError(f"--map {name}: cannot read {key}='{value}'") from None
 
 
+def shininess_from_roughness(r) -> np.ndarray:
+    """Blinn-Phong s of glTF perceptual roughness r: alpha = r^2, s = 2 / alpha^2 - 2, r in [R_MIN, 1]."""
+    r = np.clip(np.asarray(r, np.float64), R_MIN, 1.0)
+    return 2.0 / r ** 4 - 2.0
+
+
+def _curve(spec: MapSpec, texels) -> np.ndarray:
+    v = spec.scale * np.asarray(texels, np.float64) + spec.bias
+    with np.errstate(over="ignore"):
+        if spec.roughness:
+            return spec.gain * shininess_from_roughness(v)
+        return spec.gain * (np.exp(v) if spec.log else v)
+
+
 def remap(spec: MapSpec, texels: np.ndarray) -> np.ndarray:
     """Numpy twin of map_remap in shaders/maps.glsl: the parameter value of linear texels (module docstring)."""
     param = PARAMS[spec.param]
-    v = spec.scale * np.asarray(texels, np.float64) + spec.bias
-    if spec.log:
-        v = np.exp(v)
-    return np.clip(spec.gain * v, param.lo, param.hi)
+    return np.clip(_curve(spec, texels), param.lo, param.hi)
 
 
 def check_range(spec: MapSpec, texels: np.ndarray) -> None:
     """The remapped texels must lie in the parameter's declared range (the error names file and range)."""
     param = PARAMS[spec.param]
-    v = spec.scale * np.asarray(texels, np.float64) + spec.bias
-    with np.errstate(over="ignore"):
-        v = spec.gain * (np.exp(v) if spec.log else v)
+    v = _curve(spec, texels)
     lo, hi = float(v.min()), float(v.max())
     if not (np.isfinite(lo) and np.isfinite(hi)) or lo < param.lo or hi > param.hi:
         raise LookdevError(f"{spec.what}: {spec.path}: the remapped values span [{lo:g}, {hi:g}], outside the "
@@ -242,7 +267,7 @@ def glsl_declarations(names: tuple[str, ...]) -> list[str]:
     fetch statement maps_fetch() runs, and the macro that makes the material read the mapped value instead of
     the uniform (the material code is unchanged: `u_NAME` is the value at this pixel)."""
     names = tuple(n for n in names if n != NORMAL)
-    lines = [f"#define MAP_COUNT {len(names)}"]
+    lines = [f"#define MAP_COUNT {len(names)}", f"#define MAP_R_MIN {R_MIN!r}"]
     fetch = []
     for name in names:
         p = PARAMS[name]

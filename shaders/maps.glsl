@@ -8,10 +8,17 @@ uniform sampler2D t_gbuffer_uv_dy;   // (du/dy, dv/dy, 0, 0)
 #endif
 #if MAP_COUNT > 0 || NORMAL_MAP
 
-// value = clamp(gain * (log ? exp(scale t + bias) : scale t + bias), lo, hi), per channel
+// value = clamp(gain * curve(scale t + bias), lo, hi), per channel; remap.z picks the curve: 0 linear, 1 exp
+// (log range), 2 glTF roughness r to Blinn-Phong shininess 2 / clamp(r, R_MIN, 1)^4 - 2 (lookdev/maps.py)
 vec3 map_remap(vec3 t, vec4 remap, float lo, float hi) {
     vec3 v = remap.x * t + remap.y;
-    if (remap.z > 0.5) v = exp(v);
+    if (remap.z > 1.5) {
+        vec3 r2 = clamp(v, MAP_R_MIN, 1.0);
+        r2 *= r2;
+        v = 2.0 / (r2 * r2) - 2.0;
+    } else if (remap.z > 0.5) {
+        v = exp(v);
+    }
     return clamp(remap.w * v, lo, hi);
 }
 

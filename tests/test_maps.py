@@ -304,3 +304,19 @@ def test_map_on_the_command_line_renders(tmp_path):
 
     pixels, meta = read_image(tmp_path / "out.exr")
     assert np.isfinite(pixels).all() and pixels.max() > 0 and '"maps"' in meta["lookdev:settings"]
+
+
+def test_roughness_maps_convert_to_shininess_on_the_gpu(tmp_path, gl_ctx):
+    from lookdev.maps import R_MIN, shininess_from_roughness
+
+    t = gradient_exr(tmp_path / "rough.exr")
+    scene = square_scene()
+    scene.params.set("specular_scale", 1.0)
+    scene.maps = {"shininess": parse_map_arg("shininess=rough.exr;roughness=true;scale=0.8;bias=0.2", tmp_path)}
+    _, img = render(gl_ctx, scene, flat_square(), parse_config("bp-lambert:debug_view=mapped_value"))
+    expected = 2.0 / (0.8 * t + 0.2) ** 4 - 2.0
+    np.testing.assert_allclose(img[:, :, 0], np.broadcast_to(expected, (H, W)), rtol=0.01)
+    assert shininess_from_roughness(0.0) == pytest.approx(1e5) and shininess_from_roughness(1.0) == 0.0
+    assert R_MIN ** 4 * (1e5 + 2) == pytest.approx(2.0)
+    with pytest.raises(LookdevError, match="'roughness' converts to a shininess"):
+        parse_map_arg("f0=rough.exr;roughness=true", tmp_path)
