@@ -51,6 +51,8 @@ def _scene_from_args(args):
         scene.background = False
     if args.two_sided:
         scene.two_sided = True
+    if getattr(args, "no_mesh_materials", False):
+        scene.mesh_materials = False
     if args.light:
         scene.set_lights([parse_light(text) for text in args.light])
     return scene
@@ -280,6 +282,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a parameter (repeatable)")
         p.add_argument("--map", action="append", metavar="NAME=FILE[;range=LO,HI;log=true;...]",
                        help="drive a parameter with a texture map (repeatable; options: lookdev/maps.py)")
+        p.add_argument("--no-mesh-materials", action="store_true",
+                       help="shade every part with the scene's material, not the mesh file's (glTF, OBJ/MTL)")
         p.add_argument("--size", metavar="WxH", help="image size, for example 1280x720")
         p.add_argument("--tonemap", choices=TONEMAPPERS)
         p.add_argument("--no-background", action="store_true", help="hide the environment behind the mesh")

@@ -51,6 +51,10 @@ def load_scene_assets(renderer: Renderer, scene: Scene, log=None) -> dict[str, f
     mesh = load_mesh(scene.mesh_path())
     times["mesh"] = (time.perf_counter() - t0) * 1e3
     renderer.set_mesh(mesh)
+    if log and scene.mesh_materials:
+        for part in mesh.parts:
+            for note in part.material.notes if part.material is not None else ():
+                log(f"note: {note}")
     env_path = scene.environment_path()
     if env_path is not None:
         t0 = time.perf_counter()

@@ -41,12 +41,18 @@ class MapTextures:
         self.ctx = ctx
         self._cache: dict[tuple, tuple] = {}
         self._samplers = None
+        self._memory: dict[str, object] = {}     # decoded images of a mesh file (glTF), by key
+
+    def register(self, images: dict) -> None:
+        """In-memory textures (lookdev.textures.Texture) served for maps whose path is their key."""
+        self._memory.update(images)
 
     def get(self, spec: MapSpec):
-        key = (Path(spec.path).resolve(), spec.kind, spec.channel)
+        memory = self._memory.get(str(spec.path))
+        key = (str(spec.path), spec.kind) if memory is not None else (Path(spec.path).resolve(), spec.kind, spec.channel)
         entry = self._cache.get(key)
         if entry is None:
-            texture = load_texture(spec.path, spec.kind, spec.what, spec.channel)
+            texture = memory if memory is not None else load_texture(spec.path, spec.kind, spec.what, spec.channel)
             extremes = np.stack([texture.texels.min(axis=(0, 1)), texture.texels.max(axis=(0, 1))])
             entry = self._cache[key] = (upload(self.ctx, texture), extremes)
         tex, extremes = entry

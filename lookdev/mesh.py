@@ -38,6 +38,7 @@ class MeshData:
     normals_source: str = "computed"   # "file", "computed", "file+computed" (a scene mixing both) or "analytic"
     fixed_normals: int = 0
     uvs: np.ndarray | None = None      # float32 (n, 2) texture coordinates, v = 0 at the bottom (mesh_parts.py)
+    parts: tuple = ()                  # mesh_parts.Part per triangle mesh of the file, with its material
 
     @property
     def triangles(self) -> int:

@@ -10,19 +10,52 @@ to it on load, so every format arrives the same way. A mesh has UVs only when ev
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 import trimesh
 
 
-def _triangle_geometries(loaded) -> list[trimesh.Trimesh]:
+@dataclass(frozen=True, eq=False)
+class Part:
+    """One triangle mesh of a file (a glTF primitive, an OBJ group with its own material): its vertices are
+    `start` .. `start + count` of the MeshData, and `material` its own converted material (gltf_material.py)."""
+
+    name: str
+    start: int
+    count: int
+    material: object = None
+
+
+def _named_geometries(loaded) -> list[tuple[str, trimesh.Trimesh]]:
     """The triangle meshes `lookdev.mesh._parts` keeps, in its order (point clouds and empty meshes skipped)."""
     if isinstance(loaded, trimesh.Scene):
-        items = [loaded.geometry[loaded.graph[node][1]] for node in loaded.graph.nodes_geometry]
+        items = [(str(node), loaded.geometry[loaded.graph[node][1]]) for node in loaded.graph.nodes_geometry]
     else:
-        items = [loaded]
-    return [g for g in items if isinstance(g, trimesh.Trimesh) and len(g.faces) > 0]
+        items = [(str(getattr(loaded, "metadata", {}).get("name", "mesh")), loaded)]
+    return [(n, g) for n, g in items if isinstance(g, trimesh.Trimesh) and len(g.faces) > 0]
+
+
+def _triangle_geometries(loaded) -> list[trimesh.Trimesh]:
+    return [g for _, g in _named_geometries(loaded)]
+
+
+MATERIAL_FORMATS = (".gltf", ".glb", ".obj")   # files whose materials are read (OBJ: its MTL, through trimesh)
+
+
+def parts(loaded, source: str, with_materials: bool) -> tuple[Part, ...]:
+    """The parts of a loaded file, with their materials converted when `with_materials`; `source` names them
+    in notes and keys. PLY vertex colours and STL have no material here: their parts take the scene's."""
+    from .gltf_material import convert
+
+    out, start = [], 0
+    for name, geometry in _named_geometries(loaded):
+        material = getattr(geometry.visual, "material", None) if with_materials else None
+        converted = convert(material, f"{source}#{name}") if material is not None else None
+        out.append(Part(name, start, len(geometry.vertices), converted))
+        start += len(geometry.vertices)
+    return tuple(out)
 
 
 def texcoords(loaded) -> np.ndarray | None:
@@ -40,7 +73,11 @@ def texcoords(loaded) -> np.ndarray | None:
 
 
 def with_texcoords(mesh, loaded):
-    """`mesh` (built from `loaded` by lookdev.mesh) with its UVs attached when the file has them."""
+    """`mesh` (built from `loaded` by lookdev.mesh) with its UVs and its parts attached."""
+    suffix = Path(str(mesh.path or "")).suffix.lower()
+    found = parts(loaded, str(mesh.path or mesh.name), suffix in MATERIAL_FORMATS)
+    if sum(p.count for p in found) == len(mesh.positions):
+        mesh = replace(mesh, parts=found)
     uv = texcoords(loaded)
     if uv is None or len(uv) != len(mesh.positions):
         return mesh

@@ -81,6 +81,11 @@ class MeshBuffers:
         uvs = getattr(mesh, "uvs", None)
         self.uv_vbo = None if uvs is None else ctx.buffer(np.ascontiguousarray(uvs, "f4").tobytes())
         self.tangent_vbo = None          # built the first time a normal map needs it (tangent_buffer)
+        self.part_vbo = None             # per-vertex part index, for per-part materials (part_passes.py)
+        if len(getattr(mesh, "parts", ())) > 1:
+            from .part_passes import part_index_buffer
+
+            self.part_vbo = ctx.buffer(part_index_buffer(mesh).tobytes())
         self.vaos: dict[int, moderngl.VertexArray] = {}
         self.ctx = ctx
         scale = 1.0 / mesh.radius
@@ -97,6 +102,8 @@ class MeshBuffers:
                 layout.append((self.uv_vbo, "2f", "in_uv"))
             if "in_tangent" in program:
                 layout.append((self.tangent_buffer(), "4f", "in_tangent"))
+            if "in_part" in program:
+                layout.append((self.part_vbo, "1f", "in_part"))
             vao = self.ctx.vertex_array(program, layout, index_buffer=self.ibo, index_element_size=4)
             self.vaos[program.glo] = vao
         return vao
@@ -115,7 +122,7 @@ class MeshBuffers:
             vao.release()
         self.vbo.release()
         self.ibo.release()
-        for vbo in (self.uv_vbo, self.tangent_vbo):
+        for vbo in (self.uv_vbo, self.tangent_vbo, self.part_vbo):
             if vbo is not None:
                 vbo.release()
 
@@ -153,6 +160,9 @@ class Renderer:
         if self.mesh is not None:
             self.mesh.release()
         self.mesh = MeshBuffers(self.ctx, mesh)
+        for part in getattr(mesh, "parts", ()):
+            if part.material is not None:
+                self.maps.register(part.material.images)
 
     def set_environment(self, env) -> None:
         if self.env is not None:
@@ -225,11 +235,14 @@ class Renderer:
         """The program cache key of a configuration's surface program."""
         return ("fullscreen.vert", "surface.frag", cfg.key())
 
-    def surface_program(self, cfg: ShaderConfig):
+    def surface_program(self, cfg: ShaderConfig, part_select: bool = False):
+        """The surface program of `cfg`; with `part_select` it shades only the pixels of one part (u_part)."""
         decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
         defines = {**cfg.defines(), "GBUFFER_UV": int(self.reads_uv(cfg)),
-                   "GBUFFER_TANGENT": int(self.reads_tangent(cfg)), "NORMAL_MAP": int("normal" in cfg.maps)}
-        return self.programs.get("fullscreen.vert", "surface.frag", cfg.key(), defines,
+                   "GBUFFER_TANGENT": int(self.reads_tangent(cfg)), "NORMAL_MAP": int("normal" in cfg.maps),
+                   "PART_SELECT": int(part_select)}
+        key = cfg.key() + (("part",) if part_select else ())
+        return self.programs.get("fullscreen.vert", "surface.frag", key, defines,
                                  uniform_declarations(decls) + glsl_declarations(cfg.maps))
 
     @staticmethod
@@ -253,12 +266,11 @@ class Renderer:
 
         `scissor` (x, y, w, h), in pixels of the image, limits the pixels drawn (and cleared); the rest of the
         target is left as it was (the viewer's wipe draws each lane on its side of the line only)."""
-        cfg = self.frame_config(cfg or scene.shader_config(), scene)
-        if self.reads_uv(cfg) and self.mesh is not None:
-            check_scene_maps({name: scene.maps[name] for name in cfg.maps}, cfg, self.mesh.mesh)
-            if self.mesh.uv_vbo is None:
-                raise LookdevError(f"the mesh '{self.mesh.mesh.name}' has no texture coordinates to show")
-        if self.env is not None and (scene.background or (cfg.has_env and self.reads_prefiltered(cfg))):
+        base_cfg = cfg or scene.shader_config()
+        cfg = self.frame_config(base_cfg, scene)
+        passes = self.surface_passes(base_cfg, scene)
+        if self.env is not None and (scene.background or any(c.has_env and self.reads_prefiltered(c)
+                                                             for c, _, _ in passes)):
             self.env.prefiltered  # built (once) before any target is bound: building it binds its own targets
         color, fbo, _ = self.hdr_target(size)
         fbo.use()
@@ -282,10 +294,13 @@ class Renderer:
             fbo.depth_mask = True
         with self._section("surface"):
             if self.mesh is not None:
-                self._draw_gbuffer(scene, view_proj, size, uv=self.reads_uv(cfg), tangent=self.reads_tangent(cfg))
+                self._draw_gbuffer(scene, view_proj, size, uv=any(self.reads_uv(c) for c, _, _ in passes),
+                                   tangent=any(self.reads_tangent(c) for c, _, _ in passes),
+                                   parts=passes[0][2] is not None)
                 self.ctx.scissor = scissor
                 fbo.use()
-                self._draw_surface(cfg, scene, values, size)
+                for pass_cfg, pass_scene, part in passes:
+                    self._draw_surface(pass_cfg, pass_scene, pass_scene.params.values, size, part)
         t1 = self._fence(measure)
         times["surface"] = (t1 - t0) * 1e3
         with self._section("background"):
@@ -340,7 +355,23 @@ class Renderer:
         self._bind_environment(program, None, values)
         self._draw_far_plane(program, "<=")      # only where the geometry pass left the far depth
 
-    def _draw_gbuffer(self, scene, view_proj, size, uv: bool = False, tangent: bool = False) -> None:
+    def surface_passes(self, base_cfg: ShaderConfig, scene) -> list:
+        """[(configuration, scene, part index or None)]: one pass, or one per part with its own material
+        (lookdev/part_passes.py); each checked for maps it cannot use."""
+        from .part_passes import part_scenes
+
+        per_part = part_scenes(scene, self.mesh.mesh if self.mesh is not None else None)
+        passes = [(self.frame_config(base_cfg, s), s, i) for i, s in per_part] if per_part else \
+            [(self.frame_config(base_cfg, scene), scene, None)]
+        for cfg, s, _ in passes:
+            if self.reads_uv(cfg) and self.mesh is not None:
+                check_scene_maps({name: s.maps[name] for name in cfg.maps}, cfg, self.mesh.mesh)
+                if self.mesh.uv_vbo is None:
+                    raise LookdevError(f"the mesh '{self.mesh.mesh.name}' has no texture coordinates to show")
+        return passes
+
+    def _draw_gbuffer(self, scene, view_proj, size, uv: bool = False, tangent: bool = False,
+                      parts: bool = False) -> None:
         """Geometry pass: depth, normal and position of the visible surface. Back faces are culled unless the
         scene is two-sided (culling saves about 40% of the shader ball's geometry cost on llvmpipe).
 
@@ -351,15 +382,16 @@ class Renderer:
         (gbuffer_uv); a pass that wrote more serves a frame that needs less."""
         base = (id(self.mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
         last = self._gbuffer_key
-        if last is not None and last[:4] == base and last[4] >= uv and last[5] >= tangent:
+        if last is not None and last[:4] == base and last[4] >= uv and last[5] >= tangent and last[6] >= parts:
             return
-        self._gbuffer_key = base + (uv, tangent)
+        self._gbuffer_key = base + (uv, tangent, parts)
         self.ctx.scissor = None
         fbo = self.gbuffer_uv(size, tangent)[3] if uv else self.gbuffer(size)[2]
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
-        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer", uv, tangent),
-                                    {"GBUFFER_UV": int(uv), "GBUFFER_TANGENT": int(tangent)}, [])
+        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer", uv, tangent, parts),
+                                    {"GBUFFER_UV": int(uv), "GBUFFER_TANGENT": int(tangent),
+                                     "GBUFFER_PART": int(parts)}, [])
         program["u_model"].value = gl_matrix(self.mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
@@ -369,10 +401,13 @@ class Renderer:
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.disable(moderngl.DEPTH_TEST)
 
-    def _draw_surface(self, cfg, scene, values, size) -> None:
-        """Shading pass: the material once per covered pixel. The full-screen triangle lies on the far plane, so
-        the depth test `>` passes exactly where the geometry pass stored a nearer depth."""
-        program = self.surface_program(cfg)
+    def _draw_surface(self, cfg, scene, values, size, part: int | None = None) -> None:
+        """Shading pass: the material once per covered pixel (of `part` only, when given). The full-screen
+        triangle lies on the far plane, so the depth test `>` passes exactly where the geometry pass stored a
+        nearer depth."""
+        program = self.surface_program(cfg, part_select=part is not None)
+        if part is not None:
+            program["u_part"].value = float(part)
         write_uniforms(program, used_param_decls(cfg), values)
         normal, position, _ = self.gbuffer(size)
         units = [(_UNIT_NORMAL, "t_gbuffer_normal", normal), (_UNIT_POSITION, "t_gbuffer_position", position)]

@@ -54,6 +54,8 @@ class Scene:
     height: int = 720
     base_dir: Path = field(default_factory=Path.cwd)
     maps: dict = field(default_factory=dict)   # parameter name -> lookdev.maps.MapSpec
+    mesh_materials: bool = True  # parts shade with the materials of the mesh file (glTF, OBJ/MTL; part_passes.py)
+    part_overrides: set = field(default_factory=set)   # part indices shaded with this scene's material instead
 
     def set_lights(self, lights: list[Light]) -> None:
         if len(lights) > MAX_LIGHTS:
@@ -84,6 +86,7 @@ class Scene:
             "tonemap": self.tonemap,
             "background": self.background,
             "two_sided": self.two_sided,
+            "mesh_materials": self.mesh_materials,
             "size": [self.width, self.height],
             **({"maps": {name: spec.settings() for name, spec in sorted(self.maps.items())}} if self.maps else {}),
         }
@@ -116,7 +119,7 @@ def check_size(w: int, h: int) -> None:
         raise LookdevError(f"image size {w}x{h} is out of range: each side must be in [1, 8192]")
 
 
-_TOP_KEYS = {"mesh", "environment", "config", "params", "maps", "lights", "camera", "view"}
+_TOP_KEYS = {"mesh", "environment", "config", "params", "maps", "mesh_materials", "lights", "camera", "view"}
 _CAMERA_KEYS = {"yaw", "pitch", "distance", "fov_y"}
 _VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height"}
 
@@ -161,6 +164,10 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
         if not isinstance(params, dict):
             raise LookdevError("[params] must be a table")
         scene.params.update(params)
+        if "mesh_materials" in data:
+            if not isinstance(data["mesh_materials"], bool):
+                raise LookdevError("mesh_materials must be true or false")
+            scene.mesh_materials = data["mesh_materials"]
         if "maps" in data:
             from .maps import maps_from_table
 

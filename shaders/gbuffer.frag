@@ -12,6 +12,9 @@ in vec2 v_uv;
 layout(location = 2) out vec4 o_uv;
 layout(location = 3) out vec4 o_uv_dy;
 #endif
+#if GBUFFER_PART
+flat in float v_part;        // written to the position target's w: the shading pass of each part reads it
+#endif
 #if GBUFFER_TANGENT
 // the tangent frame of a normal map (normal_map.glsl): T orthogonalised against N (Gram-Schmidt) and w, both
 // flipped with N on back faces so that B = w cross(N, T) keeps its direction
@@ -23,7 +26,11 @@ void main() {
     vec3 N = normalize(v_normal);
     if (!gl_FrontFacing) N = -N;
     o_normal = vec4(N, 1.0);
+#if GBUFFER_PART
+    o_position = vec4(v_position, v_part);
+#else
     o_position = vec4(v_position, 1.0);
+#endif
 #if GBUFFER_UV
     o_uv = vec4(v_uv, dFdx(v_uv));
     o_uv_dy = vec4(dFdy(v_uv), 0.0, 0.0);

@@ -12,6 +12,9 @@ uniform sampler2D t_gbuffer_position;
 out vec4 o_color;
 
 uniform vec3 u_camera_pos;
+#if PART_SELECT
+uniform float u_part;                      // this pass shades the pixels of one mesh part (part_passes.py)
+#endif
 #if LIGHT_COUNT > 0
 uniform vec3 u_light_dir[LIGHT_COUNT];     // unit vectors towards each light, world space
 uniform float u_light_weight[LIGHT_COUNT]; // per-light multiplier on light_intensity * light_color
@@ -19,6 +22,9 @@ uniform float u_light_weight[LIGHT_COUNT]; // per-light multiplier on light_inte
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
+#if PART_SELECT
+    if (abs(texelFetch(t_gbuffer_position, pixel, 0).w - u_part) > 0.5) discard;
+#endif
 #if MAP_COUNT > 0
     maps_fetch(pixel);
 #endif

@@ -11,6 +11,10 @@ out vec3 v_normal;           // world space, not normalised (interpolated)
 in vec2 in_uv;
 out vec2 v_uv;
 #endif
+#if GBUFFER_PART
+in float in_part;            // index of the mesh part (per-part materials, lookdev/part_passes.py)
+flat out float v_part;
+#endif
 #if GBUFFER_TANGENT
 in vec4 in_tangent;          // unit tangent and handedness w (lookdev/mesh_parts.py)
 out vec4 v_tangent;
@@ -23,6 +27,9 @@ void main() {
     gl_Position = u_view_proj * world;
 #if GBUFFER_UV
     v_uv = in_uv;
+#endif
+#if GBUFFER_PART
+    v_part = in_part;
 #endif
 #if GBUFFER_TANGENT
     v_tangent = vec4(mat3(u_model) * in_tangent.xyz, in_tangent.w);

@@ -1,0 +1,123 @@
+"""glTF metallic-roughness materials (and OBJ/MTL materials, as trimesh reads them) converted to this project's
+single-layer Blinn-Phong material, one per mesh part.
+
+The conversion (glTF 2.0 specification, Appendix B, "BRDF Implementation", for the metallic blend):
+
+    diffuse albedo   base_color = c (1 - m)                       c: baseColorFactor x baseColorTexture (linear)
+    specular F0      f0         = 0.04 (1 - m) + c m              m: metallicFactor (x texture, see below)
+    shininess        s          = 2 / alpha^2 - 2, alpha = r^2    r: roughnessFactor x roughness (G channel)
+    normal map       normalTexture, its `scale` -> normal_strength
+
+The shininess is the Blinn-Phong exponent whose normal distribution matches the Beckmann / GGX one of the same
+alpha near the peak (Walter et al. 2007, section 5.2; the same mapping as Karis 2013); `lookdev report` states
+its error against GGX (benchmarks/bench_gltf_conversion.py). r is kept in [maps.R_MIN, 1] so s is in [0, 1e5].
+
+Textures: baseColorTexture becomes a `base_color` map (sRGB decoded, gain (1 - m) |factor|) and, when m > 0,
+an `f0` map of the same image (scale m |factor|, bias 0.04 (1 - m)): both are affine in the texture, so the
+conversion is exact per texel. The roughness channel of metallicRoughnessTexture becomes a `shininess` map
+(curve `roughness`, scale = roughnessFactor). Documented fallbacks, each reported as a note on stderr: a
+non-grey baseColorFactor with a texture keeps its mean (the gain is a scalar); a metallic *texture* is
+replaced by its mean times metallicFactor (f0 and base_color would need the product of two textures);
+occlusion and emissive are not shaded (the models have no ambient-occlusion or emission term).
+
+Embedded glTF images arrive decoded by trimesh (as PIL images); they become `lookdev.textures.Texture`s under
+the key `FILE#part/slot`, which the renderer's `MapTextures` serves like a file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .environment import srgb_to_linear
+from .maps import MapSpec
+from .textures import Texture
+
+DIELECTRIC_F0 = 0.04
+
+
+@dataclass
+class PartMaterial:
+    """A part's own material: parameter values, maps (with their in-memory images) and conversion notes."""
+
+    values: dict[str, Any] = field(default_factory=dict)
+    maps: dict[str, MapSpec] = field(default_factory=dict)
+    images: dict[str, Texture] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
+def shininess_of_roughness(r: float) -> float:
+    from .maps import shininess_from_roughness
+
+    return float(shininess_from_roughness(r))
+
+
+def _image(img, srgb: bool, key: str) -> Texture:
+    """A decoded texture of a PIL image: RGB float32 in [0, 1], sRGB decoded when `srgb`."""
+    rgb = np.asarray(img.convert("RGB"), dtype=np.float32) / np.float32(255.0)
+    if srgb:
+        rgb = srgb_to_linear(rgb)
+    return Texture(np.ascontiguousarray(rgb), "color", Path(key), srgb)
+
+
+def _grey(texture: Texture, channel: int) -> Texture:
+    return Texture(np.ascontiguousarray(texture.texels[..., channel:channel + 1]), "scalar", texture.path, False)
+
+
+def _factor(value, default, n) -> np.ndarray:
+    if value is None:
+        return np.asarray(default, np.float64)
+    v = np.asarray(value, np.float64).reshape(-1)[:n]
+    return v / 255.0 if np.asarray(value).dtype == np.uint8 else v
+
+
+def convert(material, key: str) -> PartMaterial:
+    """The PartMaterial of a trimesh material (PBRMaterial, SimpleMaterial or None); `key` names its images."""
+    out = PartMaterial()
+    if material is None:
+        return out
+    if not hasattr(material, "metallicFactor") and hasattr(material, "to_pbr"):
+        material = material.to_pbr()              # OBJ/MTL SimpleMaterial: trimesh's own conversion
+    c = _factor(getattr(material, "baseColorFactor", None), (1.0, 1.0, 1.0), 3)
+    m = float(_factor(getattr(material, "metallicFactor", None), [1.0], 1)[0])
+    r = float(_factor(getattr(material, "roughnessFactor", None), [1.0], 1)[0])
+    base_tex = getattr(material, "baseColorTexture", None)
+    mr_tex = getattr(material, "metallicRoughnessTexture", None)
+    if mr_tex is not None:
+        mr = _image(mr_tex, False, f"{key}/metallicRoughness")
+        metal = float(mr.texels[..., 2].mean())
+        if np.ptp(mr.texels[..., 2]) > 1e-3:
+            out.notes.append(f"{key}: metallic texture replaced by its mean {metal:.3g} (x factor {m:.3g})")
+        m *= metal
+        rough = _grey(mr, 1)
+        out.images[str(rough.path) + "#G"] = rough
+        out.maps["shininess"] = MapSpec("shininess", Path(str(rough.path) + "#G"), scale=r, roughness=True)
+    out.values["shininess"] = shininess_of_roughness(r)
+    out.values["base_color"] = tuple(float(v) for v in np.clip(c * (1.0 - m), 0.0, 1.0))
+    out.values["f0"] = tuple(float(v) for v in np.clip(DIELECTRIC_F0 * (1.0 - m) + c * m, 0.0, 1.0))
+    if base_tex is not None:
+        tex = _image(base_tex, True, f"{key}/baseColor")
+        out.images[str(tex.path)] = tex
+        f = float(c.mean())
+        if np.ptp(c) > 1e-3:
+            out.notes.append(f"{key}: baseColorFactor {tuple(np.round(c, 3))} with a texture: its mean {f:.3g} "
+                             "is used")
+        out.values["base_color"] = (1.0, 1.0, 1.0)
+        out.maps["base_color"] = MapSpec("base_color", tex.path, gain=f * (1.0 - m))
+        if m > 0.0:
+            out.maps["f0"] = MapSpec("f0", tex.path, scale=m * f, bias=DIELECTRIC_F0 * (1.0 - m))
+    normal_tex = getattr(material, "normalTexture", None)
+    if normal_tex is not None:
+        tex = _image(normal_tex, False, f"{key}/normal")
+        out.images[str(tex.path)] = Texture(tex.texels, "normal", tex.path, False)
+        out.maps["normal"] = MapSpec("normal", tex.path)
+    for slot in ("occlusionTexture", "emissiveTexture"):
+        if getattr(material, slot, None) is not None:
+            out.notes.append(f"{key}: {slot} is not shaded (no such term in the models)")
+    emissive = getattr(material, "emissiveFactor", None)
+    if emissive is not None and np.any(np.asarray(emissive) > 0):
+        out.notes.append(f"{key}: emissiveFactor is not shaded")
+    return out
