@@ -41,6 +41,7 @@ class MapTextures:
         self.ctx = ctx
         self._cache: dict[tuple, tuple] = {}
         self._samplers = None
+        self.anisotropy: float | None = None     # None: textures.default_anisotropy
         self._memory: dict[str, object] = {}     # decoded images of a mesh file (glTF), by key
 
     def register(self, images: dict) -> None:
@@ -64,7 +65,7 @@ class MapTextures:
         """Bind the textures (two units each: the minifying and the magnifying sampler) and write the remap
         uniforms of the mapped parameters `names`."""
         if self._samplers is None:
-            self._samplers = samplers(self.ctx)
+            self._samplers = samplers(self.ctx, self.anisotropy)
         for index, name in enumerate(names):
             spec = maps[name]
             if f"t_map_{name}" not in program:     # read only by a term the configuration compiles out

@@ -16,7 +16,8 @@ non-finite texel (a map is data; no texel is silently replaced).
 On the GPU (`upload`) the texels go bottom row first (texture coordinate v = 0 is the bottom of the image, the
 OpenGL and OBJ convention, which trimesh also gives glTF UVs), with a full mip chain built by glGenerateMipmap
 on the *linear* texels (so filtering never averages sRGB-encoded values), trilinear filtering, anisotropic
-filtering up to 16x where the driver offers it, and repeat wrapping (UVs outside [0, 1] tile).
+filtering up to 16x where the driver offers it (1x on a software rasteriser: `default_anisotropy`), and repeat
+wrapping (UVs outside [0, 1] tile).
 
 `sample_bilinear` is the numpy twin of one texture() lookup at mip level 0, for tests at 1:1 texel-to-pixel
 scale where the GPU reads level 0 exactly.
@@ -122,12 +123,23 @@ def upload(ctx, texture: Texture):
     return tex
 
 
-def samplers(ctx):
+def default_anisotropy(ctx) -> float:
+    """16x on a hardware GPU; 1x (trilinear only) on a software rasteriser, where llvmpipe's anisotropic path
+    made one 1024^2 colour map cost 366 ms instead of 9 ms of surface pass on the shader ball at 320x180
+    (`lookdev report`, texture map rows)."""
+    from .gl import is_software
+
+    return 1.0 if is_software(ctx) else MAX_ANISOTROPY
+
+
+def samplers(ctx, anisotropy: float | None = None):
     """(minifying, magnifying) sampler objects shared by every map: repeat wrapping; trilinear with anisotropic
-    filtering up to 16x where the driver offers it; bilinear at level 0 (shaders/maps.glsl picks per pixel)."""
+    filtering up to `anisotropy` (default_anisotropy) where the driver offers it; bilinear at level 0
+    (shaders/maps.glsl picks per pixel)."""
     import moderngl
 
-    anisotropy = min(MAX_ANISOTROPY, float(ctx.max_anisotropy))
+    wanted = default_anisotropy(ctx) if anisotropy is None else anisotropy
+    anisotropy = max(1.0, min(wanted, float(ctx.max_anisotropy)))
     minify = ctx.sampler(filter=(moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR), anisotropy=anisotropy)
     magnify = ctx.sampler(filter=(moderngl.LINEAR, moderngl.LINEAR), max_lod=0.0)
     return minify, magnify

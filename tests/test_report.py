@@ -149,3 +149,18 @@ def test_monte_carlo_matches_closed_forms_under_a_white_furnace(gl_ctx):
         assert err < 3.0 * on.noise_rms_rel + 1e-3
     finally:
         mc.release()
+
+
+def test_texture_map_costs_and_the_roughness_conversion(quick_report):
+    _, data, out, _ = quick_report
+    rows = {r["case"]: r for r in data["maps"]["gpu"]}
+    assert {"no map", "1 map: base_color", "2 maps: + shininess", "4 maps: + f0, specular_scale",
+            "normal map"} <= set(rows)
+    for r in rows.values():
+        assert all(_finite(r[k]) and r[k] > 0 for k in ("shading_ms", "shading_ratio", "frame_ms", "frame_ratio"))
+    assert rows["no map"]["shading_ratio"] == 1.0
+    for c in data["maps"]["conversion"]:
+        assert abs(c["mass_bp"] - 1) < 1e-3 and abs(c["mass_ggx"] - 1) < 1e-2      # projected NDFs integrate to 1
+        assert c["peak_ratio"] == pytest.approx(1.0)                                # s = 2/alpha^2 - 2 matches the peak
+        assert 0.0 < c["l1"] < 2.0
+    assert "## Texture maps" in (out / "report.md").read_text()

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from . import catalogue, errors, leaveout, output, timing
+from . import catalogue, errors, leaveout, map_cost, output, timing
 from .scenes import ENVIRONMENTS, Renderers
 
 
@@ -82,6 +82,12 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
                                    renderers.ctx, progress=p)
     p.close()
     cpu = leaveout.cpu_checks(settings.timing_env, renderers.ctx)
+    map_size = tuple(min(a, b) for a, b in zip(settings.timing_size, map_cost.MAX_SIZE))
+    p = bar(settings.leaveout_rounds, f"texture maps at {map_size[0]}x{map_size[1]}")
+    maps = {"gpu": map_cost.gpu_rows(map_size, settings.leaveout_rounds, settings.timing_env, renderers.ctx,
+                                     progress=p),
+            "conversion": map_cost.conversion_rows(), "size": list(map_size)}
+    p.close()
     result = {
         "lookdev_version": __version__,
         "command": "lookdev report" + (" --quick" if settings.quick else ""),
@@ -93,6 +99,7 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
         "aliases": aliases,
         "errors": {"grid": grid_res, "images": image_res},
         "leaveout": {"gpu": leave_rows, "cpu": cpu},
+        "maps": maps,
     }
     result["targets"] = targets(result)
     result["seconds"] = time.perf_counter() - t_start
@@ -279,6 +286,8 @@ def markdown(result: dict, plot_name: str) -> str:
               f"Cost of what a scene that does not need it skips: environment load {costs['environment_load']:.1f} ms, "
               f"SH projection (3 bands) {costs['sh_projection_3_bands']:.1f} ms, prefiltered chain "
               f"{costs['prefiltered_chain']:.1f} ms.", ""]
+    if "maps" in result:
+        lines += map_cost.markdown(result["maps"])
     return "\n".join(lines) + "\n"
 
 
