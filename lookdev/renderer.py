@@ -24,7 +24,7 @@ from .gl import headless_context
 from .map_resources import MapTextures, check_scene_maps, frame_maps
 from .maps import glsl_declarations
 from .prefilter import PrefilteredEnvironment
-from .shaderlib import ProgramCache, uniform_declarations
+from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from .shading.params import BY_NAME as PARAMS
 from .tonemap import tonemap_defines
 from .uniforms import write_uniforms
@@ -135,9 +135,15 @@ class PassTimes:
 
 
 class Renderer:
-    def __init__(self, ctx=None):
+    def __init__(self, ctx=None, programs: ProgramCache | None = None, timer=None):
+        """`programs`: the program cache to build from: the viewer's reloading one, or the context's shared cache
+        (lookdev.shaderlib.shared_cache) that `lookdev eval` and the Monte Carlo integrator use, as the report
+        does; by default a cache of its own (a headless job run while a window's context is current, as the
+        viewer's tests do, must not draw with programs of another context).
+        `timer`: an optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a
+        context manager wrapped around each pass; None costs nothing."""
         self.ctx = ctx or headless_context()
-        self.programs = ProgramCache(self.ctx)
+        self.programs = programs if programs is not None else ProgramCache(self.ctx)
         self.mesh: MeshBuffers | None = None
         self.env: EnvironmentResources | None = None
         self._ambient_brdf = None
@@ -150,9 +156,7 @@ class Renderer:
         # linear HDR target: RGBA half floats (relative precision 4.9e-4, range 65504); measured 2-3 ms a frame
         # cheaper than float32 at 1280x720 on llvmpipe
         self.hdr_dtype = "f2"
-        # optional pass timer (the viewer's GPU-query / fenced timers): `timer.section(name)` is a context
-        # manager wrapped around each pass; None costs nothing
-        self.timer = None
+        self.timer = timer
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
@@ -230,20 +234,20 @@ class Renderer:
         cfg = cfg.specialise(has_env=self.env is not None, light_count=len(scene.lights), params=values)
         return replace(cfg, maps=frame_maps(maps, cfg.used_params())) if maps else cfg
 
-    @staticmethod
-    def surface_key(cfg: ShaderConfig) -> tuple:
-        """The program cache key of a configuration's surface program."""
-        return ("fullscreen.vert", "surface.frag", cfg.key())
+    @classmethod
+    def surface_spec(cfg_cls, cfg: ShaderConfig, part_select: bool = False) -> ProgramSpec:
+        """The program spec of a configuration's surface program (built once per specialised configuration):
+        the material's, with the mapped parameters read from their maps (lookdev/maps.py) instead of uniforms,
+        the G-buffer targets the maps need and, with `part_select`, only the pixels of one part (u_part)."""
+        spec = material_spec("surface.frag", cfg)
+        decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
+        defines = {**dict(spec.defines), "GBUFFER_UV": int(cfg_cls.reads_uv(cfg)),
+                   "GBUFFER_TANGENT": int(cfg_cls.reads_tangent(cfg)), "PART_SELECT": int(part_select)}
+        return ProgramSpec.of(spec.vertex, spec.fragment, defines,
+                              uniform_declarations(decls) + glsl_declarations(cfg.maps))
 
     def surface_program(self, cfg: ShaderConfig, part_select: bool = False):
-        """The surface program of `cfg`; with `part_select` it shades only the pixels of one part (u_part)."""
-        decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
-        defines = {**cfg.defines(), "GBUFFER_UV": int(self.reads_uv(cfg)),
-                   "GBUFFER_TANGENT": int(self.reads_tangent(cfg)), "NORMAL_MAP": int("normal" in cfg.maps),
-                   "PART_SELECT": int(part_select)}
-        key = cfg.key() + (("part",) if part_select else ())
-        return self.programs.get("fullscreen.vert", "surface.frag", key, defines,
-                                 uniform_declarations(decls) + glsl_declarations(cfg.maps))
+        return self.programs.get(self.surface_spec(cfg, part_select))
 
     @staticmethod
     def reads_uv(cfg: ShaderConfig) -> bool:
@@ -256,8 +260,8 @@ class Renderer:
         """Whether the surface program reads the tangent frame (a normal map, the tangent debug view)."""
         return "normal" in cfg.maps or cfg.debug_view == "tangent"
 
-    def _fullscreen_program(self, fragment: str, key: tuple, defines: dict, decls):
-        return self.programs.get("fullscreen.vert", fragment, key, defines, uniform_declarations(decls))
+    def _fullscreen_program(self, fragment: str, defines: dict, decls):
+        return self.programs.get(ProgramSpec.of("fullscreen.vert", fragment, defines, uniform_declarations(decls)))
 
     # -- drawing -----------------------------------------------------------------------------------------
     def render_hdr(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None,
@@ -292,17 +296,21 @@ class Renderer:
             fbo.depth_mask = False            # the depth buffer belongs to the G-buffer: clear colour only
             fbo.clear(*clear, 1.0)
             fbo.depth_mask = True
-        with self._section("surface"):
+        with self._section("geometry"):
             if self.mesh is not None:
                 self._draw_gbuffer(scene, view_proj, size, uv=any(self.reads_uv(c) for c, _, _ in passes),
                                    tangent=any(self.reads_tangent(c) for c, _, _ in passes),
                                    parts=passes[0][2] is not None)
+        tg = self._fence(measure)
+        times["geometry"] = (tg - t0) * 1e3
+        with self._section("surface"):
+            if self.mesh is not None:
                 self.ctx.scissor = scissor
                 fbo.use()
                 for pass_cfg, pass_scene, part in passes:
                     self._draw_surface(pass_cfg, pass_scene, pass_scene.params.values, size, part)
         t1 = self._fence(measure)
-        times["surface"] = (t1 - t0) * 1e3
+        times["surface"] = (t1 - tg) * 1e3
         with self._section("background"):
             if show_env:
                 self._draw_background(view_proj, values)
@@ -348,8 +356,8 @@ class Renderer:
             _write_array(program, "u_sh", [tuple(float(c) for c in row) for row in coeffs])
 
     def _draw_background(self, view_proj, values) -> None:
-        program = self.programs.get("background.vert", "background.frag", ("background",), {},
-                                    uniform_declarations(_ENV_PARAMS))
+        program = self.programs.get(ProgramSpec.of("background.vert", "background.frag", {},
+                                                   uniform_declarations(_ENV_PARAMS)))
         write_uniforms(program, _ENV_PARAMS, values)
         program["u_inv_view_proj"].value = gl_matrix(np.linalg.inv(view_proj))
         self._bind_environment(program, None, values)
@@ -389,9 +397,9 @@ class Renderer:
         fbo = self.gbuffer_uv(size, tangent)[3] if uv else self.gbuffer(size)[2]
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
-        program = self.programs.get("surface.vert", "gbuffer.frag", ("gbuffer", uv, tangent, parts),
-                                    {"GBUFFER_UV": int(uv), "GBUFFER_TANGENT": int(tangent),
-                                     "GBUFFER_PART": int(parts)}, [])
+        program = self.programs.get(ProgramSpec.of("surface.vert", "gbuffer.frag",
+                                                   {"GBUFFER_UV": int(uv), "GBUFFER_TANGENT": int(tangent),
+                                                    "GBUFFER_PART": int(parts)}))
         program["u_model"].value = gl_matrix(self.mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
@@ -456,7 +464,7 @@ class Renderer:
                 scissor: tuple[int, int, int, int] | None = None) -> None:
         """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one),
         limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given."""
-        program = self._fullscreen_program("tonemap.frag", ("tonemap", tonemap), tonemap_defines(tonemap), [])
+        program = self._fullscreen_program("tonemap.frag", tonemap_defines(tonemap), [])
         fbo.use()
         self.ctx.viewport = (0, 0) + tuple(size)
         if scissor is not None:

@@ -5,7 +5,7 @@ bp-lambert, with no map, one, two and four mapped parameters and a normal map al
 1024x1024 noise files written to a temporary folder (a colour PNG, float EXRs). Each case is drawn twice per
 round: "shading" with the G-buffer reused (what a value edit costs: the surface pass and its lookups) and "frame"
 with the G-buffer redrawn (what a moving camera costs: the geometry pass also writes UVs, their derivatives and,
-for a normal map, the tangent frame). Finish-fenced wall clock of the renderer's surface section, interleaved
+for a normal map, the tangent frame). Finish-fenced wall clock of the renderer's geometry + surface sections, interleaved
 rounds in a shuffled order, medians; ratio = median over rounds of the case / the no-map case of that round.
 
 Numpy side (`conversion_rows`): the glTF roughness r -> Blinn-Phong s = 2 / alpha^2 - 2 (alpha = r^2) conversion
@@ -80,7 +80,7 @@ def gpu_rows(size, rounds: int, env: str, ctx=None, progress=None) -> list[dict]
                 r._gbuffer_key = None
             r.maps = aniso_maps if i == ANISOTROPIC else default_maps
             r.render_hdr(scenes[i], size, measure=True)
-            return r.last_times.ms["surface"]
+            return r.last_times.ms.get("geometry", 0.0) + r.last_times.ms["surface"]
 
         for i in range(len(scenes)):          # compile, load and upload before timing
             draw(i, True)
