@@ -3,7 +3,8 @@
 A mesh whose file carries materials (glTF primitives, OBJ/MTL groups: lookdev.mesh_parts) is shaded once per
 part: the geometry pass stores each pixel's part index (the position target's w), and each part's shading pass
 discards the pixels of the other parts (PART_SELECT in surface.frag). A part's scene is the frame's scene with
-the part's converted values and maps (lookdev.gltf_material) in place of the material's; a part listed in
+the part's converted values and maps (lookdev.gltf_material) in place of the material's, except that the
+scene's own maps (`--map`, `[maps]`: always an explicit choice) apply to every part; a part listed in
 `scene.part_overrides`, or one without a material, takes the scene's own material (the viewer's "override with
 the current material"). Without part materials (or with `scene.mesh_materials` off) there is one pass, the
 plain program, and no part index is read.
@@ -28,7 +29,7 @@ def part_scenes(scene, mesh) -> list | None:
             continue
         params = scene.params.copy()
         params.update(part.material.values)
-        out.append((index, replace(scene, params=params, maps=dict(part.material.maps))))
+        out.append((index, replace(scene, params=params, maps={**part.material.maps, **scene.maps})))
     return [(None, out[0][1])] if len(out) == 1 else out      # one part: its material, no part selection
 
 

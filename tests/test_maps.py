@@ -279,7 +279,7 @@ def square_glb(path):
 
 @pytest.mark.parametrize("map_arg, message", [
     ("base_color=missing.png", "missing.png: no such file"),
-    ("sigma=checker.png", "does not read 'sigma'"),
+    ("coat_ior=checker.png", "does not read 'coat_ior'"),
     ("shininess=checker.png", "a scalar map needs one channel, the file has 3"),
     ("base_color=checker.png;scale=3", "outside the range [0, 1] of 'base_color'"),
 ])
