@@ -162,20 +162,24 @@ def test_normal_strength_zero_is_the_mesh_normal_and_never_recompiles(tmp_path, 
 
 
 def test_a_normal_map_facing_away_gives_no_nan_and_no_black(tmp_path, gl_ctx):
-    """A map tilting the normal 100 degrees: N.E < 0 on every pixel before the fix."""
-    a = math.radians(100.0)
-    constant_normal_map(tmp_path / "n.exr", [math.sin(a), 0.0, math.cos(a)])
-    scene = far_scene()
-    scene.maps = {"normal": MapSpec("normal", tmp_path / "n.exr")}
+    """A map tilting the normal 100 degrees: N.E < 0 on every pixel before the fix, so a light along the view
+    would leave the square black; after it N.L = N.E = 0.01 and the light shades it, under an environment too."""
     from lookdev.environment import Environment
     from lookdev.renderer import Renderer
+    from lookdev.scene import Light
 
-    r = Renderer(gl_ctx)
-    r.set_mesh(square())
-    r.set_environment(Environment.synthetic_axes())
-    r.render_hdr(scene, (48, 48))
-    img = _centre(r.read_hdr((48, 48)))
-    assert np.isfinite(img).all() and (img.sum(-1) > 0).all()
+    a = math.radians(100.0)
+    constant_normal_map(tmp_path / "n.exr", [math.sin(a), 0.0, math.cos(a)])
+    for env in (None, Environment.synthetic_axes()):
+        scene = far_scene()
+        scene.set_lights([Light((0.0, 0.0, 1.0))])
+        scene.maps = {"normal": MapSpec("normal", tmp_path / "n.exr")}
+        r = Renderer(gl_ctx)
+        r.set_mesh(square())
+        r.set_environment(env)
+        r.render_hdr(scene, (48, 48))
+        img = _centre(r.read_hdr((48, 48)))
+        assert np.isfinite(img).all() and (img.sum(-1) > 0).all() and (img >= 0).all()
 
 
 def test_debug_views_show_uv_tangent_and_mapped_normal(tmp_path, gl_ctx):

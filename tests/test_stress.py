@@ -23,6 +23,8 @@ def test_quick_stress_reports_zero_for_shipped_configs(tmp_path):
             assert r[side]["samples"] > 0
             assert all(v == 0 for v in r[side]["counts"].values()), (r["config"], side, r[side])
         assert (tmp_path / "furnace").joinpath(f"{r['config']}.png").read_bytes()[:4] == b"\x89PNG"
+    nm = data["normal_maps"]
+    assert nm["problems"] == 0 and nm["gpu"]["counts"]["pixels"] > 0 and 180.0 in nm["tilts_deg"]
 
 
 def test_a_broken_model_is_counted_and_fails_the_command(tmp_path, monkeypatch):

@@ -19,6 +19,8 @@ Image-based light (`material_ibl`): numpy `lookdev.shading.model.ibl` with a con
 `Environment.constant(v)` (SH projection, RGBA16F prefiltered chain: v above 65504 is clamped by the half-float
 chain), v in {1e-6, 1, 6e4, 1e5}.
 
+Normal maps facing away from the viewer: lookdev/report/stress_normal_map.py (a problem there fails the command).
+
 Counted problems: NaN; +-Inf; negative (< 0); energy gain: an IBL output above v (1 + 1e-3) under the constant
 environment v, for albedos <= ALBEDO_MAX (on the GPU v is the half float the chain stores, plus two half-float
 spacings of the RGBA16F target). A direct-light value cannot gain energy by itself (only its integral
@@ -278,7 +280,12 @@ def run(quick: bool = False, out_dir: Path | None = None, progress_factory=None,
         if progress is not None:
             progress(note=name)
     failed = [r["config"] for r in rows if r["shipped"] and r["problems"]]
-    return {"renderer": renderer_string(ctx), "quick": quick,
+    from . import stress_normal_map
+
+    normal_maps = stress_normal_map.run(ctx)
+    if normal_maps["problems"]:
+        failed.append("normal maps")
+    return {"renderer": renderer_string(ctx), "quick": quick, "normal_maps": normal_maps,
             "settings": {"configurations": len(rows), "parameter_sets": len(psets), "ibl_parameter_sets": len(ibl_psets),
                          "directions": len(N), "environment_values": list(env_values), "albedo_max_energy": ALBEDO_MAX,
                          "energy_tolerance": ENERGY_TOL, "furnace_size": list(furnace_size),
@@ -337,5 +344,9 @@ def summary_lines(result: dict) -> list[str]:
             lines.append(f"  {r['config']:<{width}}  mean {f['mean_deviation']:+.4f}  rms {f['rms_deviation']:.4f}  "
                          f"max |dev| {f['max_abs_deviation']:.4f} at N.E = {f['worst_n_dot_e']:.2f}  "
                          f"(exact albedo {f['expected_range'][0]:.3f}..{f['expected_range'][1]:.3f})")
+    if "normal_maps" in result:
+        from . import stress_normal_map
+
+        lines += stress_normal_map.summary_lines(result["normal_maps"])
     lines.append("shipped configurations with problems: " + (", ".join(result["shipped_failed"]) or "none"))
     return lines
