@@ -320,3 +320,27 @@ def test_roughness_maps_convert_to_shininess_on_the_gpu(tmp_path, gl_ctx):
     assert R_MIN ** 4 * (1e5 + 2) == pytest.approx(2.0)
     with pytest.raises(LookdevError, match="'roughness' converts to a shininess"):
         parse_map_arg("f0=rough.exr;roughness=true", tmp_path)
+
+
+def test_sheet_with_a_mapped_material(tmp_path):
+    checker_png(tmp_path / "checker.png")
+    square_glb(tmp_path / "square.glb")
+    result = lookdev("sheet", "--mesh", "square.glb", "--env", "none", "--light", "0,0,1", "--size", "32x16",
+                     "--map", "base_color=checker.png", "--vary", "base_color=0.2,1", "--out", "sheet.png",
+                     cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    from lookdev.imageio import read_image
+
+    pixels, _ = read_image(tmp_path / "sheet.png")
+    assert pixels.max() > 0.5
+
+
+def test_viewer_lanes_carry_the_maps(tmp_path):
+    from lookdev.scene import Scene
+    from lookdev.viewer.state import ViewerState
+
+    scene = Scene(environment=None)
+    scene.maps = {"base_color": MapSpec("base_color", tmp_path / "checker.png")}
+    state = ViewerState.from_scene(scene)
+    state.add_lane("bp-oren-nayar")
+    assert all(state.lane_scene(i).maps is scene.maps for i in range(len(state.lanes)))
