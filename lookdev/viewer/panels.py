@@ -93,6 +93,9 @@ class ViewerUI:
         self.show_timers = True
         self.expand_all = False        # tests: open every section so every widget is built
         self.show_demo = False
+        from .maps_panel import MapsPanel
+
+        self.maps_panel = MapsPanel(app)     # texture maps and mesh parts
 
     # -- frame plumbing ---------------------------------------------------------------------------------
     def begin_frame(self) -> None:
@@ -128,6 +131,8 @@ class ViewerUI:
         if self._section_header("Configuration", True):
             self._config_panel()
         self._params_panel()
+        if self._section_header("Maps and parts"):
+            self.maps_panel.draw(imgui)
         if self._section_header("Scene and view"):
             self._scene_panel()
         if self._section_header("Presets and screenshots"):
@@ -277,6 +282,7 @@ class ViewerUI:
                 changed, value = param_widget(imgui, decl, lane.params[decl.name], decl.name)
                 if changed:
                     act.set_param(i, decl.name, value)
+                self.maps_panel.map_button(imgui, decl.name)
                 imgui.pop_id()
 
     def _scene_panel(self) -> None:
