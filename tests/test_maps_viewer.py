@@ -44,6 +44,14 @@ def test_maps_and_parts_in_the_viewer(tmp_path):
         app.frame()
         assert app.renderer.programs.compile_count == count
         maps.clear_map("base_color")
+        from tests.test_normal_map import N_TILTED, constant_normal_map
+
+        constant_normal_map(tmp_path / "n.exr", N_TILTED)
+        assert maps.set_map("normal", str(tmp_path / "n.exr"))
+        app.frame()                                # the section now shows the normal_strength slider
+        assert app.actions.set_param(app.state.focus, "normal_strength", 0.5)
+        app.frame()
+        maps.clear_map("normal")
         maps.override_part(0, True)
         app.frame()
         overridden, _ = app.compositor.capture(app.state, SIZE)

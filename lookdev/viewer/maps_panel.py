@@ -94,6 +94,15 @@ class MapsPanel:
                 changed, gain = imgui.slider_float("gain", float(spec.gain), 0.0, 4.0, "%.3f")
                 if changed:
                     self.actions.set_gain(name, gain)
+            else:                               # the normal map's strength is the parameter normal_strength
+                state = self.app.state
+                decl = state.lanes[state.focus].params.decl("normal_strength")
+                imgui.set_next_item_width(160)
+                changed, value = imgui.slider_float("strength", float(state.lanes[state.focus].params[decl.name]),
+                                                    decl.lo, decl.hi, "%.3f")
+                imgui.set_item_tooltip(decl.doc)
+                if changed:
+                    self.app.actions.set_param(state.focus, decl.name, value)
             imgui.pop_id()
         mesh = self.app.renderer.mesh.mesh if self.app.renderer.mesh is not None else None
         parts = getattr(mesh, "parts", ())
