@@ -20,6 +20,9 @@ non-grey baseColorFactor with a texture keeps its mean (the gain is a scalar); a
 replaced by its mean times metallicFactor (f0 and base_color would need the product of two textures);
 occlusion and emissive are not shaded (the models have no ambient-occlusion or emission term).
 
+The values keep the untextured conversion (the factors), so a part whose maps cannot apply (a mesh without UVs:
+lookdev.mesh_parts drops them with a note) still shades with its factors.
+
 Embedded glTF images arrive decoded by trimesh (as PIL images); they become `lookdev.textures.Texture`s under
 the key `FILE#part/slot`, which the renderer's `MapTextures` serves like a file.
 """
@@ -105,7 +108,6 @@ def convert(material, key: str) -> PartMaterial:
         if np.ptp(c) > 1e-3:
             out.notes.append(f"{key}: baseColorFactor {tuple(np.round(c, 3))} with a texture: its mean {f:.3g} "
                              "is used")
-        out.values["base_color"] = (1.0, 1.0, 1.0)
         out.maps["base_color"] = MapSpec("base_color", tex.path, gain=f * (1.0 - m))
         if m > 0.0:
             out.maps["f0"] = MapSpec("f0", tex.path, scale=m * f, bias=DIELECTRIC_F0 * (1.0 - m))

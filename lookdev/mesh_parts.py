@@ -80,8 +80,17 @@ def with_texcoords(mesh, loaded):
         mesh = replace(mesh, parts=found)
     uv = texcoords(loaded)
     if uv is None or len(uv) != len(mesh.positions):
-        return mesh
+        return replace(mesh, parts=tuple(_without_maps(p) for p in mesh.parts))
     return replace(mesh, uvs=np.ascontiguousarray(uv))
+
+
+def _without_maps(part: Part) -> Part:
+    """A part of a mesh without texture coordinates keeps its material's values, not its textures."""
+    m = part.material
+    if m is None or not m.maps:
+        return part
+    note = f"{part.name}: the mesh has no texture coordinates; {', '.join(sorted(m.maps))} textures ignored"
+    return replace(part, material=replace(m, maps={}, images={}, notes=m.notes + [note]))
 
 
 def tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -151,3 +151,24 @@ def test_ply_parts_take_the_scene_material(tmp_path):
     trimesh.creation.box().export(tmp_path / "box.ply")
     mesh = load_mesh(tmp_path / "box.ply")
     assert all(p.material is None for p in mesh.parts)
+
+
+def test_a_textured_part_on_a_mesh_without_uvs_keeps_its_factors(tmp_path, gl_ctx):
+    """A file whose primitives do not all carry TEXCOORD_0 (as other tools write them): the render goes on with
+    the parts' factors and says the textures were ignored."""
+    from lookdev.mesh import load_mesh
+
+    img = Image.fromarray(np.full((4, 4, 3), (255, 255, 0), np.uint8))
+    textured = trimesh.creation.box()
+    textured.visual = trimesh.visual.TextureVisuals(
+        uv=np.random.default_rng(0).random((len(textured.vertices), 2)),
+        material=pbr(baseColorFactor=[0.0, 1.0, 0.0, 1.0], baseColorTexture=img, metallicFactor=0.0))
+    plain = trimesh.creation.icosphere(2)
+    plain.apply_translation([2.0, 0.0, 0.0])
+    trimesh.Scene([textured, plain]).export(tmp_path / "mixed.glb")
+    mesh = load_mesh(tmp_path / "mixed.glb")
+    assert mesh.uvs is None
+    part = next(p for p in mesh.parts if p.material is not None and p.material.notes)
+    assert "textures ignored" in part.material.notes[-1] and not part.material.maps
+    out, _, covered = render(gl_ctx, scene(), mesh)
+    assert np.isfinite(out).all() and out[covered].max() > 0
