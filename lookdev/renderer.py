@@ -235,14 +235,14 @@ class Renderer:
         return replace(cfg, maps=frame_maps(maps, cfg.used_params())) if maps else cfg
 
     @classmethod
-    def surface_spec(cfg_cls, cfg: ShaderConfig, part_select: bool = False) -> ProgramSpec:
+    def surface_spec(cls, cfg: ShaderConfig, part_select: bool = False) -> ProgramSpec:
         """The program spec of a configuration's surface program (built once per specialised configuration):
         the material's, with the mapped parameters read from their maps (lookdev/maps.py) instead of uniforms,
         the G-buffer targets the maps need and, with `part_select`, only the pixels of one part (u_part)."""
         spec = material_spec("surface.frag", cfg)
         decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
-        defines = {**dict(spec.defines), "GBUFFER_UV": int(cfg_cls.reads_uv(cfg)),
-                   "GBUFFER_TANGENT": int(cfg_cls.reads_tangent(cfg)), "PART_SELECT": int(part_select)}
+        defines = {**dict(spec.defines), "GBUFFER_UV": int(cls.reads_uv(cfg)),
+                   "GBUFFER_TANGENT": int(cls.reads_tangent(cfg)), "PART_SELECT": int(part_select)}
         return ProgramSpec.of(spec.vertex, spec.fragment, defines,
                               uniform_declarations(decls) + glsl_declarations(cfg.maps))
 
