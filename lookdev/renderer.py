@@ -11,6 +11,7 @@ prefiltered chain is built the first time a program or the background samples it
 from __future__ import annotations
 
 import contextlib
+import importlib
 import time
 from dataclasses import dataclass, field, replace
 
@@ -18,7 +19,7 @@ import moderngl
 import numpy as np
 
 from .camera import gl_matrix
-from .config import ShaderConfig, used_param_decls
+from .config import ShaderConfig, tables, used_param_decls
 from .errors import LookdevError
 from .gl import headless_context
 from .map_resources import MapTextures, check_scene_maps, frame_maps
@@ -31,8 +32,11 @@ from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_UV, _UNIT_UV_DY, _UNIT_TANGENT = range(8)
-_UNIT_MAPS = 8                           # the first of the mapped parameters' textures
+_UNIT_ENV, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_TABLES = 0, 2, 3, 4, 5
+TABLES = tables()          # the pre-integrated tables the models declare: sampler -> builder
+# the texture-map targets of the G-buffer, then the mapped parameters' textures (two units each: maps.glsl)
+_UNIT_UV, _UNIT_UV_DY, _UNIT_TANGENT = (_UNIT_TABLES + len(TABLES) + i for i in range(3))
+_UNIT_MAPS = _UNIT_TANGENT + 1
 
 
 class EnvironmentResources:
@@ -146,7 +150,7 @@ class Renderer:
         self.programs = programs if programs is not None else ProgramCache(self.ctx)
         self.mesh: MeshBuffers | None = None
         self.env: EnvironmentResources | None = None
-        self._ambient_brdf = None
+        self._tables: dict[str, moderngl.Texture] = {}
         self._targets: dict[tuple[int, int], tuple] = {}
         self._uv_targets: dict[tuple[int, int], tuple] = {}
         self.maps = MapTextures(self.ctx)
@@ -173,16 +177,17 @@ class Renderer:
             self.env.release()
         self.env = EnvironmentResources(self.ctx, self.programs, env) if env is not None else None
 
-    def ambient_brdf_texture(self):
-        if self._ambient_brdf is None:
-            from .shading.ambient_brdf import table
-
-            t = np.ascontiguousarray(table(), np.float32)
-            tex = self.ctx.texture((t.shape[1], t.shape[0]), 2, t.tobytes(), dtype="f4")
+    def table_texture(self, sampler: str):
+        """The texture of a pre-integrated table a model declares (lookdev/models.py `tables`), built on first
+        use: float32, one channel per table component."""
+        if sampler not in self._tables:
+            module, _, function = TABLES[sampler].partition(":")
+            t = np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)
+            tex = self.ctx.texture((t.shape[1], t.shape[0]), t.shape[2], t.tobytes(), dtype="f4")
             tex.repeat_x = tex.repeat_y = False
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            self._ambient_brdf = tex
-        return self._ambient_brdf
+            self._tables[sampler] = tex
+        return self._tables[sampler]
 
     def hdr_target(self, size: tuple[int, int]):
         """(colour, HDR framebuffer, depth) of `size`; the G-buffer shares the depth buffer (`gbuffer`)."""
@@ -436,9 +441,10 @@ class Renderer:
             _write_array(program, "u_light_weight", [float(l.weight) for l in scene.lights])
         if cfg.has_env:
             self._bind_environment(program, cfg.sh_bands, values)
-            if "t_ambient_brdf" in program:
-                self.ambient_brdf_texture().use(_UNIT_BRDF)
-                program["t_ambient_brdf"].value = _UNIT_BRDF
+            for unit, sampler in enumerate(TABLES, start=_UNIT_TABLES):
+                if sampler in program:
+                    self.table_texture(sampler).use(unit)
+                    program[sampler].value = unit
         self._draw_far_plane(program, ">")       # only where the geometry pass stored a nearer depth
         if cfg.maps:
             self.maps.unbind(cfg.maps, _UNIT_MAPS)
