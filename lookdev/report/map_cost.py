@@ -1,19 +1,20 @@
 """What texture maps cost, and how far the glTF roughness conversion is from GGX.
 
-GPU side (`gpu_rows`): the bundled shader ball (it has UVs) under the timing environment and one light,
-bp-lambert, with no map, one, two and four mapped parameters and a normal map alone. Maps are synthetic
-1024x1024 noise files written to a temporary folder (a colour PNG, float EXRs). Each case is drawn twice per
-round: "shading" with the G-buffer reused (what a value edit costs: the surface pass and its lookups) and "frame"
-with the G-buffer redrawn (what a moving camera costs: the geometry pass also writes UVs, their derivatives and,
-for a normal map, the tangent frame). Finish-fenced wall clock of the renderer's geometry + surface sections, interleaved
-rounds in a shuffled order, medians; ratio = median over rounds of the case / the no-map case of that round.
+GPU side (`gpu_rows`): the bundled shader ball (it has UVs) under the timing environment and one light, bp-lambert,
+with no map, one, two and four mapped parameters and a normal map alone. Maps are synthetic 1024x1024 noise files
+written to a temporary folder (a colour PNG, float EXRs). Each case is drawn twice per round: "shading" with the
+G-buffer reused (what a value edit costs: the surface pass and its lookups) and "frame" with the G-buffer redrawn
+(what a moving camera costs: the geometry pass also writes UVs, their derivatives and, for a normal map, the tangent
+frame). Finish-fenced wall clock of the renderer's geometry + surface sections, interleaved rounds (the cases in a
+shuffled order, each a frame then a value edit), medians; ratio = median over rounds of the case / the no-map case
+of that round. A last case draws one map with 16x anisotropic filtering whatever the renderer's default (1x on
+a software rasteriser, lookdev.textures.default_anisotropy). Quick mode: 256x256 maps, no anisotropic case.
 
 Numpy side (`conversion_rows`): the glTF roughness r -> Blinn-Phong s = 2 / alpha^2 - 2 (alpha = r^2) conversion
-(lookdev.gltf_material) against GGX of the same alpha: the normalised Blinn-Phong NDF
-D_bp = (s + 2) / (2 pi) cos^s theta_h against D_ggx = alpha^2 / (pi (cos^2 theta_h (alpha^2 - 1) + 1)^2), both
-projected (D cos theta_h integrates to 1 over the hemisphere): the L1 distance of the projected NDFs (0 = same
-distribution, 2 = disjoint), the ratio of their peaks and of the half-vector angles holding half the
-distribution.
+(lookdev.gltf_material) against GGX of the same alpha: the normalised Blinn-Phong NDF D_bp = (s + 2) / (2 pi) cos^s
+theta_h against D_ggx = alpha^2 / (pi (cos^2 theta_h (alpha^2 - 1) + 1)^2), both projected (D cos theta_h integrates
+to 1 over the hemisphere): the L1 distance of the projected NDFs (0 = same distribution, 2 = disjoint), the ratio of
+their peaks and of the half-vector angles holding half the distribution.
 """
 
 from __future__ import annotations
@@ -39,12 +40,11 @@ MAP_SIZE = 1024
 MAX_SIZE = (640, 360)    # the image size of these rows at most: 16x anisotropic filtering on llvmpipe is slow
 
 
-def _write_maps(folder: Path) -> dict[str, MapSpec]:
+def _write_maps(folder: Path, n: int = MAP_SIZE) -> dict[str, MapSpec]:
     from ..imageio import write_exr_atomic, write_png_atomic
     from ..shading.normal_map import encode
 
     rng = np.random.default_rng(7)
-    n = MAP_SIZE
     write_png_atomic(folder / "albedo.png", rng.integers(0, 256, (n, n, 3), dtype=np.uint8))
     write_exr_atomic(folder / "gloss.exr", rng.random((n, n, 1), dtype=np.float32))
     slope = rng.normal(0.0, 0.3, (n, n, 2))
@@ -57,7 +57,8 @@ def _write_maps(folder: Path) -> dict[str, MapSpec]:
             "normal": parse_map_arg("normal=normal.exr", folder)}
 
 
-def gpu_rows(size, rounds: int, env: str, ctx=None, progress=None) -> list[dict]:
+def gpu_rows(size, rounds: int, env: str, ctx=None, progress=None, quick: bool = False) -> list[dict]:
+    """The rows of the module docstring; `quick`: 256x256 maps and no 16x anisotropic case (a smoke run)."""
     from .scenes import Renderers, make_scene
 
     from ..map_resources import MapTextures
@@ -68,9 +69,10 @@ def gpu_rows(size, rounds: int, env: str, ctx=None, progress=None) -> list[dict]
     aniso_maps = MapTextures(r.ctx)
     aniso_maps.anisotropy = 16.0
     with tempfile.TemporaryDirectory() as tmp:
-        maps = _write_maps(Path(tmp))
+        maps = _write_maps(Path(tmp), 256 if quick else MAP_SIZE)
+        cases = CASES[:ANISOTROPIC] if quick else CASES
         scenes = []
-        for label, names in CASES:
+        for label, names in cases:
             scene = make_scene("bp-lambert", env, 1)
             scene.maps = {name: maps[name] for name in names}
             scenes.append(scene)
@@ -84,16 +86,14 @@ def gpu_rows(size, rounds: int, env: str, ctx=None, progress=None) -> list[dict]
 
         for i in range(len(scenes)):          # compile, load and upload before timing
             draw(i, True)
-            draw(i, False)
-        times = {(i, mode): [] for i in range(len(CASES)) for mode in (False, True)}
+        times = {(i, mode): [] for i in range(len(cases)) for mode in (False, True)}
         rng = random.Random(3)
-        order = list(times)
+        order = list(range(len(cases)))
         for _ in range(rounds):
             rng.shuffle(order)
-            for i, redraw in order:
-                if not redraw:
-                    draw(i, True)                 # a G-buffer of this case's kind to reuse
-                times[(i, redraw)].append(draw(i, redraw))
+            for i in order:                       # a moving-camera frame, then a value edit reusing its G-buffer
+                times[(i, True)].append(draw(i, True))
+                times[(i, False)].append(draw(i, False))
             if progress is not None:
                 progress()
         r.maps = default_maps
@@ -102,8 +102,8 @@ def gpu_rows(size, rounds: int, env: str, ctx=None, progress=None) -> list[dict]
     from ..textures import default_anisotropy
 
     rows = []
-    for i, (label, names) in enumerate(CASES):
-        row = {"case": label, "maps": list(names), "rounds": rounds,
+    for i, (label, names) in enumerate(cases):
+        row = {"case": label, "maps": list(names), "rounds": rounds, "map_size": 256 if quick else MAP_SIZE,
                "anisotropy": 16.0 if i == ANISOTROPIC else default_anisotropy(r.ctx)}
         for redraw, key in ((False, "shading"), (True, "frame")):
             t = np.asarray(times[(i, redraw)])
@@ -145,7 +145,8 @@ def markdown(result: dict) -> list[str]:
     lines = ["## Texture maps", "",
              f"Surface section of the bundled shader ball at {size[0]}x{size[1]}, bp-lambert, one light and the "
              "timing environment, "
-             f"1024x1024 synthetic maps; medians over {result['gpu'][0]['rounds']} interleaved rounds; ratios "
+             f"{result['gpu'][0]['map_size']}^2 synthetic maps; medians over "
+             f"{result['gpu'][0]['rounds']} interleaved rounds; ratios "
              "against the no-map case of the same round. Shading: the G-buffer reused (a value edit); frame: the "
              "G-buffer redrawn with UVs, derivatives and (normal map) tangents (a moving camera).", ""]
     rows = [[g["case"] + ("" if g["case"].endswith("anisotropic") else f" ({g['anisotropy']:g}x)"),

@@ -85,7 +85,7 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
     map_size = tuple(min(a, b) for a, b in zip(settings.timing_size, map_cost.MAX_SIZE))
     p = bar(settings.leaveout_rounds, f"texture maps at {map_size[0]}x{map_size[1]}")
     maps = {"gpu": map_cost.gpu_rows(map_size, settings.leaveout_rounds, settings.timing_env, renderers.ctx,
-                                     progress=p),
+                                     progress=p, quick=settings.quick),
             "conversion": map_cost.conversion_rows(), "size": list(map_size)}
     p.close()
     result = {
