@@ -55,7 +55,7 @@ class EnvironmentResources:
         key = (bands, float(rotation_deg))
         if key not in self._rotated:
             if bands not in self._coeffs:
-                self._coeffs[bands] = sh.project(self.env.radiance, bands)
+                self._coeffs[bands] = self.env.sh_coefficients(bands)   # full resolution if reduced
                 self.sh_projections += 1
             self._rotated = {k: v for k, v in self._rotated.items() if k[0] != bands}  # keep one rotation
             self._rotated[key] = sh.rotate_y(self._coeffs[bands], rotation_deg)
@@ -92,10 +92,10 @@ class MeshBuffers:
             self.part_vbo = ctx.buffer(part_index_buffer(mesh).tobytes())
         self.vaos: dict[int, moderngl.VertexArray] = {}
         self.ctx = ctx
-        scale = 1.0 / mesh.radius
+        scale = 1.0 / mesh.local_radius      # loaded meshes are framed already (mesh.frame64): about identity
         model = np.eye(4)
         model[:3, :3] *= scale
-        model[:3, 3] = -np.asarray(mesh.center) * scale
+        model[:3, 3] = -np.asarray(mesh.local_center) * scale
         self.model = model
 
     def vao(self, program) -> moderngl.VertexArray:

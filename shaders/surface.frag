@@ -4,6 +4,7 @@
 // the mesh leaves uncovered are skipped. Which terms exist is decided by the configuration's defines
 // (lookdev/config.py), never by a uniform.
 #include "material/material.glsl"
+#include "visible_normal.glsl"
 #include "maps.glsl"
 #include "normal_map.glsl"
 
@@ -31,8 +32,9 @@ void main() {
     vec3 N = texelFetch(t_gbuffer_normal, pixel, 0).xyz;
     vec3 position = texelFetch(t_gbuffer_position, pixel, 0).xyz;
     vec3 E = normalize(u_camera_pos - position);
+    N = visible_normal(N, E);
 #if NORMAL_MAP
-    N = normal_map_apply(N, E, pixel);
+    N = normal_map_apply(N, E, pixel);     // on the visible normal; a mapped normal facing away is turned too
 #endif
     vec3 radiance = vec3(0.0);
 #if DEBUG_MODE == DEBUG_NORMAL
