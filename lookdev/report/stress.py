@@ -289,7 +289,7 @@ def run(quick: bool = False, out_dir: Path | None = None, progress_factory=None,
     failed = [r["config"] for r in rows if r["shipped"] and r["problems"]]
     from . import stress_normal_map
 
-    normal_maps = stress_normal_map.run(ctx)
+    normal_maps = stress_normal_map.run(ctx, [r["config"] for r in rows if r["shipped"]])
     if normal_maps["problems"]:
         failed.append("normal maps")
     return {"renderer": renderer_string(ctx), "quick": quick, "normal_maps": normal_maps,

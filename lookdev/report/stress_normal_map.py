@@ -3,11 +3,11 @@ a negative or a black pixel (shaders/normal_map.glsl turns it to the nearest nor
 
 numpy: the mapped normal (lookdev.shading.normal_map) of tangent-space normals tilted 0 .. 180 degrees at eight
 azimuths, for view vectors from normal to grazing (polar cosines 1 .. 1e-6), then the N.E fix; counted: a
-non-finite normal, N.E below the floor (less 1e-9), and a NaN or negative `material_direct` of every shipped
-configuration with the light along the view.
+non-finite normal and N.E below the floor (less 1e-9). (The materials at such normals are the main sweep's
+grazing directions.)
 GPU: the bundled shader ball (it has UVs) with a constant normal map of each tilt, under a constant environment
-of 1 (no light), every shipped configuration; counted: NaN / Inf, negative and black (all three channels 0)
-mesh pixels.
+of 1 (no light), for the shipped configurations the run covers; counted: NaN / Inf, negative and black (all three
+channels 0) mesh pixels.
 """
 
 from __future__ import annotations
@@ -29,27 +29,21 @@ def _tangent_normals() -> np.ndarray:
     return np.asarray(out)
 
 
-def numpy_counts(configs) -> dict:
-    from ..shading import model, normal_map
+def numpy_counts() -> dict:
+    from ..shading import normal_map
 
     n_t = _tangent_normals()
     mu = np.array([1.0, 0.5, 0.1, 1e-3, 1e-6])
     E = np.stack([np.sqrt(1 - mu * mu), np.zeros_like(mu), mu], axis=1)
     texel = normal_map.encode(n_t)
     N0, T0 = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
-    counts = {"non_finite_normal": 0, "below_floor": 0, "nan": 0, "negative": 0}
+    counts = {"non_finite_normal": 0, "below_floor": 0}
     for e in E:
         mapped = normal_map.mapped_normal(np.tile(N0, (len(texel), 1)), np.tile(T0, (len(texel), 1)),
                                           np.ones(len(texel)), texel)
         fixed = normal_map.face_viewer(mapped, e)
         counts["non_finite_normal"] += int((~np.isfinite(fixed)).any(axis=1).sum())
         counts["below_floor"] += int(((fixed @ e) < normal_map.MIN_N_DOT_E - 1e-9).sum())
-        for _, cfg in configs:
-            spec = cfg.specialise(has_env=False, light_count=1, params={})
-            with np.errstate(all="ignore"):
-                f = model.direct(spec, {}, fixed, e, e)
-            counts["nan"] += int((~np.isfinite(f)).any(axis=-1).sum())
-            counts["negative"] += int((f < 0).any(axis=-1).sum())
     return counts
 
 
@@ -89,11 +83,12 @@ def gpu_counts(configs, ctx, size=(96, 54)) -> dict:
     return {"counts": counts, "cases": worst[:10], "size": list(size)}
 
 
-def run(ctx=None) -> dict:
+def run(ctx=None, names=None) -> dict:
+    """`names`: the shipped configurations to render (default: all of them)."""
     from ..config import CONFIGS
 
-    configs = [(name, cfg) for name, (cfg, _) in CONFIGS.items()]
-    npy = numpy_counts(configs)
+    configs = [(name, cfg) for name, (cfg, _) in CONFIGS.items() if names is None or name in names]
+    npy = numpy_counts()
     gpu = gpu_counts(configs, ctx)
     problems = sum(npy.values()) + sum(v for k, v in gpu["counts"].items() if k != "pixels")
     return {"tilts_deg": list(TILTS_DEG), "numpy": npy, "gpu": gpu, "problems": problems}
