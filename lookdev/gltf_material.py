@@ -6,16 +6,18 @@ The conversion (glTF 2.0 specification, Appendix B, "BRDF Implementation", for t
     diffuse albedo   base_color = c (1 - m)                       c: baseColorFactor x baseColorTexture (linear)
     specular F0      f0         = 0.04 (1 - m) + c m              m: metallicFactor (x texture, see below)
     shininess        s          = 2 / alpha^2 - 2, alpha = r^2    r: roughnessFactor x roughness (G channel)
-    normal map       normalTexture, its `scale` -> normal_strength
+    normal map       normalTexture (trimesh does not keep its `scale`: the strength is normal_strength)
+    GGX roughness    roughness  = r                                (read when the configuration's specular = ggx)
 
 The shininess is the Blinn-Phong exponent whose normal distribution matches the Beckmann / GGX one of the same
 alpha near the peak (Walter et al. 2007, section 5.2; the same mapping as Karis 2013); `lookdev report` states
-its error against GGX (benchmarks/bench_gltf_conversion.py). r is kept in [maps.R_MIN, 1] so s is in [0, 1e5].
+its error against GGX (lookdev/report/map_cost.py). r is kept in [maps.R_MIN, 1] so s is in [0, 1e5]. A
+configuration with the GGX lobe (`specular = ggx`) reads r itself: no conversion, no error.
 
 Textures: baseColorTexture becomes a `base_color` map (sRGB decoded, gain (1 - m) |factor|) and, when m > 0,
 an `f0` map of the same image (scale m |factor|, bias 0.04 (1 - m)): both are affine in the texture, so the
 conversion is exact per texel. The roughness channel of metallicRoughnessTexture becomes a `shininess` map
-(curve `roughness`, scale = roughnessFactor). Documented fallbacks, each reported as a note on stderr: a
+(curve `roughness`, scale = roughnessFactor) and a linear `roughness` map (scale = roughnessFactor) for GGX. Documented fallbacks, each reported as a note on stderr: a
 non-grey baseColorFactor with a texture keeps its mean (the gain is a scalar); a metallic *texture* is
 replaced by its mean times metallicFactor (f0 and base_color would need the product of two textures);
 occlusion and emissive are not shaded (the models have no ambient-occlusion or emission term).
@@ -98,7 +100,9 @@ def convert(material, key: str) -> PartMaterial:
         rough = _grey(mr, 1)
         out.images[str(rough.path) + "#G"] = rough
         out.maps["shininess"] = MapSpec("shininess", Path(str(rough.path) + "#G"), scale=r, roughness=True)
+        out.maps["roughness"] = MapSpec("roughness", Path(str(rough.path) + "#G"), scale=r)
     out.values["shininess"] = shininess_of_roughness(r)
+    out.values["roughness"] = r
     out.values["base_color"] = tuple(float(v) for v in np.clip(c * (1.0 - m), 0.0, 1.0))
     out.values["f0"] = tuple(float(v) for v in np.clip(DIELECTRIC_F0 * (1.0 - m) + c * m, 0.0, 1.0))
     if base_tex is not None:

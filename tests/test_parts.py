@@ -172,3 +172,31 @@ def test_a_textured_part_on_a_mesh_without_uvs_keeps_its_factors(tmp_path, gl_ct
     assert "textures ignored" in part.material.notes[-1] and not part.material.maps
     out, _, covered = render(gl_ctx, scene(), mesh)
     assert np.isfinite(out).all() and out[covered].max() > 0
+
+
+def test_a_ggx_configuration_reads_the_parts_roughness_itself(tmp_path, gl_ctx):
+    from lookdev.config import parse_config
+    from lookdev.mesh import load_mesh
+    from lookdev.renderer import Renderer
+
+    mesh = load_mesh(two_part_glb(tmp_path / "two.glb", [pbr(baseColorFactor=[0.9, 0.9, 0.9, 1.0], roughnessFactor=0.3,
+                                                              metallicFactor=0.0),
+                                                          pbr(baseColorFactor=[0.9, 0.9, 0.9, 1.0], roughnessFactor=0.8,
+                                                              metallicFactor=0.0)]))
+    cfg = parse_config("bp-lambert:specular=ggx")
+    np.testing.assert_allclose(sorted(p.material.values["roughness"] for p in mesh.parts), [0.3, 0.8])
+    r = Renderer(gl_ctx)
+    r.set_mesh(mesh)
+    r.set_environment(None)
+    s = scene()
+    r.render_hdr(s, (W, H), cfg)
+    img = r.read_hdr((W, H))
+    part = np.frombuffer(r.gbuffer((W, H))[1].read(), np.float32).reshape(H, W, 4)[::-1, :, 3]
+    covered = np.frombuffer(r.gbuffer((W, H))[0].read(), np.float32).reshape(H, W, 4)[::-1, :, 3] > 0
+    for index, p in enumerate(mesh.parts):
+        alone = scene()
+        alone.mesh_materials = False
+        alone.params.update(p.material.values)
+        r.render_hdr(alone, (W, H), cfg)
+        mask = covered & (part == index)
+        np.testing.assert_allclose(img[mask], r.read_hdr((W, H))[mask], atol=1e-6)
