@@ -39,6 +39,10 @@ def _scene_from_args(args):
         scene.config = args.config
     for assignment in args.set or []:
         scene.params.set_text(assignment)
+    if getattr(args, "map", None):
+        from .maps import parse_map_arg
+
+        scene.maps.update((spec.param, spec) for spec in (parse_map_arg(t, Path.cwd()) for t in args.map))
     size = args.size or getattr(args, "size_default", None)
     if size:
         scene.width, scene.height = parse_size(size)
@@ -50,6 +54,8 @@ def _scene_from_args(args):
         scene.two_sided = True
     if args.up:
         scene.up = args.up
+    if getattr(args, "no_mesh_materials", False):
+        scene.mesh_materials = False
     if args.light:
         scene.set_lights([parse_light(text) for text in args.light])
     return scene
@@ -301,6 +307,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--config", help=f"shader configuration: {', '.join(CONFIGS)} "
                                         "(NAME:choice=value,... overrides structural choices)")
         p.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a parameter (repeatable)")
+        p.add_argument("--map", action="append", metavar="NAME=FILE[;range=LO,HI;log=true;...]",
+                       help="drive a parameter with a texture map (repeatable; options: lookdev/maps.py)")
+        p.add_argument("--no-mesh-materials", action="store_true",
+                       help="shade every part with the scene's material, not the mesh file's (glTF, OBJ/MTL)")
         p.add_argument("--size", metavar="WxH", help="image size, for example 1280x720")
         p.add_argument("--tonemap", choices=TONEMAPPERS)
         p.add_argument("--no-background", action="store_true", help="hide the environment behind the mesh")

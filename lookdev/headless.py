@@ -53,6 +53,10 @@ def load_scene_assets(renderer: Renderer, scene: Scene, log=None) -> dict[str, f
     mesh = oriented(load_mesh(scene.mesh_path()), scene.up)
     times["mesh"] = (time.perf_counter() - t0) * 1e3
     renderer.set_mesh(mesh)
+    if log and scene.mesh_materials:
+        for part in mesh.parts:
+            for note in part.material.notes if part.material is not None else ():
+                log(f"note: {note}")
     env_path = scene.environment_path()
     if env_path is not None:
         t0 = time.perf_counter()
@@ -91,6 +95,10 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
     ctx = headless_context()
     renderer = Renderer(ctx)
     load_ms = load_scene_assets(renderer, scene, log)
+    if scene.maps:
+        from .map_resources import check_scene_maps
+
+        check_scene_maps(scene.maps, renderer.frame_config(cfg, scene), renderer.mesh.mesh)
     size = (scene.width, scene.height)
     target = Offscreen(ctx, size)
     try:

@@ -96,7 +96,8 @@ def _always(cfg) -> bool:
 class Choice:
     """One structural choice.
 
-    kind:      "enum" (values are Variants), "bool" or "int" (lo..hi).
+    kind:      "enum" (values are Variants), "bool", "int" (lo..hi) or "names" (a sorted tuple of names, derived
+               only: the mapped parameters).
     glsl:      the define prefix: enum `<glsl>_<VALUE>` constants and `<glsl>_MODE`; bool/int `<glsl>` itself.
     applies:   cfg -> whether the choice matters to this configuration; where it does not, the configuration's
                canonical form holds the default, overriding it is an error and the panel hides it.
@@ -137,7 +138,7 @@ class Choice:
         return self.macro or self.glsl
 
     def __post_init__(self) -> None:
-        if self.kind not in ("enum", "bool", "int"):
+        if self.kind not in ("enum", "bool", "int", "names"):
             raise ValueError(f"choice {self.name}: unknown kind {self.kind!r}")
         if self.kind == "enum":
             names = [v.name for v in self.values]
@@ -156,7 +157,7 @@ class Choice:
 
     @property
     def type(self) -> type:
-        return {"enum": str, "bool": bool, "int": int}[self.kind]
+        return {"enum": str, "bool": bool, "int": int, "names": tuple}[self.kind]
 
     def variant(self, name: str) -> Variant:
         for v in self.values:
@@ -169,6 +170,8 @@ class Choice:
             return "one of " + ", ".join(self.names)
         if self.kind == "bool":
             return "true or false"
+        if self.kind == "names":
+            return "a tuple of names"
         return f"an integer in [{self.lo}, {self.hi}]"
 
     def not_allowed(self, value: Any) -> str:
@@ -191,6 +194,8 @@ class Choice:
             ok = value in self.names
         elif self.kind == "bool":
             ok = isinstance(value, bool)
+        elif self.kind == "names":
+            ok = isinstance(value, tuple) and all(isinstance(v, str) for v in value)
         else:
             ok = isinstance(value, int) and not isinstance(value, bool) and self.lo <= value <= self.hi
         if not ok:
@@ -206,6 +211,8 @@ class Choice:
         if self.kind == "enum":
             out = {f"{self.glsl}_{v.name.upper()}": str(i) for i, v in enumerate(self.values)}
             out[f"{self.glsl}_MODE"] = str(self.names.index(value))
+        elif self.kind == "names":
+            out = {}
         else:
             out = {self.glsl: str(int(value))}
         if self.extra_defines:
