@@ -1,0 +1,123 @@
+"""Image-based lighting tiers against the brute force that sums every environment texel.
+
+A unit sphere under the default camera, per environment (the bundled hdri/ and, when present, the shared real
+environments in ../shared/data/hdri, including the sunny city, interior and sunrise), per tier, per N.E band:
+the energy-relative RMS error of lookdev/ibl_measure.py; then, on the first environment, the finish-fenced
+wall-clock cost of each tier's surface pass relative to the first tier of its kind (ratios taken in one run).
+
+Run: .venv/bin/python benchmarks/bench_ibl.py [--size 128] [--env NAME_OR_PATH ...] [--kind diffuse|specular]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from lookdev import HDRI_DIR  # noqa: E402
+from lookdev.environment import load_environment  # noqa: E402
+from lookdev.gl import headless_context, renderer_string  # noqa: E402
+from lookdev.ibl_measure import (NE_BANDS, Reference, Tier, measure, render, shading_points,  # noqa: E402
+                                 sphere_renderer, sphere_scene)
+
+SHARED_HDRI = ROOT.parent / "shared" / "data" / "hdri"
+
+DIFFUSE_TIERS = [
+    Tier("sh3", "diffuse", "bp-lambert:sh_bands=3"),
+    Tier("sh5", "diffuse", "bp-lambert:sh_bands=5"),
+]
+SPECULAR_TIERS = [
+    Tier("split_sum", "specular", "bp-lambert"),
+]
+SHININESS = (16.0, 64.0, 512.0)
+F0 = ((0.04, 0.04, 0.04), (1.0, 1.0, 1.0))
+
+
+def environments(names: list[str]) -> list[Path]:
+    if names:
+        out = []
+        for n in names:
+            p = Path(n)
+            out.append(p if p.suffix else HDRI_DIR / f"{n}.exr")
+        return out
+    paths = {p.stem: p for p in sorted(HDRI_DIR.glob("*.exr"))}
+    if SHARED_HDRI.is_dir():
+        for p in sorted(SHARED_HDRI.glob("*.exr")):
+            paths.setdefault(p.stem, p)
+    return list(paths.values())
+
+
+def cost_ms(renderer, config: str, params: dict, size, repeats: int = 5) -> float:
+    scene = sphere_scene(config, params)
+    render(renderer, scene, size)        # compile and build once
+    times = []
+    for _ in range(repeats):
+        renderer.ctx.finish()
+        t0 = time.perf_counter()
+        renderer.render_hdr(scene, size, None, measure=True)
+        renderer.ctx.finish()
+        times.append(renderer.last_times.ms["surface"])
+    return float(np.median(times))
+
+
+def row(label: str, errs: dict[str, float]) -> str:
+    cols = [errs["all"]] + [errs[name] for name, _, _ in NE_BANDS] + ([errs["dark"]] if "dark" in errs else [])
+    return f"{label:<34} " + " ".join(f"{100 * c:7.2f}" for c in cols)
+
+
+def costs(renderer, size) -> None:
+    """Surface-pass time of every tier (median of fenced frames), as ratios to the first tier of its kind."""
+    print(f"\ncost: surface pass at {size[0]}x{size[1]}, median of 7 finish-fenced frames")
+    for tiers, params in ((DIFFUSE_TIERS, {"specular_scale": 0.0}), (SPECULAR_TIERS, {"shininess": 64.0})):
+        base = None
+        for tier in tiers:
+            ms = cost_ms(renderer, tier.config, params, size, repeats=7)
+            base = base or ms
+            print(f"{tier.kind:<9} {tier.name:<24} {ms:7.2f} ms  {ms / base:5.2f}x")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, default=128, help="image side in pixels (the sphere covers ~66%%)")
+    ap.add_argument("--env", nargs="*", default=[], help="environment names (bundled) or paths")
+    ap.add_argument("--cost-size", type=int, default=512, help="image side of the cost measurement")
+    ap.add_argument("--no-cost", action="store_true", help="errors only")
+    ap.add_argument("--kind", choices=("diffuse", "specular", "both"), default="both")
+    args = ap.parse_args()
+    size = (args.size, args.size)
+    ctx = headless_context()
+    print(f"renderer: {renderer_string(ctx)}; sphere at {args.size}x{args.size}; relative RMS in %")
+    header = "    all grazing  middle head-on"
+    first = not args.no_cost
+    for path in environments(args.env):
+        env = load_environment(path)
+        renderer = sphere_renderer(env, ctx)
+        render(renderer, sphere_scene("bp-lambert", {}), size)
+        points = shading_points(renderer, sphere_scene("bp-lambert", {}), size)
+        ref = Reference(env.radiance, points)
+        print(f"\n== {path.stem} ({env.width}x{env.height}, max {env.max:.0f}, {len(points.normals)} points)")
+        if args.kind in ("diffuse", "both"):
+            print(f"{'diffuse tier':<34} {header}    dark")
+            for tier in DIFFUSE_TIERS:
+                print(row(tier.name, measure(renderer, ref, tier, {"base_color": (1.0, 1.0, 1.0)}, size)))
+        if args.kind in ("specular", "both"):
+            print(f"{'specular tier':<34} {header}")
+            for tier in SPECULAR_TIERS:
+                for s in SHININESS:
+                    for f0 in F0:
+                        params = {"shininess": s, "f0": f0}
+                        errs = measure(renderer, ref, tier, params, size)
+                        print(row(f"{tier.name} s={s:g} f0={f0[0]:g}", errs))
+        if first:
+            first = False
+            costs(renderer, (args.cost_size, args.cost_size))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,181 @@
+"""Brute-force image-based lighting: every environment texel summed, independent of the renderer's IBL code.
+
+For shading points (N, E) and a latlong environment L (piecewise constant per texel, docs/conventions.md mapping,
+each texel a point at its centre with its exact solid angle Omega_t):
+
+    irradiance     E(N)          = sum_t L_t max(0, N.w_t) Omega_t                    (clamped-cosine convolution)
+    Blinn-Phong    (A(N,E), B(N,E)) = sum_t L_t lobe(N, w_t, E) ((1 - m^5), m^5) Omega_t,  m = 1 - w_t.h
+                   with lobe = K(s) (n.h)^s N.L / max(N.L, N.E) the Eq 1 specular (Gotanda 2010) without its
+                   Fresnel factor, so the Eq 1 integral with Schlick's F0 + (1 - F0) m^5 is  F0 A + B.
+
+Arithmetic is float32 (the sums are points x texels): n.h = (N.L + N.E)/sqrt(2 + 2 L.E) loses about
+s 1e-7 / |L + E|^2 relatively, 0.4% at s = 200 only where both N.L and N.E are below 0.03.
+
+This is the measure the image-based lighting tiers are held to (benchmarks/bench_ibl.py). It shares nothing with
+the GLSL or the SH / prefilter / AmbientBRDF code: no table, no projection, no mip chain.
+
+Cost control, each to a stated bound:
+  * downsampling: the sums run on the environment box-downsampled (flux-preserving, weighted by exact solid
+    angles) to the coarsest power-of-two width with TEXELS_PER_LOBE texels across the lobe (the reflected
+    Blinn-Phong lobe 2/sqrt(s) radians, the cosine lobe 1 radian, capped at DIFFUSE_FACTOR). A box of a sixth of
+    the lobe adds a variance of 1/432 of the lobe's: measured on the sunny city environment against the full
+    resolution, 0.06% (irradiance, factor 4), 0.16% (s = 64, factor 4) and 0.22% (s = 512, factor 2) relative RMS.
+  * culling: for a group of points whose reflection vectors lie within delta of their mean R, a texel w with
+    angle(w, R) > delta + 2 theta_c is skipped, where (cos theta_c)^s = CULL_RATIO. Exact: reflecting E about two
+    half vectors h1, h2 gives directions at most 2 angle(h1, h2) apart (the two reflections compose to a rotation
+    by twice the angle between h1 and h2), so such a texel has angle(h, N) > theta_c and (n.h)^s < CULL_RATIO.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import latlong
+
+CULL_RATIO = 1e-8        # (n.h)^s below this is left out of the specular sum
+TEXELS_PER_LOBE = 6      # environment texels per reflected-lobe width (2/sqrt(s) radians) in the specular sum
+DIFFUSE_FACTOR = 4       # downsampling of the irradiance sum (40 texels across the cosine lobe at 1024 wide)
+GROUP = 64               # shading points per culling group
+
+
+def downsample(radiance: np.ndarray, factor: int) -> np.ndarray:
+    """Box-downsample a latlong image by an integer factor, each output texel the solid-angle-weighted mean of the
+    factor x factor texels it covers (so sum L Omega, the flux, is unchanged). factor 1 returns the input."""
+    if factor == 1:
+        return np.asarray(radiance, np.float64)
+    h, w, c = radiance.shape
+    if h % factor or w % factor:
+        raise ValueError(f"a {w}x{h} environment cannot be downsampled by {factor}")
+    omega = latlong.texel_solid_angles(h, w)[:, None, None]
+    weighted = (np.asarray(radiance, np.float64) * omega).reshape(h // factor, factor, w // factor, factor, c)
+    weights = np.broadcast_to(omega, (h, w, 1)).reshape(h // factor, factor, w // factor, factor, 1)
+    return weighted.sum(axis=(1, 3)) / weights.sum(axis=(1, 3))
+
+
+def _texels(radiance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(directions (n, 3), radiance x solid angle (n, 3)) of every texel, float64."""
+    h, w, _ = radiance.shape
+    dirs = latlong.texel_directions(h, w).reshape(-1, 3)
+    omega = np.repeat(latlong.texel_solid_angles(h, w), w)
+    return dirs, np.asarray(radiance, np.float64).reshape(-1, 3) * omega[:, None]
+
+
+def _dots(vectors: np.ndarray, dirs_t: np.ndarray) -> np.ndarray:
+    """vectors (m, 3) . texel directions given as rows (3, n) -> (m, n) float32, as three multiply-adds (a
+    matrix product with an inner dimension of 3 is several times slower in BLAS)."""
+    v = vectors.astype(np.float32)
+    out = v[:, 0:1] * dirs_t[0][None, :]
+    out += v[:, 1:2] * dirs_t[1][None, :]
+    out += v[:, 2:3] * dirs_t[2][None, :]
+    return out
+
+
+def irradiance(radiance: np.ndarray, normals: np.ndarray, chunk: int = 96) -> np.ndarray:
+    """Clamped-cosine irradiance E(N) = sum_t L_t max(0, N.w_t) Omega_t (Ramamoorthi and Hanrahan 2001, Eq 1's
+    E(n) before any SH projection), for unit normals (n, 3) -> (n, 3) float64; on the environment downsampled by
+    DIFFUSE_FACTOR."""
+    dirs, flux = _texels(downsample(radiance, _factor(radiance.shape[1], DIFFUSE_FACTOR)))
+    dirs_t, flux32 = np.ascontiguousarray(dirs.T, np.float32), flux.astype(np.float32)
+    normals = np.asarray(normals, np.float64)
+    out = np.empty((len(normals), 3))
+    for i in range(0, len(normals), chunk):
+        cos = _dots(normals[i:i + chunk], dirs_t)
+        np.maximum(cos, 0.0, out=cos)
+        out[i:i + chunk] = (cos @ flux32).astype(np.float64)
+    return out
+
+
+def _factor(width: int, most: int) -> int:
+    """The largest power of two <= most that divides width."""
+    f = 1
+    while 2 * f <= most and width % (2 * f) == 0:
+        f *= 2
+    return f
+
+
+def bp_norm_exact(s: float) -> float:
+    """Eq 1 exact normalisation (Gotanda 2010): K(s) = (s + 2) / (4 pi (2 - 2^(-s/2)))."""
+    return (s + 2.0) / (4.0 * math.pi * (2.0 - 2.0 ** (-0.5 * s)))
+
+
+def specular_downsample_factor(width: int, s: float) -> int:
+    """The largest power-of-two factor that keeps TEXELS_PER_LOBE texels across the reflected lobe 2/sqrt(s)."""
+    lobe = 2.0 / math.sqrt(max(s, 1e-6))
+    factor = 1
+    while width % (2 * factor) == 0 and (2.0 * math.pi / (width / (2 * factor))) <= lobe / TEXELS_PER_LOBE:
+        factor *= 2
+    return factor
+
+
+def cull_angle(s: float) -> float:
+    """theta_c with (cos theta_c)^s = CULL_RATIO: beyond it the Blinn-Phong power is negligible."""
+    return math.acos(min(1.0, math.exp(math.log(CULL_RATIO) / max(s, 1e-6))))
+
+
+def _groups(reflections: np.ndarray) -> list[np.ndarray]:
+    """Index groups of about GROUP nearby reflection vectors: latlong strips of equal count, each cut along u."""
+    u, v = latlong.uv_from_dir(reflections)
+    strips = max(1, int(math.ceil(math.sqrt(len(u) / GROUP))))
+    out = []
+    for strip in np.array_split(np.argsort(v, kind="stable"), strips):
+        ordered = strip[np.argsort(u[strip], kind="stable")]
+        out += [ordered[i:i + GROUP] for i in range(0, len(ordered), GROUP)]
+    return out
+
+
+def blinn_phong(radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B), each (n, 3): the Eq 1 specular integral (Gotanda 2010) of the environment at each (N, E) is
+    F0 A + B with Schlick's Fresnel. Normals and eyes unit (n, 3); N.E is clamped to >= 1e-4 (the renderer's
+    back-facing policy, equations.md section 7)."""
+    h, w, _ = radiance.shape
+    small = downsample(radiance, specular_downsample_factor(w, s))
+    dirs, flux = _texels(small)
+    dirs32, flux32 = dirs.astype(np.float32), flux.astype(np.float32)
+    N = np.asarray(normals, np.float64)
+    E = np.asarray(eyes, np.float64)
+    n_dot_e = np.sum(N * E, axis=1)
+    R = 2.0 * n_dot_e[:, None] * N - E            # the reflection of E about N (the culling centre)
+    R /= np.maximum(np.linalg.norm(R, axis=1, keepdims=True), 1e-12)
+    ne_all = np.maximum(n_dot_e, 1e-4)
+    k = np.float32(bp_norm_exact(s))
+    theta_c = cull_angle(s)
+    A = np.zeros((len(N), 3))
+    B = np.zeros((len(N), 3))
+    for idx in _groups(R):
+        mean = R[idx].mean(axis=0)
+        mean /= max(np.linalg.norm(mean), 1e-12)
+        spread = float(np.arccos(np.clip(R[idx] @ mean, -1.0, 1.0)).max())
+        cone = spread + 2.0 * theta_c
+        keep = slice(None) if cone >= math.pi else np.nonzero(dirs @ mean > math.cos(cone))[0]
+        d, f = np.ascontiguousarray(dirs32[keep].T), flux32[keep]
+        n32, e32 = N[idx].astype(np.float32), E[idx].astype(np.float32)
+        ne = ne_all[idx].astype(np.float32)[:, None]
+        nl = _dots(n32, d)
+        # |L + E| = sqrt(2 + 2 L.E); n.h = (N.L + N.E) / |L + E|; L.h = |L + E| / 2. In place: the arrays are
+        # points x texels
+        length = _dots(e32, d)
+        length *= 2.0
+        length += 2.0
+        np.maximum(length, 1e-20, out=length)
+        np.sqrt(length, out=length)
+        lobe = nl + np.sum(n32 * e32, axis=1)[:, None]
+        lobe /= length
+        np.clip(lobe, 1e-30, 1.0, out=lobe)       # n.h (L = -E: N, section 7; n.h = 1 there, N.L <= 0 zeroes it)
+        np.log(lobe, out=lobe)
+        lobe *= np.float32(s)
+        np.exp(lobe, out=lobe)
+        lobe *= k
+        lobe *= np.maximum(nl, 0.0) / np.maximum(nl, ne)
+        m = length                                # m = 1 - L.h, then m^5
+        m *= -0.5
+        m += 1.0
+        np.clip(m, 0.0, 1.0, out=m)
+        m5 = m * m
+        m5 *= m5
+        m5 *= m
+        fres = lobe * m5
+        B[idx] = fres @ f
+        A[idx] = lobe @ f - B[idx]
+    return A, B

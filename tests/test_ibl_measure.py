@@ -1,0 +1,42 @@
+"""The sphere harness of lookdev/ibl_measure.py: shading points from the G-buffer, tiers against the brute force."""
+
+import numpy as np
+import pytest
+
+from lookdev import latlong
+from lookdev.environment import Environment
+from lookdev.ibl_measure import Reference, Tier, measure, render, shading_points, sphere_renderer, sphere_scene
+
+SIZE = (48, 48)
+
+
+def harness(gl_ctx, radiance):
+    env = Environment.from_array(radiance.astype(np.float32), "test")
+    r = sphere_renderer(env, gl_ctx, subdivisions=4)
+    render(r, sphere_scene("bp-lambert", {}), SIZE)
+    points = shading_points(r, sphere_scene("bp-lambert", {}), SIZE)
+    return r, Reference(env.radiance, points), points
+
+
+def test_shading_points_are_the_sphere(gl_ctx):
+    _, _, points = harness(gl_ctx, np.ones((64, 128, 3)))
+    assert 0.5 * SIZE[0] * SIZE[1] < len(points.normals) < 0.8 * SIZE[0] * SIZE[1]
+    assert np.all(np.sum(points.normals * points.eyes, axis=1) > -0.05)   # the camera sees the front
+
+
+def test_constant_environment_is_exact_for_every_tier(gl_ctx):
+    """Under constant radiance SH irradiance and the split sum (AmbientBRDF x lobe average) are exact."""
+    r, ref, _ = harness(gl_ctx, np.full((64, 128, 3), 0.7))
+    assert measure(r, ref, Tier("sh3", "diffuse", "bp-lambert"), {}, SIZE)["all"] < 2e-3
+    errs = measure(r, ref, Tier("split_sum", "specular", "bp-lambert"), {"shininess": 64.0}, SIZE)
+    assert errs["all"] < 5e-3
+
+
+def test_a_wrong_tier_is_caught(gl_ctx):
+    """A sky brighter above than below: 2 SH bands cannot hold the cosine lobe's band-2 response."""
+    d = latlong.texel_directions(64, 128)
+    rad = np.repeat(np.maximum(d[..., 1:2], 0.0) ** 4 * 5.0 + 0.1, 3, axis=-1)
+    r, ref, _ = harness(gl_ctx, rad)
+    good = measure(r, ref, Tier("sh5", "diffuse", "bp-lambert:sh_bands=5"), {}, SIZE)["all"]
+    bad = measure(r, ref, Tier("sh2", "diffuse", "bp-lambert:sh_bands=2"), {}, SIZE)["all"]
+    assert good < 0.02 and bad > 3 * good

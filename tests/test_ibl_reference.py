@@ -1,0 +1,82 @@
+"""The brute-force IBL reference (lookdev/ibl_reference.py) against closed forms and the Eq 1 numpy twin."""
+
+import numpy as np
+import pytest
+
+from lookdev import ibl_reference, latlong
+from lookdev.config import ShaderConfig
+from lookdev.shading.ambient_brdf import ambient_brdf_integral
+from lookdev.shading.specular import specular_radiance
+
+
+def unit(v):
+    v = np.asarray(v, np.float64)
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def test_downsample_keeps_flux():
+    rng = np.random.default_rng(1)
+    rad = rng.random((32, 64, 3))
+    omega = latlong.texel_solid_angles(32, 64)[:, None, None]
+    small = ibl_reference.downsample(rad, 4)
+    assert small.shape == (8, 16, 3)
+    np.testing.assert_allclose((small * latlong.texel_solid_angles(8, 16)[:, None, None]).sum((0, 1)),
+                               (rad * omega).sum((0, 1)), rtol=1e-12)
+    with pytest.raises(ValueError):
+        ibl_reference.downsample(rad, 3)
+
+
+def test_irradiance_of_constant_and_linear_environments():
+    n = unit([[0, 1, 0], [1, 0, 0], [0.3, -0.5, 0.8], [0, -1, 0]])
+    const = np.full((128, 256, 3), 2.0)
+    np.testing.assert_allclose(ibl_reference.irradiance(const, n), 2.0 * np.pi, rtol=2e-3)
+    # L(w) = 1 + w.x: E(N) = pi + (2 pi / 3) N.x (the clamped cosine's band-1 constant)
+    d = latlong.texel_directions(128, 256)
+    linear = np.repeat(1.0 + d[..., :1], 3, axis=-1)
+    np.testing.assert_allclose(ibl_reference.irradiance(linear, n)[:, 0], np.pi + 2 * np.pi / 3 * n[:, 0],
+                               rtol=3e-3)
+
+
+@pytest.mark.parametrize("s", [4.0, 64.0])
+def test_specular_under_constant_radiance_is_the_ambient_brdf(s):
+    """Under L = 1, F0 A + B is the AmbientBRDF integral (Gotanda 2010) computed independently by quadrature."""
+    rad = np.ones((256, 512, 3))
+    mus = np.array([0.2, 0.6, 0.95])
+    n = np.tile([0.0, 1.0, 0.0], (len(mus), 1))
+    e = np.stack([np.sqrt(1 - mus ** 2), mus, np.zeros_like(mus)], axis=1)
+    a, b = ibl_reference.blinn_phong(rad, n, e, s)
+    expected = np.array([ambient_brdf_integral(mu, s) for mu in mus])   # (A, B) per mu
+    np.testing.assert_allclose(a[:, 0], expected[:, 0], rtol=1e-2)
+    np.testing.assert_allclose(b[:, 0], expected[:, 1], rtol=3e-2, atol=2e-4)
+
+
+def test_specular_of_one_bright_texel_is_eq1():
+    """One lit texel: the sum is that texel's flux times the Eq 1 specular of lookdev/shading/specular.py."""
+    h, w = 128, 256
+    rad = np.zeros((h, w, 3))
+    j, i = 40, 100
+    rad[j, i] = (5.0, 3.0, 1.0)
+    light = latlong.texel_directions(h, w)[j, i]
+    omega = latlong.texel_solid_angles(h, w)[j]
+    n = unit([[0.1, 1.0, 0.2], [0.0, 1.0, 0.0], [0.3, 0.6, 0.0]])
+    e = unit(2 * (n @ light)[:, None] * n - light + np.array([0.02, 0.0, 0.01]))  # near the mirror direction
+    s = 200.0
+    f0 = np.array([0.04, 0.5, 1.0])
+    a, b = ibl_reference.blinn_phong(rad, n, e, s)
+    want = specular_radiance(ShaderConfig(), n, np.tile(light, (3, 1)), e, f0, s) * rad[j, i] * omega
+    # at s = 200 a 256-wide environment is summed at full resolution (no downsampling blurs the texel)
+    factor = ibl_reference.specular_downsample_factor(w, s)
+    assert factor == 1
+    np.testing.assert_allclose(f0 * a + b, want, rtol=1e-4, atol=1e-9)
+
+
+def test_culling_changes_nothing(monkeypatch):
+    rng = np.random.default_rng(3)
+    rad = rng.random((64, 128, 3)) ** 8 * 50.0      # a few bright texels over a dark sky
+    n = unit(rng.normal(size=(200, 3)))
+    e = unit(n + rng.normal(size=(200, 3)) * 0.7)
+    culled = ibl_reference.blinn_phong(rad, n, e, 300.0)
+    monkeypatch.setattr(ibl_reference, "CULL_RATIO", 1e-300)     # the cone covers the whole sphere
+    full = ibl_reference.blinn_phong(rad, n, e, 300.0)
+    for c, f in zip(culled, full):
+        np.testing.assert_allclose(c, f, rtol=1e-5, atol=1e-7 * np.abs(f).max())
