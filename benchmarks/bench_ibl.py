@@ -34,6 +34,8 @@ DIFFUSE_TIERS = [
 ]
 SPECULAR_TIERS = [
     Tier("split_sum", "specular", "bp-lambert"),
+    Tier("importance 16", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 16),)),
+    Tier("importance 64", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 64),)),
 ]
 SHININESS = (16.0, 64.0, 512.0)
 F0 = ((0.04, 0.04, 0.04), (1.0, 1.0, 1.0))
@@ -77,7 +79,7 @@ def costs(renderer, size) -> None:
     for tiers, params in ((DIFFUSE_TIERS, {"specular_scale": 0.0}), (SPECULAR_TIERS, {"shininess": 64.0})):
         base = None
         for tier in tiers:
-            ms = cost_ms(renderer, tier.config, params, size, repeats=7)
+            ms = cost_ms(renderer, tier.config, dict(params, **dict(tier.params)), size, repeats=7)
             base = base or ms
             print(f"{tier.kind:<9} {tier.name:<24} {ms:7.2f} ms  {ms / base:5.2f}x")
 

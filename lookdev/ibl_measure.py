@@ -35,6 +35,7 @@ class Tier:
     name: str
     kind: str            # "diffuse" or "specular"
     config: str          # NAME[:choice=value,...]
+    params: tuple = ()   # (name, value) pairs the tier sets (e.g. ibl_samples)
 
 
 @dataclass
@@ -124,7 +125,7 @@ class Reference:
 
 def measure(renderer: Renderer, reference: Reference, tier: Tier, params: dict, size) -> dict[str, float]:
     """Errors of one tier at one parameter set (values for base_color, f0, shininess as needed)."""
-    params = dict(params)
+    params = dict(params, **dict(tier.params))
     if tier.kind == "diffuse":
         params["specular_scale"] = 0.0
         config = tier.config

@@ -166,6 +166,15 @@ DEBUG_VIEW = Choice(
                                               ("n_dot_e", "N.E"), ("diffuse", "the diffuse part alone"),
                                               ("specular", "the specular part alone"))))
 
+SPECULAR_IBL = Choice(
+    "specular_ibl", "enum", "split_sum",
+    "specular image-based lighting: the split sum, or filtered importance sampling of the Eq 1 lobe", "SPECULAR_IBL",
+    values=(Variant("split_sum", "AmbientBRDF x the prefiltered chain along R (one lookup)", "Gotanda 2010"),
+            Variant("importance", "ibl_samples samples of the Eq 1 lobe, each read from the level its pdf asks for",
+                    "Colbert and Krivanek 2007, GPU Gems 3 ch. 20", params=("ibl_samples",))),
+    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
+    when="the configuration is single-layer with an environment and a specular term")
+
 # scene features: derived by ShaderConfig.specialise from what the scene holds
 HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",
                  "HAS_ENV", derived=True,
@@ -180,7 +189,7 @@ HAS_SPECULAR = Choice(
     specialise=lambda cfg, p: cfg.has_specular and (cfg.layered or p.get("specular_scale", 1.0) != 0.0))
 
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR)
+               SH_DIFFUSE, LAYERED_IBL, SPECULAR_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 # parameters every program reads, whatever its choices
 ALWAYS_READ = ("base_color", "exposure")

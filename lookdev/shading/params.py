@@ -42,6 +42,8 @@ ENVIRONMENT = (
           group="environment", unit="deg"),
     Param("env_intensity", "float", 1.0, 0.0, 1.0e3, "multiplier on the environment radiance",
           group="environment", log=True),
+    Param("ibl_samples", "int", 32, 1, 256,
+          "lobe samples per pixel of importance-sampled specular IBL (specular_ibl=importance)", group="environment"),
 )
 
 VIEW = (

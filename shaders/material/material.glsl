@@ -9,6 +9,7 @@
 #include "material/diffuse.glsl"
 #if HAS_ENV
 #include "env_specular.glsl"
+#include "material/specular_ibl.glsl"
 #endif
 #include "material/layered.glsl"
 
@@ -109,9 +110,7 @@ vec3 material_ibl(vec3 N, vec3 E) {
                                      material_coat_absorption());
     combine_layers(t, diffuse_part, specular_part);
 #elif HAS_SPECULAR
-    float n_dot_e = dot(N, E);
-    vec3 R = 2.0 * n_dot_e * N - E;
-    vec3 lobe = ambient_specular(max(n_dot_e, BP_EPS), spec.y, u_f0) * env_specular(R, spec.y);
+    vec3 lobe = specular_ibl(N, E, spec.y, u_f0);
     material_single_layer(diffuse, lobe, spec.x, diffuse_part, specular_part);
 #else
     diffuse_part = diffuse;

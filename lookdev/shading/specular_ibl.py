@@ -1,0 +1,81 @@
+"""Specular image-based lighting of the single-layer Eq 1 lobe: the numpy twin of shaders/material/specular_ibl.glsl
+(same names, same clamps). `chain` is the prefiltered environment as a list of float arrays (h_k, w_k, 3), level 0
+first (lookdev/prefilter.py; the GPU chain read back), sampled as the GPU does: bilinear per level (u wraps, v
+clamps), linear between levels.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import latlong
+from .ambient_brdf import ambient_specular
+from .specular import EPS, bp_power, schlick
+
+
+def hammersley(n: int) -> np.ndarray:
+    """(n, 2) Hammersley points (i/n, radical inverse of i in base 2), as specular_ibl_hammersley."""
+    i = np.arange(n, dtype=np.uint32)
+    bits = i.copy()
+    bits = ((bits << 16) | (bits >> 16)) & 0xFFFFFFFF
+    bits = ((bits & 0x55555555) << 1) | ((bits & 0xAAAAAAAA) >> 1)
+    bits = ((bits & 0x33333333) << 2) | ((bits & 0xCCCCCCCC) >> 2)
+    bits = ((bits & 0x0F0F0F0F) << 4) | ((bits & 0xF0F0F0F0) >> 4)
+    bits = ((bits & 0x00FF00FF) << 8) | ((bits & 0xFF00FF00) >> 8)
+    return np.stack([i / n, bits.astype(np.float64) * 2.3283064365386963e-10], axis=-1)
+
+
+def lod_for_phong(p, p0: float, max_lod: float):
+    """env_lod_for_phong: the level whose Phong power p0 / 4^lod is p, clamped to the chain."""
+    return np.clip(0.5 * np.log2(p0 / np.maximum(p, 1e-6)), 0.0, max_lod)
+
+
+def chain_sample(chain: list[np.ndarray], d: np.ndarray, lod: np.ndarray) -> np.ndarray:
+    """textureLod of the chain (trilinear) in directions d (n, 3) at levels lod (n,) -> (n, 3)."""
+    lod = np.clip(np.asarray(lod, np.float64), 0.0, len(chain) - 1)
+    lo = np.floor(lod).astype(np.int64)
+    hi = np.minimum(lo + 1, len(chain) - 1)
+    f = (lod - lo)[:, None]
+    out = np.zeros(d.shape[:1] + (3,))
+    for level in np.unique(np.concatenate([lo, hi])):
+        value = latlong.sample_bilinear(chain[level], d)
+        out += np.where((lo == level)[:, None], (1.0 - f) * value, 0.0)
+        out += np.where((hi == level)[:, None], f * value, 0.0)
+    return out
+
+
+def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: int) -> np.ndarray:
+    """Filtered importance sampling of the Eq 1 lobe (Colbert and Krivanek 2007; Gotanda 2010), see the GLSL file
+    header: AmbientBRDF(N.E, s, F0) x the Fresnel- and N.L-weighted mean of the chain over `samples` half vectors
+    from the normalised Blinn-Phong distribution, each read at the level of its solid angle. N, E unit (n, 3)."""
+    N = np.asarray(N, np.float64)
+    E = np.asarray(E, np.float64)
+    f0 = np.asarray(f0, np.float64)
+    ne = np.maximum(np.sum(N * E, axis=1), EPS)
+    up = np.where((np.abs(N[:, 1]) < 0.999)[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
+    T = np.cross(up, N)
+    T /= np.linalg.norm(T, axis=1, keepdims=True)
+    B = np.cross(N, T)
+    max_lod = float(len(chain) - 1)
+    total = np.zeros((len(N), 3))
+    weight = np.zeros((len(N), 3))
+    for xi in hammersley(samples):
+        cos_h = (1.0 - xi[1]) ** (1.0 / (s + 1.0))
+        sin_h = np.sqrt(max(0.0, 1.0 - cos_h * cos_h))
+        phi = 2.0 * np.pi * xi[0]
+        h = np.cos(phi) * sin_h * T + np.sin(phi) * sin_h * B + cos_h * N
+        eh = np.sum(E * h, axis=1)
+        L = 2.0 * eh[:, None] * h - E
+        nl = np.sum(N * L, axis=1)
+        ok = (nl > 0.0) & (eh > 0.0)
+        p_l = (s + 1.0) / (2.0 * np.pi) * bp_power(cos_h, s) / (4.0 * np.where(ok, eh, 1.0))
+        omega = 1.0 / (samples * np.maximum(p_l, 1e-30))
+        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod)
+        w = schlick(f0, eh) * (nl / np.maximum(nl, ne) * eh)[:, None]
+        w = np.where(ok[:, None], w, 0.0)
+        total += w * chain_sample(chain, L, lod)
+        weight += w
+    R = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
+    split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
+    mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), split)
+    return ambient_specular(cfg, ne, np.full(len(N), float(s)), f0) * mean

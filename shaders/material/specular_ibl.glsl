@@ -1,0 +1,71 @@
+// Specular image-based lighting of the single-layer Eq 1 lobe, by SPECULAR_IBL_MODE (lookdev/models.py); the numpy
+// twin is lookdev/shading/specular_ibl.py. Both return k-free outgoing radiance: the integral over the sphere of
+// L_env(L) f_spec(N, L, E) N.L, with f_spec the Eq 1 Blinn-Phong of Gotanda 2010.
+//   split_sum:  AmbientBRDF R(N.E, s, F0) x the prefiltered chain along R = reflect(-E, N) (env_specular).
+//   importance: filtered importance sampling (Colbert and Krivanek 2007, "GPU-based importance sampling",
+//               GPU Gems 3 ch. 20): u_ibl_samples half vectors h drawn from the normalised Blinn-Phong
+//               distribution p_h = (s+1)/(2 pi) (n.h)^s, L = reflect(-E, h), p_L = p_h / (4 E.h); each L read
+//               from the chain level whose Phong lobe has the sample's solid angle 1/(n p_L); the samples give the
+//               lobe-weighted mean radiance, and AmbientBRDF (the same integral under L = 1) its scale, so a
+//               constant environment is exact at any sample count (where every sample falls below the
+//               horizon, the split sum's lookup along R stands in).
+#include "material/specular.glsl"
+#include "material/ambient_brdf.glsl"
+#include "env_specular.glsl"
+
+const float SPECULAR_IBL_PI = 3.14159265358979;
+
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
+// Hammersley point i of n (Colbert and Krivanek 2007 sec. 20.4: a deterministic low-discrepancy set).
+vec2 specular_ibl_hammersley(uint i, uint n) {
+    return vec2(float(i) / float(n), float(bitfieldReverse(i)) * 2.3283064365386963e-10);
+}
+
+// Chain level of a sample of solid angle omega: the Phong power whose lobe 2 pi / (p + 1) is omega
+// (Colbert and Krivanek 2007 Eq 20-4, with the chain's own level <-> power mapping, lookdev/prefilter.py).
+float specular_ibl_lod(float omega) {
+    return env_lod_for_phong(max(2.0 * SPECULAR_IBL_PI / omega - 1.0, 1e-6));
+}
+
+// Colbert and Krivanek 2007: filtered importance sampling of the Eq 1 lobe (Gotanda 2010), see the file header.
+vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
+    float ne = max(dot(N, E), BP_EPS);
+    vec3 up = abs(N.y) < 0.999 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    vec3 T = normalize(cross(up, N));
+    vec3 B = cross(N, T);
+    int n = max(u_ibl_samples, 1);
+    vec3 sum = vec3(0.0);
+    vec3 weight = vec3(0.0);
+    for (int i = 0; i < n; ++i) {
+        vec2 xi = specular_ibl_hammersley(uint(i), uint(n));
+        float cos_h = pow(1.0 - xi.y, 1.0 / (s + 1.0));   // inverse CDF of (s+1) (n.h)^s sin dtheta
+        float sin_h = sqrt(max(0.0, 1.0 - cos_h * cos_h));
+        float phi = 2.0 * SPECULAR_IBL_PI * xi.x;
+        vec3 h = cos(phi) * sin_h * T + sin(phi) * sin_h * B + cos_h * N;
+        float eh = dot(E, h);
+        vec3 L = 2.0 * eh * h - E;
+        float nl = dot(N, L);
+        if (nl <= 0.0 || eh <= 0.0) continue;
+        // p_L = (s+1)/(2 pi) (n.h)^s / (4 E.h); f N.L / p_L = K F N.L / max(N.L, N.E) 8 pi E.h / (s+1)
+        float p_l = (s + 1.0) / (2.0 * SPECULAR_IBL_PI) * bp_power(cos_h, s) / (4.0 * eh);
+        vec3 w = schlick(f0, eh) * (nl / max(nl, ne) * eh);
+        sum += w * env_sample_lod(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
+        weight += w;
+    }
+    // every sample below the horizon (few samples at grazing): the split sum's lookup along R, never black
+    vec3 R = 2.0 * dot(N, E) * N - E;
+    vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : env_specular(R, s);
+    return ambient_specular(ne, s, f0) * mean;
+}
+#endif
+
+// The Eq 1 specular under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7).
+vec3 specular_ibl(vec3 N, vec3 E, float s, vec3 f0) {
+    float n_dot_e = dot(N, E);
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
+    return specular_ibl_importance(N, E, s, f0);
+#else
+    vec3 R = 2.0 * n_dot_e * N - E;
+    return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
+#endif
+}

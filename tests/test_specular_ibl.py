@@ -1,0 +1,138 @@
+"""Specular IBL choices (specular_ibl = split_sum | importance): the GLSL against its numpy twin on a real
+prefiltered chain, the constant-environment identity, and bad sample counts."""
+
+from dataclasses import replace
+
+import moderngl
+import numpy as np
+import pytest
+
+from lookdev import SHADER_DIR, latlong
+from lookdev.config import ShaderConfig, used_param_decls
+from lookdev.errors import LookdevError
+from lookdev.params import ParamValues
+from lookdev.prefilter import PrefilteredEnvironment
+from lookdev.shaderlib import ProgramCache, preprocess, uniform_declarations
+from lookdev.shading import ambient_brdf as ab
+from lookdev.shading.params import ALL as ALL_PARAMS
+from lookdev.shading.specular_ibl import hammersley, specular_ibl_importance
+from lookdev.uniforms import write_uniforms
+
+CFG = ShaderConfig(specular_ibl="importance", has_env=True, light_count=0)
+
+
+def environment(h=64, w=128):
+    d = latlong.texel_directions(h, w)
+    sky = 0.5 + 0.4 * d[..., 1:2] + 0.2 * np.array([1.0, 0.7, 0.3]) * d[..., 0:1]
+    spot = 40.0 * np.exp(-np.sum((d - latlong.dir_from_uv(0.6, 0.3)) ** 2, axis=-1) / 0.01)[..., None]
+    return (sky + spot * np.array([1.0, 0.9, 0.6])).astype(np.float32)
+
+
+def directions(n=300, seed=2):
+    rng = np.random.default_rng(seed)
+    N = rng.normal(size=(n, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    E = N + rng.normal(size=(n, 3)) * 0.8
+    E /= np.linalg.norm(E, axis=1, keepdims=True)
+    return N, E
+
+
+def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
+    entry = "\n".join(["#version 450 core", '#include "material/material.glsl"',
+                       "uniform sampler2D t_in_N;", "uniform sampler2D t_in_E;", "out vec4 o_color;",
+                       "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);",
+                       "    vec3 N = texelFetch(t_in_N, p, 0).xyz;", "    vec3 E = texelFetch(t_in_E, p, 0).xyz;",
+                       "    o_color = vec4(specular_ibl(N, E, u_shininess, u_f0), 1.0);", "}"])
+    virtual = (SHADER_DIR / "<test>").resolve()
+    decls = used_param_decls(cfg)
+    fs = preprocess("<test>", cfg.defines(), uniform_declarations(decls),
+                    reader=lambda path: entry if path == virtual else path.read_text(encoding="utf-8"))
+    program = ctx.program(vertex_shader=preprocess("fullscreen.vert").text, fragment_shader=fs.text)
+    write_uniforms(program, decls, values)
+    pre = PrefilteredEnvironment(ctx, ProgramCache(ctx), radiance)
+    textures = []
+    n = len(N)
+    try:
+        pre.chain.use(0)
+        program["t_env_prefiltered"].value = 0
+        program["u_env_p0"].value = pre.layout.p0
+        program["u_env_max_lod"].value = pre.layout.max_lod
+        table = ab.table()
+        brdf = ctx.texture((table.shape[1], table.shape[0]), 2, np.ascontiguousarray(table, np.float32).tobytes(),
+                           dtype="f4")
+        brdf.use(1)
+        program["t_ambient_brdf"].value = 1
+        textures.append(brdf)
+        for unit, (name, data) in enumerate((("t_in_N", N), ("t_in_E", E)), start=2):
+            padded = np.zeros((n, 4), np.float32)
+            padded[:, :3] = data
+            tex = ctx.texture((n, 1), 4, padded.tobytes(), dtype="f4")
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            tex.use(unit)
+            program[name].value = unit
+            textures.append(tex)
+        target = ctx.texture((n, 1), 4, dtype="f4")
+        fbo = ctx.framebuffer(color_attachments=[target])
+        fbo.use()
+        ctx.viewport = (0, 0, n, 1)
+        vao = ctx.vertex_array(program, [])
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(n, 4)[:, :3].astype(np.float64)
+        chain = [np.frombuffer(pre.chain.read(level=k), np.float16)
+                 .reshape(pre.layout.height >> k, pre.layout.width >> k, 4)[..., :3].astype(np.float64)
+                 for k in range(pre.layout.levels)]
+        for item in (vao, fbo, target):
+            item.release()
+        return out, chain, pre.layout.p0
+    finally:
+        pre.release()
+        for tex in textures:
+            tex.release()
+
+
+def test_hammersley_points():
+    pts = hammersley(8)
+    np.testing.assert_allclose(pts[:, 0], np.arange(8) / 8)
+    np.testing.assert_allclose(pts[:, 1], [0, 0.5, 0.25, 0.75, 0.125, 0.625, 0.375, 0.875])
+
+
+@pytest.mark.parametrize("s,samples,f0", [(16.0, 8, 0.04), (200.0, 32, 1.0)])
+def test_importance_matches_numpy(gl_ctx, s, samples, f0):
+    N, E = directions()
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update({"shininess": s, "ibl_samples": samples, "f0": (f0, f0, f0)})
+    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, CFG, environment(), N, E, values.values)
+    ref = specular_ibl_importance(CFG, N, E, s, np.full(3, f0), chain, p0, samples)
+    assert np.all(np.isfinite(gpu)) and np.all(gpu >= 0.0)
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    # the test sees a wrong constant: twice the samples is a different estimate
+    other = specular_ibl_importance(CFG, N, E, s, np.full(3, f0), chain, p0, 2 * samples)
+    assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
+
+
+def test_constant_environment_is_exact_at_any_sample_count(gl_ctx):
+    N, E = directions(100)
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update({"shininess": 64.0, "ibl_samples": 3})
+    gpu, _, _ = gpu_specular_ibl(gl_ctx, CFG, np.full((32, 64, 3), 0.5, np.float32), N, E, values.values)
+    split, _, _ = gpu_specular_ibl(gl_ctx, replace(CFG, specular_ibl="split_sum"),
+                                   np.full((32, 64, 3), 0.5, np.float32), N, E, values.values)
+    ne = np.sum(N * E, axis=1)
+    want = 0.5 * ab.ambient_specular(CFG, ne, np.full(len(ne), 64.0), np.full(3, 0.04))
+    np.testing.assert_allclose(gpu, want, rtol=2e-3, atol=1e-6)
+    np.testing.assert_allclose(split, want, rtol=2e-3, atol=1e-6)
+
+
+@pytest.mark.parametrize("bad", [0, 257, -3, 2.5])
+def test_sample_count_out_of_range_is_an_error(bad):
+    values = ParamValues.defaults(ALL_PARAMS)
+    with pytest.raises(LookdevError, match="ibl_samples"):
+        values.set("ibl_samples", bad)
+
+
+def test_importance_applies_only_to_the_single_layer_specular():
+    assert "ibl_samples" in CFG.used_params()
+    assert "ibl_samples" not in replace(CFG, layered=True).used_params()
+    assert "ibl_samples" not in replace(CFG, has_env=False).used_params()
+    assert replace(CFG, has_env=False).canonical().specular_ibl == "split_sum"
