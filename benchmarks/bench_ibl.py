@@ -34,6 +34,7 @@ DIFFUSE_TIERS = [
 ]
 SPECULAR_TIERS = [
     Tier("split_sum", "specular", "bp-lambert"),
+    Tier("split_sum_dominant", "specular", "bp-lambert:specular_ibl=split_sum_dominant"),
     Tier("importance 16", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 16),)),
     Tier("importance 64", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 64),)),
 ]

@@ -15,7 +15,7 @@ from lookdev.prefilter import PrefilteredEnvironment
 from lookdev.shaderlib import ProgramCache, preprocess, uniform_declarations
 from lookdev.shading import ambient_brdf as ab
 from lookdev.shading.params import ALL as ALL_PARAMS
-from lookdev.shading.specular_ibl import hammersley, specular_ibl_importance
+from lookdev.shading.specular_ibl import hammersley, specular_ibl_importance, specular_ibl_split_sum
 from lookdev.uniforms import write_uniforms
 
 CFG = ShaderConfig(specular_ibl="importance", has_env=True, light_count=0)
@@ -108,6 +108,22 @@ def test_importance_matches_numpy(gl_ctx, s, samples, f0):
     assert err < 2e-3, err
     # the test sees a wrong constant: twice the samples is a different estimate
     other = specular_ibl_importance(CFG, N, E, s, np.full(3, f0), chain, p0, 2 * samples)
+    assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
+
+
+@pytest.mark.parametrize("mode", ["split_sum", "split_sum_dominant"])
+def test_split_sum_matches_numpy(gl_ctx, mode):
+    N, E = directions()
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update({"shininess": 40.0, "f0": (0.04, 0.5, 1.0)})
+    cfg = replace(CFG, specular_ibl=mode)
+    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
+    ref = specular_ibl_split_sum(cfg, N, E, 40.0, np.array([0.04, 0.5, 1.0]), chain, p0,
+                                 dominant=mode == "split_sum_dominant")
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    other = specular_ibl_split_sum(cfg, N, E, 40.0, np.array([0.04, 0.5, 1.0]), chain, p0,
+                                   dominant=mode != "split_sum_dominant")
     assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 

@@ -44,6 +44,29 @@ def chain_sample(chain: list[np.ndarray], d: np.ndarray, lod: np.ndarray) -> np.
     return out
 
 
+def specular_ibl_dominant(N, R, s: float) -> np.ndarray:
+    """The lobe's dominant direction (Lagarde and de Rousiers 2014, Listing 22): normalize(mix(N, R, t)),
+    t = (1 - a)(sqrt(1 - a) + a), a^2 = 2 / (s + 2) the GGX width of the Blinn-Phong power (Walter et al. 2007)."""
+    a = np.sqrt(2.0 / (s + 2.0))
+    t = (1.0 - a) * (np.sqrt(1.0 - a) + a)
+    d = N + t * (R - N)
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def specular_ibl_split_sum(cfg, N, E, s: float, f0, chain, p0: float, dominant: bool = False) -> np.ndarray:
+    """The split sum (Gotanda 2010): AmbientBRDF(N.E, s, F0) x the chain along R = reflect(-E, N) at the level of
+    the Phong power s/4 (env_specular); `dominant`: along specular_ibl_dominant(N, R, s) instead."""
+    N = np.asarray(N, np.float64)
+    E = np.asarray(E, np.float64)
+    n_dot_e = np.sum(N * E, axis=1)
+    R = 2.0 * n_dot_e[:, None] * N - E
+    if dominant:
+        R = specular_ibl_dominant(N, R, s)
+    lod = np.full(len(N), lod_for_phong(0.25 * s, p0, float(len(chain) - 1)))
+    return (ambient_specular(cfg, np.maximum(n_dot_e, EPS), np.full(len(N), float(s)), np.asarray(f0, np.float64))
+            * chain_sample(chain, R, lod))
+
+
 def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: int) -> np.ndarray:
     """Filtered importance sampling of the Eq 1 lobe (Colbert and Krivanek 2007; Gotanda 2010), see the GLSL file
     header: AmbientBRDF(N.E, s, F0) x the Fresnel- and N.L-weighted mean of the chain over `samples` half vectors

@@ -59,11 +59,25 @@ vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
 }
 #endif
 
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
+// The lobe's dominant direction: R bent towards N as the lobe widens (Lagarde and de Rousiers 2014, "Moving
+// Frostbite to PBR", Listing 22, lerp(N, R, (1 - a)(sqrt(1 - a) + a))), with the GGX width a of the Blinn-Phong
+// power s, a^2 = 2 / (s + 2) (Walter et al. 2007 sec. 5.2).
+vec3 specular_ibl_dominant(vec3 N, vec3 R, float s) {
+    float a = sqrt(2.0 / (s + 2.0));
+    float t = (1.0 - a) * (sqrt(1.0 - a) + a);
+    return normalize(mix(N, R, t));
+}
+#endif
+
 // The Eq 1 specular under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7).
 vec3 specular_ibl(vec3 N, vec3 E, float s, vec3 f0) {
     float n_dot_e = dot(N, E);
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
     return specular_ibl_importance(N, E, s, f0);
+#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
+    vec3 R = specular_ibl_dominant(N, 2.0 * n_dot_e * N - E, s);
+    return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
 #else
     vec3 R = 2.0 * n_dot_e * N - E;
     return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
