@@ -8,8 +8,8 @@ each texel a point at its centre with its exact solid angle Omega_t):
                    with lobe = K(s) (n.h)^s N.L / max(N.L, N.E) the Eq 1 specular (Gotanda 2010) without its
                    Fresnel factor, so the Eq 1 integral with Schlick's F0 + (1 - F0) m^5 is  F0 A + B.
 
-Arithmetic is float32 (the sums are points x texels): n.h = (N.L + N.E)/sqrt(2 + 2 L.E) loses about
-s 1e-7 / |L + E|^2 relatively, 0.4% at s = 200 only where both N.L and N.E are below 0.03.
+Arithmetic is float32 (the sums are points x texels) except |L + E|^2 = 2 + 2 L.E, float64: it cancels where
+L ~ -E, which is the mirror direction of a grazing eye, where a sun's reflection is brightest.
 
 This is the measure the image-based lighting tiers are held to (benchmarks/bench_ibl.py). It shares nothing with
 the GLSL or the SH / prefilter / AmbientBRDF code: no table, no projection, no mip chain.
@@ -150,16 +150,21 @@ def blinn_phong(radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray, s: 
         cone = spread + 2.0 * theta_c
         keep = slice(None) if cone >= math.pi else np.nonzero(dirs @ mean > math.cos(cone))[0]
         d, f = np.ascontiguousarray(dirs32[keep].T), flux32[keep]
+        d64 = np.ascontiguousarray(dirs[keep].T)
         n32, e32 = N[idx].astype(np.float32), E[idx].astype(np.float32)
         ne = ne_all[idx].astype(np.float32)[:, None]
         nl = _dots(n32, d)
         # |L + E| = sqrt(2 + 2 L.E); n.h = (N.L + N.E) / |L + E|; L.h = |L + E| / 2. In place: the arrays are
         # points x texels
-        length = _dots(e32, d)
-        length *= 2.0
-        length += 2.0
-        np.maximum(length, 1e-20, out=length)
-        np.sqrt(length, out=length)
+        # 2 + 2 L.E in float64: it cancels where L ~ -E, the mirror direction of a grazing eye
+        el = E[idx][:, 0:1] * d64[0][None, :]
+        el += E[idx][:, 1:2] * d64[1][None, :]
+        el += E[idx][:, 2:3] * d64[2][None, :]
+        el *= 2.0
+        el += 2.0
+        np.maximum(el, 1e-30, out=el)
+        length = np.sqrt(el).astype(np.float32)
+        del el
         lobe = nl + np.sum(n32 * e32, axis=1)[:, None]
         lobe /= length
         np.clip(lobe, 1e-30, 1.0, out=lobe)       # n.h (L = -E: N, section 7; n.h = 1 there, N.L <= 0 zeroes it)

@@ -58,7 +58,7 @@ def test_specular_of_one_bright_texel_is_eq1():
     rad[j, i] = (5.0, 3.0, 1.0)
     light = latlong.texel_directions(h, w)[j, i]
     omega = latlong.texel_solid_angles(h, w)[j]
-    n = unit([[0.1, 1.0, 0.2], [0.0, 1.0, 0.0], [0.3, 0.6, 0.0]])
+    n = unit([[0.1, 1.0, 0.2], [0.0, 1.0, 0.0], [0.5, 0.5, 0.0]])
     e = unit(2 * (n @ light)[:, None] * n - light + np.array([0.02, 0.0, 0.01]))  # near the mirror direction
     s = 200.0
     f0 = np.array([0.04, 0.5, 1.0])
@@ -67,7 +67,7 @@ def test_specular_of_one_bright_texel_is_eq1():
     # at s = 200 a 256-wide environment is summed at full resolution (no downsampling blurs the texel)
     factor = ibl_reference.specular_downsample_factor(w, s)
     assert factor == 1
-    np.testing.assert_allclose(f0 * a + b, want, rtol=1e-4, atol=1e-9)
+    np.testing.assert_allclose(f0 * a + b, want, rtol=5e-4, atol=1e-12)   # N.L = 0.015 at the third
 
 
 def test_culling_changes_nothing(monkeypatch):
