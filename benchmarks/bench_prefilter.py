@@ -2,7 +2,8 @@
 
 For each bundled environment (downsampled to 256x128 so the brute force stays cheap) and each level, the
 energy-relative RMS error  sqrt(mean((gpu - ref)^2) / mean(ref^2)); and the build time of the chain of the
-full-resolution environment (finish-fenced wall clock). Run: .venv/bin/python benchmarks/bench_prefilter.py
+full-resolution environment (finish-fenced wall clock); beside it, in the same run, the earlier direct build
+(every level from the source, 32 samples at level 1). Run: .venv/bin/python benchmarks/bench_prefilter.py
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ from lookdev.prefilter import PrefilteredEnvironment, reference_lobe_average  # 
 from lookdev.shaderlib import ProgramCache  # noqa: E402
 
 
-def level_errors(ctx, programs, radiance):
-    pre = PrefilteredEnvironment(ctx, programs, radiance)
+def level_errors(ctx, programs, radiance, chain_class=PrefilteredEnvironment):
+    pre = chain_class(ctx, programs, radiance)
     h0, w0, _ = radiance.shape
     errors = []
     for level in range(1, pre.layout.levels):
@@ -36,6 +37,26 @@ def level_errors(ctx, programs, radiance):
     return errors
 
 
+class DirectChain(PrefilteredEnvironment):
+    """The earlier build, for comparison in the same run: every level from the source, 32 samples at level 1."""
+
+    RECURSIVE_MIN_POWER = float("inf")
+
+    @classmethod
+    def samples(cls, level: int) -> int:
+        return min(cls.MAX_SAMPLES, 32 << (level - 1))
+
+
+def build_ms(ctx, programs, chain_class, radiance) -> float:
+    ctx.finish()
+    t0 = time.perf_counter()
+    pre = chain_class(ctx, programs, radiance)
+    ctx.finish()
+    ms = (time.perf_counter() - t0) * 1e3
+    pre.release()
+    return ms
+
+
 def main() -> None:
     ctx = headless_context()
     programs = ProgramCache(ctx)
@@ -45,15 +66,11 @@ def main() -> None:
         env = load_environment(path)
         h, w, _ = env.radiance.shape
         small = env.radiance.reshape(128, h // 128, 256, w // 256, 3).mean(axis=(1, 3))
-        errors = level_errors(ctx, programs, small)
-        ctx.finish()
-        t0 = time.perf_counter()
-        pre = PrefilteredEnvironment(ctx, programs, env.radiance)
-        ctx.finish()
-        build_ms = (time.perf_counter() - t0) * 1e3
-        pre.release()
-        print(f"{path.stem:<10} build {w}x{h}: {build_ms:6.0f} ms   energy-relative RMS per level: "
-              + " ".join(f"{e:.3f}" for e in errors))
+        for label, chain_class in (("chain", PrefilteredEnvironment), ("direct-32", DirectChain)):
+            errors = level_errors(ctx, programs, small, chain_class)
+            ms = build_ms(ctx, programs, chain_class, env.radiance)
+            print(f"{path.stem:<10} {label:<9} build {w}x{h}: {ms:6.0f} ms   energy-relative RMS per level: "
+                  + " ".join(f"{e:.3f}" for e in errors))
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ A latlong mip chain: level 0 is the sharp environment, level k (k >= 1) the envi
 normalised Phong lobe (R.w)^p_k of power p_k = p0 / 4^k, at half the previous resolution. p0 is the power whose
 lobe is two level-0 texels wide (sigma = 1/sqrt(p) radians). A Blinn-Phong power s is looked up at p = s/4
 (shaders/env_specular.glsl); powers between levels interpolate trilinearly. The GPU builds it by filtered
-importance sampling; `reference_lobe_average` is the brute-force numpy twin the tests compare it with.
+importance sampling: level 1 from the source, the narrow levels after it from the level above (lobes compose); `reference_lobe_average` is the brute-force numpy twin the tests compare it with.
 """
 
 from __future__ import annotations
@@ -60,13 +60,24 @@ class PrefilteredEnvironment:
     """GPU resources of one environment: the sanitised source texture and its prefiltered chain."""
 
     MAX_SAMPLES = 1024
+    RECURSIVE_MIN_POWER = 16.0   # levels of at least this power (level 2 on) are built from the level above
+    RECURSIVE_SAMPLES = 64
 
     @classmethod
     def samples(cls, level: int) -> int:
-        """Lobe samples for a level: 32 at level 1, doubling per level up to MAX_SAMPLES. Each level has a
-        quarter of the texels of the one above, so every level costs about the same, and the wide lobes, which
-        see most of the sky at once, get the samples they need (measured by benchmarks/bench_prefilter.py)."""
-        return min(cls.MAX_SAMPLES, 32 << (level - 1))
+        """Lobe samples of a level built from the source: 256 at level 1, doubling per level up to MAX_SAMPLES.
+        Each level has a quarter of the texels of the one above, so every level costs about the same, and the wide
+        lobes, which see most of the sky at once, get the samples they need. 32 at level 1 (the earlier count)
+        left the chain 8-17% RMS from the brute-force lobe average (benchmarks/bench_prefilter.py)."""
+        return min(cls.MAX_SAMPLES, 256 << (level - 1))
+
+    @classmethod
+    def recursive_power(cls, p_level: float, p_above: float) -> float:
+        """The Phong power of the kernel that turns the level above (power p_above) into this one (p_level):
+        the second moments of normalised lobes add, E[1 - cos] = 1/(p + 2) for (cos)^p, so
+        1/(p + 2) = 1/(p_above + 2) + 1/(p_kernel + 2). Good where the lobes are narrow (p >= 16): a narrow
+        Phong lobe is a Gaussian of variance 1/p, and Gaussians compose exactly."""
+        return 1.0 / (1.0 / (p_level + 2.0) - 1.0 / (p_above + 2.0)) - 2.0
 
     def __init__(self, ctx, programs, radiance: np.ndarray):
         h, w, _ = radiance.shape
@@ -102,13 +113,20 @@ class PrefilteredEnvironment:
         program["t_source"].value = 0
         program["u_source_size"].value = (float(self.layout.width), float(self.layout.height))
         for level in range(1, self.layout.levels):
+            p_k, p_above = self.layout.power(level), self.layout.power(level - 1)
+            # level 1 from the sharp source (a 64-sample kernel would alias its single-texel suns); from level 2
+            # on, narrow lobes are the level above convolved with a small kernel, read at that level exactly
+            recursive = level >= 2 and p_k >= self.RECURSIVE_MIN_POWER
+            (self.chain if recursive else self.source).use(0)
+            program["u_from_level"].value = float(level - 1) if recursive else -1.0
+            power = self.recursive_power(p_k, p_above) if recursive else p_k
             size = (max(1, self.layout.width >> level), max(1, self.layout.height >> level))
             target = ctx.texture(size, 4, dtype="f2")
             fbo = ctx.framebuffer(color_attachments=[target])
             fbo.use()
             ctx.viewport = (0, 0) + size
-            program["u_power"].value = self.layout.power(level)
-            program["u_samples"].value = self.samples(level)
+            program["u_power"].value = power
+            program["u_samples"].value = self.RECURSIVE_SAMPLES if recursive else self.samples(level)
             vao.render(moderngl.TRIANGLES, vertices=3)
             self.chain.write(fbo.read(components=4, dtype="f2"), level=level)
             fbo.release()

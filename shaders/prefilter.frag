@@ -2,13 +2,16 @@
 // One level of the prefiltered environment chain (lookdev/prefilter.py): for the output texel's direction R,
 // the normalised Phong-lobe average  int L(w) (R.w)^p dw / int (R.w)^p dw  over the hemisphere around R,
 // estimated by filtered importance sampling (Krivanek and Colbert 2008, GPU Gems 3 ch. 20): samples drawn from
-// the lobe pdf (p+1)/(2 pi) (R.w)^p, each read from the source mip whose texel solid angle matches the sample's.
+// the lobe pdf (p+1)/(2 pi) (R.w)^p, each read from the source mip whose texel solid angle matches the sample's;
+// or (u_from_level >= 0) the chain's level above convolved with the kernel lobe that widens it to this level's.
 #include "latlong.glsl"
 
 uniform sampler2D t_source;    // the sanitised environment with its box-filtered mip chain
 uniform float u_power;         // Phong power p of this level
 uniform int u_samples;
 uniform vec2 u_source_size;    // level-0 size of t_source
+uniform float u_from_level;    // < 0: t_source is the environment (each sample at its solid angle's mip); else the
+                               // chain, read at exactly this level (the previous one: lobes compose)
 in vec2 v_uv;
 out vec4 o_color;
 
@@ -36,7 +39,7 @@ void main() {
         float pdf = (u_power + 1.0) / (2.0 * PI) * pow(cos_t, u_power);
         float sample_solid_angle = 1.0 / (float(u_samples) * pdf);
         float texel = texel_solid_angle_base * max(sqrt(max(0.0, 1.0 - w.y * w.y)), 1e-3);
-        float lod = max(0.5 * log2(sample_solid_angle / texel) + 1.0, 0.0);
+        float lod = u_from_level >= 0.0 ? u_from_level : max(0.5 * log2(sample_solid_angle / texel) + 1.0, 0.0);
         sum += textureLod(t_source, latlong_uv(w), lod).rgb;
         weight += 1.0;
     }
