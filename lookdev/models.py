@@ -132,9 +132,21 @@ LAYER_SOLO = Choice(
     values=(Variant("both", "both layers"), Variant("top", "the coat alone"), Variant("bottom", "the bottom alone")),
     applies=_layered, when=_LAYERED)
 
+def _drop_vanishing_bands(cfg, params) -> int:
+    """Leave out a last band whose transfer vanishes: the clamped-cosine constant A_3 is 0 (Ramamoorthi and
+    Hanrahan 2001, Eq 8-9), and no SH adaptation scales bands above 1 (sh_diffuse), so 4 bands light exactly as
+    3 (and cost 11% more)."""
+    from .sh import a_hat
+
+    bands = cfg.sh_bands
+    while bands > 2 and a_hat(bands - 1) == 0.0:
+        bands -= 1
+    return bands
+
+
 SH_BANDS = Choice(
     "sh_bands", "int", 3, "spherical-harmonic bands of the diffuse environment lighting", "SH_BANDS", lo=2, hi=5,
-    extra_defines=lambda bands: {"SH_COEFFS": str(bands * bands)})
+    extra_defines=lambda bands: {"SH_COEFFS": str(bands * bands)}, specialise=_drop_vanishing_bands)
 
 SH_DIFFUSE = Choice(
     "sh_diffuse", "enum", "none", "SH diffuse irradiance for Oren-Nayar (Eq 28 / 28+29 / ...)", "SH_DIFFUSE",
