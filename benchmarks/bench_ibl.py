@@ -31,6 +31,7 @@ SHARED_HDRI = ROOT.parent / "shared" / "data" / "hdri"
 DIFFUSE_TIERS = [
     Tier("sh3", "diffuse", "bp-lambert:sh_bands=3"),
     Tier("sh5", "diffuse", "bp-lambert:sh_bands=5"),
+    Tier("irradiance_map", "diffuse", "bp-lambert:diffuse_ibl=irradiance_map"),
 ]
 SPECULAR_TIERS = [
     Tier("split_sum", "specular", "bp-lambert"),

@@ -178,6 +178,15 @@ DEBUG_VIEW = Choice(
                                               ("n_dot_e", "N.E"), ("diffuse", "the diffuse part alone"),
                                               ("specular", "the specular part alone"))))
 
+DIFFUSE_IBL = Choice(
+    "diffuse_ibl", "enum", "sh", "diffuse image-based lighting: SH irradiance or the exact irradiance table",
+    "DIFFUSE_IBL",
+    values=(Variant("sh", "the environment's SH projection (sh_bands bands)", "Ramamoorthi and Hanrahan 2001"),
+            Variant("irradiance_map", "a 64x32 table of the exact cosine convolution, built when the environment "
+                    "loads; an Oren-Nayar model's DC scale (sh_diffuse) multiplies the whole irradiance",
+                    "Ramamoorthi and Hanrahan 2001, Eq 1 without truncation")),
+    applies=lambda cfg: cfg.has_env, when="the scene has an environment")
+
 SPECULAR_IBL = Choice(
     "specular_ibl", "enum", "split_sum",
     "specular image-based lighting: the split sum, or filtered importance sampling of the Eq 1 lobe", "SPECULAR_IBL",
@@ -203,7 +212,7 @@ HAS_SPECULAR = Choice(
     specialise=lambda cfg, p: cfg.has_specular and (cfg.layered or p.get("specular_scale", 1.0) != 0.0))
 
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, SPECULAR_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR)
+               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 # parameters every program reads, whatever its choices
 ALWAYS_READ = ("base_color", "exposure")

@@ -28,7 +28,7 @@ from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION = 0, 1, 2, 3, 4
+_UNIT_ENV, _UNIT_BRDF, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_IRRADIANCE = 0, 1, 2, 3, 4, 5
 
 
 class EnvironmentResources:
@@ -39,6 +39,7 @@ class EnvironmentResources:
         self._coeffs: dict[int, np.ndarray] = {}
         self._rotated: dict[tuple[int, float], np.ndarray] = {}
         self._prefiltered: PrefilteredEnvironment | None = None
+        self._irradiance = None
         self.sh_projections = 0
 
     def sh(self, bands: int, rotation_deg: float) -> np.ndarray:
@@ -60,12 +61,23 @@ class EnvironmentResources:
         return self._prefiltered
 
     @property
+    def irradiance_map(self):
+        """The exact irradiance table (lookdev/irradiance.py), built on first use."""
+        if self._irradiance is None:
+            from .irradiance import IrradianceMap
+
+            self._irradiance = IrradianceMap(self.ctx, self.programs, self.env.radiance)
+        return self._irradiance
+
+    @property
     def is_prefiltered(self) -> bool:
         return self._prefiltered is not None
 
     def release(self) -> None:
         if self._prefiltered is not None:
             self._prefiltered.release()
+        if self._irradiance is not None:
+            self._irradiance.release()
 
 
 class MeshBuffers:
@@ -200,6 +212,8 @@ class Renderer:
         cfg = self.frame_config(cfg or scene.shader_config(), scene)
         if self.env is not None and (scene.background or (cfg.has_env and self.reads_prefiltered(cfg))):
             self.env.prefiltered  # built (once) before any target is bound: building it binds its own targets
+        if self.env is not None and cfg.has_env and cfg.diffuse_ibl == "irradiance_map":
+            self.env.irradiance_map  # the same: its build binds its own target
         color, fbo, _ = self.hdr_target(size)
         fbo.use()
         self.ctx.viewport = (0, 0) + size
@@ -270,6 +284,9 @@ class Renderer:
                                 ("u_env_max_lod", pre.layout.max_lod)):
                 if name in program:
                     program[name].value = value
+        if "t_irradiance" in program:
+            self.env.irradiance_map.texture.use(_UNIT_IRRADIANCE)
+            program["t_irradiance"].value = _UNIT_IRRADIANCE
         if cfg_bands and "u_sh" in program:
             from . import sh
 

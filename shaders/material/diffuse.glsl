@@ -323,6 +323,7 @@ float diffuse_sh_linear_scale(float x, float sigma, float shininess) {
 
 #if HAS_ENV
 #include "sh.glsl"
+#include "irradiance_map.glsl"
 
 // Diffuse SH image-based lighting (Gotanda 2012 sec 3, Eq 26-29): (rho/pi) max(0, sum_l w_l E_l(N)), with
 // w_0 the Eq 28 / exact Eq 26 DC scale, w_1 Eq 29's S, w_l = 1 for l >= 2 (sec 7: N.E clamped to [0, 1], max(0, E)).
@@ -331,6 +332,10 @@ vec3 diffuse_ibl(vec3 N, vec3 E, vec3 rho, float sigma, float shininess) {
     E = diffuse_normalize(E);
     float x = clamp(dot(N, E), 0.0, 1.0);
     float s = x > 0.0 ? min(length(cross(N, E)), 1.0) : 1.0;
+#if DIFFUSE_IBL_MODE == DIFFUSE_IBL_IRRADIANCE_MAP
+    // the exact irradiance (no bands): the model's DC scale multiplies all of it
+    return rho * (DIFFUSE_INV_PI * diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * irradiance_map(N));
+#endif
     vec3 irradiance = diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * sh_irradiance_band(0, N);
     float linear = diffuse_sh_linear_scale(x, sigma, shininess);
     // bands written out with constant l, so each call folds to its own band (a loop over l made llvmpipe

@@ -1,0 +1,84 @@
+"""The irradiance table of `diffuse_ibl = irradiance_map`: the exact clamped-cosine convolution of the environment,
+
+    E(n) = sum over every texel t of the source of L_t max(0, n.w_t) Omega_t,
+
+computed on the GPU when the environment is first used (shaders/irradiance.frag) into a TABLE_W x TABLE_H latlong
+table (RGBA float32, bilinear, u repeats), read by shaders/irradiance_map.glsl. The source is the environment
+box-downsampled, flux-preserving (`lookdev.ibl_reference.downsample`), to at most SOURCE_W texels across:
+the cosine lobe is a radian wide, so 128 texels across move no radiance by more than 1/40 of it (measured by
+benchmarks/bench_ibl.py against the full-resolution brute force). An environment smaller than that, or of a size
+no power of two divides, is summed at its own resolution: every size has a table.
+
+`irradiance_table` and `lookup` are the numpy twins.
+"""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from . import latlong
+from .ibl_reference import downsample
+
+TABLE_W, TABLE_H = 64, 32
+SOURCE_W = 128
+
+
+def table_source(radiance: np.ndarray) -> np.ndarray:
+    """The radiance the table sums: downsampled by the largest power of two that keeps >= SOURCE_W texels
+    across and divides both sides (1 for a small or odd-sized environment)."""
+    h, w, _ = radiance.shape
+    factor = 1
+    while w // (2 * factor) >= SOURCE_W and w % (2 * factor) == 0 and h % (2 * factor) == 0:
+        factor *= 2
+    return downsample(radiance, factor).astype(np.float32)
+
+
+def irradiance_table(source: np.ndarray, h: int = TABLE_H, w: int = TABLE_W) -> np.ndarray:
+    """numpy twin of shaders/irradiance.frag: E at every table texel centre, (h, w, 3) float64."""
+    sh_, sw, _ = source.shape
+    dirs = latlong.texel_directions(sh_, sw).reshape(-1, 3)
+    flux = np.asarray(source, np.float64).reshape(-1, 3) * np.repeat(latlong.texel_solid_angles(sh_, sw), sw)[:, None]
+    normals = latlong.texel_directions(h, w).reshape(-1, 3)
+    return (np.maximum(normals @ dirs.T, 0.0) @ flux).reshape(h, w, 3)
+
+
+def lookup(table: np.ndarray, normals: np.ndarray, rotation_deg: float = 0.0, intensity: float = 1.0) -> np.ndarray:
+    """numpy twin of irradiance_map(N): bilinear in the environment's frame, times env_intensity."""
+    local = np.asarray(normals, np.float64) @ latlong.rotation_y(rotation_deg)   # R_y(-r) n, row vectors
+    return latlong.sample_bilinear(table, local) * intensity
+
+
+class IrradianceMap:
+    """The GPU table of one environment."""
+
+    def __init__(self, ctx, programs, radiance: np.ndarray):
+        from .shaderlib import ProgramSpec
+
+        source = table_source(radiance)
+        sh_, sw, _ = source.shape
+        src = ctx.texture((sw, sh_), 3, np.ascontiguousarray(source).tobytes(), dtype="f4")
+        src.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.texture = ctx.texture((TABLE_W, TABLE_H), 4, dtype="f4")
+        self.texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        self.texture.repeat_x, self.texture.repeat_y = True, False
+        fbo = ctx.framebuffer(color_attachments=[self.texture])
+        program = programs.get(ProgramSpec.of("fullscreen.vert", "irradiance.frag", {}, []))
+        vao = ctx.vertex_array(program, [])
+        try:
+            fbo.use()
+            ctx.viewport = (0, 0, TABLE_W, TABLE_H)
+            src.use(0)
+            program["t_source"].value = 0
+            vao.render(moderngl.TRIANGLES, vertices=3)
+        finally:
+            vao.release()
+            fbo.release()
+            src.release()
+
+    def read(self) -> np.ndarray:
+        """The table, (TABLE_H, TABLE_W, 3) float32, top row first (row 0 = +Y)."""
+        return np.frombuffer(self.texture.read(), np.float32).reshape(TABLE_H, TABLE_W, 4)[..., :3].copy()
+
+    def release(self) -> None:
+        self.texture.release()

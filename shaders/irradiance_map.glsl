@@ -1,0 +1,22 @@
+// Diffuse image-based lighting from the irradiance table (DIFFUSE_IBL_IRRADIANCE_MAP; lookdev/irradiance.py):
+// E(N), the exact clamped-cosine convolution of the environment, read bilinearly from a small latlong table in
+// the environment's own frame and scaled by env_intensity. numpy twin: lookdev.irradiance.lookup.
+// Included whatever the mode (an include inside a false #if would still count as included); no uniform outside
+// the mode's block.
+#include "latlong.glsl"
+
+#if DIFFUSE_IBL_MODE == DIFFUSE_IBL_IRRADIANCE_MAP
+uniform sampler2D t_irradiance;
+
+// World direction -> the environment's frame: undo the rotation about +Y (docs/conventions.md, as env_unrotate).
+vec3 irradiance_unrotate(vec3 d) {
+    float a = radians(u_env_rotation);
+    float c = cos(a), s = sin(a);
+    return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
+}
+
+// Ramamoorthi and Hanrahan 2001, E(n) without SH truncation: the table computed when the environment loads.
+vec3 irradiance_map(vec3 N) {
+    return textureLod(t_irradiance, latlong_uv(irradiance_unrotate(N)), 0.0).rgb * u_env_intensity;
+}
+#endif
