@@ -12,6 +12,8 @@ from .. import latlong
 from .ambient_brdf import ambient_specular
 from .specular import EPS, bp_power, schlick
 
+LOD_BIAS = 1.0   # SPECULAR_IBL_LOD_BIAS: levels above the sample's own (Colbert and Krivanek 2007's +1)
+
 
 def hammersley(n: int) -> np.ndarray:
     """(n, 2) Hammersley points (i/n, radical inverse of i in base 2), as specular_ibl_hammersley."""
@@ -93,7 +95,7 @@ def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: 
         ok = (nl > 0.0) & (eh > 0.0)
         p_l = (s + 1.0) / (2.0 * np.pi) * bp_power(cos_h, s) / (4.0 * np.where(ok, eh, 1.0))
         omega = 1.0 / (samples * np.maximum(p_l, 1e-30))
-        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod)
+        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + LOD_BIAS
         w = schlick(f0, eh) * (nl / np.maximum(nl, ne) * eh)[:, None]
         w = np.where(ok[:, None], w, 0.0)
         total += w * chain_sample(chain, L, lod)

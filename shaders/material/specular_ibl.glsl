@@ -14,6 +14,7 @@
 #include "env_specular.glsl"
 
 const float SPECULAR_IBL_PI = 3.14159265358979;
+const float SPECULAR_IBL_LOD_BIAS = 1.0;   // levels above the sample's own (lookdev.shading.specular_ibl.LOD_BIAS)
 
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
 // Hammersley point i of n (Colbert and Krivanek 2007 sec. 20.4: a deterministic low-discrepancy set).
@@ -21,10 +22,11 @@ vec2 specular_ibl_hammersley(uint i, uint n) {
     return vec2(float(i) / float(n), float(bitfieldReverse(i)) * 2.3283064365386963e-10);
 }
 
-// Chain level of a sample of solid angle omega: the Phong power whose lobe 2 pi / (p + 1) is omega
-// (Colbert and Krivanek 2007 Eq 20-4, with the chain's own level <-> power mapping, lookdev/prefilter.py).
+// Chain level of a sample of solid angle omega: the Phong power whose lobe 2 pi / (p + 1) is omega, one level
+// wider (Colbert and Krivanek 2007 Eq 20-4 and its +1 bias, with the chain's own level <-> power mapping,
+// lookdev/prefilter.py). Without the bias, 64 samples of s = 512 under a sun were 87-290% off (bench_ibl).
 float specular_ibl_lod(float omega) {
-    return env_lod_for_phong(max(2.0 * SPECULAR_IBL_PI / omega - 1.0, 1e-6));
+    return env_lod_for_phong(max(2.0 * SPECULAR_IBL_PI / omega - 1.0, 1e-6)) + SPECULAR_IBL_LOD_BIAS;
 }
 
 // Colbert and Krivanek 2007: filtered importance sampling of the Eq 1 lobe (Gotanda 2010), see the file header.
