@@ -75,9 +75,23 @@ def row(label: str, errs: dict[str, float]) -> str:
     return f"{label:<34} " + " ".join(f"{100 * c:7.2f}" for c in cols)
 
 
+def table_build_ms(renderer) -> float:
+    """Finish-fenced build time of the environment's irradiance table (diffuse_ibl = irradiance_map)."""
+    from lookdev.irradiance import IrradianceMap
+
+    renderer.ctx.finish()
+    t0 = time.perf_counter()
+    table = IrradianceMap(renderer.ctx, renderer.programs, renderer.env.env.radiance)
+    renderer.ctx.finish()
+    ms = (time.perf_counter() - t0) * 1e3
+    table.release()
+    return ms
+
+
 def costs(renderer, size) -> None:
     """Surface-pass time of every tier (median of fenced frames), as ratios to the first tier of its kind."""
-    print(f"\ncost: surface pass at {size[0]}x{size[1]}, median of 7 finish-fenced frames")
+    print(f"\nirradiance table build: {table_build_ms(renderer):.0f} ms (once per environment)")
+    print(f"cost: surface pass at {size[0]}x{size[1]}, median of 7 finish-fenced frames")
     for tiers, params in ((DIFFUSE_TIERS, {"specular_scale": 0.0}), (SPECULAR_TIERS, {"shininess": 64.0})):
         base = None
         for tier in tiers:
