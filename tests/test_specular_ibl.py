@@ -152,3 +152,19 @@ def test_importance_applies_only_to_the_single_layer_specular():
     assert "ibl_samples" not in replace(CFG, layered=True).used_params()
     assert "ibl_samples" not in replace(CFG, has_env=False).used_params()
     assert replace(CFG, has_env=False).canonical().specular_ibl == "split_sum"
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--config", "bp-lambert:specular_ibl=importance", "--set", "ibl_samples=0"], "ibl_samples"),
+    (["--config", "layered-bp-lambert:specular_ibl=importance"], "does not apply"),
+    (["--config", "bp-lambert:diffuse_ibl=table"], "diffuse_ibl"),
+])
+def test_bad_ibl_choices_on_the_command_line(tmp_path, args, message):
+    import subprocess
+    import sys
+
+    out = tmp_path / "x.png"
+    proc = subprocess.run([sys.executable, "-m", "lookdev", "render", *args, "--out", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "lookdev: error:" in proc.stderr and message in proc.stderr
+    assert "Traceback" not in proc.stderr and not out.exists()
