@@ -162,11 +162,21 @@ def cmd_sh(args) -> int:
     coeffs = sh.project(env.radiance, args.bands)
     convention = ("real orthonormal SH of the world direction (x, y, z), +Y up (docs/conventions.md); radiance "
                   "coefficients L_lm = integral of L(w) Y_lm(w) dw; ordered by l, then m from -l to l")
+    from .sh_quality import quality
+
+    q = quality(env.radiance, coeffs)
+    summary = (f"irradiance: minimum luminance {q.min_luminance:.4g} at normal "
+               f"({q.min_direction[0]:.3f}, {q.min_direction[1]:.3f}, {q.min_direction[2]:.3f}) (exact minimum "
+               f"{q.exact_min_luminance:.4g}); relative RMS against the exact irradiance {100 * q.rms_rel:.2f}%")
     if args.json:
         print(json.dumps({"environment": str(env.path), "bands": args.bands, "convention": convention,
-                          "fixed_texels": env.fixed, "coefficients": coeffs.tolist()}, indent=2))
+                          "fixed_texels": env.fixed, "coefficients": coeffs.tolist(),
+                          "irradiance": {"min_luminance": q.min_luminance, "min_direction": q.min_direction,
+                                         "exact_min_luminance": q.exact_min_luminance, "rms_rel": q.rms_rel}},
+                         indent=2))
     else:
         print(f"# {env.path}: {convention}")
+        print(f"# {summary}")
         i = 0
         for l in range(args.bands):
             for m in range(-l, l + 1):
