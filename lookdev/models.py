@@ -163,8 +163,8 @@ SH_DIFFUSE = Choice(
         Variant("exact", "DC band scaled by the exact Eq 26 albedo", "Gotanda 2012 Eq 26",
                 ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)"}),
     ),
-    applies=_is_oren_nayar, when=_OREN_NAYAR, ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess")},
-    **_DIFFUSE_SOURCES)
+    applies=_is_oren_nayar, when=_OREN_NAYAR,
+    ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess")}, **_DIFFUSE_SOURCES)
 
 LAYERED_IBL = Choice(
     "layered_ibl", "enum", "exponential", "image-based lighting through the coat", "LAYERED_IBL",
@@ -177,6 +177,40 @@ DEBUG_VIEW = Choice(
     values=tuple(Variant(n, d) for n, d in (("none", "the shaded image"), ("normal", "the normal"),
                                               ("n_dot_e", "N.E"), ("diffuse", "the diffuse part alone"),
                                               ("specular", "the specular part alone"))))
+
+# -- specular lobes ---------------------------------------------------------------------------------------------
+# The single-layer specular (Eq 1's k-weighted lobe) and its image-based lighting, per operation:
+#   radiance(N, L, E, f0)   f_spec N.L per unit irradiance of one directional light
+#   ambient(NE, f0)         the lobe pre-integrated under constant radiance (the AmbientBRDF of Gotanda 2010)
+#   env(R)                  the prefiltered environment along the reflection vector R for this lobe
+# (radiance from the environment: ambient x env, the split of Gotanda 2010 / equations.md section 1). Templates read
+# the lobe's parameters as uniforms `u_<param>`; `env_specular` is the environment lookup the caller supplies.
+_LOBE_SOURCES = dict(glsl_sources=("material/specular.glsl", "material/ambient_brdf.glsl", "material/ggx.glsl"),
+                     twin_modules=("lookdev.shading.specular", "lookdev.shading.ambient_brdf", "lookdev.shading.ggx"),
+                     supplied=("env_specular",))
+SPECULAR_LOBES = (
+    Variant("blinn_phong", "physically based Blinn-Phong (the paper's)", "Gotanda 2010, Eq 1", params=("shininess",),
+            ops={"radiance": "specular_radiance(N, L, E, f0, u_shininess)",
+                 "ambient": "ambient_specular(NE, u_shininess, f0)",
+                 "env": "env_specular(R, u_shininess)"},
+            tables={"t_ambient_brdf": "lookdev.shading.ambient_brdf:table"}),
+    Variant("ggx", "GGX: Trowbridge-Reitz, Smith height-correlated, Schlick", "Walter et al. 2007; Heitz 2014",
+            params=("roughness",),
+            ops={"radiance": "ggx_radiance(N, L, E, f0, u_roughness)",
+                 "ambient": "ggx_ambient(NE, u_roughness, f0)",
+                 "env": "env_specular(R, ggx_bp_power(u_roughness))"},
+            tables={"t_ggx_brdf": "lookdev.shading.ggx:ggx_table"}),
+)
+
+
+def _single_specular(cfg) -> bool:
+    return cfg.has_specular and not cfg.layered
+
+
+SPECULAR = Choice(
+    "specular", "enum", "blinn_phong", "specular lobe of the single-layer material", "SPECULAR", values=SPECULAR_LOBES,
+    applies=_single_specular, when="the material is single-layer with a specular term",
+    ops={"radiance": ("N", "L", "E", "f0"), "ambient": ("NE", "f0"), "env": ("R",)}, macro="LOBE", **_LOBE_SOURCES)
 
 DIFFUSE_IBL = Choice(
     "diffuse_ibl", "enum", "sh", "diffuse image-based lighting: SH irradiance or the exact irradiance table",
@@ -195,8 +229,8 @@ SPECULAR_IBL = Choice(
                     "Lagarde and de Rousiers 2014, Listing 22"),
             Variant("importance", "ibl_samples samples of the Eq 1 lobe, each read from the level its pdf asks for",
                     "Colbert and Krivanek 2007, GPU Gems 3 ch. 20", params=("ibl_samples",))),
-    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
-    when="the configuration is single-layer with an environment and a specular term")
+    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered and cfg.specular == "blinn_phong",
+    when="the configuration is single-layer Blinn-Phong with an environment and a specular term")
 
 # scene features: derived by ShaderConfig.specialise from what the scene holds
 HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",
@@ -212,7 +246,8 @@ HAS_SPECULAR = Choice(
     specialise=lambda cfg, p: cfg.has_specular and (cfg.layered or p.get("specular_scale", 1.0) != 0.0))
 
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR)
+               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR,
+               SPECULAR)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 # parameters every program reads, whatever its choices
 ALWAYS_READ = ("base_color", "exposure")

@@ -15,7 +15,8 @@ uniform float u_from_level;    // < 0: t_source is the environment (each sample 
 in vec2 v_uv;
 out vec4 o_color;
 
-const float PI = 3.14159265358979;
+#include "constants.glsl"
+const float PI = LOOKDEV_PI;
 
 // Hammersley point i of n (radical inverse in base 2).
 vec2 hammersley(uint i, uint n) {
