@@ -13,7 +13,8 @@
 #include "material/ambient_brdf.glsl"
 #include "env_specular.glsl"
 
-const float SPECULAR_IBL_PI = 3.14159265358979;
+#include "constants.glsl"
+const float SPECULAR_IBL_PI = LOOKDEV_PI;
 const float SPECULAR_IBL_LOD_BIAS = 1.0;   // levels above the sample's own (lookdev.shading.specular_ibl.LOD_BIAS)
 
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
