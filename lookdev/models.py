@@ -132,9 +132,21 @@ LAYER_SOLO = Choice(
     values=(Variant("both", "both layers"), Variant("top", "the coat alone"), Variant("bottom", "the bottom alone")),
     applies=_layered, when=_LAYERED)
 
+def _drop_vanishing_bands(cfg, params) -> int:
+    """Leave out a last band whose transfer vanishes: the clamped-cosine constant A_3 is 0 (Ramamoorthi and
+    Hanrahan 2001, Eq 8-9), and no SH adaptation scales bands above 1 (sh_diffuse), so 4 bands light exactly as
+    3 (and cost 11% more)."""
+    from .sh import a_hat
+
+    bands = cfg.sh_bands
+    while bands > 2 and a_hat(bands - 1) == 0.0:
+        bands -= 1
+    return bands
+
+
 SH_BANDS = Choice(
     "sh_bands", "int", 3, "spherical-harmonic bands of the diffuse environment lighting", "SH_BANDS", lo=2, hi=5,
-    extra_defines=lambda bands: {"SH_COEFFS": str(bands * bands)})
+    extra_defines=lambda bands: {"SH_COEFFS": str(bands * bands)}, specialise=_drop_vanishing_bands)
 
 SH_DIFFUSE = Choice(
     "sh_diffuse", "enum", "none", "SH diffuse irradiance for Oren-Nayar (Eq 28 / 28+29 / ...)", "SH_DIFFUSE",
@@ -205,6 +217,26 @@ SPECULAR = Choice(
     applies=_single_specular, when="the material is single-layer with a specular term",
     ops={"radiance": ("N", "L", "E", "f0"), "ambient": ("NE", "f0"), "env": ("R",)}, macro="LOBE", **_LOBE_SOURCES)
 
+DIFFUSE_IBL = Choice(
+    "diffuse_ibl", "enum", "sh", "diffuse image-based lighting: SH irradiance or the exact irradiance table",
+    "DIFFUSE_IBL",
+    values=(Variant("sh", "the environment's SH projection (sh_bands bands)", "Ramamoorthi and Hanrahan 2001"),
+            Variant("irradiance_map", "a 64x32 table of the exact cosine convolution, built when the environment "
+                    "loads; an Oren-Nayar model's DC scale (sh_diffuse) multiplies the whole irradiance",
+                    "Ramamoorthi and Hanrahan 2001, Eq 1 without truncation")),
+    applies=lambda cfg: cfg.has_env, when="the scene has an environment")
+
+SPECULAR_IBL = Choice(
+    "specular_ibl", "enum", "split_sum",
+    "specular image-based lighting: the split sum, or filtered importance sampling of the Eq 1 lobe", "SPECULAR_IBL",
+    values=(Variant("split_sum", "AmbientBRDF x the prefiltered chain along R (one lookup)", "Gotanda 2010"),
+            Variant("split_sum_dominant", "the split sum read along the lobe's dominant direction (R bent to N)",
+                    "Lagarde and de Rousiers 2014, Listing 22"),
+            Variant("importance", "ibl_samples samples of the Eq 1 lobe, each read from the level its pdf asks for",
+                    "Colbert and Krivanek 2007, GPU Gems 3 ch. 20", params=("ibl_samples",))),
+    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered and cfg.specular == "blinn_phong",
+    when="the configuration is single-layer Blinn-Phong with an environment and a specular term")
+
 # scene features: derived by ShaderConfig.specialise from what the scene holds
 HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",
                  "HAS_ENV", derived=True,
@@ -225,7 +257,8 @@ MAPS = Choice("maps", "names", (), "parameters read from texture maps, and the n
               extra_defines=lambda names: {"NORMAL_MAP": str(int("normal" in names))})
 
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR, SPECULAR, MAPS)
+               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR,
+               SPECULAR, MAPS)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 # parameters every program reads, whatever its choices
 ALWAYS_READ = ("base_color", "exposure")
