@@ -24,6 +24,7 @@ from . import ibl_reference
 from .config import parse_config
 from .renderer import Renderer
 from .scene import Scene
+from .visible_normal import visible_normal
 
 NE_BANDS = (("grazing", 0.0, 0.6), ("middle", 0.6, 0.8), ("head-on", 0.8, 1.01))
 
@@ -71,7 +72,8 @@ def render(renderer: Renderer, scene: Scene, size: tuple[int, int]) -> np.ndarra
 
 
 def shading_points(renderer: Renderer, scene: Scene, size: tuple[int, int]) -> Points:
-    """Normals and eye vectors of the covered pixels of the last frame's G-buffer."""
+    """Shading normals and eye vectors of the covered pixels of the last frame's G-buffer: the stored normals
+    bent towards the eye as the surface pass bends them (lookdev/visible_normal.py)."""
     w, h = size
     normal_tex, position_tex, _ = renderer.gbuffer(size)
     normal = np.frombuffer(normal_tex.read(), np.float32).reshape(h, w, 4)[::-1].astype(np.float64)
@@ -81,7 +83,7 @@ def shading_points(renderer: Renderer, scene: Scene, size: tuple[int, int]) -> P
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     e = scene.camera.eye()[None, :] - position[mask, :3]
     e /= np.linalg.norm(e, axis=1, keepdims=True)
-    return Points(mask, n, e)
+    return Points(mask, visible_normal(n, e), e)     # the normals the surface pass shades (visible_normal.glsl)
 
 
 def relative_rms(gpu: np.ndarray, ref: np.ndarray) -> float:

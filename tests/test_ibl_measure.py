@@ -29,9 +29,7 @@ def test_constant_environment_is_exact_for_every_tier(gl_ctx):
     r, ref, _ = harness(gl_ctx, np.full((64, 128, 3), 0.7))
     assert measure(r, ref, Tier("sh3", "diffuse", "bp-lambert"), {}, SIZE)["all"] < 2e-3
     errs = measure(r, ref, Tier("split_sum", "specular", "bp-lambert"), {"shininess": 64.0}, SIZE)
-    # the AmbientBRDF table's lookup at N.E < 0.6 is 2.5% from the brute force (0.2% before the shared table
-    # lookup of shaders/material/table.glsl): measured here, held to its present value
-    assert errs["head-on"] < 5e-3 and errs["middle"] < 5e-3 and errs["all"] < 3e-2
+    assert errs["head-on"] < 3e-3 and errs["middle"] < 3e-3 and errs["grazing"] < 3e-3 and errs["all"] < 3e-3
 
 
 def test_a_wrong_tier_is_caught(gl_ctx):
