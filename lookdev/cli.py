@@ -94,6 +94,10 @@ def cmd_render(args) -> int:
         if same_file(timings, out) or timings.resolve() == out.resolve():
             raise LookdevError(f"--timings '{args.timings}' and --out '{args.out}' are the same file")
     refuse_overwriting_inputs({"--out": out, "--timings": timings}, scene_inputs(args, scene))
+    if args.reference or args.spp is not None or args.noise is not None:
+        from .reference_render import cmd_reference
+
+        return cmd_reference(args, scene, out)
     result = render_to_file(scene, out, measure=bool(args.timings))
     total = (time.perf_counter() - T_START) * 1e3
     print(f"wrote {result.path} ({result.size[0]}x{result.size[1]}, {result.config}) on {result.renderer}; "
@@ -337,6 +341,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="lookdev.png", help="output .png or .exr (default lookdev.png)")
     p.add_argument("--timings", metavar="FILE", nargs="?", const="-",
                    help="write per-pass frame times as JSON to FILE (or stdout)")
+    from .reference_render import add_reference_arguments
+
+    add_reference_arguments(p)
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("view", help="open the interactive viewer (--size is the 3D view's size: the window adds the docked panel and timers and fits the screen; needs a display: xvfb-run where there is none)")

@@ -1,0 +1,193 @@
+"""`lookdev render --reference`: the scene's ground truth, rendered by the report's GPU Monte Carlo integrator
+(lookdev/report/montecarlo.py) instead of the real-time IBL approximations.
+
+The mesh, camera and environment are the scene's; the shading points are the renderer's own (its G-buffer
+normals and positions, `surface_points`), and at each one the integrator sums L_env(w) f_r(w, E) (N.w) over the
+sphere with the configuration's full direct-light BRDF (`material_direct`), so no SH, prefiltering, AmbientBRDF
+or Eq 6-9 term enters. The environment rotation is applied by turning N and E into the environment's frame
+(the BRDF is invariant under a common rotation), `env_intensity` scales the integral. Background pixels are the
+real-time frame's (the environment lookup itself, not an approximation).
+
+Accumulation is progressive, in batches of `PER_BATCH` samples per pixel: `--spp N` runs ceil(N / PER_BATCH)
+batches (at least two, so the noise can be estimated); `--noise X` adds batches until the estimated relative
+noise is at most X or MAX_SPP samples are spent (then it says so and records `converged: false`).
+
+Noise estimator: each batch is an independent unbiased estimate of every pixel; a pixel's standard error is
+the standard deviation of its batch estimates over sqrt(batches), and the image's relative noise is
+RMS(standard error) / RMS(estimate) over the mesh pixels (`MCResult.noise_rms_rel`).
+
+What the integrator cannot do is refused with a clear error: no environment, directional lights, texture maps,
+per-part mesh materials, debug views other than the diffuse / specular split.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from .errors import LookdevError
+
+PER_BATCH = 64
+MIN_SPP = 2 * PER_BATCH            # two batches: the least that estimates the noise
+MAX_SPP = 1 << 16
+NOISE_RANGE = (1e-4, 0.5)
+DEFAULT_NOISE = 0.005
+
+
+@dataclass(frozen=True)
+class ReferenceTarget:
+    """Stop rule of the accumulation: a sample count per pixel, or a relative noise level."""
+
+    spp: int | None = None
+    noise: float | None = None
+
+    @classmethod
+    def from_args(cls, spp: int | None, noise: float | None) -> "ReferenceTarget":
+        if spp is not None and noise is not None:
+            raise LookdevError("--spp and --noise are two stop rules for --reference: give one of them")
+        if spp is not None:
+            if not MIN_SPP <= spp <= MAX_SPP:
+                raise LookdevError(f"--spp {spp} is out of range: {MIN_SPP} to {MAX_SPP} samples per pixel "
+                                   f"(batches of {PER_BATCH}, at least two to estimate the noise)")
+            return cls(spp=spp)
+        if noise is None:
+            noise = DEFAULT_NOISE
+        if not (math.isfinite(noise) and NOISE_RANGE[0] <= noise <= NOISE_RANGE[1]):
+            raise LookdevError(f"--noise {noise} is out of range: {NOISE_RANGE[0]:g} to {NOISE_RANGE[1]:g} "
+                               "(relative RMS noise of the image)")
+        return cls(noise=noise)
+
+    def batches(self) -> int:
+        return -(-self.spp // PER_BATCH)
+
+
+def check_reference_scene(scene) -> None:
+    """Refuse, before any GPU work, what the Monte Carlo integrator cannot render."""
+    if scene.environment_path() is None:
+        raise LookdevError("--reference integrates an environment: this scene has none (--env none); "
+                           "directional lights alone are exact in the real-time render")
+    if any(light.weight > 0.0 for light in scene.lights):
+        raise LookdevError("--reference integrates the environment only: remove the directional lights "
+                           "(--light, [[lights]]) or render without --reference")
+    if scene.maps:
+        raise LookdevError("--reference shades one uniform material: texture maps (--map, [maps]) are not "
+                           "supported")
+    cfg = scene.shader_config()
+    if cfg.debug_view not in ("none", "diffuse", "specular"):
+        raise LookdevError(f"--reference renders shading, not the debug view '{cfg.debug_view}'")
+
+
+def env_frame(vectors: np.ndarray, rotation_deg: float) -> np.ndarray:
+    """World directions -> the environment's own frame: undo the rotation about +Y (shaders/env_specular.glsl
+    env_unrotate, docs/conventions.md)."""
+    a = math.radians(rotation_deg)
+    c, s = math.cos(a), math.sin(a)
+    x, y, z = vectors[:, 0], vectors[:, 1], vectors[:, 2]
+    return np.stack([c * x - s * z, y, s * x + c * z], axis=1)
+
+
+def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
+    """Render `scene` by Monte Carlo and write it to `out` (PNG tone-mapped, EXR linear, atomically)."""
+    from .gl import headless_context, renderer_string
+    from .headless import RenderResult, check_image, check_output_path, load_scene_assets, metadata
+    from .imageio import write_exr_atomic, write_png_atomic
+    from .offscreen import Offscreen
+    from .renderer import Renderer
+    from .report.montecarlo import MonteCarlo, surface_points, techniques_for
+    from .tonemap import display
+
+    log = log or (lambda msg: print(msg, file=sys.stderr))
+    out = Path(out)
+    check_output_path(out)
+    check_reference_scene(scene)
+    ctx = headless_context()
+    renderer = Renderer(ctx)
+    load_ms = load_scene_assets(renderer, scene, log)
+    if scene.mesh_materials and any(part.material is not None for part in renderer.mesh.mesh.parts):
+        raise LookdevError("--reference shades one uniform material: this mesh carries its own part materials "
+                           "(add --no-mesh-materials)")
+    cfg = scene.shader_config()
+    size = (scene.width, scene.height)
+    target_fbo = Offscreen(ctx, size)
+    try:
+        rgb = target_fbo.frame(renderer, scene, cfg).copy()
+        hdr = renderer.read_hdr(size).astype(np.float64)
+        mask, normals, eyes = surface_points(renderer, scene, size)
+        if not mask.any():
+            raise LookdevError("the mesh covers no pixel of the image: nothing for --reference to integrate")
+        params = {k: v for k, v in scene.params.values.items()}
+        rotation = float(params.get("env_rotation", 0.0))
+        normals, eyes = env_frame(normals, rotation), env_frame(eyes, rotation)
+        mc_cfg = replace(cfg, has_env=False, light_count=1)
+        mc = MonteCarlo(ctx, renderer.env.env)
+        try:
+            tech = techniques_for(mc_cfg, params)
+            if target.spp is not None:
+                result = mc.integrate(mc_cfg, params, normals, eyes, tech, target.batches(), PER_BATCH)
+                converged = True
+            else:
+                result, converged = mc.integrate_converged(mc_cfg, params, normals, eyes, target.noise, PER_BATCH,
+                                                           4, MAX_SPP // PER_BATCH, tech)
+                if not converged:
+                    log(f"note: --reference stopped at {result.samples} samples per pixel with relative noise "
+                        f"{result.noise_rms_rel:.4f}, above the target {target.noise:g}")
+        finally:
+            mc.release()
+        radiance = result.mean * float(params.get("env_intensity", 1.0))
+        hdr[mask] = radiance
+        exposure = float(scene.params["exposure"])
+        exposed = (hdr * 2.0 ** exposure).astype(np.float32)
+        rgb[mask] = np.round(display(radiance, exposure, scene.tonemap) * 255.0).astype(np.uint8)
+        name = renderer_string(ctx)
+        meta = metadata(scene, name, renderer.frame_config(cfg, scene).label())
+        meta.update({
+            "lookdev:reference": "monte carlo",
+            "lookdev:reference_spp": str(result.samples),
+            "lookdev:reference_noise": f"{result.noise_rms_rel:.6g}",
+            "lookdev:reference_converged": "true" if converged else "false",
+            "lookdev:reference_target": json.dumps({"spp": target.spp, "noise": target.noise}),
+            "lookdev:reference_estimator": "RMS over mesh pixels of the batch-means standard error / RMS of the "
+                                           f"estimate; batches of {PER_BATCH} samples",
+            "lookdev:reference_techniques": result.techniques,
+        })
+        if out.suffix.lower() == ".exr":
+            check_image(exposed, exposed)
+            write_exr_atomic(out, exposed, meta)
+        else:
+            check_image(exposed, rgb)
+            write_png_atomic(out, rgb, meta)
+    finally:
+        target_fbo.release()
+    return RenderResult(out, size, name, scene.config, {"reference_s": result.seconds * 1e3}, load_ms), result, \
+        converged
+
+
+def add_reference_arguments(p) -> None:
+    """`lookdev render` options of the Monte Carlo reference."""
+    p.add_argument("--reference", action="store_true",
+                   help="render the ground truth by GPU Monte Carlo of the environment (lookdev/reference_render.py)")
+    p.add_argument("--spp", type=int, metavar="N",
+                   help=f"--reference: stop at N samples per pixel ({MIN_SPP}-{MAX_SPP}, batches of {PER_BATCH})")
+    p.add_argument("--noise", type=float, metavar="X",
+                   help=f"--reference: stop when the relative RMS noise is at most X (default {DEFAULT_NOISE:g}; "
+                        f"{NOISE_RANGE[0]:g}-{NOISE_RANGE[1]:g})")
+
+
+def cmd_reference(args, scene, out: Path) -> int:
+    """`lookdev render --reference`: the checks, the render, one line on stdout."""
+    if not args.reference:
+        raise LookdevError("--spp and --noise set how long --reference accumulates: add --reference")
+    if args.timings:
+        raise LookdevError("--timings measures the real-time passes: it does not apply to --reference")
+    target = ReferenceTarget.from_args(args.spp, args.noise)
+    result, mc, converged = render_reference(scene, out, target)
+    state = "" if converged else " (noise target not reached)"
+    print(f"wrote {result.path} ({result.size[0]}x{result.size[1]}, {result.config}, Monte Carlo reference: "
+          f"{mc.samples} samples per pixel, relative noise {mc.noise_rms_rel:.4f}{state}, {mc.seconds:.1f} s) "
+          f"on {result.renderer}")
+    return 0
