@@ -199,15 +199,23 @@ def cmd_sh(args) -> int:
     summary = (f"irradiance: minimum luminance {q.min_luminance:.4g} at normal "
                f"({q.min_direction[0]:.3f}, {q.min_direction[1]:.3f}, {q.min_direction[2]:.3f}) (exact minimum "
                f"{q.exact_min_luminance:.4g}); relative RMS against the exact irradiance {100 * q.rms_rel:.2f}%")
+    window = None
+    if args.window is not None:
+        from .sh_window import describe_window
+
+        window, windowed_summary = describe_window(env.radiance, coeffs, args.window)
     if args.json:
         print(json.dumps({"environment": str(env.path), "bands": args.bands, "convention": convention,
                           "fixed_texels": env.fixed, "coefficients": coeffs.tolist(),
                           "irradiance": {"min_luminance": q.min_luminance, "min_direction": q.min_direction,
-                                         "exact_min_luminance": q.exact_min_luminance, "rms_rel": q.rms_rel}},
+                                         "exact_min_luminance": q.exact_min_luminance, "rms_rel": q.rms_rel},
+                          **({"window": window} if window is not None else {})},
                          indent=2))
     else:
         print(f"# {env.path}: {convention}")
         print(f"# {summary}")
+        if window is not None:
+            print(f"# {windowed_summary}")
         i = 0
         for l in range(args.bands):
             for m in range(-l, l + 1):
@@ -380,6 +388,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sh", help="print the SH coefficients of an environment")
     p.add_argument("env")
     p.add_argument("--bands", type=int, default=3)
+    p.add_argument("--window", metavar="auto|none|W",
+                   help="also the deringing window's result (Sloan 2017 sinc^4 of width W bands; auto: the widest "
+                        "with no negative irradiance; lookdev/sh_window.py); the printed coefficients stay unwindowed")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_sh)
 

@@ -108,7 +108,7 @@ def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
     ctx = headless_context()
     renderer = Renderer(ctx)
     load_ms = load_scene_assets(renderer, scene, log)
-    if scene.mesh_materials and any(part.material is not None for part in renderer.mesh.mesh.parts):
+    if scene.mesh_materials and any(part.material is not None for part in getattr(renderer.mesh.mesh, "parts", ())):
         raise LookdevError("--reference shades one uniform material: this mesh carries its own part materials "
                            "(add --no-mesh-materials)")
     cfg = scene.shader_config()
