@@ -220,7 +220,8 @@ SPECULAR = Choice(
 DIFFUSE_IBL = Choice(
     "diffuse_ibl", "enum", "sh", "diffuse image-based lighting: SH irradiance or the exact irradiance table",
     "DIFFUSE_IBL",
-    values=(Variant("sh", "the environment's SH projection (sh_bands bands)", "Ramamoorthi and Hanrahan 2001"),
+    values=(Variant("sh", "the environment's SH projection (sh_bands bands), optionally windowed (sh_window)",
+                    "Ramamoorthi and Hanrahan 2001; Sloan 2017", params=("sh_window",)),
             Variant("irradiance_map", "a 64x32 table of the exact cosine convolution, built when the environment "
                     "loads; an Oren-Nayar model's DC scale (sh_diffuse) multiplies the whole irradiance",
                     "Ramamoorthi and Hanrahan 2001, Eq 1 without truncation")),

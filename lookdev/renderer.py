@@ -400,7 +400,12 @@ class Renderer:
         if cfg_bands and "u_sh" in program:
             from . import sh
 
-            coeffs = sh.prescaled(self.env.sh(cfg_bands, values["env_rotation"])) * values["env_intensity"]
+            coeffs = self.env.sh(cfg_bands, values["env_rotation"])
+            if values.get("sh_window", 0.0) > 0.0:
+                from .sh_window import windowed
+
+                coeffs = windowed(coeffs, max(float(values["sh_window"]), 1.0))
+            coeffs = sh.prescaled(coeffs) * values["env_intensity"]
             _write_array(program, "u_sh", [tuple(float(c) for c in row) for row in coeffs])
 
     def _draw_background(self, view_proj, values) -> None:

@@ -99,3 +99,27 @@ def test_sh_window_bad_input(sun_exr, value, message):
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
     assert message in result.stderr, result.stderr
+
+
+def test_renderer_applies_the_window_as_a_value(gl_ctx):
+    """diffuse_ibl = sh with sh_window = W: the GPU's Lambert diffuse is (rho / pi) E of the windowed, rotated
+    coefficients (the numpy twin), and changing W compiles nothing."""
+    from lookdev.environment import Environment
+    from lookdev.ibl_measure import render, shading_points, sphere_renderer, sphere_scene
+
+    size = (48, 48)
+    env = Environment.from_array(sun_environment(), "sun")
+    r = sphere_renderer(env, gl_ctx, subdivisions=4)
+    base = {"specular_scale": 0.0, "env_rotation": 30.0}
+    plain = render(r, sphere_scene("bp-lambert", {**base, "sh_window": 0.0}), size)
+    compiled = r.programs.compile_count
+    scene = sphere_scene("bp-lambert", {**base, "sh_window": 4.0})
+    img = render(r, scene, size)
+    assert r.programs.compile_count == compiled
+    points = shading_points(r, scene, size)
+    coeffs = sh.rotate_y(windowed(env.sh_coefficients(3), 4.0), 30.0)
+    rho = np.array(sphere_scene("bp-lambert", {}).params["base_color"])
+    expect = rho / np.pi * np.maximum(sh.irradiance(coeffs, points.normals), 0.0)
+    gpu = img[points.mask]
+    assert np.abs(gpu - expect).max() <= 2e-3 * expect.max()
+    assert np.abs(plain[points.mask] - expect).max() > 0.05 * expect.max()   # the window did change the image

@@ -49,6 +49,10 @@ ENVIRONMENT = (
           group="environment", log=True),
     Param("ibl_samples", "int", 32, 1, 256,
           "lobe samples per pixel of importance-sampled specular IBL (specular_ibl=importance)", group="environment"),
+    Param("sh_window", "float", 0.0, 0.0, 64.0,
+          "SH deringing window width W in bands (Sloan 2017 sinc^4, lookdev/sh_window.py; diffuse_ibl=sh): "
+          "0 no window, smaller rings less and blurs more, below 1 acts as 1 (the DC band alone)",
+          group="environment"),
 )
 
 VIEW = (
