@@ -86,8 +86,6 @@ def metadata(scene: Scene, renderer_name: str, cfg_label: str) -> dict[str, str]
 
 
 def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> RenderResult:
-    from .imageio import write_exr_atomic, write_png_atomic
-
     log = log or (lambda msg: print(msg, file=sys.stderr))
     out = Path(out)
     check_output_path(out)
@@ -106,15 +104,22 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
         exposed = renderer.read_hdr(size) * np.float32(2.0 ** scene.params["exposure"])
         name = renderer_string(ctx)
         meta = metadata(scene, name, renderer.frame_config(cfg, scene).label())
-        if out.suffix.lower() == ".exr":
-            check_image(exposed, exposed)
-            write_exr_atomic(out, exposed, meta)
-        else:
-            check_image(exposed, rgb)
-            write_png_atomic(out, rgb, meta)
+        write_render(out, exposed, rgb, meta)
     finally:
         target.release()
     return RenderResult(out, size, name, scene.config, dict(renderer.last_times.ms), load_ms)
+
+
+def write_render(out: Path, exposed: np.ndarray, rgb: np.ndarray, meta: dict[str, str]) -> None:
+    """The checked, atomic write of a render: .exr the linear pixels (exposure applied), .png the display ones."""
+    from .imageio import write_exr_atomic, write_png_atomic
+
+    if out.suffix.lower() == ".exr":
+        check_image(exposed, exposed)
+        write_exr_atomic(out, exposed, meta)
+    else:
+        check_image(exposed, rgb)
+        write_png_atomic(out, rgb, meta)
 
 
 def check_image(hdr: np.ndarray, written: np.ndarray) -> None:

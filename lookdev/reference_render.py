@@ -94,8 +94,7 @@ def env_frame(vectors: np.ndarray, rotation_deg: float) -> np.ndarray:
 def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
     """Render `scene` by Monte Carlo and write it to `out` (PNG tone-mapped, EXR linear, atomically)."""
     from .gl import headless_context, renderer_string
-    from .headless import RenderResult, check_image, check_output_path, load_scene_assets, metadata
-    from .imageio import write_exr_atomic, write_png_atomic
+    from .headless import RenderResult, check_output_path, load_scene_assets, metadata, write_render
     from .offscreen import Offscreen
     from .renderer import Renderer
     from .report.montecarlo import MonteCarlo, surface_points, techniques_for
@@ -155,12 +154,7 @@ def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
                                            f"estimate; batches of {PER_BATCH} samples",
             "lookdev:reference_techniques": result.techniques,
         })
-        if out.suffix.lower() == ".exr":
-            check_image(exposed, exposed)
-            write_exr_atomic(out, exposed, meta)
-        else:
-            check_image(exposed, rgb)
-            write_png_atomic(out, rgb, meta)
+        write_render(out, exposed, rgb, meta)
     finally:
         target_fbo.release()
     return RenderResult(out, size, name, scene.config, {"reference_s": result.seconds * 1e3}, load_ms), result, \
