@@ -97,3 +97,29 @@ def test_bad_reference_input(tmp_path, args, message):
     assert "Traceback" not in result.stderr
     assert message in result.stderr, result.stderr
     assert not out.exists()
+
+
+def test_a_mesh_with_its_own_part_materials_is_refused_unless_they_are_off(tmp_path):
+    """The integrator shades one uniform material: a glTF whose parts carry materials needs --no-mesh-materials."""
+    import trimesh
+
+    boxes = []
+    for i, colour in enumerate(([1.0, 0.0, 0.0, 1.0], [0.0, 0.2, 1.0, 1.0])):
+        box = trimesh.creation.box()
+        box.apply_translation([1.6 * i, 0.0, 0.0])
+        box.visual = trimesh.visual.TextureVisuals(
+            uv=np.zeros((len(box.vertices), 2)),
+            material=trimesh.visual.material.PBRMaterial(baseColorFactor=colour, metallicFactor=0.0))
+        boxes.append(box)
+    mesh = tmp_path / "two.glb"
+    trimesh.Scene(boxes).export(mesh)
+    out = tmp_path / "a.exr"
+    result = lookdev("render", "--reference", "--spp", "128", "--mesh", str(mesh), "--size", SMALL, "--out", str(out))
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "add --no-mesh-materials" in result.stderr, result.stderr
+    assert not out.exists()
+    result = lookdev("render", "--reference", "--spp", "128", "--mesh", str(mesh), "--no-mesh-materials",
+                     "--size", SMALL, "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    img, _ = read_pixels(out)
+    assert np.isfinite(img).all() and img.any()
