@@ -94,6 +94,10 @@ def cmd_render(args) -> int:
         if same_file(timings, out) or timings.resolve() == out.resolve():
             raise LookdevError(f"--timings '{args.timings}' and --out '{args.out}' are the same file")
     refuse_overwriting_inputs({"--out": out, "--timings": timings}, scene_inputs(args, scene))
+    if args.reference or args.spp is not None or args.noise is not None:
+        from .reference_render import cmd_reference
+
+        return cmd_reference(args, scene, out)
     result = render_to_file(scene, out, measure=bool(args.timings))
     total = (time.perf_counter() - T_START) * 1e3
     print(f"wrote {result.path} ({result.size[0]}x{result.size[1]}, {result.config}) on {result.renderer}; "
@@ -195,15 +199,23 @@ def cmd_sh(args) -> int:
     summary = (f"irradiance: minimum luminance {q.min_luminance:.4g} at normal "
                f"({q.min_direction[0]:.3f}, {q.min_direction[1]:.3f}, {q.min_direction[2]:.3f}) (exact minimum "
                f"{q.exact_min_luminance:.4g}); relative RMS against the exact irradiance {100 * q.rms_rel:.2f}%")
+    window = None
+    if args.window is not None:
+        from .sh_window import describe_window
+
+        window, windowed_summary = describe_window(env.radiance, coeffs, args.window)
     if args.json:
         print(json.dumps({"environment": str(env.path), "bands": args.bands, "convention": convention,
                           "fixed_texels": env.fixed, "coefficients": coeffs.tolist(),
                           "irradiance": {"min_luminance": q.min_luminance, "min_direction": q.min_direction,
-                                         "exact_min_luminance": q.exact_min_luminance, "rms_rel": q.rms_rel}},
+                                         "exact_min_luminance": q.exact_min_luminance, "rms_rel": q.rms_rel},
+                          **({"window": window} if window is not None else {})},
                          indent=2))
     else:
         print(f"# {env.path}: {convention}")
         print(f"# {summary}")
+        if window is not None:
+            print(f"# {windowed_summary}")
         i = 0
         for l in range(args.bands):
             for m in range(-l, l + 1):
@@ -337,6 +349,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="lookdev.png", help="output .png or .exr (default lookdev.png)")
     p.add_argument("--timings", metavar="FILE", nargs="?", const="-",
                    help="write per-pass frame times as JSON to FILE (or stdout)")
+    from .reference_render import add_reference_arguments
+
+    add_reference_arguments(p)
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("view", help="open the interactive viewer (--size is the 3D view's size: the window adds the docked panel and timers and fits the screen; needs a display: xvfb-run where there is none)")
@@ -373,6 +388,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sh", help="print the SH coefficients of an environment")
     p.add_argument("env")
     p.add_argument("--bands", type=int, default=3)
+    p.add_argument("--window", metavar="auto|none|W",
+                   help="also the deringing window's result (Sloan 2017 sinc^4 of width W bands; auto: the widest "
+                        "with no negative irradiance; lookdev/sh_window.py); the printed coefficients stay unwindowed")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_sh)
 
