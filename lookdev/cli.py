@@ -14,6 +14,7 @@ import numpy as np
 from . import __version__
 from .config import CONFIGS, parse_config, used_param_decls
 from .errors import LookdevError
+from .named_config import NamedConfig
 
 T_START = time.perf_counter()
 
@@ -35,8 +36,7 @@ def _scene_from_args(args):
             scene.base_dir = Path.cwd()
             scene.environment_path()
     if args.config:
-        parse_config(args.config)
-        scene.config = args.config
+        scene.config = NamedConfig.parse(args.config)
     for assignment in args.set or []:
         scene.params.set_text(assignment)
     size = args.size or getattr(args, "size_default", None)

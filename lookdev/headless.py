@@ -72,7 +72,7 @@ def metadata(scene: Scene, renderer_name: str, cfg_label: str) -> dict[str, str]
     return {
         "lookdev:version": __version__,
         "lookdev:renderer": renderer_name,
-        "lookdev:config": scene.config,
+        "lookdev:config": scene.config.text,
         "lookdev:config_label": cfg_label,
         "lookdev:environment": str(scene.environment_path() or "none"),
         "lookdev:mesh": str(scene.mesh_path()),
@@ -106,7 +106,7 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
             write_png_atomic(out, rgb, meta)
     finally:
         target.release()
-    return RenderResult(out, size, name, scene.config, dict(renderer.last_times.ms), load_ms)
+    return RenderResult(out, size, name, scene.config.text, dict(renderer.last_times.ms), load_ms)
 
 
 def check_image(hdr: np.ndarray, written: np.ndarray) -> None:

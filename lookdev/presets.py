@@ -86,7 +86,7 @@ def preset_text(scene: Scene, material: bool = True, view: bool = True) -> str:
 
     lines = [f"# lookdev {__version__} preset: apply with `lookdev render --preset FILE` or `lookdev view --preset FILE`"]
     if material:
-        lines.append(f"config = {_toml_value(scene.config)}")
+        lines.append(f"config = {_toml_value(scene.config.text)}")
     if view:
         lines.append(f"mesh = {_toml_value(_asset_entry(scene.mesh, scene.mesh_path))}")
         env = "none" if scene.environment is None else _asset_entry(scene.environment, scene.environment_path)

@@ -16,8 +16,9 @@ import numpy as np
 
 from . import ASSET_DIR, HDRI_DIR
 from .camera import OrbitCamera
-from .config import CONFIGS, DEFAULT_CONFIG, MAX_LIGHTS, ShaderConfig, parse_config
+from .config import CONFIGS, DEFAULT_CONFIG, MAX_LIGHTS, ShaderConfig
 from .errors import LookdevError
+from .named_config import NamedConfig
 from .params import ParamValues
 from .shading.params import ALL as ALL_PARAMS
 from .tonemap import TONEMAPPERS
@@ -44,7 +45,7 @@ class Light:
 class Scene:
     mesh: str = DEFAULT_MESH
     environment: str | None = DEFAULT_ENV
-    config: str = DEFAULT_CONFIG
+    config: NamedConfig = field(default_factory=lambda: NamedConfig.named(DEFAULT_CONFIG))
     params: ParamValues = field(default_factory=lambda: ParamValues.defaults(ALL_PARAMS))
     lights: list[Light] = field(default_factory=list)
     camera: OrbitCamera = field(default_factory=OrbitCamera)
@@ -56,13 +57,19 @@ class Scene:
     height: int = 720
     base_dir: Path = field(default_factory=Path.cwd)
 
+    def __setattr__(self, name: str, value: Any) -> None:
+        # configuration text given to a scene (a constructor argument, an assignment) is parsed here, once
+        if name == "config":
+            value = NamedConfig.parse(value)
+        super().__setattr__(name, value)
+
     def set_lights(self, lights: list[Light]) -> None:
         if len(lights) > MAX_LIGHTS:
             raise LookdevError(f"at most {MAX_LIGHTS} lights, got {len(lights)}")
         self.lights = list(lights)
 
     def shader_config(self) -> ShaderConfig:
-        return parse_config(self.config)
+        return self.config.cfg
 
     def mesh_path(self) -> Path:
         return resolve_asset(self.mesh, ASSET_DIR / "meshes", ".ply", self.base_dir, "mesh")
@@ -77,7 +84,7 @@ class Scene:
         return {
             "mesh": str(self.mesh),
             "environment": str(self.environment) if self.environment else "none",
-            "config": self.config,
+            "config": self.config.text,
             "params": {k: list(v) if isinstance(v, tuple) else v for k, v in self.params.values.items()},
             "lights": [{"direction": list(l.direction), "weight": l.weight} for l in self.lights],
             "camera": {"yaw": self.camera.yaw, "pitch": self.camera.pitch, "distance": self.camera.distance,
@@ -170,8 +177,7 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
             scene.environment = None if env.lower() == "none" else env
             scene.base_dir = base
         if "config" in data:
-            scene.config = _string(data["config"], "config", path)
-            parse_config(scene.config)
+            scene.config = NamedConfig.parse(_string(data["config"], "config", path))
         params = _table(data.get("params", {}), "params")
         scene.params.update(params)
         if "lights" in data:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import parse_config
+from .named_config import NamedConfig
 from .errors import LookdevError
 from .scene import Scene
 
@@ -43,9 +43,7 @@ def config_axis(text: str) -> Axis:
     names = [c for c in text.split(";") if c.strip()] if ";" in text else [c for c in text.split() if c]
     if len(names) < 2:
         raise LookdevError("--configs expects at least two configurations separated by spaces or ';'")
-    for name in names:
-        parse_config(name)
-    return Axis("config", tuple(("config", name) for name in names))
+    return Axis("config", tuple(("config", NamedConfig.parse(name)) for name in names))
 
 
 def sweep_axis(kind: str, count: int) -> Axis:
@@ -63,6 +61,11 @@ def apply_step(scene: Scene, key: str, value) -> None:
         scene.camera.yaw = float(value)
     else:
         scene.params.set(key, value)
+
+
+def _json_value(value):
+    """Step values in the metadata: a configuration as its text, colours as lists."""
+    return value.text if isinstance(value, NamedConfig) else list(value)
 
 
 def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path, executor=None,
@@ -95,7 +98,7 @@ def render_sheet(scene: Scene, rows: Axis, columns: Axis | None, out: Path, exec
     grid = [np.hstack([f.rgb for f in frames[r * n:(r + 1) * n]]) for r in range(len(rows.steps))]
     sheet = np.ascontiguousarray(np.vstack(grid))
     meta = metadata(scene, frames[0].renderer, f"sheet: rows {rows.label}, columns {columns.label or '-'}")
-    meta["lookdev:tiles"] = json.dumps(tiles_meta, default=list)
+    meta["lookdev:tiles"] = json.dumps(tiles_meta, default=_json_value)
     if labels:
         from .sheet_labels import label_sheet, scene_title, step_text
 

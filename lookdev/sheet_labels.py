@@ -51,7 +51,7 @@ def scene_title(scene, varied: set[str] = frozenset()) -> str:
     env = scene.environment or "none"
     mesh = Path(str(scene.mesh)).stem if scene.mesh else "none"
     env = Path(str(env)).stem if env != "none" else env
-    parts = [f"{mesh} under {env}"] + ([] if "config" in varied else [scene.config])
+    parts = [f"{mesh} under {env}"] + ([] if "config" in varied else [scene.config.text])
     return "  |  ".join(parts + [scene.tonemap, f"tiles {scene.width}x{scene.height}"])
 
 

@@ -161,7 +161,7 @@ def run_suite(suite: Suite, cases: list[Case], executor, update: bool = False, p
 
 def locality_key(case: Case) -> tuple[str, str, str]:
     scene = case.scene
-    return str(scene.environment_path() or ""), str(scene.mesh_path()), scene.config
+    return str(scene.environment_path() or ""), str(scene.mesh_path()), scene.config.text
 
 
 def write_goldens(suite: Suite, results: list[CaseResult]) -> list[Path]:

@@ -58,7 +58,7 @@ def check_scene(scene: Scene) -> None:
         assert np.isfinite(unit).all() and abs(np.linalg.norm(unit) - 1.0) < 1e-12
         assert np.isfinite(light.weight) and light.weight >= 0.0
     assert 1 <= scene.width <= 8192 and 1 <= scene.height <= 8192
-    parse_config(scene.config)
+    assert parse_config(scene.config.text) == scene.config.cfg   # the text form reads back to the held value
 
 
 @FAST

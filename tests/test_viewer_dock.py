@@ -318,7 +318,7 @@ def test_a_preset_keeps_the_lane_layout(small_app, tmp_path):
     frames(app, 2)
     path = act.save_preset(tmp_path / "compare.toml")
     assert path is not None and "[[viewer.lanes]]" in path.read_text()
-    assert load_preset(str(path), Scene()).config == "bp-oren-nayar:sh_diffuse=eq28"   # an ordinary preset too
+    assert load_preset(str(path), Scene()).config.text == "bp-oren-nayar:sh_diffuse=eq28"   # an ordinary preset too
     # back to one lane, then reopen the comparison
     act.remove_lane(2), act.remove_lane(1), act.set_layout("grid"), act.link("shininess", True)
     app.ui.panel_width = 440

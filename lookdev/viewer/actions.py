@@ -302,7 +302,7 @@ class ViewerActions:
             if new != cur or (turned and what == "mesh"):
                 loader("none" if new is None else str(new))
         lane_obj = state.lane(index)
-        lane_obj.base, lane_obj.cfg = trial.config.partition(":")[0], trial.shader_config()
+        lane_obj.base, lane_obj.cfg = trial.config.base, trial.config.cfg
         for name, value in trial.params.values.items():
             state.set_param(index, name, value)
         for k in ("yaw", "pitch", "distance", "fov_y"):

@@ -29,7 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..config import parse_config
+from ..named_config import NamedConfig
 from ..errors import LookdevError
 from ..params import ParamValues
 from ..presets import _toml_value
@@ -44,7 +44,7 @@ LANE_KEYS = {"config", "params"}
 class LayoutPlan:
     layout: str
     linked: set[str]
-    lanes: list[tuple[str, dict]]       # (configuration text, the lane's own values, validated)
+    lanes: list[tuple[NamedConfig, dict]]   # (configuration, the lane's own values, validated)
     focus: int = 0
     reference: int = 0
     wipe: float = 0.5
@@ -94,7 +94,7 @@ def parse_layout(table, template: ParamValues, path: Path | str) -> LayoutPlan:
                 raise LookdevError(f"viewer.lanes[{i}] must be a table with 'config' (and optionally 'params')")
             if not isinstance(entry["config"], str):
                 raise LookdevError(f"viewer.lanes[{i}].config must be a string")
-            parse_config(entry["config"])
+            config = NamedConfig.parse(entry["config"])
             own = entry.get("params", {})
             if not isinstance(own, dict):
                 raise LookdevError(f"viewer.lanes[{i}].params must be a table")
@@ -103,7 +103,7 @@ def parse_layout(table, template: ParamValues, path: Path | str) -> LayoutPlan:
                 trial.update(own)
             except LookdevError as exc:
                 raise LookdevError(f"viewer.lanes[{i}].params: {exc}") from None
-            plan_lanes.append((entry["config"], {k: trial.values[k] for k in own}))
+            plan_lanes.append((config, {k: trial.values[k] for k in own}))
         n = len(plan_lanes)
         layout = table.get("layout", "grid")
         if layout not in LAYOUTS:
@@ -136,10 +136,10 @@ def apply_layout(state: ViewerState, plan: LayoutPlan) -> None:
     shared = dict(state.lanes[state.focus].params.values)
     state.scene.params.values = dict(shared)
     lanes = []
-    for i, (text, own) in enumerate(plan.lanes):
+    for i, (config, own) in enumerate(plan.lanes):
         params = state.scene.params if i == 0 else state.scene.params.copy()
         params.values.update(own)
-        lanes.append(Lane.from_text(text, params))
+        lanes.append(Lane.from_config(config, params))
     state.lanes = lanes
     state.linked = set(plan.linked)
     state.layout = plan.layout

@@ -14,8 +14,9 @@ import time
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from ..config import CONFIGS, USER_CHOICES, ShaderConfig, parse_config
+from ..config import CONFIGS, USER_CHOICES, ShaderConfig
 from ..errors import LookdevError
+from ..named_config import NamedConfig, config_text  # noqa: F401  (config_text: re-exported)
 from ..params import ParamValues
 from ..scene import Light, Scene
 
@@ -29,20 +30,6 @@ LANE_CHOICES = tuple(c.name for c in USER_CHOICES)
 _LANE_DECLS = {c.name: c for c in USER_CHOICES}
 # choices kept when a lane switches its named configuration (viewing aids, not the model)
 _KEPT_ON_SWITCH = ("debug_view", "layer_solo")
-
-
-def config_text(base: str, cfg: ShaderConfig) -> str:
-    """`base` plus the overrides that turn its configuration into `cfg` (those that apply to it): what
-    `parse_config` reads back, up to the choices that do not apply (`ShaderConfig.canonical`)."""
-    ref = CONFIGS[base][0]
-    overrides = []
-    for name in LANE_CHOICES:
-        value = getattr(cfg, name)
-        if not cfg.applies(name):
-            continue
-        if value != getattr(ref, name):
-            overrides.append(f"{name}={str(value).lower() if isinstance(value, bool) else value}")
-    return base + (":" + ",".join(overrides) if overrides else "")
 
 
 def choice_value(name: str, value: Any) -> Any:
@@ -60,13 +47,18 @@ class Lane:
     error: str | None = None   # the latest draw error (a shader that does not compile), shown over the lane
 
     @classmethod
-    def from_text(cls, text: str, params: ParamValues) -> "Lane":
-        cfg = parse_config(text)
-        return cls(text.partition(":")[0], cfg, params)
+    def from_config(cls, config: NamedConfig | str, params: ParamValues) -> "Lane":
+        config = NamedConfig.parse(config)
+        return cls(config.base, config.cfg, params)
+
+    @property
+    def config(self) -> NamedConfig:
+        """The lane's configuration as the scene carries it (no text in between)."""
+        return NamedConfig(self.base, self.cfg)
 
     @property
     def config_text(self) -> str:
-        return config_text(self.base, self.cfg)
+        return self.config.text
 
     def label(self, index: int) -> str:
         return f"{chr(ord('A') + index)}: {self.config_text}"
@@ -108,7 +100,7 @@ class ViewerState:
 
     @classmethod
     def from_scene(cls, scene: Scene) -> "ViewerState":
-        lane = Lane.from_text(scene.config, scene.params)
+        lane = Lane.from_config(scene.config, scene.params)
         return cls(scene=scene, lanes=[lane], linked=set(scene.params.decls))
 
     # -- messages ---------------------------------------------------------------------------------------
@@ -125,11 +117,11 @@ class ViewerState:
             raise LookdevError(f"no lane {index}: there are {len(self.lanes)} (0-{len(self.lanes) - 1})")
         return self.lanes[index]
 
-    def add_lane(self, config: str | None = None, source: int | None = None) -> int:
+    def add_lane(self, config: NamedConfig | str | None = None, source: int | None = None) -> int:
         if len(self.lanes) >= MAX_LANES:
             raise LookdevError(f"at most {MAX_LANES} lanes")
         src = self.lane(self.focus if source is None else source)
-        lane = Lane.from_text(config, src.params.copy()) if config else \
+        lane = Lane.from_config(config, src.params.copy()) if config else \
             Lane(src.base, src.cfg, src.params.copy())
         self.lanes.append(lane)
         if len(self.lanes) == 2:
@@ -205,13 +197,13 @@ class ViewerState:
             camera = copy.copy(camera)
             half = math.radians(camera.fov_y) / 2.0
             camera.fov_y = min(120.0, math.degrees(2.0 * math.atan(math.tan(half) / aspect)))
-        return replace(self.scene, params=params, config=lane.config_text, lights=lights, camera=camera,
+        return replace(self.scene, params=params, config=lane.config, lights=lights, camera=camera,
                        width=int(width), height=int(height))
 
     def snapshot_scene(self, index: int | None = None) -> Scene:
         """An independent copy of the focused (or given) lane's scene, world-locked values: for presets."""
         lane = self.lane(self.focus if index is None else index)
-        return replace(self.scene, params=lane.params.copy(), config=lane.config_text,
+        return replace(self.scene, params=lane.params.copy(), config=lane.config,
                        camera=copy.copy(self.scene.camera), lights=list(self.scene.lights))
 
     # -- background -------------------------------------------------------------------------------------
