@@ -209,7 +209,8 @@ LIGHT_COUNT = Choice("light_count", "int", 1, "directional lights in the scene",
                      reads=lambda n, cfg: ("light_intensity", "light_color") if n else ())
 HAS_SPECULAR = Choice(
     "has_specular", "bool", True, "the single-layer or bottom specular term exists", "HAS_SPECULAR", derived=True,
-    reads=lambda on, cfg: (("shininess", "specular_scale") + (() if cfg.layered else ("f0",))) if on else (),
+    # the layered bottom lobe is Blinn-Phong (shininess); a single-layer lobe declares its own parameters (SPECULAR)
+    reads=lambda on, cfg: ("specular_scale",) + (("shininess",) if cfg.layered else ("f0",)) if on else (),
     # specular_scale = 0 is the only exact no-op: with Schlick, F0 = 0 still reflects at grazing angles
     specialise=lambda cfg, p: cfg.has_specular and (cfg.layered or p.get("specular_scale", 1.0) != 0.0))
 

@@ -84,10 +84,11 @@ def _layer_params(cfg, p: dict) -> dict:
 
 
 def _specular_params(cfg, p: dict) -> tuple[np.ndarray, np.ndarray]:
-    """(specular_scale, shininess); scale 0 when the configuration has no specular."""
+    """(specular_scale, shininess of the layered bottom lobe); scale 0 when the configuration has no specular, and
+    shininess 0 for a single layer, whose lobe reads its own parameters (material_specular_params)."""
     if not cfg.has_specular:
         return np.zeros(()), np.zeros(())
-    return param(cfg, p, "specular_scale"), param(cfg, p, "shininess")
+    return param(cfg, p, "specular_scale"), param(cfg, p, "shininess") if cfg.layered else np.zeros(())
 
 
 def _lobe_scope(cfg, p: dict, shape: tuple | None = None, env_specular: Callable | None = None) -> dict:

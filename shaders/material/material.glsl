@@ -36,10 +36,13 @@ vec2 material_diffuse_roughness() {
 #endif
 }
 
-// (specular scale k, shininess s); (0, 0) when the specular is compiled out.
+// (specular scale k, shininess s of the layered bottom lobe); (0, 0) when the specular is compiled out. The single-layer
+// lobe reads its own parameters (LOBE_*: u_shininess or u_roughness), so s is 0 there.
 vec2 material_specular_params() {
-#if HAS_SPECULAR
+#if HAS_SPECULAR && LAYERED
     return vec2(u_specular_scale, u_shininess);
+#elif HAS_SPECULAR
+    return vec2(u_specular_scale, 0.0);
 #else
     return vec2(0.0);
 #endif
