@@ -108,29 +108,62 @@ ROUGHNESS_SOURCE = Choice(
 
 NORMALIZATION = Choice(
     "normalization", "enum", "exact", "Blinn-Phong normalisation: exact or the linear fit", "NORMALIZATION",
-    values=(Variant("exact", "K(s) = (s+2)/(4 pi (2 - 2^(-s/2)))", "Gotanda 2010, Eq 1"),
-            Variant("linear", "0.0397436 s + 0.0856832", "Gotanda 2010/2012, Eq 1")))
+    values=(Variant("exact", "K(s) = (s+2)/(4 pi (2 - 2^(-s/2)))", "Gotanda 2010, Eq 1",
+                    ops={"norm": "bp_norm_exact(shininess)"}),
+            Variant("linear", "0.0397436 s + 0.0856832", "Gotanda 2010/2012, Eq 1",
+                    ops={"norm": "bp_norm_linear(shininess)"})),
+    ops={"norm": ("shininess",)},
+    glsl_sources=("material/specular.glsl",), twin_modules=("lookdev.shading.specular",))
 
 LAYERED = Choice(
     "layered", "bool", False, "dual-layer coat over the single-layer material (Gotanda 2012 section 2)", "LAYERED",
     reads=lambda on, cfg: ("coat_ior", "base_ior", "coat_shininess") if on else ())
 
+# -- the coat (shaders/material/layered.glsl, lookdev/shading/layered.py) ---------------------------------------
+# absorption, per operation: direct(alpha, n_dot_l, n_dot_e, n1) the factor Ab of one light path; mirror and
+# lambert(alpha, ne, n1) its IBL forms for the bottom specular and diffuse (chosen by layered_ibl), ne >= EPS.
+_LAYER_SOURCES = dict(glsl_sources=("material/layered.glsl",), twin_modules=("lookdev.shading.layered",))
+_IBL_ABSORPTION = {"mirror": "LAYERED_IBL_MIRROR(alpha, ne, n1)", "lambert": "LAYERED_IBL_LAMBERT(alpha, ne, n1)"}
 ABSORPTION = Choice(
     "absorption", "enum", "exact", "absorption law of the coat (Eq 2 exact, Eq 3 linear, or none)", "ABSORPTION",
-    values=(Variant("none", "no absorption"),
-            Variant("exact", "Eq 2", "Gotanda 2012 Eq 2", params=("coat_absorption",), compiles_to=_no_absorption),
-            Variant("linear", "Eq 3", "Gotanda 2012 Eq 3", params=("coat_absorption",), compiles_to=_no_absorption)),
-    applies=_layered, when=_LAYERED)
+    values=(Variant("none", "no absorption", ops={"direct": "no_absorption(n_dot_l)", "mirror": "no_absorption(ne)",
+                                                  "lambert": "no_absorption(ne)"}),
+            Variant("exact", "Eq 2", "Gotanda 2012 Eq 2", params=("coat_absorption",), compiles_to=_no_absorption,
+                    ops={"direct": "absorption_exact(alpha, n_dot_l, n_dot_e, n1)", **_IBL_ABSORPTION}),
+            Variant("linear", "Eq 3", "Gotanda 2012 Eq 3", params=("coat_absorption",), compiles_to=_no_absorption,
+                    ops={"direct": "absorption_linear(alpha, n_dot_l, n_dot_e, n1)", **_IBL_ABSORPTION})),
+    applies=_layered, when=_LAYERED,
+    ops={"direct": ("alpha", "n_dot_l", "n_dot_e", "n1"), "mirror": ("alpha", "ne", "n1"),
+         "lambert": ("alpha", "ne", "n1")}, **_LAYER_SOURCES)
 
+# bottom Fresnel, per operation: direct(n1, n2, n_dot_l, n_dot_e, l_dot_h) F_b of one light; mirror(n1, n2, ne) its
+# IBL form (N.L = N.E); transmission(n1, n_dot_l, n_dot_e) and ibl_transmission(n1, ne) the top's T_d.
 BOTTOM_FRESNEL = Choice(
     "bottom_fresnel", "enum", "exact", "Fresnel at the bottom interface (Eq 4-5 exact, or constant)", "BOTTOM_FRESNEL",
-    values=(Variant("exact", "Eq 4", "Gotanda 2012 Eq 4"), Variant("constant", "Eq 5", "Gotanda 2012 Eq 5")),
-    applies=_layered, when=_LAYERED)
+    values=(Variant("exact", "Eq 4", "Gotanda 2012 Eq 4",
+                    ops={"direct": "bottom_fresnel_exact(n1, n2, n_dot_l, n_dot_e, l_dot_h)",
+                         "mirror": "bottom_fresnel_mirror(n1, n2, ne)",
+                         "transmission": "top_transmission_exact(n1, n_dot_l, n_dot_e)",
+                         "ibl_transmission": "ibl_top_transmission_exact(n1, ne)"}),
+            Variant("constant", "Eq 5", "Gotanda 2012 Eq 5",
+                    ops={"direct": "bottom_fresnel_constant(n1, n2)", "mirror": "bottom_fresnel_constant(n1, n2)",
+                         "transmission": "top_transmission_constant(n1)",
+                         "ibl_transmission": "top_transmission_constant(n1)"})),
+    applies=_layered, when=_LAYERED,
+    ops={"direct": ("n1", "n2", "n_dot_l", "n_dot_e", "l_dot_h"), "mirror": ("n1", "n2", "ne"),
+         "transmission": ("n1", "n_dot_l", "n_dot_e"), "ibl_transmission": ("n1", "ne")}, **_LAYER_SOURCES)
 
+# layer solo: the (diffuse, specular) parts shown from the layered terms (top, bottom_diffuse, bottom_specular)
+_TERMS = "top, bottom_diffuse, bottom_specular"
 LAYER_SOLO = Choice(
     "layer_solo", "enum", "both", "show both layers, or the top or bottom layer alone", "LAYER",
-    values=(Variant("both", "both layers"), Variant("top", "the coat alone"), Variant("bottom", "the bottom alone")),
-    applies=_layered, when=_LAYERED)
+    values=(Variant("both", "both layers",
+                    ops={"diffuse": "layer_term(bottom_diffuse)", "specular": "layer_sum(top, bottom_specular)"}),
+            Variant("top", "the coat alone", ops={"diffuse": "layer_zero(top)", "specular": "layer_term(top)"}),
+            Variant("bottom", "the bottom alone",
+                    ops={"diffuse": "layer_term(bottom_diffuse)", "specular": "layer_term(bottom_specular)"})),
+    applies=_layered, when=_LAYERED,
+    ops={"diffuse": tuple(_TERMS.split(", ")), "specular": tuple(_TERMS.split(", "))}, **_LAYER_SOURCES)
 
 SH_BANDS = Choice(
     "sh_bands", "int", 3, "spherical-harmonic bands of the diffuse environment lighting", "SH_BANDS", lo=2, hi=5,
@@ -154,17 +187,29 @@ SH_DIFFUSE = Choice(
     applies=_is_oren_nayar, when=_OREN_NAYAR,
     ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess")}, **_DIFFUSE_SOURCES)
 
+# the IBL absorption of the bottom specular (mirror) and diffuse (lambert) when the coat absorbs (ABSORPTION_*)
 LAYERED_IBL = Choice(
     "layered_ibl", "enum", "exponential", "image-based lighting through the coat", "LAYERED_IBL",
-    values=(Variant("linear", "Eq 6-9 as printed", "Gotanda 2012 Eq 6-9"),
-            Variant("exponential", "the exponential forms", "equations.md section 2")),
-    applies=_layered, when=_LAYERED)
+    values=(Variant("linear", "Eq 6-9 as printed", "Gotanda 2012 Eq 6-9",
+                    ops={"mirror": "ibl_absorption_mirror_linear(alpha, ne, n1)",
+                         "lambert": "ibl_absorption_lambert_linear(alpha, ne, n1)"}),
+            Variant("exponential", "the exponential forms", "equations.md section 2",
+                    ops={"mirror": "ibl_absorption_mirror_exponential(alpha, ne)",
+                         "lambert": "ibl_absorption_lambert_exponential(alpha, ne)"})),
+    applies=_layered, when=_LAYERED, ops={"mirror": ("alpha", "ne", "n1"), "lambert": ("alpha", "ne", "n1")},
+    **_LAYER_SOURCES)
 
+# the debug views: which part of the material the image shows (the normal and N.E views replace the material's
+# output in shaders/surface.frag, so the material's view is the sum there)
+_SUM, _PART = "view_sum(diffuse_part, specular_part)", "view_part({})"
 DEBUG_VIEW = Choice(
     "debug_view", "enum", "none", "debug views: normal, N.E, diffuse only, specular only", "DEBUG",
-    values=tuple(Variant(n, d) for n, d in (("none", "the shaded image"), ("normal", "the normal"),
-                                              ("n_dot_e", "N.E"), ("diffuse", "the diffuse part alone"),
-                                              ("specular", "the specular part alone"))))
+    values=tuple(Variant(n, d, ops={"view": view}) for n, d, view in (
+        ("none", "the shaded image", _SUM), ("normal", "the normal", _SUM), ("n_dot_e", "N.E", _SUM),
+        ("diffuse", "the diffuse part alone", _PART.format("diffuse_part")),
+        ("specular", "the specular part alone", _PART.format("specular_part")))),
+    ops={"view": ("diffuse_part", "specular_part")},
+    glsl_sources=("material/view.glsl",), twin_modules=("lookdev.shading.view",))
 
 # -- specular lobes ---------------------------------------------------------------------------------------------
 # The single-layer specular (Eq 1's k-weighted lobe) and its image-based lighting, per operation:

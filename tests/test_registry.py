@@ -30,6 +30,9 @@ def _macro_names() -> set[str]:
 def _forms(choice, variant):
     """A configuration for each form of the variant (its `form_by` choice's values), with the variant chosen."""
     base = ShaderConfig(diffuse="on_eq25") if choice.name != "diffuse" else ShaderConfig()
+    if not choice.applies(base):
+        base = replace(base, layered=True)      # the coat's choices
+    assert choice.applies(base), f"{choice.name}: no base configuration it applies to"
     if not variant.form_by:
         return [replace(base, **{choice.name: variant.name})]
     return [replace(base, **{choice.name: variant.name, variant.form_by: form}) for form in variant.forms]
@@ -97,6 +100,19 @@ def _inputs(params: tuple[str, ...]) -> dict[str, np.ndarray]:
             "rho": rng.uniform(0.0, 1.0, (n, 3)), "f0": colours}
     mu = np.concatenate([[0.0, 1e-6, 1e-3, 1.0], rng.uniform(0.0, 1.0, n - 4)])
     base.update(mu=mu, x=mu, NE=np.maximum(mu, 1e-4))
+    # the coat's operations: cosines (N.L, N.E, L.H; ne floored as the callers floor it), indices of refraction over
+    # the declared coat_ior range (its ends and default included), absorptions over coat_absorption's, and layered
+    # terms / material parts as colours. n1 = 1 exactly is left to test_gpu_specular_layered's stiff set: with grazing
+    # light the refracted cosine sqrt(1 - (1 - mu^2)) loses ~0.7% to fp32 cancellation at mu = 1e-3, and Eq 2's
+    # exponent passes it on (the same code, a limit of fp32, not of a twin)
+    lo, hi = PARAMS["coat_ior"].lo, PARAMS["coat_ior"].hi
+    ior = np.concatenate([[lo, hi, PARAMS["coat_ior"].default], rng.uniform(lo, hi, n - 3)])
+    a_hi = float(np.max(PARAMS["coat_absorption"].hi))
+    alpha = np.concatenate([[[0.0] * 3, [a_hi] * 3, [1e-3] * 3], rng.uniform(0.0, a_hi, (n - 3, 3))])
+    base.update(n_dot_l=mu, n_dot_e=rng.permutation(mu), l_dot_h=rng.permutation(mu), ne=np.maximum(mu, 1e-4),
+                n1=ior, n2=rng.permutation(ior), alpha=alpha)
+    for name in ("top", "bottom_diffuse", "bottom_specular", "diffuse_part", "specular_part"):
+        base[name] = rng.uniform(0.0, 2.0, (n, 3))
     swept = [p for p in params if p in PARAMS and PARAMS[p].kind == "float"]
     grids = np.meshgrid(*[_stress_values(p) for p in swept], indexing="ij")
     combos = np.stack([g.ravel() for g in grids], axis=-1) if swept else np.zeros((1, 0))
@@ -155,7 +171,8 @@ def test_gpu_matches_numpy_for_every_operation(case, gl_ctx, table_textures):
     from lookdev.shaderlib import uniform_declarations
 
     choice, variant, cfg = case
-    prelude = uniform_declarations([PARAMS[name] for name in variant.params])
+    # the uniforms the configuration's program declares (a source may read the scene's, the environment's say)
+    prelude = uniform_declarations([PARAMS[name] for name in dict.fromkeys(cfg.used_params() + variant.params)])
     for unit, tex in table_textures.values():
         tex.use(unit)
     samplers = {name: unit for name, (unit, _) in table_textures.items()}

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..config import twin_call
 from .ambient_brdf import ambient_specular
 from .specular import EPS, TINY, bp_lobe, dot, half_vector, specular_radiance
 
@@ -128,18 +129,25 @@ def bottom_fresnel_constant(n1, n2):
 
 
 def bottom_fresnel(cfg, n1, n2, n_dot_l, n_dot_e, l_dot_h):
-    """Eq 4 or Eq 5 by BOTTOM_FRESNEL_MODE -> (n,)."""
-    if cfg.bottom_fresnel == "exact":
-        return bottom_fresnel_exact(n1, n2, n_dot_l, n_dot_e, l_dot_h)
-    return np.broadcast_to(bottom_fresnel_constant(n1, n2), np.shape(n_dot_l)).astype(np.float64)
+    """Eq 4 or Eq 5 by the bottom_fresnel choice (lookdev/models.py) -> (n,)."""
+    f = twin_call(cfg, "bottom_fresnel", "direct", n1=n1, n2=n2, n_dot_l=n_dot_l, n_dot_e=n_dot_e, l_dot_h=l_dot_h)
+    return np.broadcast_to(f, np.shape(n_dot_l)).astype(np.float64)
+
+
+def top_transmission_exact(n1, n_dot_l, n_dot_e):
+    """T_d exact (Eq 4 factors): T(N.L) T(N.E), the two top crossings of the light reaching the bottom diffuse."""
+    return top_transmittance(n_dot_l, n1) * top_transmittance(np.maximum(n_dot_e, EPS), n1)
+
+
+def top_transmission_constant(n1):
+    """T_d constant (Eq 5 factors): (1 - F0(n1))^2."""
+    return (1.0 - f0_ior(n1)) ** 2
 
 
 def top_transmission(cfg, n1, n_dot_l, n_dot_e):
-    """T_d of the assembly: the two top crossings of the light reaching the bottom diffuse. Exact (Eq 4
-    factors): T(N.L) T(N.E); constant (Eq 5 factors): (1 - F0(n1))^2 -> (n,)."""
-    if cfg.bottom_fresnel == "exact":
-        return top_transmittance(n_dot_l, n1) * top_transmittance(np.maximum(n_dot_e, EPS), n1)
-    return np.broadcast_to((1.0 - f0_ior(n1)) ** 2, np.shape(n_dot_l)).astype(np.float64)
+    """T_d of the assembly by the bottom_fresnel choice -> (n,)."""
+    t = twin_call(cfg, "bottom_fresnel", "transmission", n1=n1, n_dot_l=n_dot_l, n_dot_e=n_dot_e)
+    return np.broadcast_to(t, np.shape(n_dot_l)).astype(np.float64)
 
 
 def mean_top_transmittance(n1):
@@ -196,13 +204,14 @@ def absorption_linear(alpha, n_dot_l, n_dot_e, n1):
     return np.clip(1.0 - _f(alpha) * recip[..., None], 0.0, 1.0)
 
 
+def no_absorption(mu):
+    """No absorption: Ab = 1, shaped like mu -> (n, 3)."""
+    return np.ones(np.shape(mu) + (3,))
+
+
 def absorption(cfg, alpha, n_dot_l, n_dot_e, n1):
-    """The coat's absorption of the bottom layer's light by ABSORPTION_MODE (none / Eq 2 / clamped Eq 3)."""
-    if cfg.absorption == "exact":
-        return absorption_exact(alpha, n_dot_l, n_dot_e, n1)
-    if cfg.absorption == "linear":
-        return absorption_linear(alpha, n_dot_l, n_dot_e, n1)
-    return np.ones(np.shape(n_dot_l) + (3,))
+    """The coat's absorption of the bottom layer's light by the absorption choice (none / Eq 2 / clamped Eq 3)."""
+    return twin_call(cfg, "absorption", "direct", alpha=alpha, n_dot_l=n_dot_l, n_dot_e=n_dot_e, n1=n1)
 
 
 # -- E3 and the IBL absorption factors ------------------------------------------------------------------------
@@ -229,18 +238,23 @@ def expint_e3(x):
     return np.where(x < 1.0, series, fraction)
 
 
-def ibl_absorption_mirror(cfg, alpha, n_dot_e, n1):
-    """Absorption of the bottom specular under IBL, mirror assumption N.L = N.E (Eq 6). Linear (Eq 6 in Eq 3,
-    the factor of Eq 7): clamp(1 - 2 alpha' r(N.E), 0, 1), with the same clamped reciprocal as the direct Eq 3;
-    exponential: exp(-2 alpha'/N.E). N.E >= EPS. -> (n, 3)"""
-    ne = np.maximum(_f(n_dot_e), EPS)
-    alpha = _f(alpha)
-    if cfg.absorption == "none":
-        return np.ones(ne.shape + (3,))
-    if cfg.layered_ibl == "linear":
-        return np.clip(1.0 - alpha * (2.0 * clamped_reciprocal(ne, n1))[..., None], 0.0, 1.0)
+def ibl_absorption_mirror_linear(alpha, ne, n1):
+    """Absorption of the bottom specular under IBL, mirror assumption N.L = N.E (Eq 6), linear (Eq 6 in Eq 3,
+    the factor of Eq 7): clamp(1 - 2 alpha' r(N.E), 0, 1), with the same clamped reciprocal as the direct Eq 3.
+    ne = max(N.E, EPS). -> (n, 3)"""
+    return np.clip(1.0 - _f(alpha) * (2.0 * clamped_reciprocal(ne, n1))[..., None], 0.0, 1.0)
+
+
+def ibl_absorption_mirror_exponential(alpha, ne):
+    """Absorption of the bottom specular under IBL, mirror assumption (Eq 6), exponential: exp(-2 alpha'/N.E)."""
     with np.errstate(under="ignore"):
-        return np.exp(-alpha * (2.0 / ne)[..., None])
+        return np.exp(-_f(alpha) * (2.0 / _f(ne))[..., None])
+
+
+def ibl_absorption_mirror(cfg, alpha, n_dot_e, n1):
+    """Absorption of the bottom specular under IBL by the absorption and layered_ibl choices. -> (n, 3)"""
+    ne = np.maximum(_f(n_dot_e), EPS)
+    return twin_call(cfg, "absorption", "mirror", alpha=_f(alpha), ne=ne, n1=n1)
 
 
 def lambert_reciprocal_average(n_dot_e, n1):
@@ -250,26 +264,36 @@ def lambert_reciprocal_average(n_dot_e, n1):
     return 2.0 - 1.0 / reciprocal_bound(n1) + clamped_reciprocal(n_dot_e, n1)
 
 
-def ibl_absorption_lambert(cfg, alpha, n_dot_e, n1):
-    """Absorption of the bottom diffuse under IBL, cosine-weighted over L (Eq 8/9). Linear (Eq 9's factor):
-    clamp(1 - alpha' (2 - 1/R + r(N.E)), 0, 1); exponential: 2 E3(alpha') exp(-alpha'/N.E). N.E >= EPS. -> (n, 3)"""
-    ne = np.maximum(_f(n_dot_e), EPS)
+def ibl_absorption_lambert_linear(alpha, ne, n1):
+    """Absorption of the bottom diffuse under IBL, cosine-weighted over L (Eq 8/9), linear (Eq 9's factor):
+    clamp(1 - alpha' (2 - 1/R + r(N.E)), 0, 1). ne = max(N.E, EPS). -> (n, 3)"""
+    return np.clip(1.0 - _f(alpha) * lambert_reciprocal_average(ne, n1)[..., None], 0.0, 1.0)
+
+
+def ibl_absorption_lambert_exponential(alpha, ne):
+    """Absorption of the bottom diffuse under IBL (Eq 8/9), exponential: 2 E3(alpha') exp(-alpha'/N.E)."""
     alpha = _f(alpha)
-    if cfg.absorption == "none":
-        return np.ones(ne.shape + (3,))
-    if cfg.layered_ibl == "linear":
-        return np.clip(1.0 - alpha * lambert_reciprocal_average(ne, n1)[..., None], 0.0, 1.0)
     with np.errstate(under="ignore"):
-        return 2.0 * expint_e3(alpha) * np.exp(-alpha / ne[..., None])
+        return 2.0 * expint_e3(alpha) * np.exp(-alpha / _f(ne)[..., None])
+
+
+def ibl_absorption_lambert(cfg, alpha, n_dot_e, n1):
+    """Absorption of the bottom diffuse under IBL by the absorption and layered_ibl choices. -> (n, 3)"""
+    ne = np.maximum(_f(n_dot_e), EPS)
+    return twin_call(cfg, "absorption", "lambert", alpha=_f(alpha), ne=ne, n1=n1)
+
+
+def ibl_top_transmission_exact(n1, ne):
+    """T_d under IBL, exact: T(N.E) times the cosine-weighted mean of T over the incident hemisphere
+    (mean_top_transmittance). ne = max(N.E, EPS). -> (n,)"""
+    return top_transmittance(ne, n1) * mean_top_transmittance(n1)
 
 
 def ibl_top_transmission(cfg, n1, n_dot_e):
-    """T_d under IBL: exact, T(N.E) times the cosine-weighted mean of T over the incident hemisphere
-    (mean_top_transmittance); constant, (1 - F0(n1))^2. -> (n,)"""
+    """T_d under IBL by the bottom_fresnel choice (constant: (1 - F0(n1))^2). -> (n,)"""
     ne = np.maximum(_f(n_dot_e), EPS)
-    if cfg.bottom_fresnel == "exact":
-        return top_transmittance(ne, n1) * mean_top_transmittance(n1)
-    return np.broadcast_to((1.0 - f0_ior(n1)) ** 2, ne.shape).astype(np.float64)
+    t = twin_call(cfg, "bottom_fresnel", "ibl_transmission", n1=n1, ne=ne)
+    return np.broadcast_to(t, ne.shape).astype(np.float64)
 
 
 # -- assembly -------------------------------------------------------------------------------------------------
@@ -317,21 +341,29 @@ def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_
     bottom_specular = None
     if cfg.has_specular:
         s = np.broadcast_to(_f(shininess), ne.shape)
-        if cfg.bottom_fresnel == "exact":
-            fb = bottom_fresnel_mirror(n1, n2, ne)
-        else:
-            fb = np.broadcast_to(bottom_fresnel_constant(n1, n2), ne.shape)
+        fb = np.broadcast_to(twin_call(cfg, "bottom_fresnel", "mirror", n1=n1, n2=n2, ne=ne), ne.shape)
         lobe = ambient_specular(cfg, ne, s, np.ones(3)) * env_specular(R, s)
         bottom_specular = ibl_absorption_mirror(cfg, alpha, ne, n1) * (k * fb)[..., None] * lobe
     return top, bottom_diffuse, bottom_specular
 
 
+def layer_term(x):
+    """A layered term itself (the layer_solo choice's pieces, lookdev/models.py)."""
+    return x
+
+
+def layer_sum(a, b):
+    """The sum of two layered terms."""
+    return a + b
+
+
+def layer_zero(x):
+    """No contribution, shaped like x."""
+    return np.zeros_like(x)
+
+
 def combine_layers(cfg, top, bottom_diffuse, bottom_specular):
-    """LAYER_MODE: both, top alone, or the bottom's contribution alone. -> (diffuse part, specular part)."""
-    zero = np.zeros_like(top)
-    bottom_specular = zero if bottom_specular is None else bottom_specular
-    if cfg.layer_solo == "top":
-        return zero, top
-    if cfg.layer_solo == "bottom":
-        return bottom_diffuse, bottom_specular
-    return bottom_diffuse, top + bottom_specular
+    """layer_solo: both, top alone, or the bottom's contribution alone. -> (diffuse part, specular part)."""
+    bottom_specular = np.zeros_like(top) if bottom_specular is None else bottom_specular
+    terms = dict(top=top, bottom_diffuse=bottom_diffuse, bottom_specular=bottom_specular)
+    return (twin_call(cfg, "layer_solo", "diffuse", **terms), twin_call(cfg, "layer_solo", "specular", **terms))

@@ -68,12 +68,8 @@ def _frame(N, *vectors):
 
 
 def _view(cfg, diffuse: np.ndarray, specular: np.ndarray) -> np.ndarray:
-    """DEBUG_MODE: the diffuse part, the specular part, or their sum."""
-    if cfg.debug_view == "diffuse":
-        return diffuse
-    if cfg.debug_view == "specular":
-        return specular
-    return diffuse + specular
+    """debug_view: the diffuse part, the specular part, or their sum (lookdev/models.py)."""
+    return twin_call(cfg, "debug_view", "view", diffuse_part=diffuse, specular_part=specular)
 
 
 def _layer_params(cfg, p: dict) -> dict:

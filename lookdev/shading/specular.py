@@ -47,8 +47,9 @@ def bp_norm_linear(s):
 
 
 def bp_norm(cfg, s):
-    """Eq 1 normalisation selected by NORMALIZATION_MODE."""
-    return bp_norm_exact(s) if cfg.normalization == "exact" else bp_norm_linear(s)
+    """Eq 1 normalisation of the configuration (the normalization choice, lookdev/models.py)."""
+    from ..config import twin_call
+    return twin_call(cfg, "normalization", "norm", shininess=s)
 
 
 def schlick(f0, cos_theta):

@@ -84,23 +84,25 @@ float bottom_fresnel_constant(float n1, float n2) {
     return t * t * f0_interface(n1, n2);
 }
 
-// Eq 4 or Eq 5 by BOTTOM_FRESNEL_MODE.
+// Eq 4 or Eq 5 by the bottom_fresnel choice (lookdev/models.py).
 float bottom_fresnel(float n1, float n2, float n_dot_l, float n_dot_e, float l_dot_h) {
-#if BOTTOM_FRESNEL_MODE == BOTTOM_FRESNEL_EXACT
-    return bottom_fresnel_exact(n1, n2, n_dot_l, n_dot_e, l_dot_h);
-#else
-    return bottom_fresnel_constant(n1, n2);
-#endif
+    return BOTTOM_FRESNEL_DIRECT(n1, n2, n_dot_l, n_dot_e, l_dot_h);
 }
 
-// T_d: exact T(N.L) T(N.E) (Eq 4 factors); constant (1 - F0(n1))^2 (Eq 5 factors).
-float top_transmission(float n1, float n_dot_l, float n_dot_e) {
-#if BOTTOM_FRESNEL_MODE == BOTTOM_FRESNEL_EXACT
+// T_d exact: T(N.L) T(N.E) (Eq 4 factors).
+float top_transmission_exact(float n1, float n_dot_l, float n_dot_e) {
     return top_transmittance(n_dot_l, n1) * top_transmittance(max(n_dot_e, BP_EPS), n1);
-#else
+}
+
+// T_d constant: (1 - F0(n1))^2 (Eq 5 factors).
+float top_transmission_constant(float n1) {
     float t = 1.0 - f0_ior(n1);
     return t * t;
-#endif
+}
+
+// T_d of the bottom_fresnel choice.
+float top_transmission(float n1, float n_dot_l, float n_dot_e) {
+    return BOTTOM_FRESNEL_TRANSMISSION(n1, n_dot_l, n_dot_e);
 }
 
 // Cosine-weighted hemispherical mean of T, int_0^1 T(mu) 2 mu dmu, by the 8-point Gauss-Legendre rule: in mu for
@@ -148,15 +150,14 @@ vec3 absorption_linear(vec3 alpha, float n_dot_l, float n_dot_e, float n1) {
     return clamp(1.0 - alpha * recip, 0.0, 1.0);
 }
 
-// The coat's absorption by ABSORPTION_MODE (none / Eq 2 / clamped Eq 3).
-vec3 absorption(vec3 alpha, float n_dot_l, float n_dot_e, float n1) {
-#if ABSORPTION_MODE == ABSORPTION_EXACT
-    return absorption_exact(alpha, n_dot_l, n_dot_e, n1);
-#elif ABSORPTION_MODE == ABSORPTION_LINEAR
-    return absorption_linear(alpha, n_dot_l, n_dot_e, n1);
-#else
+// No absorption: Ab = 1 (mu only gives the numpy twin its shape).
+vec3 no_absorption(float mu) {
     return vec3(1.0);
-#endif
+}
+
+// The coat's absorption by the absorption choice (none / Eq 2 / clamped Eq 3, lookdev/models.py).
+vec3 absorption(vec3 alpha, float n_dot_l, float n_dot_e, float n1) {
+    return ABSORPTION_DIRECT(alpha, n_dot_l, n_dot_e, n1);
 }
 
 // -- E3 and the IBL absorption factors ---------------------------------------------------------------------------
@@ -179,17 +180,21 @@ float expint_e3(float x) {
     return exp(-x) / t;
 }
 
-// Bottom specular IBL absorption, mirror assumption N.L = N.E (Eq 6): linear clamp(1 - 2 alpha' r(N.E), 0, 1)
-// (Eq 7's factor, clamped reciprocal as in Eq 3); exponential exp(-2 alpha'/N.E).
+// Bottom specular IBL absorption, mirror assumption N.L = N.E (Eq 6), linear: clamp(1 - 2 alpha' r(N.E), 0, 1)
+// (Eq 7's factor, clamped reciprocal as in Eq 3); ne = max(N.E, BP_EPS).
+vec3 ibl_absorption_mirror_linear(vec3 alpha, float ne, float n1) {
+    return clamp(1.0 - alpha * (2.0 * clamped_reciprocal(ne, n1)), 0.0, 1.0);
+}
+
+// Bottom specular IBL absorption, mirror assumption (Eq 6), exponential: exp(-2 alpha'/N.E).
+vec3 ibl_absorption_mirror_exponential(vec3 alpha, float ne) {
+    return exp(-alpha * (2.0 / ne));
+}
+
+// Bottom specular IBL absorption by the absorption and layered_ibl choices.
 vec3 ibl_absorption_mirror(vec3 alpha, float n_dot_e, float n1) {
     float ne = max(n_dot_e, BP_EPS);
-#if ABSORPTION_MODE == ABSORPTION_NONE
-    return vec3(1.0);
-#elif LAYERED_IBL_MODE == LAYERED_IBL_LINEAR
-    return clamp(1.0 - alpha * (2.0 * clamped_reciprocal(ne, n1)), 0.0, 1.0);
-#else
-    return exp(-alpha * (2.0 / ne));
-#endif
+    return ABSORPTION_MIRROR(alpha, ne, n1);
 }
 
 // Eq 8 with the clamped reciprocals: (1/pi) int (r(N.L) + r(N.E)) N.L dL = 2 - 1/R + r(N.E), R = reciprocal_bound.
@@ -197,27 +202,30 @@ float lambert_reciprocal_average(float n_dot_e, float n1) {
     return 2.0 - 1.0 / reciprocal_bound(n1) + clamped_reciprocal(n_dot_e, n1);
 }
 
-// Bottom diffuse IBL absorption, cosine-weighted over L (Eq 8/9): linear clamp(1 - alpha' (2 - 1/R + r(N.E)), 0, 1);
-// exponential 2 E3(alpha') exp(-alpha'/N.E).
-vec3 ibl_absorption_lambert(vec3 alpha, float n_dot_e, float n1) {
-    float ne = max(n_dot_e, BP_EPS);
-#if ABSORPTION_MODE == ABSORPTION_NONE
-    return vec3(1.0);
-#elif LAYERED_IBL_MODE == LAYERED_IBL_LINEAR
+// Bottom diffuse IBL absorption, cosine-weighted over L (Eq 8/9), linear: clamp(1 - alpha' (2 - 1/R + r(N.E)), 0, 1).
+vec3 ibl_absorption_lambert_linear(vec3 alpha, float ne, float n1) {
     return clamp(1.0 - alpha * lambert_reciprocal_average(ne, n1), 0.0, 1.0);
-#else
-    return 2.0 * vec3(expint_e3(alpha.r), expint_e3(alpha.g), expint_e3(alpha.b)) * exp(-alpha / ne);
-#endif
 }
 
-// T_d under IBL: exact T(N.E) x cosine-weighted mean of T; constant (1 - F0(n1))^2.
+// Bottom diffuse IBL absorption (Eq 8/9), exponential: 2 E3(alpha') exp(-alpha'/N.E).
+vec3 ibl_absorption_lambert_exponential(vec3 alpha, float ne) {
+    return 2.0 * vec3(expint_e3(alpha.r), expint_e3(alpha.g), expint_e3(alpha.b)) * exp(-alpha / ne);
+}
+
+// Bottom diffuse IBL absorption by the absorption and layered_ibl choices.
+vec3 ibl_absorption_lambert(vec3 alpha, float n_dot_e, float n1) {
+    float ne = max(n_dot_e, BP_EPS);
+    return ABSORPTION_LAMBERT(alpha, ne, n1);
+}
+
+// T_d under IBL, exact: T(N.E) x cosine-weighted mean of T; ne = max(N.E, BP_EPS).
+float ibl_top_transmission_exact(float n1, float ne) {
+    return top_transmittance(ne, n1) * mean_top_transmittance(n1);
+}
+
+// T_d under IBL by the bottom_fresnel choice (constant: (1 - F0(n1))^2).
 float ibl_top_transmission(float n1, float n_dot_e) {
-#if BOTTOM_FRESNEL_MODE == BOTTOM_FRESNEL_EXACT
-    return top_transmittance(max(n_dot_e, BP_EPS), n1) * mean_top_transmittance(n1);
-#else
-    float t = 1.0 - f0_ior(n1);
-    return t * t;
-#endif
+    return BOTTOM_FRESNEL_IBL_TRANSMISSION(n1, max(n_dot_e, BP_EPS));
 }
 
 // -- assembly ----------------------------------------------------------------------------------------------------
@@ -257,11 +265,7 @@ LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shinine
     t.bottom_diffuse = ibl_absorption_lambert(alpha, ne, n1) * weight * diffuse_ibl_rad;
     t.bottom_specular = vec3(0.0);
 #if HAS_SPECULAR
-#if BOTTOM_FRESNEL_MODE == BOTTOM_FRESNEL_EXACT
-    float fb = bottom_fresnel_mirror(n1, n2, ne);
-#else
-    float fb = bottom_fresnel_constant(n1, n2);
-#endif
+    float fb = BOTTOM_FRESNEL_MIRROR(n1, n2, ne);
     vec3 lobe = ambient_specular(ne, shininess, vec3(1.0)) * env_specular(R, shininess);
     t.bottom_specular = ibl_absorption_mirror(alpha, ne, n1) * (k * fb) * lobe;
 #endif
@@ -269,16 +273,21 @@ LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shinine
 }
 #endif
 
-// LAYER_MODE: both, the top alone, or the bottom's contribution alone; returns (diffuse part, specular part).
+// The layer_solo choice's pieces (lookdev/models.py): a term itself, the sum of two, or nothing.
+vec3 layer_term(vec3 x) {
+    return x;
+}
+
+vec3 layer_sum(vec3 a, vec3 b) {
+    return a + b;
+}
+
+vec3 layer_zero(vec3 x) {
+    return vec3(0.0);
+}
+
+// layer_solo: both, the top alone, or the bottom's contribution alone; returns (diffuse part, specular part).
 void combine_layers(LayerTerms t, out vec3 diffuse_part, out vec3 specular_part) {
-#if LAYER_MODE == LAYER_TOP
-    diffuse_part = vec3(0.0);
-    specular_part = t.top;
-#elif LAYER_MODE == LAYER_BOTTOM
-    diffuse_part = t.bottom_diffuse;
-    specular_part = t.bottom_specular;
-#else
-    diffuse_part = t.bottom_diffuse;
-    specular_part = t.top + t.bottom_specular;
-#endif
+    diffuse_part = LAYER_DIFFUSE(t.top, t.bottom_diffuse, t.bottom_specular);
+    specular_part = LAYER_SPECULAR(t.top, t.bottom_diffuse, t.bottom_specular);
 }

@@ -13,6 +13,7 @@
 #include "env_specular.glsl"
 #endif
 #include "material/layered.glsl"
+#include "material/view.glsl"
 
 #include "constants.glsl"
 const float MATERIAL_S_MAX = LOOKDEV_S_MAX;   // top of the shininess range
@@ -58,15 +59,9 @@ vec3 material_coat_absorption() {
 }
 #endif
 
-// DEBUG_MODE: the diffuse part, the specular part, or their sum.
+// debug_view: the diffuse part, the specular part, or their sum (lookdev/models.py).
 vec3 material_view(vec3 diffuse_part, vec3 specular_part) {
-#if DEBUG_MODE == DEBUG_DIFFUSE
-    return diffuse_part;
-#elif DEBUG_MODE == DEBUG_SPECULAR
-    return specular_part;
-#else
-    return diffuse_part + specular_part;
-#endif
+    return DEBUG_VIEW(diffuse_part, specular_part);
 }
 
 #if !LAYERED && HAS_SPECULAR

@@ -19,13 +19,9 @@ float bp_norm_linear(float s) {
     return 0.0397436 * s + 0.0856832;
 }
 
-// Eq 1 normalisation selected by NORMALIZATION_MODE.
+// Eq 1 normalisation of the configuration (the normalization choice, lookdev/models.py).
 float bp_norm(float s) {
-#if NORMALIZATION_MODE == NORMALIZATION_EXACT
-    return bp_norm_exact(s);
-#else
-    return bp_norm_linear(s);
-#endif
+    return NORMALIZATION_NORM(s);
 }
 
 // Schlick's Fresnel approximation (Eq 1's F_spec), cos clamped to [0, 1].
