@@ -48,87 +48,139 @@ _LAQ_GRID = tuple(_LAQ[:-1] + (("coat_absorption", a),) for a in ((0.02, 0.05, 0
                                                                  (0.2, 0.2, 0.2)))
 _LAYER_REF = "layered-bp-lambert:absorption=exact,bottom_fresnel=exact,layer_solo=bottom"
 _ON_REF = "bp-on-full:debug_view=diffuse"
+_DIFFUSE_REF = "on_full"       # the diffuse model the others are measured against
+_SHININESS_GRID = tuple((("shininess", s),) for s in (1.0, 5.0, 10.0, 30.0, 100.0, 1000.0))
+# the value a lobe's parameter is measured at under IBL (a parameter not listed: its declared default)
+_LOBE_AT = {"shininess": 30.0, "roughness": 0.5}
 
-DIRECT = (
-    Approx("on_full", "Oren-Nayar (direct)", "full ON (reference)", "ON 1994 Eq 27", _ON_REF, "",
-           "bp-on-full", "direct", _sig(), _ON_IMG),
-    Approx("lambert", "Oren-Nayar (direct)", "Lambert", "Eq 8 integrand", "bp-lambert:debug_view=diffuse", _ON_REF,
-           "bp-lambert", "direct", _sig(), _ON_IMG),
-    Approx("on_qualitative", "Oren-Nayar (direct)", "qualitative ON", "Eq 10/20",
-           "bp-on-qualitative:debug_view=diffuse", _ON_REF, "bp-on-qualitative", "direct", _sig(), _ON_IMG),
-    Approx("on_eq24", "Oren-Nayar (direct)", "Eq 24", "Eq 24", "bp-on-full:diffuse=on_eq24,debug_view=diffuse",
-           _ON_REF, "bp-on-full:diffuse=on_eq24", "direct", _sig(), _ON_IMG),
-    Approx("on_eq25", "Oren-Nayar (direct)", "Eq 25 (sigma)", "Eq 25", "bp-on-full:diffuse=on_eq25,debug_view=diffuse",
-           _ON_REF, "bp-on-full:diffuse=on_eq25", "direct", _sig(), _ON_IMG),
-    Approx("on_eq25_shininess", "Oren-Nayar (direct)", "Eq 25 (shininess, shipped)", "Eq 21 + Eq 25",
-           "bp-oren-nayar:debug_view=diffuse", "bp-oren-nayar:diffuse=on_full,debug_view=diffuse",
-           "bp-oren-nayar", "direct", _shi(), _ON_IMG),
-    Approx("fon", "Oren-Nayar (direct)", "FON", "EQ.md section 5", "bp-fon:debug_view=diffuse", _ON_REF, "bp-fon",
-           "direct", _sig(), _ON_IMG),
-    Approx("eon", "Oren-Nayar (direct)", "EON", "EQ.md section 5", "bp-eon:debug_view=diffuse", _ON_REF, "bp-eon",
-           "direct", _sig(), _ON_IMG),
-    Approx("layer_exact", "layered (direct)", "Eq 2 + Eq 4 (reference)", "Eq 2, Eq 4", _LAYER_REF, "",
-           "layered-bp-lambert:absorption=exact,bottom_fresnel=exact", "direct", _LAQ_GRID, _LAQ),
-    Approx("abs_linear", "layered (direct)", "linear absorption", "Eq 3 (clamped)",
-           "layered-bp-lambert:absorption=linear,bottom_fresnel=exact,layer_solo=bottom", _LAYER_REF,
-           "layered-bp-lambert:absorption=linear,bottom_fresnel=exact", "direct", _LAQ_GRID, _LAQ),
-    Approx("abs_none", "layered (direct)", "no absorption", "-",
-           "layered-bp-lambert:absorption=none,bottom_fresnel=exact,layer_solo=bottom", _LAYER_REF,
-           "layered-bp-lambert:absorption=none,bottom_fresnel=exact", "direct", _LAQ_GRID, _LAQ),
-    Approx("fresnel_constant", "layered (direct)", "constant bottom Fresnel", "Eq 5",
-           "layered-bp-lambert:absorption=exact,bottom_fresnel=constant,layer_solo=bottom", _LAYER_REF,
-           "layered-bp-lambert:absorption=exact,bottom_fresnel=constant", "direct", _LAQ_GRID, _LAQ),
-    Approx("layer_approx", "layered (direct)", "Eq 3 + Eq 5 (paper)", "Eq 3, Eq 5",
-           "layered-bp-lambert:absorption=linear,bottom_fresnel=constant,layer_solo=bottom", _LAYER_REF,
-           "layered-bp-lambert:absorption=linear,bottom_fresnel=constant", "direct", _LAQ_GRID, _LAQ),
-    Approx("norm_exact", "Blinn-Phong normalisation", "exact K(s) (reference)", "Eq 1",
-           "bp-lambert:debug_view=specular", "", "bp-lambert", "direct",
-           tuple((("shininess", s),) for s in (1.0, 5.0, 10.0, 30.0, 100.0, 1000.0)), (("shininess", 5.0),)),
-    Approx("norm_linear", "Blinn-Phong normalisation", "linear fit", "Eq 1 (0.0397436 s + 0.0856832)",
-           "bp-lambert:normalization=linear,debug_view=specular", "bp-lambert:debug_view=specular",
-           "bp-lambert:normalization=linear", "direct",
-           tuple((("shininess", s),) for s in (1.0, 5.0, 10.0, 30.0, 100.0, 1000.0)), (("shininess", 5.0),)),
-)
+
+def _with(text: str, **choices) -> str:
+    """The configuration `text` with `choices` set, as text (lookdev.named_config: the overrides that apply)."""
+    from dataclasses import replace
+
+    from ..named_config import NamedConfig
+    held = NamedConfig.parse(text)
+    return NamedConfig(held.base, replace(held.cfg, **choices)).text
+
+
+def _named(**choices) -> str:
+    """The shortest text of the configuration `bp-on-full` + `choices`: a named configuration that is exactly it
+    (the direct rows time `bp-fon`, not `bp-on-full:diffuse=fon`), else the overrides of bp-on-full."""
+    from ..config import CONFIGS
+    from ..named_config import NamedConfig
+    target = NamedConfig.parse(_with("bp-on-full", **choices)).cfg
+    texts = [NamedConfig(name, target).text for name in CONFIGS]
+    exact = [t for t in texts if NamedConfig.parse(t).cfg == target]
+    return min(exact, key=lambda t: (t.count("="), texts.index(t)))
+
+
+def _diffuse_rows() -> tuple:
+    """One row per diffuse model of the registry (lookdev.models.DIFFUSE), the reference first, then the shipped
+    Eq 25 with roughness from the shininess (bp-oren-nayar) after its model."""
+    from ..models import DIFFUSE
+    models = sorted(DIFFUSE.values, key=lambda v: v.name != _DIFFUSE_REF)
+    rows = []
+    for v in models:
+        timed = _named(diffuse=v.name)
+        ref = v.name == _DIFFUSE_REF
+        rows.append(Approx(v.name, "Oren-Nayar (direct)", v.doc, v.cite, _with(timed, debug_view="diffuse"),
+                           "" if ref else _ON_REF, timed, "direct", _sig(), _ON_IMG))
+        if v.name == "on_eq25":
+            rows.append(Approx("on_eq25_shininess", "Oren-Nayar (direct)", "Eq 25 (shininess, shipped)",
+                               "Eq 21 + Eq 25", "bp-oren-nayar:debug_view=diffuse",
+                               "bp-oren-nayar:diffuse=on_full,debug_view=diffuse", "bp-oren-nayar", "direct", _shi(),
+                               _ON_IMG))
+    return tuple(rows)
+
+
+def _coat_rows() -> tuple:
+    """The layered direct rows: the exact reference (Eq 2 + Eq 4), each other absorption law and bottom Fresnel of
+    the registry against it with the other at its exact form (approximations first, then no absorption), and the
+    paper's approximation (Eq 3 + Eq 5)."""
+    from ..models import ABSORPTION, BOTTOM_FRESNEL
+
+    def row(key, label, eq, absorption, fresnel, ref=_LAYER_REF):
+        timed = f"layered-bp-lambert:absorption={absorption},bottom_fresnel={fresnel}"
+        return Approx(key, "layered (direct)", label, eq, timed + ",layer_solo=bottom", ref, timed, "direct",
+                      _LAQ_GRID, _LAQ)
+
+    rows = [row("layer_exact", "Eq 2 + Eq 4 (reference)", "Eq 2, Eq 4", "exact", "exact", "")]
+    rows += [row(f"abs_{v.name}", f"{v.doc} absorption" if v.name != "none" else v.doc, v.cite or "-", v.name,
+                 "exact") for v in sorted(ABSORPTION.values, key=lambda v: v.name == "none") if v.name != "exact"]
+    rows += [row(f"fresnel_{v.name}", f"{v.name} bottom Fresnel", v.cite, "exact", v.name)
+             for v in BOTTOM_FRESNEL.values if v.name != "exact"]
+    rows.append(row("layer_approx", "Eq 3 + Eq 5 (paper)", "Eq 3, Eq 5", "linear", "constant"))
+    return tuple(rows)
+
+
+def _normalisation_rows() -> tuple:
+    """One row per Blinn-Phong normalisation of the registry, the default (exact K(s)) the reference."""
+    from ..models import NORMALIZATION
+    ref = "bp-lambert:debug_view=specular"
+    rows = []
+    for v in NORMALIZATION.values:
+        default = v.name == NORMALIZATION.default
+        config = ref if default else f"bp-lambert:normalization={v.name},debug_view=specular"
+        rows.append(Approx(f"norm_{v.name}", "Blinn-Phong normalisation", v.doc + (" (reference)" if default else ""),
+                           v.cite, config, "" if default else ref,
+                           "bp-lambert" if default else f"bp-lambert:normalization={v.name}", "direct",
+                           _SHININESS_GRID, (("shininess", 5.0),)))
+    return tuple(rows)
+
+
+DIRECT = _diffuse_rows() + _coat_rows() + _normalisation_rows()
+
+
+def _lobe_rows() -> list:
+    """One row per specular lobe of the registry (lookdev.models.SPECULAR): its IBL against Monte Carlo of itself."""
+    from ..models import SPECULAR
+    from ..shading.params import BY_NAME as PARAMS
+    rows = []
+    for v in SPECULAR.values:
+        params = tuple((p, _LOBE_AT.get(p, PARAMS[p].default)) for p in v.params)
+        at = ", ".join(f"{p} = {value:g}" for p, value in params)
+        config = f"bp-lambert:specular={v.name}"
+        rows.append(Approx(f"ibl_{v.name}_specular", "specular IBL by lobe", f"{v.doc}, {at}", v.cite,
+                           config + ",debug_view=specular", config + ",debug_view=specular", config, "ibl",
+                           image_params=params, kind="ibl"))
+    return rows
+
+
+def _ibl_rows() -> tuple:
+    from ..models import SH_BANDS, SH_DIFFUSE
+    bands = range(SH_BANDS.lo, SH_BANDS.hi + 1)
+    return tuple(
+        [Approx(f"sh{b}_lambert", "SH diffuse IBL, Lambert", f"SH {b} bands", "RH 2001",
+                f"bp-lambert:sh_bands={b},debug_view=diffuse", _LAMBERT_MC, f"bp-lambert:sh_bands={b}", "ibl",
+                image_params=(), kind="ibl") for b in bands]
+        + [Approx(f"on_{v.name}_sh3", "SH diffuse IBL, Oren-Nayar Eq 25", f"{v.doc}, SH 3", v.cite or "-",
+                  f"bp-oren-nayar:sh_diffuse={v.name},sh_bands=3,debug_view=diffuse", _ON_MC,
+                  f"bp-oren-nayar:sh_diffuse={v.name},sh_bands=3", "ibl", image_params=_ON_IMG, kind="ibl")
+           for v in SH_DIFFUSE.values]
+        + [Approx(f"on_eq28_29_sh{b}", "SH diffuse IBL, Oren-Nayar Eq 25", f"Eq 28-29, SH {b}", "Eq 28-29",
+                  f"bp-oren-nayar:sh_diffuse=eq28_29,sh_bands={b},debug_view=diffuse", _ON_MC,
+                  f"bp-oren-nayar:sh_diffuse=eq28_29,sh_bands={b}", "ibl", image_params=_ON_IMG, kind="ibl")
+           for b in bands if b != 3]
+        + [Approx("libl_linear", "layered IBL (bottom layer)", "Eq 6-9 + Eq 3 + Eq 5 (paper)", "Eq 6-9",
+                  "layered-bp-lambert:layer_solo=bottom,layered_ibl=linear,absorption=linear,bottom_fresnel=constant",
+                  _LAYER_REF, "layered-bp-lambert:layered_ibl=linear,absorption=linear,bottom_fresnel=constant",
+                  "ibl", image_params=_LAQ, kind="ibl"),
+           Approx("libl_linear_fexact", "layered IBL (bottom layer)", "Eq 6-9 + Eq 3, exact Fresnel", "Eq 6-9, Eq 4",
+                  "layered-bp-lambert:layer_solo=bottom,layered_ibl=linear,absorption=linear,bottom_fresnel=exact",
+                  _LAYER_REF, "layered-bp-lambert:layered_ibl=linear,absorption=linear,bottom_fresnel=exact", "ibl",
+                  image_params=_LAQ, kind="ibl"),
+           Approx("libl_exponential", "layered IBL (bottom layer)", "exponential forms", "EQ.md section 2 (exp)",
+                  "layered-bp-lambert:layer_solo=bottom,layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
+                  _LAYER_REF, "layered-bp-lambert:layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
+                  "ibl", image_params=_LAQ, kind="ibl"),
+           Approx("ibl_bp_lambert", "whole material under IBL", "bp-lambert (SH 3 + AmbientBRDF)", "Eq 1, RH 2001",
+                  "bp-lambert", "bp-lambert", "bp-lambert", "ibl", kind="ibl")]
+        + _lobe_rows())
+
 
 _LAMBERT_MC = "bp-lambert:debug_view=diffuse"
 _ON_MC = "bp-oren-nayar:debug_view=diffuse"
-IBL = tuple(
-    [Approx(f"sh{b}_lambert", "SH diffuse IBL, Lambert", f"SH {b} bands", "RH 2001",
-            f"bp-lambert:sh_bands={b},debug_view=diffuse", _LAMBERT_MC, f"bp-lambert:sh_bands={b}", "ibl",
-            image_params=(), kind="ibl") for b in (2, 3, 4, 5)]
-    + [Approx(f"on_{m}_sh3", "SH diffuse IBL, Oren-Nayar Eq 25", f"{label}, SH 3", eq,
-              f"bp-oren-nayar:sh_diffuse={m},sh_bands=3,debug_view=diffuse", _ON_MC,
-              f"bp-oren-nayar:sh_diffuse={m},sh_bands=3", "ibl", image_params=_ON_IMG, kind="ibl")
-       for m, label, eq in (("none", "no adaptation", "Eq 26 unused"), ("eq28", "DC scale", "Eq 28"),
-                            ("eq28_29", "DC + linear scale (shipped)", "Eq 28-29"),
-                            ("eq28_29_half", "Eq 28-29, half S", "Eq 28-29 (Fig 10)"),
-                            ("exact", "exact albedo DC", "Eq 26"))]
-    + [Approx(f"on_eq28_29_sh{b}", "SH diffuse IBL, Oren-Nayar Eq 25", f"Eq 28-29, SH {b}", "Eq 28-29",
-              f"bp-oren-nayar:sh_diffuse=eq28_29,sh_bands={b},debug_view=diffuse", _ON_MC,
-              f"bp-oren-nayar:sh_diffuse=eq28_29,sh_bands={b}", "ibl", image_params=_ON_IMG, kind="ibl")
-       for b in (2, 4, 5)]
-    + [Approx("libl_linear", "layered IBL (bottom layer)", "Eq 6-9 + Eq 3 + Eq 5 (paper)", "Eq 6-9",
-              "layered-bp-lambert:layer_solo=bottom,layered_ibl=linear,absorption=linear,bottom_fresnel=constant",
-              _LAYER_REF, "layered-bp-lambert:layered_ibl=linear,absorption=linear,bottom_fresnel=constant", "ibl",
-              image_params=_LAQ, kind="ibl"),
-       Approx("libl_linear_fexact", "layered IBL (bottom layer)", "Eq 6-9 + Eq 3, exact Fresnel", "Eq 6-9, Eq 4",
-              "layered-bp-lambert:layer_solo=bottom,layered_ibl=linear,absorption=linear,bottom_fresnel=exact",
-              _LAYER_REF, "layered-bp-lambert:layered_ibl=linear,absorption=linear,bottom_fresnel=exact", "ibl",
-              image_params=_LAQ, kind="ibl"),
-       Approx("libl_exponential", "layered IBL (bottom layer)", "exponential forms", "EQ.md section 2 (exp)",
-              "layered-bp-lambert:layer_solo=bottom,layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
-              _LAYER_REF, "layered-bp-lambert:layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
-              "ibl", image_params=_LAQ, kind="ibl"),
-       Approx("ibl_bp_lambert", "whole material under IBL", "bp-lambert (SH 3 + AmbientBRDF)", "Eq 1, RH 2001",
-              "bp-lambert", "bp-lambert", "bp-lambert", "ibl", kind="ibl")]
-    + [Approx(f"ibl_{lobe}_specular", "specular IBL by lobe", label, eq,
-              f"bp-lambert:specular={lobe},debug_view=specular", f"bp-lambert:specular={lobe},debug_view=specular",
-              f"bp-lambert:specular={lobe}", "ibl", image_params=params, kind="ibl")
-       for lobe, label, eq, params in (
-           ("blinn_phong", "Blinn-Phong s = 30 (prefiltered x AmbientBRDF)", "Gotanda 2010", (("shininess", 30.0),)),
-           ("ggx", "GGX r = 0.5 (prefiltered x pre-integrated)", "Walter 2007, Karis 2013", (("roughness", 0.5),)))]
-
-)
+IBL = _ibl_rows()
 
 ALL = DIRECT + IBL
 BY_KEY = {a.key: a for a in ALL}
