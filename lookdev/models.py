@@ -203,11 +203,16 @@ LAYERED_IBL = Choice(
 # output in shaders/surface.frag, so the material's view is the sum there)
 _SUM, _PART = "view_sum(diffuse_part, specular_part)", "view_part({})"
 DEBUG_VIEW = Choice(
-    "debug_view", "enum", "none", "debug views: normal, N.E, diffuse only, specular only", "DEBUG",
+    "debug_view", "enum", "none",
+    "debug views: normal (the mapped normal with a normal map), N.E, diffuse only, specular only, texture "
+    "coordinates, the normal map's tangent, the first mapped parameter's value", "DEBUG",
     values=tuple(Variant(n, d, ops={"view": view}) for n, d, view in (
         ("none", "the shaded image", _SUM), ("normal", "the normal", _SUM), ("n_dot_e", "N.E", _SUM),
         ("diffuse", "the diffuse part alone", _PART.format("diffuse_part")),
-        ("specular", "the specular part alone", _PART.format("specular_part")))),
+        ("specular", "the specular part alone", _PART.format("specular_part")),
+        ("uv", "the texture coordinates (fract u, fract v)", _SUM),
+        ("tangent", "the tangent of the tangent frame", _SUM),
+        ("mapped_value", "the first mapped parameter's value", _SUM))),
     ops={"view": ("diffuse_part", "specular_part")},
     glsl_sources=("material/view.glsl",), twin_modules=("lookdev.shading.view",))
 
@@ -259,8 +264,14 @@ HAS_SPECULAR = Choice(
     # specular_scale = 0 is the only exact no-op: with Schlick, F0 = 0 still reflects at grazing angles
     specialise=lambda cfg, p: cfg.has_specular and (cfg.layered or p.get("specular_scale", 1.0) != 0.0))
 
+# the parameters read from texture maps, and "normal" for a normal map (lookdev/maps.py); the renderer declares
+# their samplers (lookdev/maps.glsl_declarations)
+MAPS = Choice("maps", "names", (), "parameters read from texture maps, and the normal map", "MAPS", derived=True,
+              reads=lambda names, cfg: ("normal_strength",) if "normal" in names else (),
+              extra_defines=lambda names: {"NORMAL_MAP": str(int("normal" in names))})
+
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR, SPECULAR)
+               SH_DIFFUSE, LAYERED_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR, SPECULAR, MAPS)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 # parameters every program reads, whatever its choices
 ALWAYS_READ = ("base_color", "exposure")

@@ -13,14 +13,17 @@ from __future__ import annotations
 import contextlib
 import importlib
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import moderngl
 import numpy as np
 
 from .camera import gl_matrix
 from .config import ShaderConfig, tables, used_param_decls
+from .errors import LookdevError
 from .gl import headless_context
+from .map_resources import MapTextures, check_scene_maps, frame_maps
+from .maps import glsl_declarations
 from .prefilter import PrefilteredEnvironment
 from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from .shading.params import BY_NAME as PARAMS
@@ -31,6 +34,9 @@ NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when ther
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
 _UNIT_ENV, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_TABLES = 0, 2, 3, 4, 5
 TABLES = tables()          # the pre-integrated tables the models declare: sampler -> builder
+# the texture-map targets of the G-buffer, then the mapped parameters' textures (two units each: maps.glsl)
+_UNIT_UV, _UNIT_UV_DY, _UNIT_TANGENT = (_UNIT_TABLES + len(TABLES) + i for i in range(3))
+_UNIT_MAPS = _UNIT_TANGENT + 1
 
 
 class EnvironmentResources:
@@ -76,6 +82,14 @@ class MeshBuffers:
         data = np.hstack([mesh.positions, mesh.normals]).astype("f4")
         self.vbo = ctx.buffer(data.tobytes())
         self.ibo = ctx.buffer(np.ascontiguousarray(mesh.indices, np.uint32).tobytes())
+        uvs = getattr(mesh, "uvs", None)
+        self.uv_vbo = None if uvs is None else ctx.buffer(np.ascontiguousarray(uvs, "f4").tobytes())
+        self.tangent_vbo = None          # built the first time a normal map needs it (tangent_buffer)
+        self.part_vbo = None             # per-vertex part index, for per-part materials (part_passes.py)
+        if len(getattr(mesh, "parts", ())) > 1:
+            from .part_passes import part_index_buffer
+
+            self.part_vbo = ctx.buffer(part_index_buffer(mesh).tobytes())
         self.vaos: dict[int, moderngl.VertexArray] = {}
         self.ctx = ctx
         scale = 1.0 / mesh.local_radius      # loaded meshes are framed already (mesh.frame64): about identity
@@ -87,16 +101,34 @@ class MeshBuffers:
     def vao(self, program) -> moderngl.VertexArray:
         vao = self.vaos.get(program.glo)
         if vao is None:
-            vao = self.ctx.vertex_array(program, [(self.vbo, "3f 3f", "in_position", "in_normal")],
-                                        index_buffer=self.ibo, index_element_size=4)
+            layout = [(self.vbo, "3f 3f", "in_position", "in_normal")]
+            if "in_uv" in program:
+                layout.append((self.uv_vbo, "2f", "in_uv"))
+            if "in_tangent" in program:
+                layout.append((self.tangent_buffer(), "4f", "in_tangent"))
+            if "in_part" in program:
+                layout.append((self.part_vbo, "1f", "in_part"))
+            vao = self.ctx.vertex_array(program, layout, index_buffer=self.ibo, index_element_size=4)
             self.vaos[program.glo] = vao
         return vao
+
+    def tangent_buffer(self):
+        """Per-vertex tangent frames (lookdev/mesh_parts.py), computed on first use."""
+        if self.tangent_vbo is None:
+            from .mesh_parts import tangents
+
+            m = self.mesh
+            self.tangent_vbo = self.ctx.buffer(tangents(m.positions, m.normals, m.uvs, m.indices).tobytes())
+        return self.tangent_vbo
 
     def release(self) -> None:
         for vao in self.vaos.values():
             vao.release()
         self.vbo.release()
         self.ibo.release()
+        for vbo in (self.uv_vbo, self.tangent_vbo, self.part_vbo):
+            if vbo is not None:
+                vbo.release()
 
 
 @dataclass
@@ -124,6 +156,8 @@ class Renderer:
         self.env: EnvironmentResources | None = None
         self._tables: dict[str, moderngl.Texture] = {}
         self._targets: dict[tuple[int, int], tuple] = {}
+        self._uv_targets: dict[tuple[int, int], tuple] = {}
+        self.maps = MapTextures(self.ctx)
         self._gbuffer_key = None
         self._fullscreen = {}
         self.last_times = PassTimes()
@@ -141,6 +175,9 @@ class Renderer:
         if self.mesh is not None:
             self.mesh.release()
         self.mesh = MeshBuffers(self.ctx, mesh)
+        for part in getattr(mesh, "parts", ()):
+            if part.material is not None:
+                self.maps.register(part.material.images)
 
     def set_proxy(self, proxy) -> None:
         """A decimated copy of the current mesh, framed as the mesh itself (its model matrix), or None."""
@@ -181,6 +218,21 @@ class Renderer:
         """(normal texture, position texture, framebuffer) of the geometry pass, float32 world space."""
         return self._frame_targets(size)[3:]
 
+    def gbuffer_uv(self, size: tuple[int, int], tangent: bool = False):
+        """(uv texture, uv_dy texture, tangent texture, framebuffer) of a geometry pass that also writes texture
+        coordinates and their derivatives (for maps) and, with `tangent`, the tangent frame (normal maps); the
+        normal, position and depth are those of `gbuffer`."""
+        target = self._uv_targets.get(size)
+        if target is None:
+            normal, position, _ = self.gbuffer(size)
+            depth = self._frame_targets(size)[2]
+            uv, uv_dy, frame = (self.ctx.texture(size, 4, dtype="f4") for _ in range(3))
+            fbos = [self.ctx.framebuffer(color_attachments=[normal, position, uv, uv_dy] + extra,
+                                         depth_attachment=depth) for extra in ([], [frame])]
+            self._uv_targets[size] = (uv, uv_dy, frame, *fbos)   # released with the size's frame targets
+            target = self._uv_targets[size]
+        return target[:3] + (target[4] if tangent else target[3],)
+
     def _frame_targets(self, size: tuple[int, int]):
         target = self._targets.pop(size, None)
         if target is not None:
@@ -196,7 +248,8 @@ class Renderer:
             # two sizes at most: the viewer's interaction scale and its full frame (no reallocation of the
             # G-buffer each time an interaction starts or stops); headless jobs use one
             while len(self._targets) >= 2:
-                for item in self._targets.pop(next(iter(self._targets))):
+                old_size = next(iter(self._targets))
+                for item in self._targets.pop(old_size) + self._uv_targets.pop(old_size, ()):
                     item.release()
             self._targets[size] = target
             self._gbuffer_key = None
@@ -204,16 +257,38 @@ class Renderer:
 
     # -- configuration ----------------------------------------------------------------------------------
     def frame_config(self, cfg: ShaderConfig, scene) -> ShaderConfig:
-        return cfg.specialise(has_env=self.env is not None, light_count=len(scene.lights),
-                              params=scene.params.values)
+        """The configuration specialised to the scene; a mapped parameter's slider value is not the value the
+        surface shows, so it never compiles a term out (lookdev/maps.py)."""
+        maps = getattr(scene, "maps", {})
+        values = {k: v for k, v in scene.params.values.items() if k not in maps}
+        cfg = cfg.specialise(has_env=self.env is not None, light_count=len(scene.lights), params=values)
+        return replace(cfg, maps=frame_maps(maps, cfg.used_params())) if maps else cfg
+
+    @classmethod
+    def surface_spec(cls, cfg: ShaderConfig, part_select: bool = False) -> ProgramSpec:
+        """The program spec of a configuration's surface program (built once per specialised configuration):
+        the material's, with the mapped parameters read from their maps (lookdev/maps.py) instead of uniforms,
+        the G-buffer targets the maps need and, with `part_select`, only the pixels of one part (u_part)."""
+        spec = material_spec("surface.frag", cfg)
+        decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
+        defines = {**dict(spec.defines), "GBUFFER_UV": int(cls.reads_uv(cfg)),
+                   "GBUFFER_TANGENT": int(cls.reads_tangent(cfg)), "PART_SELECT": int(part_select)}
+        return ProgramSpec.of(spec.vertex, spec.fragment, defines,
+                              uniform_declarations(decls) + glsl_declarations(cfg.maps))
+
+    def surface_program(self, cfg: ShaderConfig, part_select: bool = False):
+        return self.programs.get(self.surface_spec(cfg, part_select))
 
     @staticmethod
-    def surface_spec(cfg: ShaderConfig) -> ProgramSpec:
-        """The program spec of a configuration's surface program (built once per specialised configuration)."""
-        return material_spec("surface.frag", cfg)
+    def reads_uv(cfg: ShaderConfig) -> bool:
+        """Whether the surface program reads texture coordinates (maps, the UV debug view): only then does the
+        geometry pass write them."""
+        return bool(cfg.maps) or cfg.debug_view in ("uv", "tangent")
 
-    def surface_program(self, cfg: ShaderConfig):
-        return self.programs.get(self.surface_spec(cfg))
+    @staticmethod
+    def reads_tangent(cfg: ShaderConfig) -> bool:
+        """Whether the surface program reads the tangent frame (a normal map, the tangent debug view)."""
+        return "normal" in cfg.maps or cfg.debug_view == "tangent"
 
     def _fullscreen_program(self, fragment: str, defines: dict, decls):
         return self.programs.get(ProgramSpec.of("fullscreen.vert", fragment, defines, uniform_declarations(decls)))
@@ -225,8 +300,11 @@ class Renderer:
 
         `scissor` (x, y, w, h), in pixels of the image, limits the pixels drawn (and cleared); the rest of the
         target is left as it was (the viewer's wipe draws each lane on its side of the line only)."""
-        cfg = self.frame_config(cfg or scene.shader_config(), scene)
-        if self.env is not None and (scene.background or (cfg.has_env and self.reads_prefiltered(cfg))):
+        base_cfg = cfg or scene.shader_config()
+        cfg = self.frame_config(base_cfg, scene)
+        passes = self.surface_passes(base_cfg, scene)
+        if self.env is not None and (scene.background or any(c.has_env and self.reads_prefiltered(c)
+                                                             for c, _, _ in passes)):
             self.env.prefiltered  # built (once) before any target is bound: building it binds its own targets
         color, fbo, _ = self.hdr_target(size)
         fbo.use()
@@ -250,14 +328,17 @@ class Renderer:
             fbo.depth_mask = True
         with self._section("geometry"):
             if self.mesh is not None:
-                self._draw_gbuffer(scene, view_proj, size)
+                self._draw_gbuffer(scene, view_proj, size, uv=any(self.reads_uv(c) for c, _, _ in passes),
+                                   tangent=any(self.reads_tangent(c) for c, _, _ in passes),
+                                   parts=passes[0][2] is not None)
         tg = self._fence(measure)
         times["geometry"] = (tg - t0) * 1e3
         with self._section("surface"):
             if self.mesh is not None:
                 self.ctx.scissor = scissor
                 fbo.use()
-                self._draw_surface(cfg, scene, values, size)
+                for pass_cfg, pass_scene, part in passes:
+                    self._draw_surface(pass_cfg, pass_scene, pass_scene.params.values, size, part)
         t1 = self._fence(measure)
         times["surface"] = (t1 - tg) * 1e3
         with self._section("background"):
@@ -312,23 +393,45 @@ class Renderer:
         self._bind_environment(program, None, values)
         self._draw_far_plane(program, "<=")      # only where the geometry pass left the far depth
 
-    def _draw_gbuffer(self, scene, view_proj, size) -> None:
+    def surface_passes(self, base_cfg: ShaderConfig, scene) -> list:
+        """[(configuration, scene, part index or None)]: one pass, or one per part with its own material
+        (lookdev/part_passes.py); each checked for maps it cannot use."""
+        from .part_passes import part_scenes
+
+        per_part = part_scenes(scene, self.mesh.mesh if self.mesh is not None else None)
+        passes = [(self.frame_config(base_cfg, s), s, i) for i, s in per_part] if per_part else \
+            [(self.frame_config(base_cfg, scene), scene, None)]
+        for cfg, s, _ in passes:
+            if self.reads_uv(cfg) and self.mesh is not None:
+                check_scene_maps({name: s.maps[name] for name in cfg.maps}, cfg, self.mesh.mesh)
+                if self.mesh.uv_vbo is None:
+                    raise LookdevError(f"the mesh '{self.mesh.mesh.name}' has no texture coordinates to show")
+        return passes
+
+    def _draw_gbuffer(self, scene, view_proj, size, uv: bool = False, tangent: bool = False,
+                      parts: bool = False) -> None:
         """Geometry pass: depth, normal and position of the visible surface. Back faces are culled unless the
         scene is two-sided (culling saves about 40% of the shader ball's geometry cost on llvmpipe).
 
         It always covers the whole image, whatever the frame's scissor, and is skipped when nothing it depends on
         changed since the last frame (same mesh, camera, size and culling): comparison lanes, the two sides of a
-        wipe and value edits reuse it and pay for shading only."""
-        mesh = self.geometry()
-        key = (id(mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
-        if key == self._gbuffer_key:
+        wipe and value edits reuse it and pay for shading only. With `uv` (a configuration reads maps) it also
+        writes the texture coordinates and their screen derivatives, with `tangent` the tangent frame too
+        (gbuffer_uv); a pass that wrote more serves a frame that needs less."""
+        # the proxy has positions and normals only: maps, normal maps and parts draw the mesh itself
+        mesh = self.mesh if (uv or tangent or parts) else self.geometry()
+        base = (id(mesh), np.asarray(view_proj).tobytes(), size, scene.two_sided)
+        last = self._gbuffer_key
+        if last is not None and last[:4] == base and last[4] >= uv and last[5] >= tangent and last[6] >= parts:
             return
-        self._gbuffer_key = key
+        self._gbuffer_key = base + (uv, tangent, parts)
         self.ctx.scissor = None
-        _, _, fbo = self.gbuffer(size)
+        fbo = self.gbuffer_uv(size, tangent)[3] if uv else self.gbuffer(size)[2]
         fbo.use()
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)   # the depth buffer is shared with the HDR target
-        program = self.programs.get(ProgramSpec.of("surface.vert", "gbuffer.frag"))
+        program = self.programs.get(ProgramSpec.of("surface.vert", "gbuffer.frag",
+                                                   {"GBUFFER_UV": int(uv), "GBUFFER_TANGENT": int(tangent),
+                                                    "GBUFFER_PART": int(parts)}))
         program["u_model"].value = gl_matrix(mesh.model)
         program["u_view_proj"].value = gl_matrix(view_proj)
         self.ctx.enable(moderngl.DEPTH_TEST)
@@ -338,14 +441,23 @@ class Renderer:
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.disable(moderngl.DEPTH_TEST)
 
-    def _draw_surface(self, cfg, scene, values, size) -> None:
-        """Shading pass: the material once per covered pixel. The full-screen triangle lies on the far plane, so
-        the depth test `>` passes exactly where the geometry pass stored a nearer depth."""
-        program = self.surface_program(cfg)
+    def _draw_surface(self, cfg, scene, values, size, part: int | None = None) -> None:
+        """Shading pass: the material once per covered pixel (of `part` only, when given). The full-screen
+        triangle lies on the far plane, so the depth test `>` passes exactly where the geometry pass stored a
+        nearer depth."""
+        program = self.surface_program(cfg, part_select=part is not None)
+        if part is not None:
+            program["u_part"].value = float(part)
         write_uniforms(program, used_param_decls(cfg), values)
         normal, position, _ = self.gbuffer(size)
-        for unit, name, tex in ((_UNIT_NORMAL, "t_gbuffer_normal", normal),
-                                (_UNIT_POSITION, "t_gbuffer_position", position)):
+        units = [(_UNIT_NORMAL, "t_gbuffer_normal", normal), (_UNIT_POSITION, "t_gbuffer_position", position)]
+        if self.reads_uv(cfg):
+            uv, uv_dy, frame, _ = self.gbuffer_uv(size)
+            units += [(_UNIT_UV, "t_gbuffer_uv", uv), (_UNIT_UV_DY, "t_gbuffer_uv_dy", uv_dy),
+                      (_UNIT_TANGENT, "t_gbuffer_tangent", frame)]
+        if cfg.maps:
+            self.maps.bind(program, cfg.maps, scene.maps, _UNIT_MAPS)
+        for unit, name, tex in units:
             if name in program:
                 tex.use(unit)
                 program[name].value = unit
@@ -361,6 +473,8 @@ class Renderer:
                     self.table_texture(sampler).use(unit)
                     program[sampler].value = unit
         self._draw_far_plane(program, ">")       # only where the geometry pass stored a nearer depth
+        if cfg.maps:
+            self.maps.unbind(cfg.maps, _UNIT_MAPS)
 
     def _draw_far_plane(self, program, depth_func: str) -> None:
         """The full-screen triangle (on the far plane, z = 1) depth-tested against the G-buffer's depth with

@@ -56,6 +56,9 @@ class Scene:
     width: int = 1280
     height: int = 720
     base_dir: Path = field(default_factory=Path.cwd)
+    maps: dict = field(default_factory=dict)   # parameter name -> lookdev.maps.MapSpec
+    mesh_materials: bool = True  # parts shade with the materials of the mesh file (glTF, OBJ/MTL; part_passes.py)
+    part_overrides: set = field(default_factory=set)   # part indices shaded with this scene's material instead
 
     def __setattr__(self, name: str, value: Any) -> None:
         # configuration text given to a scene (a constructor argument, an assignment) is parsed here, once
@@ -93,7 +96,9 @@ class Scene:
             "background": self.background,
             "two_sided": self.two_sided,
             "up": self.up,
+            "mesh_materials": self.mesh_materials,
             "size": [self.width, self.height],
+            **({"maps": {name: spec.settings() for name, spec in sorted(self.maps.items())}} if self.maps else {}),
         }
 
 
@@ -124,7 +129,8 @@ def check_size(w: int, h: int) -> None:
         raise LookdevError(f"image size {w}x{h} is out of range: each side must be in [1, 8192]")
 
 
-_TOP_KEYS = {"mesh", "environment", "config", "params", "lights", "camera", "view", "viewer"}
+_TOP_KEYS = {"mesh", "environment", "config", "params", "maps", "mesh_materials", "lights", "camera", "view",
+             "viewer"}
 # camera key -> (lowest, highest, whether the ends are allowed, what it is); yaw is any finite angle
 CAMERA_RANGES = {
     "yaw": (-1e6, 1e6, True, "degrees about +Y"),
@@ -180,6 +186,14 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
             scene.config = NamedConfig.parse(_string(data["config"], "config", path))
         params = _table(data.get("params", {}), "params")
         scene.params.update(params)
+        if "mesh_materials" in data:
+            if not isinstance(data["mesh_materials"], bool):
+                raise LookdevError("mesh_materials must be true or false")
+            scene.mesh_materials = data["mesh_materials"]
+        if "maps" in data:
+            from .maps import maps_from_table
+
+            scene.maps.update(maps_from_table(data["maps"], base))
         if "lights" in data:
             scene.set_lights([light_from_table(entry, f"lights[{i}]")
                               for i, entry in enumerate(_list(data["lights"], "lights"))])

@@ -518,11 +518,14 @@ def test_the_view_follows_a_resized_window_and_a_widened_panel(small_app):
 
 @pytest.mark.window
 @needs_display
-def test_a_drag_held_still_refines_to_the_full_frame(small_app):
+def test_a_drag_held_still_refines_to_the_full_frame(small_app, monkeypatch):
     from imgui_bundle import imgui
 
-    from lookdev.viewer.app import REFINE_AFTER_S
+    import lookdev.viewer.app as viewer_app
 
+    # a pause long against one frame on a loaded machine, so that only the deliberate one below counts as still
+    REFINE_AFTER_S = 1.0
+    monkeypatch.setattr(viewer_app, "REFINE_AFTER_S", REFINE_AFTER_S)
     app = small_app
     io = imgui.get_io()
     app.governor.budget_ms = 1e-3                        # whatever this machine does: a reduced scale
@@ -530,16 +533,21 @@ def test_a_drag_held_still_refines_to_the_full_frame(small_app):
     view = app.dock().view
     x, y = view.x + view.w / 2, view.y + view.h / 2
 
+    drawn = []
+
     def move(px):
         app.window.glfw.set_cursor_pos(app.window.handle, px, y)
         io.add_mouse_pos_event(px, y)
         app.frame()
+        drawn.append((app.last_frame_drew, app.last_scale))
 
     move(x)
     io.add_mouse_button_event(0, True), app.frame()
     for i in range(1, 5):
         move(x + 12 * i)
-    assert app.interacting and app.last_scale < 1.0 and app.last_frame_drew == [0]
+    assert app.interacting and any(lanes == [0] and scale < 1.0 for lanes, scale in drawn[1:])
+    frames(app, 3)                                       # a pointer event glfw delivers late is consumed here
+    assert app.interacting and app.last_frame_drew == []  # nothing moves: nothing drawn, not yet refined
     time.sleep(REFINE_AFTER_S * 1.5)                     # the button still down, the pointer still
     app.frame()
     assert app.interacting and app.last_scale == 1.0 and app.last_frame_drew == [0]

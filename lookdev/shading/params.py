@@ -20,6 +20,8 @@ MATERIAL = (
           "GGX roughness r of the single-layer specular (specular = ggx): alpha = r^2, glTF / Filament convention"),
     Param("specular_scale", "float", 1.0, 0.0, 1.0,
           "artist weight of the single-layer or bottom-layer specular term (0 compiles it out)"),
+    Param("normal_strength", "float", 1.0, 0.0, 8.0,
+          "scale of the normal map's tangent-space slope (x, y); 0 gives the mesh normal (read with a normal map)"),
 )
 
 COAT = (
