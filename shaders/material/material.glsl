@@ -11,6 +11,7 @@
 #include "material/diffuse.glsl"
 #if HAS_ENV
 #include "env_specular.glsl"
+#include "material/specular_ibl.glsl"
 #endif
 #include "material/layered.glsl"
 #include "material/view.glsl"
@@ -110,9 +111,13 @@ vec3 material_ibl(vec3 N, vec3 E) {
                                      material_coat_absorption());
     combine_layers(t, diffuse_part, specular_part);
 #elif HAS_SPECULAR
+#if SPECULAR_MODE == SPECULAR_BLINN_PHONG
+    vec3 lobe = specular_ibl(N, E, spec.y, u_f0);   // SPECULAR_IBL_MODE: split sum or importance sampling
+#else
     float n_dot_e = dot(N, E);
     vec3 R = 2.0 * n_dot_e * N - E;
     vec3 lobe = LOBE_AMBIENT(max(n_dot_e, BP_EPS), u_f0) * LOBE_ENV(R);
+#endif
     material_single_layer(diffuse, lobe, spec.x, diffuse_part, specular_part);
 #else
     diffuse_part = diffuse;
