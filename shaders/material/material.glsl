@@ -112,7 +112,7 @@ vec3 material_ibl(vec3 N, vec3 E) {
     combine_layers(t, diffuse_part, specular_part);
 #elif HAS_SPECULAR
 #if SPECULAR_MODE == SPECULAR_BLINN_PHONG
-    vec3 lobe = specular_ibl(N, E, spec.y, u_f0);   // SPECULAR_IBL_MODE: split sum or importance sampling
+    vec3 lobe = specular_ibl(N, E, u_shininess, u_f0);   // SPECULAR_IBL_MODE: split sum or importance sampling
 #else
     float n_dot_e = dot(N, E);
     vec3 R = 2.0 * n_dot_e * N - E;
