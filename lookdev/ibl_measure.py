@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import ibl_reference
-from .config import parse_config
 from .renderer import Renderer
 from .scene import Scene
 from .visible_normal import visible_normal
@@ -67,7 +66,7 @@ def sphere_scene(config: str, params: dict) -> Scene:
 
 def render(renderer: Renderer, scene: Scene, size: tuple[int, int]) -> np.ndarray:
     """Linear HDR image (h, w, 3) float64, top row first."""
-    renderer.render_hdr(scene, size, parse_config(scene.config))
+    renderer.render_hdr(scene, size, scene.shader_config())
     return renderer.read_hdr(size).astype(np.float64)
 
 
