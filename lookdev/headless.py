@@ -76,7 +76,7 @@ def metadata(scene: Scene, renderer_name: str, cfg_label: str) -> dict[str, str]
     return {
         "lookdev:version": __version__,
         "lookdev:renderer": renderer_name,
-        "lookdev:config": scene.config,
+        "lookdev:config": scene.config.text,
         "lookdev:config_label": cfg_label,
         "lookdev:environment": str(scene.environment_path() or "none"),
         "lookdev:mesh": str(scene.mesh_path()),
@@ -107,7 +107,7 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
         write_render(out, exposed, rgb, meta)
     finally:
         target.release()
-    return RenderResult(out, size, name, scene.config, dict(renderer.last_times.ms), load_ms)
+    return RenderResult(out, size, name, scene.config.text, dict(renderer.last_times.ms), load_ms)
 
 
 def write_render(out: Path, exposed: np.ndarray, rgb: np.ndarray, meta: dict[str, str]) -> None:

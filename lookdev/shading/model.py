@@ -68,12 +68,8 @@ def _frame(N, *vectors):
 
 
 def _view(cfg, diffuse: np.ndarray, specular: np.ndarray) -> np.ndarray:
-    """DEBUG_MODE: the diffuse part, the specular part, or their sum."""
-    if cfg.debug_view == "diffuse":
-        return diffuse
-    if cfg.debug_view == "specular":
-        return specular
-    return diffuse + specular
+    """debug_view: the diffuse part, the specular part, or their sum (lookdev/models.py)."""
+    return twin_call(cfg, "debug_view", "view", diffuse_part=diffuse, specular_part=specular)
 
 
 def _layer_params(cfg, p: dict) -> dict:
@@ -84,10 +80,11 @@ def _layer_params(cfg, p: dict) -> dict:
 
 
 def _specular_params(cfg, p: dict) -> tuple[np.ndarray, np.ndarray]:
-    """(specular_scale, shininess); scale 0 when the configuration has no specular."""
+    """(specular_scale, shininess of the layered bottom lobe); scale 0 when the configuration has no specular, and
+    shininess 0 for a single layer, whose lobe reads its own parameters (material_specular_params)."""
     if not cfg.has_specular:
         return np.zeros(()), np.zeros(())
-    return param(cfg, p, "specular_scale"), param(cfg, p, "shininess")
+    return param(cfg, p, "specular_scale"), param(cfg, p, "shininess") if cfg.layered else np.zeros(())
 
 
 def _lobe_scope(cfg, p: dict, shape: tuple | None = None, env_specular: Callable | None = None) -> dict:

@@ -14,6 +14,7 @@
 #include "material/specular_ibl.glsl"
 #endif
 #include "material/layered.glsl"
+#include "material/view.glsl"
 
 #include "constants.glsl"
 const float MATERIAL_S_MAX = LOOKDEV_S_MAX;   // top of the shininess range
@@ -37,10 +38,13 @@ vec2 material_diffuse_roughness() {
 #endif
 }
 
-// (specular scale k, shininess s); (0, 0) when the specular is compiled out.
+// (specular scale k, shininess s of the layered bottom lobe); (0, 0) when the specular is compiled out. The single-layer
+// lobe reads its own parameters (LOBE_*: u_shininess or u_roughness), so s is 0 there.
 vec2 material_specular_params() {
-#if HAS_SPECULAR
+#if HAS_SPECULAR && LAYERED
     return vec2(u_specular_scale, u_shininess);
+#elif HAS_SPECULAR
+    return vec2(u_specular_scale, 0.0);
 #else
     return vec2(0.0);
 #endif
@@ -56,15 +60,9 @@ vec3 material_coat_absorption() {
 }
 #endif
 
-// DEBUG_MODE: the diffuse part, the specular part, or their sum.
+// debug_view: the diffuse part, the specular part, or their sum (lookdev/models.py).
 vec3 material_view(vec3 diffuse_part, vec3 specular_part) {
-#if DEBUG_MODE == DEBUG_DIFFUSE
-    return diffuse_part;
-#elif DEBUG_MODE == DEBUG_SPECULAR
-    return specular_part;
-#else
-    return diffuse_part + specular_part;
-#endif
+    return DEBUG_VIEW(diffuse_part, specular_part);
 }
 
 #if !LAYERED && HAS_SPECULAR
@@ -114,7 +112,7 @@ vec3 material_ibl(vec3 N, vec3 E) {
     combine_layers(t, diffuse_part, specular_part);
 #elif HAS_SPECULAR
 #if SPECULAR_MODE == SPECULAR_BLINN_PHONG
-    vec3 lobe = specular_ibl(N, E, spec.y, u_f0);   // SPECULAR_IBL_MODE: split sum or importance sampling
+    vec3 lobe = specular_ibl(N, E, u_shininess, u_f0);   // SPECULAR_IBL_MODE: split sum or importance sampling
 #else
     float n_dot_e = dot(N, E);
     vec3 R = 2.0 * n_dot_e * N - E;
