@@ -157,7 +157,7 @@ def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
         write_render(out, exposed, rgb, meta)
     finally:
         target_fbo.release()
-    return RenderResult(out, size, name, scene.config, {"reference_s": result.seconds * 1e3}, load_ms), result, \
+    return RenderResult(out, size, name, scene.config.text, {"reference_s": result.seconds * 1e3}, load_ms), result, \
         converged
 
 
