@@ -11,9 +11,7 @@ uniform float u_env_max_lod;   // index of the last level
 
 // World direction -> the environment's own frame: undo the rotation about +Y (docs/conventions.md).
 vec3 env_unrotate(vec3 d) {
-    float a = radians(u_env_rotation);
-    float c = cos(a), s = sin(a);
-    return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
+    return latlong_unrotate(d, u_env_rotation);
 }
 
 float env_lod_for_phong(float p) {

@@ -8,15 +8,8 @@
 #if DIFFUSE_IBL_MODE == DIFFUSE_IBL_IRRADIANCE_MAP
 uniform sampler2D t_irradiance;
 
-// World direction -> the environment's frame: undo the rotation about +Y (docs/conventions.md, as env_unrotate).
-vec3 irradiance_unrotate(vec3 d) {
-    float a = radians(u_env_rotation);
-    float c = cos(a), s = sin(a);
-    return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
-}
-
 // Ramamoorthi and Hanrahan 2001, E(n) without SH truncation: the table computed when the environment loads.
 vec3 irradiance_map(vec3 N) {
-    return textureLod(t_irradiance, latlong_uv(irradiance_unrotate(N)), 0.0).rgb * u_env_intensity;
+    return textureLod(t_irradiance, latlong_uv(latlong_unrotate(N, u_env_rotation)), 0.0).rgb * u_env_intensity;
 }
 #endif

@@ -7,7 +7,7 @@
 // OpenGL) is the image's top row and the texture is sampled at (s, t) = (u, v) directly. Use GL_REPEAT in s
 // (the seam at u = 0/1 faces +Z) and GL_CLAMP_TO_EDGE in t. atan2 jumps by 2 pi at the seam, so implicit
 // derivatives are wrong there: sample with textureLod (or textureGrad), never with implicit-LOD texture().
-// No uniforms.
+// No uniforms (the environment rotation is an argument of latlong_unrotate).
 
 #include "constants.glsl"
 const float LATLONG_PI = LOOKDEV_PI;
@@ -26,4 +26,12 @@ vec3 latlong_dir(vec2 uv) {
     float theta = LATLONG_PI * uv.y;
     float s = sin(theta);
     return vec3(s * sin(phi), cos(theta), -s * cos(phi));
+}
+
+// docs/conventions.md "Environment rotation": a world direction in the frame of an environment turned by `degrees` about +Y
+// (the rotation undone; the lookups of env_specular.glsl and irradiance_map.glsl).
+vec3 latlong_unrotate(vec3 d, float degrees) {
+    float a = radians(degrees);
+    float c = cos(a), s = sin(a);
+    return vec3(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
 }
