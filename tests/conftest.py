@@ -1,3 +1,4 @@
+import os
 import sys
 from pathlib import Path
 
@@ -28,3 +29,13 @@ def _strict_numpy():
 def pytest_addoption(parser):
     parser.addoption("--regenerate-goldens", action="store_true",
                      help="rewrite the golden images from the current renderer (llvmpipe only)")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Window tests (marker `window`) need a display: without one they are skipped, saying how to get one."""
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return
+    skip = pytest.mark.skip(reason="needs a display (run under xvfb-run, as scripts/test.sh does)")
+    for item in items:
+        if "window" in item.keywords:
+            item.add_marker(skip)

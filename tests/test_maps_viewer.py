@@ -2,22 +2,17 @@
 picture without recompiling on gain edits, a bad map leaves the scene and says why, a part can be overridden
 with the current material."""
 
-import os
 
-import numpy as np
 import pytest
 
 from lookdev.scene import Scene
 from tests.test_maps import checker_png
 from tests.test_parts import pbr, two_part_glb
 
-needs_display = pytest.mark.skipif(not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")),
-                                   reason="no display: run the window tests under xvfb-run (scripts/test.sh)")
 SIZE = (320, 180)
 
 
 @pytest.mark.window
-@needs_display
 def test_maps_and_parts_in_the_viewer(tmp_path):
     from lookdev.viewer.app import ViewerApp
 

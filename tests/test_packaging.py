@@ -7,7 +7,6 @@ takes seconds; the check that `lookdev` is imported from the new environment, no
 honest.
 """
 
-import ast
 import os
 import shutil
 import subprocess
@@ -107,7 +106,5 @@ def test_installed_wheel_runs_report_and_stress(installed):
 @pytest.mark.gpu
 @pytest.mark.window
 def test_installed_wheel_opens_the_viewer(installed):
-    if not os.environ.get("DISPLAY"):
-        pytest.skip("no display (run under xvfb-run, as scripts/test.sh does)")
     result = _run(installed, "view", "--frames", "3", "--size", "320x180")
     assert result.returncode == 0, result.stderr

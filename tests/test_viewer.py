@@ -23,8 +23,6 @@ from lookdev.viewer.lanes import placements
 from lookdev.viewer.state import ViewerState, config_text
 
 
-needs_display = pytest.mark.skipif(not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")),
-                                   reason="no display: run the window tests under xvfb-run (scripts/test.sh)")
 SIZE = (640, 360)
 
 
@@ -178,7 +176,6 @@ def headless(scene, tmp_path, name, app=None):
 
 
 @pytest.mark.window
-@needs_display
 def test_screenshot_matches_the_headless_render_and_values_do_not_recompile(app, tmp_path):
     act = app.actions
     frames(app, 3)
@@ -210,7 +207,6 @@ def test_screenshot_matches_the_headless_render_and_values_do_not_recompile(app,
 
 
 @pytest.mark.window
-@needs_display
 def test_lanes_wipe_difference_metrics_and_timers(app, tmp_path):
     act = app.actions
     frames(app, 2)
@@ -259,7 +255,6 @@ def test_lanes_wipe_difference_metrics_and_timers(app, tmp_path):
 
 
 @pytest.mark.window
-@needs_display
 def test_every_panel_builds_in_every_layout(app):
     app.ui.expand_all = True
     act = app.actions
@@ -277,7 +272,6 @@ def test_every_panel_builds_in_every_layout(app):
 
 
 @pytest.mark.window
-@needs_display
 def test_file_errors_keep_the_scene_and_show_a_message(app, tmp_path):
     act = app.actions
     frames(app, 2)
@@ -306,7 +300,6 @@ def test_file_errors_keep_the_scene_and_show_a_message(app, tmp_path):
 
 
 @pytest.mark.window
-@needs_display
 def test_hot_reload_in_the_window_keeps_drawing_and_keeps_the_values(tmp_path):
     from lookdev.viewer.app import ViewerApp
 
@@ -345,7 +338,6 @@ def test_hot_reload_in_the_window_keeps_drawing_and_keeps_the_values(tmp_path):
 
 
 @pytest.mark.window
-@needs_display
 def test_view_command_opens_renders_and_quits():
     from lookdev.cli import main
 
@@ -363,7 +355,6 @@ def test_no_display_is_a_clear_error(monkeypatch):
 
 
 @pytest.mark.window
-@needs_display
 def test_mouse_and_keys_go_through_imgui_input(app, tmp_path, monkeypatch):
     """Input events as the glfw backend delivers them: drag to orbit, wheel to zoom, drag the wipe line,
     F12 for a screenshot, F to reset the framing."""

@@ -12,8 +12,6 @@ from lookdev import ASSET_DIR, SHADER_DIR
 from lookdev.scene import Light, Scene
 from lookdev.viewer.dock import PANEL_MIN, TIMERS_HEIGHT, Rect, dock_layout, window_size_for
 
-needs_display = pytest.mark.skipif(not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")),
-                                   reason="no display: run the window tests under xvfb-run (scripts/test.sh)")
 SCREEN = (1600, 1000)        # the screen of the report: the window must fit it
 
 
@@ -52,7 +50,6 @@ def key(app, k):
 
 
 @pytest.mark.window
-@needs_display
 @pytest.mark.parametrize("lanes", [2, 4])
 def test_each_lane_shows_its_whole_mesh_in_its_own_cell_and_no_panel_covers_a_lane(lanes, monkeypatch):
     """The report's case: the shader ball at the default size on a 1600x1000 screen, two and four lanes. The
@@ -103,7 +100,6 @@ def small_app():
 
 
 @pytest.mark.window
-@needs_display
 def test_shortcuts_work_from_the_first_frame_and_the_view_does_not_change_while_idle(small_app):
     from imgui_bundle import imgui
 
@@ -151,7 +147,6 @@ def _poison(root, text_from, text_to, what="surface.frag"):
 
 
 @pytest.mark.window
-@needs_display
 def test_a_broken_shader_shows_on_the_view_and_recovers_when_fixed(tmp_path):
     from lookdev.viewer.app import ViewerApp
 
@@ -183,7 +178,6 @@ def test_a_broken_shader_shows_on_the_view_and_recovers_when_fixed(tmp_path):
 
 
 @pytest.mark.window
-@needs_display
 def test_a_nan_shader_shows_the_count_and_the_magenta_debug_view(tmp_path):
     from lookdev.viewer.app import ViewerApp
 
@@ -216,7 +210,6 @@ def test_a_nan_shader_shows_the_count_and_the_magenta_debug_view(tmp_path):
 
 
 @pytest.mark.window
-@needs_display
 def test_a_log_control_spans_its_range_in_one_drag_has_fine_control_and_resets(small_app):
     """Shininess from 1 to 10^5 in one drag of the widget's width (the report: 64 -> 6266 in 48 pixels), a
     hundred times finer with Alt, and the right-click reset to the declared default."""
@@ -287,7 +280,6 @@ def test_a_log_control_spans_its_range_in_one_drag_has_fine_control_and_resets(s
 
 
 @pytest.mark.window
-@needs_display
 def test_the_up_axis_combo_turns_the_mesh_and_bad_values_change_nothing(small_app):
     app = small_app
     frames(app, 2)
@@ -304,7 +296,6 @@ def test_the_up_axis_combo_turns_the_mesh_and_bad_values_change_nothing(small_ap
 
 
 @pytest.mark.window
-@needs_display
 def test_a_preset_keeps_the_lane_layout(small_app, tmp_path):
     """Configurations, layout kind, link state and each lane's own values survive a save and a load; a bad
     [viewer] table changes nothing and names its key; `lookdev render --preset` reads the same file."""
@@ -363,7 +354,6 @@ def test_the_proxy_mesh_is_lighter_and_framed_like_the_mesh():
 
 
 @pytest.mark.window
-@needs_display
 def test_interaction_adapts_and_refines_to_the_full_frame(tmp_path):
     """While orbiting, lanes render at the governor's scale with the proxy mesh; the first frame after the
     interaction is the full-resolution frame of the full mesh, identical to the headless render."""
@@ -421,7 +411,6 @@ def test_the_governor_holds_the_budget_from_measured_costs():
 
 
 @pytest.mark.window
-@needs_display
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool drives the window as a person would")
 def test_real_x_keys_and_drags_as_a_person_makes_them():
     """X events from xdotool (through glfw and imgui's backend, no event injected by hand): T right after
@@ -479,7 +468,6 @@ def test_real_x_keys_and_drags_as_a_person_makes_them():
 
 
 @pytest.mark.window
-@needs_display
 def test_the_view_follows_a_resized_window_and_a_widened_panel(small_app):
     from imgui_bundle import imgui
 
@@ -517,7 +505,6 @@ def test_the_view_follows_a_resized_window_and_a_widened_panel(small_app):
 
 
 @pytest.mark.window
-@needs_display
 def test_a_drag_held_still_refines_to_the_full_frame(small_app, monkeypatch):
     from imgui_bundle import imgui
 
