@@ -63,7 +63,6 @@ def cost_ms(renderer, config: str, params: dict, size, repeats: int = 5) -> floa
     times = []
     for _ in range(repeats):
         renderer.ctx.finish()
-        t0 = time.perf_counter()
         renderer.render_hdr(scene, size, None, measure=True)
         renderer.ctx.finish()
         times.append(renderer.last_times.ms["surface"])

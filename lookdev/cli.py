@@ -181,7 +181,6 @@ def cmd_params(args) -> int:
 
 
 def cmd_sh(args) -> int:
-    from . import sh
     from .environment import load_environment
     from .scene import HDRI_DIR, resolve_asset
 

@@ -9,7 +9,6 @@ from lookdev import HDRI_DIR, sh
 from lookdev.envreduce import StreamReducer, column_filter, reduce_array, reduced_size, row_weights
 from lookdev.environment import load_environment
 from lookdev.imageio import write_exr_atomic
-from lookdev.latlong import texel_solid_angles
 
 
 def test_reduced_size():

@@ -17,7 +17,7 @@ from lookdev import HDRI_DIR
 from lookdev.cli import main
 from lookdev.errors import AssetError, LookdevError
 from lookdev.mesh import from_trimesh, load_mesh
-from lookdev.scene import Scene, load_scene
+from lookdev.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,7 +1,6 @@
 """The sphere harness of lookdev/ibl_measure.py: shading points from the G-buffer, tiers against the brute force."""
 
 import numpy as np
-import pytest
 
 from lookdev import latlong
 from lookdev.environment import Environment

@@ -13,7 +13,7 @@ import trimesh
 from lookdev.config import parse_config
 from lookdev.errors import AssetError, LookdevError
 from lookdev.imageio import write_exr_atomic, write_png_atomic
-from lookdev.maps import MapSpec, check_range, map_from_table, maps_from_table, parse_map_arg, remap
+from lookdev.maps import MapSpec, check_range, map_from_table, parse_map_arg, remap
 from lookdev.textures import load_texture, sample_bilinear
 
 ROOT = Path(__file__).resolve().parents[1]

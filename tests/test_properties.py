@@ -6,7 +6,6 @@ non-negative where it is radiance) and inside its declared ranges; never any oth
 from pathlib import Path
 
 import numpy as np
-import pytest
 import trimesh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st

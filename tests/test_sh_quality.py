@@ -1,7 +1,6 @@
 """SH irradiance quality (lookdev/sh_quality.py): the minimum and the error against the exact table."""
 
 import numpy as np
-import pytest
 
 from lookdev import latlong, sh
 from lookdev.sh_quality import quality

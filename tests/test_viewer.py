@@ -20,7 +20,8 @@ from lookdev.config import CHOICES, CONFIGS, parse_config
 from lookdev.errors import LookdevError
 from lookdev.scene import Light, Scene
 from lookdev.viewer.lanes import placements
-from lookdev.viewer.state import ViewerState, config_text
+from lookdev.named_config import config_text
+from lookdev.viewer.state import ViewerState
 
 
 SIZE = (640, 360)

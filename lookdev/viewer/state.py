@@ -16,7 +16,7 @@ from typing import Any
 
 from ..config import CONFIGS, USER_CHOICES, ShaderConfig
 from ..errors import LookdevError
-from ..named_config import NamedConfig, config_text  # noqa: F401  (config_text: re-exported)
+from ..named_config import NamedConfig
 from ..params import ParamValues
 from ..scene import Light, Scene
 
