@@ -82,6 +82,13 @@ def check_reference_scene(scene) -> None:
         raise LookdevError(f"--reference renders shading, not the debug view '{cfg.debug_view}'")
 
 
+def check_reference_mesh(scene, mesh) -> None:
+    """Refuse a mesh whose parts carry their own materials (the integrator shades one uniform material)."""
+    if scene.mesh_materials and any(part.material is not None for part in getattr(mesh, "parts", ())):
+        raise LookdevError("--reference shades one uniform material: this mesh carries its own part materials "
+                           "(add --no-mesh-materials)")
+
+
 def env_frame(vectors: np.ndarray, rotation_deg: float) -> np.ndarray:
     """World directions -> the environment's own frame: undo the rotation about +Y (shaders/env_specular.glsl
     env_unrotate, docs/conventions.md)."""
@@ -107,9 +114,7 @@ def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
     ctx = headless_context()
     renderer = Renderer(ctx)
     load_ms = load_scene_assets(renderer, scene, log)
-    if scene.mesh_materials and any(part.material is not None for part in getattr(renderer.mesh.mesh, "parts", ())):
-        raise LookdevError("--reference shades one uniform material: this mesh carries its own part materials "
-                           "(add --no-mesh-materials)")
+    check_reference_mesh(scene, renderer.mesh.mesh)
     cfg = scene.shader_config()
     size = (scene.width, scene.height)
     target_fbo = Offscreen(ctx, size)

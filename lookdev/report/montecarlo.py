@@ -264,15 +264,20 @@ class MonteCarlo:
 
     def integrate(self, cfg: ShaderConfig, params: dict, normals: np.ndarray, eyes: np.ndarray,
                   techniques: Techniques | None = None, batches: int = 16, per_batch: int = 256,
-                  seed: int = 1, progress=None) -> MCResult:
-        """Batch estimates at each point. normals, eyes: (P, 3) world-space unit vectors."""
+                  seed: int = 1, progress=None, control_variate: bool = True) -> MCResult:
+        """Batch estimates at each point. normals, eyes: (P, 3) world-space unit vectors. `control_variate`
+        False: c = 0, the plain MIS estimator (unbiased, noisier for the diffuse part), which skips the exact
+        irradiance E(N) of the control variate (a CPU sum over texels, about a millisecond per point)."""
         t0 = time.perf_counter()
         program, cfg = self.program(cfg)
         techniques = techniques or techniques_for(cfg, params)
         decls = used_param_decls(cfg)
         write_uniforms(program, decls, params)
-        control = control_coefficient(cfg, params, normals, eyes)
-        constant = control * self.irradiance(normals)
+        if control_variate:
+            control = control_coefficient(cfg, params, normals, eyes)
+            constant = control * self.irradiance(normals)
+        else:
+            control, constant = np.zeros((len(normals), 3)), 0.0
         n = len(normals)
         width = min(PACK_WIDTH, n)
         rows = -(-n // width)

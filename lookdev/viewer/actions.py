@@ -53,6 +53,10 @@ class ViewerActions:
         try:
             if name == "config":
                 self.state.lane(lane).switch_config(value)
+            elif name == "mode":
+                self.state.lane(lane).set_mode(value)
+                if value == "reference":
+                    self.state.reference = lane     # the difference view compares against the ground truth
             elif name in LANE_CHOICES:
                 self.state.lane(lane).set_choice(name, value)
             elif name == "tonemap":
@@ -68,7 +72,7 @@ class ViewerActions:
             elif name == "layout":
                 return self.set_layout(value)
             else:
-                raise LookdevError(f"unknown choice; known: config, {', '.join(LANE_CHOICES)}, tonemap, "
+                raise LookdevError(f"unknown choice; known: config, mode, {', '.join(LANE_CHOICES)}, tonemap, "
                                    "background, lighting, layout")
         except LookdevError as exc:
             return self._fail(f"{name}", exc)
@@ -137,6 +141,14 @@ class ViewerActions:
         except LookdevError as exc:
             return self._fail("baseline lane", exc)
         self.state.baseline = lane
+        return True
+
+    def set_reference_noise(self, noise: float) -> bool:
+        """The relative noise at which reference lanes stop accumulating (they restart towards a new one)."""
+        try:
+            self.state.set_reference_noise(noise)
+        except LookdevError as exc:
+            return self._fail("reference noise", exc)
         return True
 
     def set_diff_gain(self, gain: float) -> bool:

@@ -174,7 +174,10 @@ class ViewerApp:
             s = state.lane_scene(i)
             lanes.append({"lane": chr(ord("A") + i), "config": ln.config_text,
                           "config_label": self.renderer.frame_config(ln.cfg, s).label(),
-                          "params": s.settings()["params"], "error": ln.error})
+                          "params": s.settings()["params"], "error": ln.error, "mode": ln.mode})
+            ref = self.compositor.references.get(i)
+            if ln.mode == "reference" and ref is not None:
+                lanes[-1]["reference"] = ref.summary()
         meta["lookdev:source"] = "viewer screenshot"
         meta["lookdev:layout"] = state.layout if len(state.lanes) > 1 else "single"
         meta["lookdev:lighting"] = state.lighting
@@ -266,7 +269,7 @@ class ViewerApp:
         timers.begin_frame()
         with timers.section("frame"):
             drawn = self.compositor.render(self.state, view.size, scale, timers, force=self.always_redraw,
-                                           origin=view.gl_origin(window[1]))
+                                           origin=view.gl_origin(window[1]), budget_ms=self.reference_budget_ms())
             with timers.section("present"):
                 self.ctx.screen.use()
                 self._clear_uncovered(dock)
@@ -308,6 +311,12 @@ class ViewerApp:
             self.ctx.scissor = (x, y, view.w, view.h)
             self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0)
             self.ctx.scissor = None
+
+    def reference_budget_ms(self) -> float:
+        """The time a frame may spend on its lanes (reference lanes take what the real-time lanes leave): the
+        governor's frame budget less the measured cost of a frame that draws no lane (interface, blits, swap)."""
+        g = self.governor
+        return g.budget_ms - min(g.fixed_ms or 0.0, 0.8 * g.budget_ms)
 
     def interaction_scale(self) -> float:
         """The render scale while the user interacts: the governor's (adaptive) or the one the panel fixed."""

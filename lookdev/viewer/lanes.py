@@ -14,6 +14,11 @@ Each lane draws into its own persistent RGBA8 target exactly as the headless job
 the targets are then blitted to the window. A lane is redrawn only when what it shows changed (its render
 key), so an idle frame costs the blits and the interface.
 
+A lane in `reference` mode (lookdev/viewer/reference_lane.py) is drawn after the real-time lanes: on a change of
+its render key it restarts, and while it has not converged it integrates one slice of Monte Carlo samples per
+frame within the time the frame has left. Its key for the heat maps and metrics moves on at most a few times a
+second (`SNAPSHOT_S`), and a lane is compared against it only once every pixel has an estimate.
+
 Metrics (grid and difference layouts, every lane against the reference) are computed on the display-referred
 sRGB values in [0, 1] over the three channels: RMSE = sqrt(mean (a - b)^2), PSNR = 20 log10(1 / RMSE) dB. The
 first reduction stage runs on the GPU (shaders/viewer/sqdiff.frag, 16x16 blocks); the few thousand block sums
@@ -24,6 +29,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import time
 from dataclasses import dataclass, replace
 
 import moderngl
@@ -33,6 +39,7 @@ from ..errors import LookdevError
 from ..nonfinite import NonFiniteCounter
 from ..offscreen import Offscreen as Target  # the one offscreen target type (lanes call it Target)
 from ..shaderlib import ProgramSpec
+from .reference_lane import ReferenceLane
 from .state import ViewerState
 from .timers import _gl
 
@@ -160,6 +167,7 @@ class LaneCompositor:
         self.placements: list[Placement] = []     # window placements of the last frame
         self.scale = 1.0
         self.nonfinite = NonFiniteCounter(ctx, renderer.programs)   # lane -> NaN / Inf pixels of its last draw
+        self.references: dict[int, ReferenceLane] = {}    # lane -> its Monte Carlo state (reference mode)
 
     def invalidate(self) -> None:
         self.keys.clear()
@@ -202,10 +210,12 @@ class LaneCompositor:
             self.nonfinite.counts.pop(p.lane, None)
 
     def render(self, state: ViewerState, view_size: tuple[int, int], scale: float = 1.0, timers=None,
-               force: bool = False, origin: tuple[int, int] = (0, 0)) -> list[int]:
+               force: bool = False, origin: tuple[int, int] = (0, 0), budget_ms: float = 25.0) -> list[int]:
         """Bring every shown lane (and heat map) up to date for a view of `view_size` whose bottom-left corner
-        is at `origin` in the window; returns the lanes drawn this frame."""
+        is at `origin` in the window; returns the lanes drawn this frame. Reference lanes integrate for what is
+        left of `budget_ms` after the real-time lanes."""
         self.frame += 1
+        t_start = time.perf_counter()
         places = placements(state.layout, len(state.lanes), view_size, state.wipe, state.wipe_lanes, origin)
         if places != self.placements or scale != self.scale:
             self.placements, self.scale = places, scale
@@ -215,10 +225,13 @@ class LaneCompositor:
         self.lanes.keep_only({p.lane for p in places})
         self.nonfinite.collect()
         self.nonfinite.forget({p.lane for p in places})
-        drawn = []
+        drawn, references = [], []
         for p in places:
             rp = p.scaled(scale)
             target, fresh = self.lanes.get(p.lane, rp.size)
+            if state.lanes[p.lane].mode == "reference":
+                references.append((p.lane, replace(rp, scissor=None), target, fresh))   # integrates it all
+                continue
             scene = state.lane_scene(p.lane, rp.size)
             key = self.render_key(state, rp, scene)
             if not fresh and self.keys.get(p.lane) == key:
@@ -226,6 +239,15 @@ class LaneCompositor:
             self.draw_lane(state, rp, target, timers)
             self.keys[p.lane] = key
             drawn.append(p.lane)
+        for lane in list(self.references):
+            if lane not in {r[0] for r in references}:
+                self.references.pop(lane).release()
+        if references:
+            self.ctx.finish()               # the real-time lanes' cost is spent: what is left is the budget
+            left = budget_ms - (time.perf_counter() - t_start) * 1e3
+            for lane, rp, target, fresh in references:
+                if self._advance_reference(state, lane, rp, target, fresh, left / len(references), timers):
+                    drawn.append(lane)
         self.last_drawn = drawn
         compare = state.layout in ("grid", "difference") and len(state.lanes) > 1
         if compare and state.layout == "difference":
@@ -240,6 +262,34 @@ class LaneCompositor:
             self.metrics.clear()
             self._metric_keys.clear()
         return drawn
+
+    def _advance_reference(self, state: ViewerState, lane: int, p: Placement, target: Target, fresh: bool,
+                           budget_ms: float, timers=None) -> bool:
+        """Restart a reference lane on any change, else integrate a slice; True when its image changed."""
+        ref = self.references.get(lane)
+        if ref is None:
+            ref = self.references[lane] = ReferenceLane(self.ctx, self.renderer)
+        scene = state.lane_scene(lane, p.size)
+        key = self.render_key(state, p, scene) + (state.reference_noise, tuple(sorted(scene.maps)),
+                                                  scene.mesh_materials)
+        section = timers.section(f"lane{lane}") if timers is not None else _null()
+        changed = False
+        with section:
+            if fresh or ref.key != key:
+                ref.restart(scene, state.lanes[lane].cfg, p.size, target, key, state.reference_noise)
+                changed = True
+                budget_ms = 0.0             # the restart took this frame's share: one small slice
+            changed = ref.advance(target, budget_ms) or changed
+        state.lanes[lane].error = ref.error
+        self.nonfinite.counts.pop(lane, None)   # its estimates are checked finite as they arrive
+        self.keys[lane] = (key, ref.snapshot if ref.comparable else None)
+        return changed
+
+    def comparable(self, state: ViewerState, lane: int) -> bool:
+        """A lane shows something to compare: a real-time lane always, a reference lane once every pixel has
+        an estimate and nothing refused it."""
+        ref = self.references.get(lane)
+        return state.lanes[lane].mode != "reference" or (ref is not None and ref.comparable)
 
     def shown_target(self, state: ViewerState, lane: int) -> Target:
         if state.layout == "difference" and lane != state.reference and lane in self.heat.targets:
@@ -277,7 +327,8 @@ class LaneCompositor:
         ref = self.lanes.targets.get(state.reference)
         if ref is None:
             return
-        wanted = [p.lane for p in self.placements if p.lane != state.reference]
+        wanted = [p.lane for p in self.placements if p.lane != state.reference and self.comparable(state, p.lane)
+                  and self.comparable(state, state.reference)]
         self.heat.keep_only(set(wanted))
         section = timers.section("difference") if timers is not None else _null()
         with section:
@@ -323,12 +374,15 @@ class LaneCompositor:
         if ref is None:
             return
         for lane in list(self.metrics):
-            if lane == state.reference or lane >= len(state.lanes):
+            if lane == state.reference or lane >= len(state.lanes) or not self.comparable(state, lane) \
+                    or not self.comparable(state, state.reference):
                 self.metrics.pop(lane)
+        if not self.comparable(state, state.reference):
+            return                          # a reference lane still on its first pass, or refused
         todo = []
         for p in self.placements:
             key = self._pair_key(state, p.lane)
-            if p.lane != state.reference and self._metric_keys.get(p.lane) != key:
+            if p.lane != state.reference and self.comparable(state, p.lane) and self._metric_keys.get(p.lane) != key:
                 todo.append((p.lane, key))
         if not todo:
             return
@@ -391,8 +445,10 @@ class LaneCompositor:
         try:
             for p in places:
                 target = images[p.lane] = Target(self.ctx, p.size)
-                scene = self.draw_lane(state, p, target)
-                image = self.renderer.read_hdr(p.size) * np.float32(2.0 ** scene.params["exposure"])
+                image = self._captured_reference(state, p, target)
+                if image is None:
+                    scene = self.draw_lane(state, p, target)
+                    image = self.renderer.read_hdr(p.size) * np.float32(2.0 ** scene.params["exposure"])
                 _paste(hdr, image, p, h)
                 _paste(ldr, target.read_rgb(), p, h)
             if state.layout == "difference" and len(state.lanes) > 1 and state.reference in images:
@@ -410,7 +466,26 @@ class LaneCompositor:
                 t.release()
         return ldr, hdr
 
+    def _captured_reference(self, state: ViewerState, p: Placement, target: Target) -> np.ndarray | None:
+        """A reference lane's accumulated image, copied into `target` (exposed HDR returned); None for a
+        real-time lane or a refused reference (drawn in real time like the view shows it)."""
+        if state.lanes[p.lane].mode != "reference":
+            return None
+        ref = self.references.get(p.lane)
+        if ref is not None and ref.error:
+            return None
+        shown = self.lanes.targets.get(p.lane)
+        image = None if ref is None else ref.exposed()
+        if image is None or shown is None or shown.size != p.size:
+            raise LookdevError(f"lane {chr(65 + p.lane)} (reference) has no estimate at the screenshot's size "
+                               "yet: take it when the view is still")
+        self.ctx.copy_framebuffer(target.fbo, shown.fbo)
+        return image
+
     def release(self) -> None:
+        for ref in self.references.values():
+            ref.release()
+        self.references.clear()
         self.nonfinite.release()
         for vao in self._vaos.values():
             vao.release()

@@ -9,9 +9,11 @@ reference = 0
 wipe = 0.5
 wipe_lanes = [0, 1]
 panel_width = 440
+reference_noise = 0.005    # reference lanes stop at this relative noise
 
 [[viewer.lanes]]           # one per lane, in order
 config = "bp-lambert"
+mode = "reference"         # realtime (the default) or reference: its Monte Carlo ground truth
 
 [[viewer.lanes]]
 config = "bp-oren-nayar:sh_diffuse=eq28"
@@ -34,10 +36,11 @@ from ..errors import LookdevError
 from ..params import ParamValues
 from ..presets import _toml_value
 from .dock import clamp_panel_width
-from .state import LAYOUTS, MAX_LANES, Lane, ViewerState
+from .state import LANE_MODES, LAYOUTS, MAX_LANES, Lane, ViewerState, reference_noise_value
 
-VIEWER_KEYS = {"layout", "linked", "focus", "reference", "wipe", "wipe_lanes", "panel_width", "lanes"}
-LANE_KEYS = {"config", "params"}
+VIEWER_KEYS = {"layout", "linked", "focus", "reference", "wipe", "wipe_lanes", "panel_width", "lanes",
+               "reference_noise"}
+LANE_KEYS = {"config", "params", "mode"}
 
 
 @dataclass
@@ -50,6 +53,8 @@ class LayoutPlan:
     wipe: float = 0.5
     wipe_lanes: tuple[int, int] = (0, 1)
     panel_width: int | None = None
+    modes: tuple[str, ...] = ()             # per lane, LANE_MODES (empty: all real-time)
+    reference_noise: float | None = None
 
 
 def layout_toml(state: ViewerState, panel_width: int | None = None) -> str:
@@ -57,11 +62,14 @@ def layout_toml(state: ViewerState, panel_width: int | None = None) -> str:
     lines = ["", "[viewer]", f"layout = {_toml_value(state.layout)}",
              f"linked = {_toml_value(sorted(state.linked))}", f"focus = {int(state.focus)}",
              f"reference = {int(state.reference)}", f"wipe = {_toml_value(float(state.wipe))}",
-             f"wipe_lanes = {_toml_value([int(v) for v in state.wipe_lanes])}"]
+             f"wipe_lanes = {_toml_value([int(v) for v in state.wipe_lanes])}",
+             f"reference_noise = {_toml_value(float(state.reference_noise))}"]
     if panel_width is not None:
         lines.append(f"panel_width = {int(panel_width)}")
     for lane in state.lanes:
         lines += ["", "[[viewer.lanes]]", f"config = {_toml_value(lane.config_text)}"]
+        if lane.mode != "realtime":
+            lines.append(f"mode = {_toml_value(lane.mode)}")
         own = {k: v for k, v in lane.params.values.items() if k not in state.linked}
         if own:
             lines.append("[viewer.lanes.params]")
@@ -88,10 +96,15 @@ def parse_layout(table, template: ParamValues, path: Path | str) -> LayoutPlan:
         lanes = table.get("lanes")
         if not isinstance(lanes, list) or not 1 <= len(lanes) <= MAX_LANES:
             raise LookdevError(f"[[viewer.lanes]] must hold 1 to {MAX_LANES} lanes")
-        plan_lanes = []
+        plan_lanes, modes = [], []
         for i, entry in enumerate(lanes):
             if not isinstance(entry, dict) or set(entry) - LANE_KEYS or "config" not in entry:
-                raise LookdevError(f"viewer.lanes[{i}] must be a table with 'config' (and optionally 'params')")
+                raise LookdevError(f"viewer.lanes[{i}] must be a table with 'config' (and optionally 'params', "
+                                   "'mode')")
+            mode = entry.get("mode", "realtime")
+            if mode not in LANE_MODES:
+                raise LookdevError(f"viewer.lanes[{i}].mode must be one of {', '.join(LANE_MODES)}, got {mode!r}")
+            modes.append(mode)
             if not isinstance(entry["config"], str):
                 raise LookdevError(f"viewer.lanes[{i}].config must be a string")
             config = NamedConfig.parse(entry["config"])
@@ -119,13 +132,20 @@ def parse_layout(table, template: ParamValues, path: Path | str) -> LayoutPlan:
         pair = table.get("wipe_lanes", [0, min(1, n - 1)])
         if not isinstance(pair, list) or len(pair) != 2:
             raise LookdevError("viewer.wipe_lanes must be two lane indices")
+        noise = table.get("reference_noise")
+        if noise is not None:
+            try:
+                noise = reference_noise_value(noise)
+            except LookdevError as exc:
+                raise LookdevError(f"viewer.reference_noise: {exc}") from None
         width = table.get("panel_width")
         if width is not None and (not isinstance(width, int) or isinstance(width, bool)):
             raise LookdevError(f"viewer.panel_width must be an integer, got {width!r}")
         return LayoutPlan(layout, set(linked), plan_lanes, _index(table.get("focus", 0), "focus", n),
                           _index(table.get("reference", 0), "reference", n), float(wipe),
                           (_index(pair[0], "wipe_lanes", n), _index(pair[1], "wipe_lanes", n)),
-                          None if width is None else clamp_panel_width(width))
+                          None if width is None else clamp_panel_width(width), tuple(modes),
+                          None if noise is None else float(noise))
     except LookdevError as exc:
         raise LookdevError(f"{path}: {exc}") from None
 
@@ -140,8 +160,12 @@ def apply_layout(state: ViewerState, plan: LayoutPlan) -> None:
         params = state.scene.params if i == 0 else state.scene.params.copy()
         params.values.update(own)
         lanes.append(Lane.from_config(config, params))
+        if plan.modes:
+            lanes[-1].set_mode(plan.modes[i])
     state.lanes = lanes
     state.linked = set(plan.linked)
     state.layout = plan.layout
     state.focus, state.reference, state.baseline = plan.focus, plan.reference, 0
     state.wipe, state.wipe_lanes = plan.wipe, plan.wipe_lanes
+    if plan.reference_noise is not None:
+        state.set_reference_noise(plan.reference_noise)

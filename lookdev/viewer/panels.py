@@ -20,7 +20,8 @@ from ..upaxis import UP_AXES
 from .dock import PANEL_WIDTH, TIMERS_HEIGHT, DockLayout, clamp_panel_width, dock_layout
 from .lanes import placements
 from .overlay import ErrorOverlay
-from .state import BACKGROUND_MODES, LAYOUTS, LIGHTING_LOCKS, MAX_LANES
+from ..reference_render import NOISE_RANGE
+from .state import BACKGROUND_MODES, LANE_MODES, LAYOUTS, LIGHTING_LOCKS, MAX_LANES
 from .timers import METHODS
 
 GROUP_ORDER = ("material", "coat", "light", "environment", "view")
@@ -312,6 +313,18 @@ class ViewerUI:
         changed, base = _combo(imgui, "configuration", lane.base, CONFIGS, CONFIGS[lane.base][1])
         if changed:
             act.set_choice(i, "config", base)
+        changed, mode = _combo(imgui, "mode", lane.mode, LANE_MODES,
+                               "realtime: the configuration's program; reference: its ground truth by progressive "
+                               "GPU Monte Carlo of the environment (restarts on any change)")
+        if changed:
+            act.set_choice(i, "mode", mode)
+        if any(ln.mode == "reference" for ln in state.lanes):
+            changed, noise = imgui.slider_float("noise target", state.reference_noise, NOISE_RANGE[0],
+                                                NOISE_RANGE[1], "%.4f", imgui.SliderFlags_.logarithmic)
+            if changed:
+                act.set_reference_noise(noise)
+            imgui.set_item_tooltip("a reference lane stops at this relative RMS noise (batch-means standard "
+                                   "error over the image RMS), as lookdev render --reference --noise")
         cfg = lane.cfg
         changed, layered = imgui.checkbox("layered", cfg.layered)
         if changed:
@@ -601,15 +614,19 @@ class ViewerUI:
             draw.add_line((x, view.y), (x, view.y + view.h), white, 2.0)
         for i, (x, y, cw, ch) in cells:
             draw.push_clip_rect((x, y), (x + cw, y + ch), True)
-            if n > 1:
-                if state.layout != "wipe":
+            reference = app.compositor.references.get(i) if state.lanes[i].mode == "reference" else None
+            if n > 1 or reference is not None:
+                if state.layout != "wipe" and n > 1:
                     draw.add_rect((x, y), (x + cw, y + ch), shadow, 0.0, 1.0)
                 label = state.lanes[i].label(i)
-                if state.layout == "difference" and i != state.reference:
+                if state.layout == "difference" and i != state.reference and n > 1:
                     label = f"|{chr(65 + i)} - {chr(65 + state.reference)}| x {state.diff_gain:g}"
+                if reference is not None:
+                    label += "\n" + reference.status()
                 tx = x + 8 if state.layout != "wipe" or i == state.wipe_lanes[0] else x + 10
-                draw.add_text((tx + 1, y + ch - 21), shadow, label)
-                draw.add_text((tx, y + ch - 22), white, label)
+                dy = 22 + 16 * label.count("\n")
+                draw.add_text((tx + 1, y + ch - dy + 1), shadow, label)
+                draw.add_text((tx, y + ch - dy), white, label)
             err = state.lanes[i].error
             if err:
                 draw.add_text((x + 8, y + 8), red, _wrap(f"{chr(65 + i)}: {err}", max(20, int(cw / 7.5))))

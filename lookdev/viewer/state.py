@@ -18,18 +18,36 @@ from ..config import CONFIGS, USER_CHOICES, ShaderConfig
 from ..errors import LookdevError
 from ..named_config import NamedConfig
 from ..params import ParamValues
+from ..reference_render import NOISE_RANGE
 from ..scene import Light, Scene
 
 MAX_LANES = 4
 LAYOUTS = ("grid", "wipe", "difference")
 BACKGROUND_MODES = ("shown", "blurred", "hidden")
 LIGHTING_LOCKS = ("world", "camera")
+# how a lane renders: the real-time program, or its ground truth by progressive Monte Carlo
+# (lookdev/viewer/reference_lane.py)
+LANE_MODES = ("realtime", "reference")
+# the reference lane's default noise target: its estimator has no control variate (reference_lane.py), so
+# `--reference`'s 0.005 would take minutes on a software rasteriser; 0.02 takes seconds at a 320x180 lane
+REFERENCE_NOISE = 0.02
 BLUR_DEFAULT = 0.35
 # structural choices a lane can change besides its named configuration
 LANE_CHOICES = tuple(c.name for c in USER_CHOICES)
 _LANE_DECLS = {c.name: c for c in USER_CHOICES}
 # choices kept when a lane switches its named configuration (viewing aids, not the model)
 _KEPT_ON_SWITCH = ("debug_view", "layer_solo")
+
+
+def reference_noise_value(noise: Any) -> float:
+    """The noise target of reference lanes (relative RMS noise, as `lookdev render --reference --noise`), or
+    LookdevError naming the range."""
+    lo, hi = NOISE_RANGE
+    if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not (
+            math.isfinite(noise) and lo <= noise <= hi):
+        raise LookdevError(f"the reference noise target must be a number in [{lo:g}, {hi:g}] (relative RMS "
+                           f"noise of the image), got {noise!r}")
+    return float(noise)
 
 
 def choice_value(name: str, value: Any) -> Any:
@@ -45,6 +63,7 @@ class Lane:
     cfg: ShaderConfig          # its structural choices, overrides included
     params: ParamValues
     error: str | None = None   # the latest draw error (a shader that does not compile), shown over the lane
+    mode: str = "realtime"     # LANE_MODES
 
     @classmethod
     def from_config(cls, config: NamedConfig | str, params: ParamValues) -> "Lane":
@@ -61,7 +80,13 @@ class Lane:
         return self.config.text
 
     def label(self, index: int) -> str:
-        return f"{chr(ord('A') + index)}: {self.config_text}"
+        kind = " (Monte Carlo reference)" if self.mode == "reference" else ""
+        return f"{chr(ord('A') + index)}: {self.config_text}{kind}"
+
+    def set_mode(self, mode: str) -> None:
+        if mode not in LANE_MODES:
+            raise LookdevError(f"a lane's mode must be one of {', '.join(LANE_MODES)}, got {mode!r}")
+        self.mode = mode
 
     def switch_config(self, base: str) -> None:
         if base not in CONFIGS:
@@ -96,6 +121,7 @@ class ViewerState:
     turntable_speed: float = 20.0  # degrees per second, camera yaw
     lighting: str = "world"        # lighting (environment and lights) locked to the world or the camera
     interactive_scale: float | None = None  # resolution of lane renders while interacting; None: adaptive
+    reference_noise: float = REFERENCE_NOISE  # a reference lane stops at this relative noise (or MAX_SPP)
     messages: list[Message] = field(default_factory=list)
 
     @classmethod
@@ -149,6 +175,9 @@ class ViewerState:
         if a == b and n > 1:
             b = (a + 1) % n
         self.wipe_lanes = (a, b)
+
+    def set_reference_noise(self, noise: float) -> None:
+        self.reference_noise = reference_noise_value(noise)
 
     # -- values -----------------------------------------------------------------------------------------
     def set_param(self, index: int, name: str, value: Any) -> list[int]:

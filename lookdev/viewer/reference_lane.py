@@ -1,0 +1,249 @@
+"""The ground-truth lane: a lane whose mode is `reference` shows its configuration rendered by the report's GPU
+Monte Carlo integrator (lookdev/report/montecarlo.py), the way `lookdev render --reference` does
+(lookdev/reference_render.py: the same shading points, environment frame, BRDF and background), accumulated
+progressively while nothing changes.
+
+* Restart: whenever the lane's render key changes (camera, a value, the configuration, the environment, the
+  mesh, the size or scale) the lane draws its real-time frame (for the background and as a placeholder),
+  reads the shading points back (`surface_points`) and forgets its sums.
+* Progress: each frame integrates one slice of the points (in a fixed random order, so a pass fills the image
+  evenly) for one batch of `PER_BATCH` samples each; the slice is sized from the measured cost per point so the
+  frame stays within the time budget it is given (lookdev/viewer/adaptive.py's frame budget less what the
+  frame already spent). A *pass* is one batch at every point; the noise is estimated after every pass.
+* Estimator: the integrator's one-sample MIS (environment luminance, cosine, Blinn-Phong lobes) without its
+  control variate, whose exact irradiance E(N) costs about a millisecond per point on the CPU (a restart per
+  camera step could not pay it): unbiased, noisier in the diffuse part than the headless path, same noise
+  estimate. Each point keeps the running sum and sum of squares of its batch estimates (not the batches), so
+  the estimate is, exactly as `MCResult.noise_rms_rel`: standard error = std(batches, ddof=1) / sqrt(B),
+  noise = RMS(standard error) / RMS(estimate) over the mesh pixels.
+* Stop: converged when the noise is at most the target (`ViewerState.reference_noise`) or `MAX_SPP` samples
+  per pixel are spent; then the lane is not redrawn and the viewer sleeps on events.
+* Bad input (`check_reference_scene`, `check_reference_mesh`: no environment, directional lights, texture maps,
+  part materials, a debug view) sets the lane's error, which the overlay shows; the lane shows its real-time
+  image meanwhile (never black, never NaN) and compares with no other lane.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import moderngl
+import numpy as np
+
+from ..errors import LookdevError
+from ..reference_render import MAX_SPP, check_reference_mesh, check_reference_scene, env_frame
+
+PER_BATCH = 16            # samples per point in one batch (a pass): small, so a pass takes few frames
+MIN_PASSES = 2            # the least that estimates the noise
+MIN_SLICE = 256           # points integrated in a frame at the least: progress even over budget
+SNAPSHOT_S = 0.25         # the difference view's metrics and heat maps follow the lane at most this often
+
+
+@dataclass
+class RunningEstimate:
+    """Per point: the number of batch estimates, their sum and sum of squares (float64)."""
+
+    count: np.ndarray       # (P,) int
+    total: np.ndarray       # (P, 3)
+    squares: np.ndarray     # (P, 3)
+
+    @classmethod
+    def empty(cls, n: int) -> "RunningEstimate":
+        return cls(np.zeros(n, np.int64), np.zeros((n, 3)), np.zeros((n, 3)))
+
+    def add(self, index: np.ndarray, batches: np.ndarray) -> None:
+        """Batch estimates (B, len(index), 3) of the points `index`."""
+        self.count[index] += len(batches)
+        self.total[index] += batches.sum(axis=0)
+        self.squares[index] += (batches ** 2).sum(axis=0)
+
+    @property
+    def passes(self) -> int:
+        """Batches every point has."""
+        return int(self.count.min()) if len(self.count) else 0
+
+    @property
+    def mean(self) -> np.ndarray:
+        return self.total / np.maximum(self.count, 1)[:, None]
+
+    @property
+    def stderr(self) -> np.ndarray:
+        """std(batches, ddof=1) / sqrt(B) per point (`MCResult.stderr`); inf below two batches."""
+        b = self.count[:, None].astype(np.float64)
+        var = (self.squares - self.total ** 2 / np.maximum(b, 1.0)) / np.maximum(b - 1.0, 1.0)
+        out = np.sqrt(np.maximum(var, 0.0) / np.maximum(b, 1.0))
+        return np.where(b > 1, out, np.inf)
+
+    @property
+    def noise_rms_rel(self) -> float:
+        """RMS(stderr) / RMS(mean) over the points (`MCResult.noise_rms_rel`)."""
+        return float(np.sqrt(np.mean(self.stderr ** 2)) / max(np.sqrt(np.mean(self.mean ** 2)), 1e-30))
+
+
+class ReferenceLane:
+    """The progressive Monte Carlo state of one reference lane (module docstring)."""
+
+    def __init__(self, ctx, renderer):
+        self.ctx, self.renderer = ctx, renderer
+        self.key = None
+        self.error: str | None = None
+        self.estimate: RunningEstimate | None = None
+        self.noise: float | None = None        # after each pass
+        self.converged = False
+        self.target_noise = 0.0
+        self.seconds = 0.0                     # spent integrating since the restart
+        self.snapshot = 0                      # bumped when the metrics should follow the image
+        self._snapshot_t = 0.0
+        self._mc = None
+        self._mc_env = None
+        self._setup = None                     # (cfg, params, normals, eyes, techniques, order, mask, base, size)
+        self._hdr_tex = None
+        self._cursor = 0
+        self._ms_per_point = None
+
+    # -- what the label shows ---------------------------------------------------------------------------
+    @property
+    def samples(self) -> int:
+        return 0 if self.estimate is None else self.estimate.passes * PER_BATCH
+
+    def status(self) -> str:
+        if self.error:
+            return "reference: refused"
+        if self.estimate is None:
+            return "reference: starting"
+        done = float(np.mean(self.estimate.count > self.estimate.passes)) if self.estimate.passes == 0 else None
+        if done is not None:
+            return f"reference: first pass {100.0 * done:.0f}%"
+        noise = "-" if self.noise is None else f"{100.0 * self.noise:.2f}%"
+        state = "converged" if self.converged else f"target {100.0 * self.target_noise:g}%"
+        return f"reference: {self.samples} spp, noise {noise} ({state})"
+
+    @property
+    def comparable(self) -> bool:
+        """Every point has an estimate (the difference view then compares against the ground truth)."""
+        return self.error is None and self.estimate is not None and self.estimate.passes >= 1
+
+    # -- restart ----------------------------------------------------------------------------------------
+    def restart(self, scene, cfg, size, target, key, target_noise: float) -> None:
+        """A new accumulation for `scene` (the lane's scene at this size): draw its real-time frame into
+        `target`, read back the shading points; on bad input set `error` (the real-time frame stays)."""
+        from ..report.montecarlo import MonteCarlo, surface_points, techniques_for
+
+        self.key, self.target_noise = key, float(target_noise)
+        self.estimate, self.noise, self.converged, self.seconds = None, None, False, 0.0
+        self._setup, self._cursor = None, 0
+        self.renderer.draw(scene, target.fbo, size, cfg)
+        try:
+            check_reference_scene(scene)
+            check_reference_mesh(scene, self.renderer.mesh.mesh)
+        except LookdevError as exc:
+            self.error = f"reference lane: {exc}"
+            return
+        base = self.renderer.read_hdr(size)
+        mask, normals, eyes = surface_points(self.renderer, scene, size)
+        if not mask.any():
+            self.error = "reference lane: the mesh covers no pixel of the lane: nothing to integrate"
+            return
+        self.error = None
+        env = self.renderer.env.env
+        if self._mc is None or self._mc_env is not env:
+            self.release_integrator()
+            self._mc, self._mc_env = MonteCarlo(self.ctx, env, self.renderer.programs), env
+        params = dict(scene.params.values)
+        rotation = float(params.get("env_rotation", 0.0))
+        normals, eyes = env_frame(normals, rotation), env_frame(eyes, rotation)
+        mc_cfg = replace(cfg, has_env=False, light_count=1)
+        order = np.random.default_rng(len(normals)).permutation(len(normals))
+        self._setup = (mc_cfg, params, normals, eyes, techniques_for(mc_cfg, params), order, mask,
+                       base, tuple(size), float(scene.params["exposure"]), scene.tonemap)
+        self.estimate = RunningEstimate.empty(len(normals))
+
+    # -- progress ---------------------------------------------------------------------------------------
+    def advance(self, target, budget_ms: float) -> bool:
+        """Integrate one slice within `budget_ms` and show the estimate in `target`; False when nothing was
+        done (converged, refused)."""
+        if self._setup is None or self.converged or self.error:
+            return False
+        mc_cfg, params, normals, eyes, tech, order, *_ = self._setup
+        n = len(order)
+        want = n if self._ms_per_point is None else int(budget_ms / max(self._ms_per_point, 1e-6))
+        if self._ms_per_point is None:
+            want = MIN_SLICE * 4                # the first slice measures the cost
+        count = int(min(max(want, MIN_SLICE), n - self._cursor))
+        index = order[self._cursor:self._cursor + count]
+        passes = self.estimate.passes
+        seed = 1 + 7 * passes + 100003 * (self._cursor // MIN_SLICE)   # distinct per (pass, slice)
+        t0 = time.perf_counter()
+        result = self._mc.integrate(mc_cfg, params, normals[index], eyes[index], tech, 1, PER_BATCH, seed,
+                                    control_variate=False)
+        ms = (time.perf_counter() - t0) * 1e3
+        self.seconds += ms / 1e3
+        per = ms / count
+        self._ms_per_point = per if self._ms_per_point is None else 0.7 * self._ms_per_point + 0.3 * per
+        if not np.isfinite(result.batches).all():
+            self.error = ("reference lane: the integrator returned non-finite estimates (NaN/Inf) for this "
+                          "material; accumulation stopped")
+            return False
+        self.estimate.add(index, result.batches)
+        self._cursor += count
+        if self._cursor >= n:                   # a pass is complete: estimate the noise, maybe stop
+            self._cursor = 0
+            if self.estimate.passes >= MIN_PASSES:
+                self.noise = self.estimate.noise_rms_rel
+                self.converged = self.noise <= self.target_noise or self.samples >= MAX_SPP
+        self.show(target)
+        now = time.perf_counter()
+        if self.comparable and (self.converged or now - self._snapshot_t >= SNAPSHOT_S):
+            self.snapshot += 1
+            self._snapshot_t = now
+        return True
+
+    def image(self) -> np.ndarray:
+        """The lane's linear HDR image (before exposure), (h, w, 3) float32 top row first: the real-time
+        frame's background and, on the mesh, the estimate (the real-time pixels where a first pass has not
+        reached yet)."""
+        *_, mask, base, size, _, _ = self._setup
+        out = base.copy()
+        have = self.estimate.count > 0
+        pixels = out[mask]
+        pixels[have] = self.estimate.mean[have] * float(self._setup[1].get("env_intensity", 1.0))
+        out[mask] = pixels
+        return out
+
+    def show(self, target) -> None:
+        """The estimate, exposed and tone mapped by the renderer's display pass (as every lane), into `target`."""
+        *_, size, exposure, tonemap = self._setup
+        data = np.ascontiguousarray(self.image()[::-1], np.float32)
+        if self._hdr_tex is None or self._hdr_tex.size != size:
+            if self._hdr_tex is not None:
+                self._hdr_tex.release()
+            self._hdr_tex = self.ctx.texture(size, 3, dtype="f4")
+            self._hdr_tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._hdr_tex.write(data.tobytes())
+        self.renderer.display(self._hdr_tex, target.fbo, size, exposure, tonemap)
+
+    def exposed(self) -> np.ndarray | None:
+        """The image with the exposure applied (what a screenshot's EXR holds), or None before a restart."""
+        if self._setup is None or self.estimate is None:
+            return None
+        return self.image() * np.float32(2.0 ** self._setup[9])
+
+    def summary(self) -> dict:
+        """For a screenshot's metadata."""
+        return {"samples_per_pixel": self.samples, "noise_rms_rel": self.noise, "converged": self.converged,
+                "target_noise": self.target_noise, "per_batch": PER_BATCH, "error": self.error,
+                "estimator": "one-sample MIS without control variate; noise = RMS over mesh pixels of the "
+                             "batch-means standard error / RMS of the estimate"}
+
+    # -- resources --------------------------------------------------------------------------------------
+    def release_integrator(self) -> None:
+        if self._mc is not None:
+            self._mc.release()
+        self._mc = self._mc_env = None
+
+    def release(self) -> None:
+        self.release_integrator()
+        if self._hdr_tex is not None:
+            self._hdr_tex.release()
+            self._hdr_tex = None
