@@ -133,12 +133,13 @@ class ReferenceLane:
         self.key, self.target_noise = key, float(target_noise)
         self.estimate, self.noise, self.converged, self.seconds = None, None, False, 0.0
         self._setup, self._cursor = None, 0
-        self.renderer.draw(scene, target.fbo, size, cfg)
         try:
+            self.renderer.draw(scene, target.fbo, size, cfg)     # the background, and the image until a pass
             check_reference_scene(scene)
             check_reference_mesh(scene, self.renderer.mesh.mesh)
-        except LookdevError as exc:
+        except LookdevError as exc:       # refused, or a program that does not compile: the reason on the lane
             self.error = f"reference lane: {exc}"
+            self.ctx.scissor = None
             return
         base = self.renderer.read_hdr(size)
         mask, normals, eyes = surface_points(self.renderer, scene, size)
