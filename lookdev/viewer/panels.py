@@ -309,15 +309,18 @@ class ViewerUI:
         state, act = app.state, app.actions
         i = state.focus
         lane = state.lanes[i]
+        imgui.align_text_to_frame_padding()
         imgui.text(f"lane {chr(65 + i)}")
-        changed, base = _combo(imgui, "configuration", lane.base, CONFIGS, CONFIGS[lane.base][1])
-        if changed:
-            act.set_choice(i, "config", base)
-        changed, mode = _combo(imgui, "mode", lane.mode, LANE_MODES,
+        imgui.same_line()
+        imgui.set_next_item_width(imgui.get_font_size() * 7.0)
+        changed, mode = _combo(imgui, "##mode", lane.mode, LANE_MODES,
                                "realtime: the configuration's program; reference: its ground truth by progressive "
                                "GPU Monte Carlo of the environment (restarts on any change)")
         if changed:
             act.set_choice(i, "mode", mode)
+        changed, base = _combo(imgui, "configuration", lane.base, CONFIGS, CONFIGS[lane.base][1])
+        if changed:
+            act.set_choice(i, "config", base)
         if any(ln.mode == "reference" for ln in state.lanes):
             changed, noise = imgui.slider_float("noise target", state.reference_noise, NOISE_RANGE[0],
                                                 NOISE_RANGE[1], "%.4f", imgui.SliderFlags_.logarithmic)
