@@ -10,7 +10,11 @@
    per second while orbiting (a camera change every frame, as a drag makes) with one and two lanes and in
    turntable, as frames / wall time over N frames with a glFinish at both ends; the scales chosen; the time
    from the end of an interaction to the end of the first full-resolution frame (glFinish); the CPU used by
-   the process (all threads: process_time / wall time) while it idles in its event loop for a few seconds.
+   the process (all threads: process_time / wall time) while it idles in its event loop for a few seconds;
+6. a real-time lane beside a reference lane (its Monte Carlo ground truth, lookdev/viewer/reference_lane.py):
+   frames per second while orbiting (the reference restarts every frame), then, left alone, the samples per
+   second it accumulates (point samples and samples per pixel), the frame rate while it does, and the time
+   to its noise target.
 
 Method, for every figure: finish-fenced wall clock. glFinish, perf_counter, the frame (events, interface,
 lane draws, blits, imgui, swap), glFinish, perf_counter; median over N frames after warm-up frames. GL timer
@@ -141,11 +145,54 @@ def idle_cpu(app, seconds: float) -> dict:
             "frames_drawn": drawn, "sleeps_on_events": app.sleeps - s0}
 
 
+def reference_lane(app, n: int, seconds: float) -> dict:
+    """Figure 6: lane 0 real time, lane 1 its reference (`--only-reference` runs this with figure 5's first)."""
+    from lookdev.viewer.reference_lane import PER_BATCH
+
+    act = app.actions
+    act.add_lane()
+    act.set_choice(1, "mode", "reference")
+    out = {"orbit": interaction(app, 3 * n, lambda: act.orbit(2.0, 0.0))}
+    refs = app.compositor.references
+    app.force_interactive = app.always_redraw = False
+    app.frame()                                    # the restart at full resolution
+    ref = refs[1]
+    points = len(ref.estimate.count) if ref.estimate is not None else 0
+    ctx = app.ctx
+    ctx.finish()
+    t0, c0, frames = time.perf_counter(), time.process_time(), 0
+    start = int(ref.estimate.count.sum()) if ref.estimate is not None else 0
+    times = []
+    while time.perf_counter() - t0 < seconds and not ref.converged:
+        t = time.perf_counter()
+        app.frame()
+        ctx.finish()
+        times.append((time.perf_counter() - t) * 1e3)
+        frames += 1
+    wall = time.perf_counter() - t0
+    done = int(ref.estimate.count.sum()) - start
+    out["idle_accumulating"] = {
+        "seconds": round(wall, 2), "frames": frames, "fps": round(frames / wall, 1),
+        "frame_ms": summary(times) if times else None, "mesh_pixels": points,
+        "samples_per_second": round(done * PER_BATCH / wall),
+        "spp_per_second": round(done * PER_BATCH / wall / max(points, 1), 1),
+        "samples_per_pixel_reached": ref.samples, "noise_reached": ref.noise,
+        "noise_target": app.state.reference_noise, "converged": ref.converged,
+        "cpu_percent_of_one_core": round(100.0 * (time.process_time() - c0) / wall, 1),
+        "reference_budget_ms": round(app.reference_budget_ms(), 1)}
+    act.remove_lane(1)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--frames", type=int, default=15)
     parser.add_argument("--config", default="bp-lambert")
     parser.add_argument("--only-interaction", action="store_true", help="skip figures 1-4")
+    parser.add_argument("--only-reference", action="store_true",
+                        help="figure 6 with the one-lane orbit of figure 5 as its baseline (same run)")
+    parser.add_argument("--reference-seconds", type=float, default=20.0,
+                        help="figure 6: how long the reference lane accumulates when left alone")
     args = parser.parse_args()
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         if shutil.which("xvfb-run"):
@@ -175,6 +222,10 @@ def main() -> None:
                                   "by the governor from the measured frame cost, budget "
                                   f"{app.governor.budget_ms:.1f} ms")
         out["orbit_one_lane"] = interaction(app, 3 * n, orbit)
+        if args.only_reference:
+            out["reference_lane"] = reference_lane(app, n, args.reference_seconds)
+            out["load_average_at_end"] = [round(v, 2) for v in os.getloadavg()]
+            raise _Done
         app.state.turntable = True
         out["turntable_one_lane"] = interaction(app, 3 * n, lambda: app.state.__setattr__("turntable", True))
         out["idle_one_lane"] = idle_cpu(app, 4.0)
@@ -183,6 +234,7 @@ def main() -> None:
             app.frame()
         out["orbit_two_lanes"] = interaction(app, 3 * n, orbit)
         app.actions.remove_lane(1)
+        out["reference_lane"] = reference_lane(app, n, args.reference_seconds)
         out["load_average_after_interaction"] = [round(v, 2) for v in os.getloadavg()]
         if args.only_interaction:
             raise _Done

@@ -117,10 +117,16 @@ def test_the_reference_lane_accumulates_restarts_on_a_change_and_sleeps_once_con
     assert app.last_frame_drew == [] and app.idle
     sleeps = app.sleeps
     assert not all(app.step() for _ in range(6)) and app.sleeps > sleeps
-    # the camera is a change too
+    # the camera is a change too; while it is being dragged only the real-time placeholder is drawn
+    app.force_interactive = True
     act.orbit(10.0, 0.0)
     app.frame()
-    assert reference(app).samples == 0 and app.last_frame_drew == [0]
+    ref = reference(app)
+    assert ref.samples == 0 and ref.estimate is None and not ref.comparable and app.last_frame_drew == [0]
+    assert "restarts when the view is still" in ref.status()
+    app.force_interactive = False
+    app.frame()
+    assert ref.estimate is not None and ref.estimate.count.sum() > 0 and app.last_frame_drew == [0]
 
 
 @pytest.mark.window

@@ -269,7 +269,8 @@ class ViewerApp:
         timers.begin_frame()
         with timers.section("frame"):
             drawn = self.compositor.render(self.state, view.size, scale, timers, force=self.always_redraw,
-                                           origin=view.gl_origin(window[1]), budget_ms=self.reference_budget_ms())
+                                           origin=view.gl_origin(window[1]),
+                                           budget_ms=self.reference_budget_ms(interacting), interacting=interacting)
             with timers.section("present"):
                 self.ctx.screen.use()
                 self._clear_uncovered(dock)
@@ -312,11 +313,14 @@ class ViewerApp:
             self.ctx.screen.clear(0.0, 0.0, 0.0, 1.0)
             self.ctx.scissor = None
 
-    def reference_budget_ms(self) -> float:
+    def reference_budget_ms(self, interacting: bool = False) -> float:
         """The time a frame may spend on its lanes (reference lanes take what the real-time lanes leave): the
-        governor's frame budget less the measured cost of a frame that draws no lane (interface, blits, swap)."""
+        governor's frame budget less the measured cost of a frame that draws no lane (interface, blits, swap);
+        when nothing is being dragged, at least half the frame budget (only the reference lanes draw then, and
+        an input waits at most that long)."""
         g = self.governor
-        return g.budget_ms - min(g.fixed_ms or 0.0, 0.8 * g.budget_ms)
+        budget = g.budget_ms - min(g.fixed_ms or 0.0, 0.8 * g.budget_ms)
+        return budget if interacting else max(budget, 0.5 * g.budget_ms)
 
     def interaction_scale(self) -> float:
         """The render scale while the user interacts: the governor's (adaptive) or the one the panel fixed."""

@@ -210,10 +210,11 @@ class LaneCompositor:
             self.nonfinite.counts.pop(p.lane, None)
 
     def render(self, state: ViewerState, view_size: tuple[int, int], scale: float = 1.0, timers=None,
-               force: bool = False, origin: tuple[int, int] = (0, 0), budget_ms: float = 25.0) -> list[int]:
+               force: bool = False, origin: tuple[int, int] = (0, 0), budget_ms: float = 25.0,
+               interacting: bool = False) -> list[int]:
         """Bring every shown lane (and heat map) up to date for a view of `view_size` whose bottom-left corner
         is at `origin` in the window; returns the lanes drawn this frame. Reference lanes integrate for what is
-        left of `budget_ms` after the real-time lanes."""
+        left of `budget_ms` after the real-time lanes, and while `interacting` draw only a placeholder."""
         self.frame += 1
         t_start = time.perf_counter()
         places = placements(state.layout, len(state.lanes), view_size, state.wipe, state.wipe_lanes, origin)
@@ -246,7 +247,8 @@ class LaneCompositor:
             self.ctx.finish()               # the real-time lanes' cost is spent: what is left is the budget
             left = budget_ms - (time.perf_counter() - t_start) * 1e3
             for lane, rp, target, fresh in references:
-                if self._advance_reference(state, lane, rp, target, fresh, left / len(references), timers):
+                if self._advance_reference(state, lane, rp, target, fresh, left / len(references), interacting,
+                                           timers):
                     drawn.append(lane)
         self.last_drawn = drawn
         compare = state.layout in ("grid", "difference") and len(state.lanes) > 1
@@ -264,8 +266,9 @@ class LaneCompositor:
         return drawn
 
     def _advance_reference(self, state: ViewerState, lane: int, p: Placement, target: Target, fresh: bool,
-                           budget_ms: float, timers=None) -> bool:
-        """Restart a reference lane on any change, else integrate a slice; True when its image changed."""
+                           budget_ms: float, interacting: bool = False, timers=None) -> bool:
+        """Restart a reference lane on any change (only its real-time placeholder while `interacting`), else
+        integrate a slice; True when it drew or integrated."""
         ref = self.references.get(lane)
         if ref is None:
             ref = self.references[lane] = ReferenceLane(self.ctx, self.renderer)
@@ -275,7 +278,11 @@ class LaneCompositor:
         section = timers.section(f"lane{lane}") if timers is not None else _null()
         changed = False
         with section:
-            if fresh or ref.key != key:
+            if interacting and (fresh or ref.key != key):
+                if fresh or ref.placeholder_key != key:
+                    ref.placeholder(scene, state.lanes[lane].cfg, p.size, target, key)
+                    changed = True
+            elif fresh or ref.key != key:
                 ref.restart(scene, state.lanes[lane].cfg, p.size, target, key, state.reference_noise)
                 changed = True
                 budget_ms = 0.0             # the restart took this frame's share: one small slice

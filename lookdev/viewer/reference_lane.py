@@ -5,11 +5,14 @@ progressively while nothing changes.
 
 * Restart: whenever the lane's render key changes (camera, a value, the configuration, the environment, the
   mesh, the size or scale) the lane draws its real-time frame (for the background and as a placeholder),
-  reads the shading points back (`surface_points`) and forgets its sums.
+  reads the shading points back (`surface_points`) and forgets its sums. While the user interacts (an orbit,
+  a drag) it draws only the real-time placeholder, labelled so, and restarts when the view is still: the
+  real-time lanes keep their frame rate.
 * Progress: each frame integrates one slice of the points (in a fixed random order, so a pass fills the image
   evenly) for one batch of `PER_BATCH` samples each; the slice is sized from the measured cost per point so the
   frame stays within the time budget it is given (lookdev/viewer/adaptive.py's frame budget less what the
-  frame already spent). A *pass* is one batch at every point; the noise is estimated after every pass.
+  frame already spent). A *pass* is one batch at every point; the noise is estimated after every pass. The
+  image follows the estimate at most every `SHOW_S` (and at the end of each pass).
 * Estimator: the integrator's one-sample MIS (environment luminance, cosine, Blinn-Phong lobes) without its
   control variate, whose exact irradiance E(N) costs about a millisecond per point on the CPU (a restart per
   camera step could not pay it): unbiased, noisier in the diffuse part than the headless path, same noise
@@ -38,6 +41,7 @@ PER_BATCH = 16            # samples per point in one batch (a pass): small, so a
 MIN_PASSES = 2            # the least that estimates the noise
 MIN_SLICE = 256           # points integrated in a frame at the least: progress even over budget
 SNAPSHOT_S = 0.25         # the difference view's metrics and heat maps follow the lane at most this often
+SHOW_S = 0.1              # the lane's image follows the estimate at most this often (and at each pass's end)
 
 
 @dataclass
@@ -81,12 +85,31 @@ class RunningEstimate:
         return float(np.sqrt(np.mean(self.stderr ** 2)) / max(np.sqrt(np.mean(self.mean ** 2)), 1e-30))
 
 
+@dataclass
+class _Points:
+    """What one accumulation integrates: the shading points in the environment's frame and how they show."""
+
+    cfg: object                 # the configuration as the integrator compiles it (no env, one light)
+    params: dict
+    normals: np.ndarray         # (P, 3)
+    eyes: np.ndarray
+    techniques: object
+    order: np.ndarray           # the points in the order the slices take them
+    pixels: np.ndarray          # (P,) flat index of each point in the image (top row first)
+    hdr: np.ndarray             # (h, w, 3) float32: the real-time frame, the estimate replacing the mesh
+    size: tuple[int, int]
+    exposure: float
+    tonemap: str
+    intensity: float
+
+
 class ReferenceLane:
     """The progressive Monte Carlo state of one reference lane (module docstring)."""
 
     def __init__(self, ctx, renderer):
         self.ctx, self.renderer = ctx, renderer
-        self.key = None
+        self.key = None                        # render key of the accumulation
+        self.placeholder_key = None            # render key of a real-time image drawn while interacting
         self.error: str | None = None
         self.estimate: RunningEstimate | None = None
         self.noise: float | None = None        # after each pass
@@ -95,9 +118,10 @@ class ReferenceLane:
         self.seconds = 0.0                     # spent integrating since the restart
         self.snapshot = 0                      # bumped when the metrics should follow the image
         self._snapshot_t = 0.0
+        self._shown_t = 0.0
         self._mc = None
         self._mc_env = None
-        self._setup = None                     # (cfg, params, normals, eyes, techniques, order, mask, base, size)
+        self._points: _Points | None = None
         self._hdr_tex = None
         self._cursor = 0
         self._ms_per_point = None
@@ -110,11 +134,12 @@ class ReferenceLane:
     def status(self) -> str:
         if self.error:
             return "reference: refused"
+        if self.placeholder_key is not None and self.placeholder_key != self.key:
+            return "reference: restarts when the view is still (real-time image)"
         if self.estimate is None:
             return "reference: starting"
-        done = float(np.mean(self.estimate.count > self.estimate.passes)) if self.estimate.passes == 0 else None
-        if done is not None:
-            return f"reference: first pass {100.0 * done:.0f}%"
+        if self.estimate.passes == 0:
+            return f"reference: first pass {100.0 * float(np.mean(self.estimate.count > 0)):.0f}%"
         noise = "-" if self.noise is None else f"{100.0 * self.noise:.2f}%"
         state = "converged" if self.converged else f"target {100.0 * self.target_noise:g}%"
         return f"reference: {self.samples} spp, noise {noise} ({state})"
@@ -122,17 +147,18 @@ class ReferenceLane:
     @property
     def comparable(self) -> bool:
         """Every point has an estimate (the difference view then compares against the ground truth)."""
-        return self.error is None and self.estimate is not None and self.estimate.passes >= 1
+        return self.error is None and self.estimate is not None and self.estimate.passes >= 1 \
+            and self.placeholder_key in (None, self.key)
 
     # -- restart ----------------------------------------------------------------------------------------
-    def restart(self, scene, cfg, size, target, key, target_noise: float) -> None:
-        """A new accumulation for `scene` (the lane's scene at this size): draw its real-time frame into
-        `target`, read back the shading points; on bad input set `error` (the real-time frame stays)."""
-        from ..report.montecarlo import MonteCarlo, surface_points, techniques_for
+    def placeholder(self, scene, cfg, size, target, key) -> None:
+        """While the user interacts: only the real-time frame, as a placeholder (reading the shading points
+        back and integrating waits until the view is still)."""
+        self.key, self.placeholder_key = None, key          # the accumulation is gone
+        self.estimate, self.noise, self.converged, self._points = None, None, False, None
+        self._draw(scene, cfg, size, target)
 
-        self.key, self.target_noise = key, float(target_noise)
-        self.estimate, self.noise, self.converged, self.seconds = None, None, False, 0.0
-        self._setup, self._cursor = None, 0
+    def _draw(self, scene, cfg, size, target) -> bool:
         try:
             self.renderer.draw(scene, target.fbo, size, cfg)     # the background, and the image until a pass
             check_reference_scene(scene)
@@ -140,13 +166,25 @@ class ReferenceLane:
         except LookdevError as exc:       # refused, or a program that does not compile: the reason on the lane
             self.error = f"reference lane: {exc}"
             self.ctx.scissor = None
+            return False
+        self.error = None
+        return True
+
+    def restart(self, scene, cfg, size, target, key, target_noise: float) -> None:
+        """A new accumulation for `scene` (the lane's scene at this size): draw its real-time frame into
+        `target`, read back the shading points; on bad input set `error` (the real-time frame stays)."""
+        from ..report.montecarlo import MonteCarlo, surface_points, techniques_for
+
+        self.key, self.placeholder_key, self.target_noise = key, None, float(target_noise)
+        self.estimate, self.noise, self.converged, self.seconds = None, None, False, 0.0
+        self._points, self._cursor = None, 0
+        if not self._draw(scene, cfg, size, target):
             return
         base = self.renderer.read_hdr(size)
         mask, normals, eyes = surface_points(self.renderer, scene, size)
         if not mask.any():
             self.error = "reference lane: the mesh covers no pixel of the lane: nothing to integrate"
             return
-        self.error = None
         env = self.renderer.env.env
         if self._mc is None or self._mc_env is not env:
             self.release_integrator()
@@ -155,29 +193,28 @@ class ReferenceLane:
         rotation = float(params.get("env_rotation", 0.0))
         normals, eyes = env_frame(normals, rotation), env_frame(eyes, rotation)
         mc_cfg = replace(cfg, has_env=False, light_count=1)
-        order = np.random.default_rng(len(normals)).permutation(len(normals))
-        self._setup = (mc_cfg, params, normals, eyes, techniques_for(mc_cfg, params), order, mask,
-                       base, tuple(size), float(scene.params["exposure"]), scene.tonemap)
+        self._points = _Points(mc_cfg, params, normals, eyes, techniques_for(mc_cfg, params),
+                               np.random.default_rng(len(normals)).permutation(len(normals)),
+                               np.flatnonzero(mask.ravel()), np.ascontiguousarray(base, np.float32), tuple(size),
+                               float(scene.params["exposure"]), scene.tonemap,
+                               float(params.get("env_intensity", 1.0)))
         self.estimate = RunningEstimate.empty(len(normals))
 
     # -- progress ---------------------------------------------------------------------------------------
     def advance(self, target, budget_ms: float) -> bool:
-        """Integrate one slice within `budget_ms` and show the estimate in `target`; False when nothing was
-        done (converged, refused)."""
-        if self._setup is None or self.converged or self.error:
+        """Integrate one slice within `budget_ms`, and show the estimate in `target` (at most every `SHOW_S`,
+        and at the end of each pass); False when nothing was done (converged, refused, waiting)."""
+        pts = self._points
+        if pts is None or self.converged or self.error or self.placeholder_key not in (None, self.key):
             return False
-        mc_cfg, params, normals, eyes, tech, order, *_ = self._setup
-        n = len(order)
-        want = n if self._ms_per_point is None else int(budget_ms / max(self._ms_per_point, 1e-6))
-        if self._ms_per_point is None:
-            want = MIN_SLICE * 4                # the first slice measures the cost
+        n = len(pts.order)
+        want = MIN_SLICE * 4 if self._ms_per_point is None else int(budget_ms / max(self._ms_per_point, 1e-6))
         count = int(min(max(want, MIN_SLICE), n - self._cursor))
-        index = order[self._cursor:self._cursor + count]
-        passes = self.estimate.passes
-        seed = 1 + 7 * passes + 100003 * (self._cursor // MIN_SLICE)   # distinct per (pass, slice)
+        index = pts.order[self._cursor:self._cursor + count]
+        seed = 1 + 7 * self.estimate.passes + 100003 * (self._cursor // MIN_SLICE)   # distinct per (pass, slice)
         t0 = time.perf_counter()
-        result = self._mc.integrate(mc_cfg, params, normals[index], eyes[index], tech, 1, PER_BATCH, seed,
-                                    control_variate=False)
+        result = self._mc.integrate(pts.cfg, pts.params, pts.normals[index], pts.eyes[index], pts.techniques, 1,
+                                    PER_BATCH, seed, control_variate=False)
         ms = (time.perf_counter() - t0) * 1e3
         self.seconds += ms / 1e3
         per = ms / count
@@ -187,48 +224,45 @@ class ReferenceLane:
                           "material; accumulation stopped")
             return False
         self.estimate.add(index, result.batches)
+        pts.hdr.reshape(-1, 3)[pts.pixels[index]] = self.estimate.mean[index] * pts.intensity
         self._cursor += count
-        if self._cursor >= n:                   # a pass is complete: estimate the noise, maybe stop
+        finished = self._cursor >= n
+        if finished:                            # a pass is complete: estimate the noise, maybe stop
             self._cursor = 0
             if self.estimate.passes >= MIN_PASSES:
                 self.noise = self.estimate.noise_rms_rel
                 self.converged = self.noise <= self.target_noise or self.samples >= MAX_SPP
-        self.show(target)
         now = time.perf_counter()
-        if self.comparable and (self.converged or now - self._snapshot_t >= SNAPSHOT_S):
-            self.snapshot += 1
-            self._snapshot_t = now
+        if finished or now - self._shown_t >= SHOW_S:
+            self.show(target)
+            self._shown_t = now
+            if self.comparable and (self.converged or now - self._snapshot_t >= SNAPSHOT_S):
+                self.snapshot += 1
+                self._snapshot_t = now
         return True
 
     def image(self) -> np.ndarray:
         """The lane's linear HDR image (before exposure), (h, w, 3) float32 top row first: the real-time
         frame's background and, on the mesh, the estimate (the real-time pixels where a first pass has not
         reached yet)."""
-        *_, mask, base, size, _, _ = self._setup
-        out = base.copy()
-        have = self.estimate.count > 0
-        pixels = out[mask]
-        pixels[have] = self.estimate.mean[have] * float(self._setup[1].get("env_intensity", 1.0))
-        out[mask] = pixels
-        return out
+        return self._points.hdr
 
     def show(self, target) -> None:
         """The estimate, exposed and tone mapped by the renderer's display pass (as every lane), into `target`."""
-        *_, size, exposure, tonemap = self._setup
-        data = np.ascontiguousarray(self.image()[::-1], np.float32)
-        if self._hdr_tex is None or self._hdr_tex.size != size:
+        pts = self._points
+        if self._hdr_tex is None or self._hdr_tex.size != pts.size:
             if self._hdr_tex is not None:
                 self._hdr_tex.release()
-            self._hdr_tex = self.ctx.texture(size, 3, dtype="f4")
+            self._hdr_tex = self.ctx.texture(pts.size, 3, dtype="f4")
             self._hdr_tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._hdr_tex.write(data.tobytes())
-        self.renderer.display(self._hdr_tex, target.fbo, size, exposure, tonemap)
+        self._hdr_tex.write(np.ascontiguousarray(pts.hdr[::-1]).tobytes())
+        self.renderer.display(self._hdr_tex, target.fbo, pts.size, pts.exposure, pts.tonemap)
 
     def exposed(self) -> np.ndarray | None:
         """The image with the exposure applied (what a screenshot's EXR holds), or None before a restart."""
-        if self._setup is None or self.estimate is None:
+        if self._points is None or not self.comparable:
             return None
-        return self.image() * np.float32(2.0 ** self._setup[9])
+        return self._points.hdr * np.float32(2.0 ** self._points.exposure)
 
     def summary(self) -> dict:
         """For a screenshot's metadata."""
