@@ -315,12 +315,13 @@ class ViewerApp:
 
     def reference_budget_ms(self, interacting: bool = False) -> float:
         """The time a frame may spend on its lanes (reference lanes take what the real-time lanes leave): the
-        governor's frame budget less the measured cost of a frame that draws no lane (interface, blits, swap);
-        when nothing is being dragged, at least half the frame budget (only the reference lanes draw then, and
-        an input waits at most that long)."""
+        governor's frame budget less the measured cost of a frame that draws no lane (interface, blits, swap).
+        When nothing is being dragged only the reference lanes draw: then at least half the frame budget and
+        at least that frame cost (half the frame or more integrates; an input waits at most one such frame,
+        after which a reference lane draws only its placeholder while the interaction lasts)."""
         g = self.governor
         budget = g.budget_ms - min(g.fixed_ms or 0.0, 0.8 * g.budget_ms)
-        return budget if interacting else max(budget, 0.5 * g.budget_ms)
+        return budget if interacting else max(budget, 0.5 * g.budget_ms, g.fixed_ms or 0.0)
 
     def interaction_scale(self) -> float:
         """The render scale while the user interacts: the governor's (adaptive) or the one the panel fixed."""
