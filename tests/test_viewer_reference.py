@@ -279,3 +279,30 @@ def test_panels_build_with_a_reference_lane_and_a_preset_keeps_it(tmp_path):
         assert 1 in app.compositor.references
     finally:
         app.close()
+
+
+@pytest.mark.window
+def test_an_integrator_shader_that_does_not_compile_is_the_lanes_error(tmp_path):
+    import shutil
+
+    from lookdev import SHADER_DIR
+    from lookdev.viewer.app import ViewerApp
+
+    root = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, root)
+    frag = root / "report" / "montecarlo.frag"
+    frag.write_text(frag.read_text().replace("void main() {", "void main() { not_glsl;", 1))
+    scene = Scene(mesh=str(ASSET_DIR / "meshes" / "bunny.ply"), environment="studio", width=SIZE[0],
+                  height=SIZE[1])
+    with ViewerApp(scene, size=SIZE, vsync=False, strict=True, ui=False, warm_up=False, shader_root=root) as app:
+        assert app.actions.add_lane() == 1 and app.actions.set_choice(1, "mode", "reference")
+        for _ in range(3):
+            app.frame()
+        error = app.state.lanes[1].error
+        assert error and error.startswith("reference lane:") and "montecarlo.frag" in error
+        assert app.state.lanes[0].error is None
+        image = app.compositor.lanes.targets[1].read_rgb()
+        assert image.max() > 0                            # the real-time placeholder, not black
+        assert app.actions.set_param(0, "shininess", 100.0)
+        app.frame()
+        assert 0 in app.last_frame_drew

@@ -213,8 +213,13 @@ class ReferenceLane:
         index = pts.order[self._cursor:self._cursor + count]
         seed = 1 + 7 * self.estimate.passes + 100003 * (self._cursor // MIN_SLICE)   # distinct per (pass, slice)
         t0 = time.perf_counter()
-        result = self._mc.integrate(pts.cfg, pts.params, pts.normals[index], pts.eyes[index], pts.techniques, 1,
-                                    PER_BATCH, seed, control_variate=False)
+        try:
+            result = self._mc.integrate(pts.cfg, pts.params, pts.normals[index], pts.eyes[index], pts.techniques,
+                                        1, PER_BATCH, seed, control_variate=False)
+        except LookdevError as exc:           # the integrator's program does not compile (a shader edit)
+            self.error = f"reference lane: {exc}"
+            self.ctx.scissor = None
+            return False
         ms = (time.perf_counter() - t0) * 1e3
         self.seconds += ms / 1e3
         per = ms / count
