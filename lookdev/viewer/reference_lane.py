@@ -14,8 +14,8 @@ progressively while nothing changes.
   frame already spent). A *pass* is one batch at every point; the noise is estimated after every pass. The
   image follows the estimate at most every `SHOW_S` (and at the end of each pass).
 * Estimator: the integrator's one-sample MIS (environment luminance, cosine, Blinn-Phong lobes) without its
-  control variate, whose exact irradiance E(N) costs about a millisecond per point on the CPU (a restart per
-  camera step could not pay it): unbiased, noisier in the diffuse part than the headless path, same noise
+  control variate, whose exact irradiance E(N) costs about a millisecond per point on the CPU (minutes for a
+  full lane, at every restart): unbiased, noisier in the diffuse part than the headless path, same noise
   estimate. Each point keeps the running sum and sum of squares of its batch estimates (not the batches), so
   the estimate is, exactly as `MCResult.noise_rms_rel`: standard error = std(batches, ddof=1) / sqrt(B),
   noise = RMS(standard error) / RMS(estimate) over the mesh pixels.
@@ -229,7 +229,8 @@ class ReferenceLane:
                           "material; accumulation stopped")
             return False
         self.estimate.add(index, result.batches)
-        pts.hdr.reshape(-1, 3)[pts.pixels[index]] = self.estimate.mean[index] * pts.intensity
+        est = self.estimate
+        pts.hdr.reshape(-1, 3)[pts.pixels[index]] = est.total[index] / est.count[index][:, None] * pts.intensity
         self._cursor += count
         finished = self._cursor >= n
         if finished:                            # a pass is complete: estimate the noise, maybe stop
