@@ -278,11 +278,12 @@ class LaneCompositor:
         section = timers.section(f"lane{lane}") if timers is not None else _null()
         changed = False
         with section:
-            if interacting and (fresh or ref.key != key):
-                if fresh or ref.placeholder_key != key:
-                    ref.placeholder(scene, state.lanes[lane].cfg, p.size, target, key)
-                    changed = True
-            elif fresh or ref.key != key:
+            if fresh or (ref.key != key and ref.placeholder_key != key):
+                # a change: this frame draws the real-time placeholder only (a real-time lane's cost)
+                ref.placeholder(scene, state.lanes[lane].cfg, p.size, target, key, keep=not interacting)
+                changed = True
+            elif ref.key != key and not interacting:
+                # the next frame that is not part of an interaction reads the points back and begins
                 ref.restart(scene, state.lanes[lane].cfg, p.size, target, key, state.reference_noise)
                 changed = True
                 budget_ms = 0.0             # the restart took this frame's share: one small slice

@@ -4,10 +4,10 @@ Monte Carlo integrator (lookdev/report/montecarlo.py), the way `lookdev render -
 progressively while nothing changes.
 
 * Restart: whenever the lane's render key changes (camera, a value, the configuration, the environment, the
-  mesh, the size or scale) the lane draws its real-time frame (for the background and as a placeholder),
-  reads the shading points back (`surface_points`) and forgets its sums. While the user interacts (an orbit,
-  a drag) it draws only the real-time placeholder, labelled so, and restarts when the view is still: the
-  real-time lanes keep their frame rate.
+  mesh, the size or scale) the lane forgets its sums and draws its real-time frame (the background, and a
+  placeholder until the first pass reaches a pixel); the next frame that is not part of an interaction reads
+  the shading points back (`surface_points`) and begins. While the user interacts (an orbit, a drag) it
+  draws only the placeholder, labelled so: the real-time lanes keep their frame rate.
 * Progress: each frame integrates one slice of the points (in a fixed random order, so a pass fills the image
   evenly) for one batch of `PER_BATCH` samples each; the slice is sized from the measured cost per point so the
   frame stays within the time budget it is given (lookdev/viewer/adaptive.py's frame budget less what the
@@ -122,6 +122,7 @@ class ReferenceLane:
         self._mc = None
         self._mc_env = None
         self._points: _Points | None = None
+        self._base = None                      # (key, HDR image) of the placeholder drawn for the next restart
         self._hdr_tex = None
         self._cursor = 0
         self._ms_per_point = None
@@ -151,12 +152,15 @@ class ReferenceLane:
             and self.placeholder_key in (None, self.key)
 
     # -- restart ----------------------------------------------------------------------------------------
-    def placeholder(self, scene, cfg, size, target, key) -> None:
-        """While the user interacts: only the real-time frame, as a placeholder (reading the shading points
-        back and integrating waits until the view is still)."""
+    def placeholder(self, scene, cfg, size, target, key, keep: bool = False) -> None:
+        """The first half of a restart: only the real-time frame, as a placeholder (while the user interacts,
+        and in the frame a change arrives, so that frame costs what a real-time lane costs). `keep`: keep its
+        HDR image as the background of the accumulation `restart` then begins."""
         self.key, self.placeholder_key = None, key          # the accumulation is gone
         self.estimate, self.noise, self.converged, self._points = None, None, False, None
-        self._draw(scene, cfg, size, target)
+        self._base = None
+        if self._draw(scene, cfg, size, target) and keep:
+            self._base = (key, self.renderer.read_hdr(size))
 
     def _draw(self, scene, cfg, size, target) -> bool:
         try:
@@ -178,9 +182,13 @@ class ReferenceLane:
         self.key, self.placeholder_key, self.target_noise = key, None, float(target_noise)
         self.estimate, self.noise, self.converged, self.seconds = None, None, False, 0.0
         self._points, self._cursor = None, 0
-        if not self._draw(scene, cfg, size, target):
+        kept, self._base = self._base, None
+        if kept is not None and kept[0] == key:
+            base = kept[1]                  # the placeholder's frame (the last frame) is this scene's
+        elif not self._draw(scene, cfg, size, target):
             return
-        base = self.renderer.read_hdr(size)
+        else:
+            base = self.renderer.read_hdr(size)
         mask, normals, eyes = surface_points(self.renderer, scene, size)
         if not mask.any():
             self.error = "reference lane: the mesh covers no pixel of the lane: nothing to integrate"
