@@ -306,3 +306,21 @@ def test_an_integrator_shader_that_does_not_compile_is_the_lanes_error(tmp_path)
         assert app.actions.set_param(0, "shininess", 100.0)
         app.frame()
         assert 0 in app.last_frame_drew
+
+
+@pytest.mark.window
+def test_a_slice_follows_the_time_it_is_given(app):
+    """Over budget a frame still integrates the least slice; with time to spare it finishes the pass."""
+    from lookdev.viewer.reference_lane import MIN_SLICE
+
+    assert app.actions.set_choice(0, "mode", "reference")
+    for _ in range(3):
+        app.frame()
+    ref, target = reference(app), app.compositor.lanes.targets[0]
+    n = len(ref.estimate.count)
+    assert n > 4 * MIN_SLICE
+    if ref._cursor + MIN_SLICE >= n:          # start from a fresh pass
+        assert ref.advance(target, 1e9)
+    before, passes = ref._cursor, ref.estimate.passes
+    assert ref.advance(target, 0.0) and ref._cursor == before + MIN_SLICE
+    assert ref.advance(target, 1e9) and ref._cursor == 0 and ref.estimate.passes == passes + 1
