@@ -39,7 +39,7 @@ from ..errors import LookdevError
 from ..nonfinite import NonFiniteCounter
 from ..offscreen import Offscreen as Target  # the one offscreen target type (lanes call it Target)
 from ..shaderlib import ProgramSpec
-from .reference_lane import ReferenceLane
+from .reference_lane import ReferenceLanes
 from .state import ViewerState
 from .timers import _gl
 
@@ -167,7 +167,7 @@ class LaneCompositor:
         self.placements: list[Placement] = []     # window placements of the last frame
         self.scale = 1.0
         self.nonfinite = NonFiniteCounter(ctx, renderer.programs)   # lane -> NaN / Inf pixels of its last draw
-        self.references: dict[int, ReferenceLane] = {}    # lane -> its Monte Carlo state (reference mode)
+        self.references = ReferenceLanes(ctx, renderer)   # lane -> its Monte Carlo state (reference mode)
 
     def invalidate(self) -> None:
         self.keys.clear()
@@ -240,15 +240,19 @@ class LaneCompositor:
             self.draw_lane(state, rp, target, timers)
             self.keys[p.lane] = key
             drawn.append(p.lane)
-        for lane in list(self.references):
-            if lane not in {r[0] for r in references}:
-                self.references.pop(lane).release()
+        self.references.keep_only({r[0] for r in references})
         if references:
             self.ctx.finish()               # the real-time lanes' cost is spent: what is left is the budget
             left = budget_ms - (time.perf_counter() - t_start) * 1e3
             for lane, rp, target, fresh in references:
-                if self._advance_reference(state, lane, rp, target, fresh, left / len(references), interacting,
-                                           timers):
+                scene = state.lane_scene(lane, rp.size)
+                section = timers.section(f"lane{lane}") if timers is not None else _null()
+                with section:
+                    changed, key = self.references.update(state, lane, scene, self.render_key(state, rp, scene),
+                                                          target, fresh, left / len(references), interacting)
+                self.nonfinite.counts.pop(lane, None)   # its estimates are checked finite as they arrive
+                self.keys[lane] = key
+                if changed:
                     drawn.append(lane)
         self.last_drawn = drawn
         compare = state.layout in ("grid", "difference") and len(state.lanes) > 1
@@ -265,39 +269,10 @@ class LaneCompositor:
             self._metric_keys.clear()
         return drawn
 
-    def _advance_reference(self, state: ViewerState, lane: int, p: Placement, target: Target, fresh: bool,
-                           budget_ms: float, interacting: bool = False, timers=None) -> bool:
-        """Restart a reference lane on any change (only its real-time placeholder while `interacting`), else
-        integrate a slice; True when it drew or integrated."""
-        ref = self.references.get(lane)
-        if ref is None:
-            ref = self.references[lane] = ReferenceLane(self.ctx, self.renderer)
-        scene = state.lane_scene(lane, p.size)
-        key = self.render_key(state, p, scene) + (state.reference_noise, tuple(sorted(scene.maps)),
-                                                  scene.mesh_materials)
-        section = timers.section(f"lane{lane}") if timers is not None else _null()
-        changed = False
-        with section:
-            if fresh or (ref.key != key and ref.placeholder_key != key):
-                # a change: this frame draws the real-time placeholder only (a real-time lane's cost)
-                ref.placeholder(scene, state.lanes[lane].cfg, p.size, target, key, keep=not interacting)
-                changed = True
-            elif ref.key != key and not interacting:
-                # the next frame that is not part of an interaction reads the points back and begins
-                ref.restart(scene, state.lanes[lane].cfg, p.size, target, key, state.reference_noise)
-                changed = True
-                budget_ms = 0.0             # the restart took this frame's share: one small slice
-            changed = ref.advance(target, budget_ms) or changed
-        state.lanes[lane].error = ref.error
-        self.nonfinite.counts.pop(lane, None)   # its estimates are checked finite as they arrive
-        self.keys[lane] = (key, ref.snapshot if ref.comparable else None)
-        return changed
-
     def comparable(self, state: ViewerState, lane: int) -> bool:
         """A lane shows something to compare: a real-time lane always, a reference lane once every pixel has
         an estimate and nothing refused it."""
-        ref = self.references.get(lane)
-        return state.lanes[lane].mode != "reference" or (ref is not None and ref.comparable)
+        return self.references.comparable(state, lane)
 
     def shown_target(self, state: ViewerState, lane: int) -> Target:
         if state.layout == "difference" and lane != state.reference and lane in self.heat.targets:
@@ -453,7 +428,7 @@ class LaneCompositor:
         try:
             for p in places:
                 target = images[p.lane] = Target(self.ctx, p.size)
-                image = self._captured_reference(state, p, target)
+                image = self.references.captured(state, p.lane, p.size, target, self.lanes.targets.get(p.lane))
                 if image is None:
                     scene = self.draw_lane(state, p, target)
                     image = self.renderer.read_hdr(p.size) * np.float32(2.0 ** scene.params["exposure"])
@@ -474,26 +449,8 @@ class LaneCompositor:
                 t.release()
         return ldr, hdr
 
-    def _captured_reference(self, state: ViewerState, p: Placement, target: Target) -> np.ndarray | None:
-        """A reference lane's accumulated image, copied into `target` (exposed HDR returned); None for a
-        real-time lane or a refused reference (drawn in real time like the view shows it)."""
-        if state.lanes[p.lane].mode != "reference":
-            return None
-        ref = self.references.get(p.lane)
-        if ref is not None and ref.error:
-            return None
-        shown = self.lanes.targets.get(p.lane)
-        image = None if ref is None else ref.exposed()
-        if image is None or shown is None or shown.size != p.size:
-            raise LookdevError(f"lane {chr(65 + p.lane)} (reference) has no estimate at the screenshot's size "
-                               "yet: take it when the view is still")
-        self.ctx.copy_framebuffer(target.fbo, shown.fbo)
-        return image
-
     def release(self) -> None:
-        for ref in self.references.values():
-            ref.release()
-        self.references.clear()
+        self.references.release()
         self.nonfinite.release()
         for vao in self._vaos.values():
             vao.release()

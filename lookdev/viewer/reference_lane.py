@@ -296,3 +296,67 @@ class ReferenceLane:
         if self._hdr_tex is not None:
             self._hdr_tex.release()
             self._hdr_tex = None
+
+
+class ReferenceLanes(dict):
+    """The compositor's reference lanes: lane index -> `ReferenceLane` (lookdev/viewer/lanes.py draws the
+    real-time lanes first, then calls `update` for each reference lane with the time left)."""
+
+    def __init__(self, ctx, renderer):
+        super().__init__()
+        self.ctx, self.renderer = ctx, renderer
+
+    def keep_only(self, lanes) -> None:
+        for lane in list(self):
+            if lane not in lanes:
+                self.pop(lane).release()
+
+    def update(self, state, lane: int, scene, render_key: tuple, target, fresh: bool, budget_ms: float,
+               interacting: bool) -> tuple[bool, tuple]:
+        """Restart lane `lane` on any change (a placeholder frame first; the points are read back in the next
+        frame that is not part of an interaction), else integrate a slice. Returns (drew or integrated, the key
+        the heat maps and metrics follow)."""
+        ref = self.get(lane)
+        if ref is None:
+            ref = self[lane] = ReferenceLane(self.ctx, self.renderer)
+        key = render_key + (state.reference_noise, tuple(sorted(scene.maps)), scene.mesh_materials)
+        cfg = state.lanes[lane].cfg
+        changed = False
+        if fresh or (ref.key != key and ref.placeholder_key != key):
+            ref.placeholder(scene, cfg, scene_size(scene), target, key, keep=not interacting)
+            changed = True
+        elif ref.key != key and not interacting:
+            ref.restart(scene, cfg, scene_size(scene), target, key, state.reference_noise)
+            changed = True
+            budget_ms = 0.0                 # the restart took this frame's share: one small slice
+        changed = ref.advance(target, budget_ms) or changed
+        state.lanes[lane].error = ref.error
+        return changed, (key, ref.snapshot if ref.comparable else None)
+
+    def comparable(self, state, lane: int) -> bool:
+        """A real-time lane always; a reference lane once every pixel has an estimate and nothing refused it."""
+        ref = self.get(lane)
+        return state.lanes[lane].mode != "reference" or (ref is not None and ref.comparable)
+
+    def captured(self, state, lane: int, size, target, shown) -> np.ndarray | None:
+        """For a screenshot: a reference lane's image copied from `shown` (its lane target) into `target`, its
+        exposed HDR returned; None for a real-time lane or a refused reference (drawn in real time, as the
+        view shows it)."""
+        if state.lanes[lane].mode != "reference":
+            return None
+        ref = self.get(lane)
+        if ref is not None and ref.error:
+            return None
+        image = None if ref is None else ref.exposed()
+        if image is None or shown is None or shown.size != tuple(size):
+            raise LookdevError(f"lane {chr(65 + lane)} (reference) has no estimate at the screenshot's size "
+                               "yet: take it when the view is still")
+        self.ctx.copy_framebuffer(target.fbo, shown.fbo)
+        return image
+
+    def release(self) -> None:
+        self.keep_only(())
+
+
+def scene_size(scene) -> tuple[int, int]:
+    return (int(scene.width), int(scene.height))
