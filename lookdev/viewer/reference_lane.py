@@ -109,7 +109,7 @@ class ReferenceLane:
     def __init__(self, ctx, renderer):
         self.ctx, self.renderer = ctx, renderer
         self.key = None                        # render key of the accumulation
-        self.placeholder_key = None            # render key of a real-time image drawn while interacting
+        self.placeholder_key = None            # render key of the real-time placeholder (a change, an interaction)
         self.error: str | None = None
         self.estimate: RunningEstimate | None = None
         self.noise: float | None = None        # after each pass
