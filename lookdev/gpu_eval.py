@@ -17,7 +17,10 @@ from .shaderlib import ProgramSpec, material_spec, shared_cache
 from .uniforms import write_uniforms
 
 _WIDTH = 1024
-_FIRST_INPUT_UNIT = 8  # texture units below this are left to the caller's own samplers
+_FIRST_INPUT_UNIT = 16  # texture units below this are left to the caller's own samplers
+_FIRST_TABLE_UNIT = 4   # the declared tables eval_glsl(tables=True) binds: units 4 .. 4 + len(tables()) - 1
+
+
 def _grid(n: int) -> tuple[int, int]:
     width = min(_WIDTH, max(1, n))
     return width, -(-n // width)
@@ -29,11 +32,34 @@ def _pad(array: np.ndarray, width: int, rows: int) -> np.ndarray:
     return flat
 
 
-def _run(ctx, program, textures: dict[str, tuple[np.ndarray, tuple[int, int]]], size: tuple[int, int]) -> np.ndarray:
+def _bind_tables(ctx, program) -> list:
+    """Upload and bind every pre-integrated table a model declares (lookdev/models.py `tables`) that `program`
+    samples, from its builder, at the units from _FIRST_TABLE_UNIT; returns the textures to release."""
+    import importlib
+
+    from .config import tables
+
+    out = []
+    for unit, (sampler, builder) in enumerate(tables().items(), start=_FIRST_TABLE_UNIT):
+        if sampler not in program:
+            continue
+        module, _, function = builder.partition(":")
+        t = np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)
+        tex = ctx.texture((t.shape[1], t.shape[0]), t.shape[2], t.tobytes(), dtype="f4")
+        tex.use(unit)
+        program[sampler].value = unit
+        out.append(tex)
+    return out
+
+
+def _run(ctx, program, textures: dict[str, tuple[np.ndarray, tuple[int, int]]], size: tuple[int, int],
+         tables: bool = False) -> np.ndarray:
     target = ctx.texture(size, 4, dtype="f4")
     fbo = ctx.framebuffer(color_attachments=[target])
     uploaded = []
     try:
+        if tables:
+            uploaded += _bind_tables(ctx, program)
         for unit, (name, (data, tex_size)) in enumerate(textures.items(), start=_FIRST_INPUT_UNIT):
             comps = data.shape[-1] if data.ndim > 1 else 1
             tex = ctx.texture(tex_size, comps, np.ascontiguousarray(data, np.float32).tobytes(), dtype="f4")
@@ -87,11 +113,12 @@ _SWIZZLE = {1: ".x", 2: ".xy", 3: ".xyz", 4: ""}
 
 def eval_glsl(includes: list[str], expr: str, inputs: dict[str, np.ndarray], defines: dict | None = None,
               out_components: int = 3, prelude: list[str] | None = None, uniforms: dict | None = None,
-              ctx=None) -> np.ndarray:
+              ctx=None, tables: bool = False) -> np.ndarray:
     """GPU: evaluate the GLSL expression `expr` once per element of `inputs`.
 
     inputs: name -> array of shape (n,) or (n, k), k <= 4; each is visible in `expr` as a local variable of type
-    float/vec2/vec3/vec4. includes: files under shaders/ to include first. Returns (n, out_components) float64.
+    float/vec2/vec3/vec4. includes: files under shaders/ to include first. tables: bind the declared pre-integrated
+    tables the program samples (else the caller binds its own). Returns (n, out_components) float64.
     """
     ctx = ctx or headless_context()
     arrays = {k: np.asarray(v, np.float32) for k, v in inputs.items()}
@@ -117,5 +144,5 @@ def eval_glsl(includes: list[str], expr: str, inputs: dict[str, np.ndarray], def
     for name, value in (uniforms or {}).items():
         if name in program:
             program[name].value = value
-    out = _run(ctx, program, textures, (width, rows))
+    out = _run(ctx, program, textures, (width, rows), tables)
     return out[:n, :out_components].astype(np.float64)

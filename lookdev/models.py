@@ -57,14 +57,18 @@ def _printed(radiance: str, coefficients: str) -> dict:
 
 
 def _oren_nayar(name, doc, cite, ops, forms=None) -> Variant:
+    """An Oren-Nayar model; its `bend` operation reads its own pre-integrated bend table (lookdev/shading/bent_ibl.py,
+    sigma = ROUGHNESS_SIGMA: the printed shininess forms are the sigma forms at sigma^2 = 2/s)."""
+    ops = {**ops, "bend": f"{name}_bend(x, {_SIGMA})"}
     return Variant(name, doc, cite, ops=ops, form_by="roughness_source" if forms else None, forms=forms or {},
-                   compiles_to=_lambert_at_zero_sigma)
+                   compiles_to=_lambert_at_zero_sigma,
+                   tables={f"t_bend_{name}": f"lookdev.shading.bent_ibl:table_{name}"})
 
 
 DIFFUSE_MODELS = (
     Variant("lambert", "Lambert", "equations.md section 1, Eq 8 integrand",
             ops={"radiance": "lambert(N, L, E, rho)", "albedo": "unit_albedo(mu, rho)",
-                 "eq28": "unit_albedo(x, rho)"}),
+                 "eq28": "unit_albedo(x, rho)", "bend": "no_bend(x)"}),
     _oren_nayar("on_full", "full Oren-Nayar (reference)", "Oren & Nayar 1994 Eq 27 + inter-reflection",
                 {"radiance": f"on_full(N, L, E, rho, {_SIGMA})", "albedo": f"on_full_albedo(mu, rho, {_SIGMA})",
                  "eq28": f"on_full_eq28(x, rho, {_SIGMA})"}),
@@ -86,15 +90,17 @@ DIFFUSE_MODELS = (
                  "albedo": f"eon_albedo(mu, s, rho, fon_coefficients({_SIGMA}))",
                  "eq28": f"eon_eq28(x, rho, fon_coefficients({_SIGMA}))"}),
 )
-_DIFFUSE_SOURCES = dict(glsl_sources=("material/diffuse.glsl",),
-                        twin_modules=("lookdev.shading.diffuse", "lookdev.shading.diffuse_ibl"))
+_DIFFUSE_SOURCES = dict(glsl_sources=("material/diffuse.glsl", "material/bent_ibl.glsl"),
+                        twin_modules=("lookdev.shading.diffuse", "lookdev.shading.diffuse_ibl",
+                                      "lookdev.shading.bent_ibl"))
 
 DIFFUSE = Choice(
     "diffuse", "enum", "lambert", "diffuse model: Lambert or an Oren-Nayar variant", "DIFFUSE",
     values=DIFFUSE_MODELS,
     ops={"radiance": ("N", "L", "E", "rho", "sigma", "shininess"),
          "albedo": ("mu", "s", "rho", "sigma", "shininess"),
-         "eq28": ("x", "rho", "sigma", "shininess")},
+         "eq28": ("x", "rho", "sigma", "shininess"),
+         "bend": ("x", "sigma", "shininess")},
     **_DIFFUSE_SOURCES)
 
 ROUGHNESS_SOURCE = Choice(
@@ -181,23 +187,31 @@ SH_BANDS = Choice(
     "sh_bands", "int", 3, "spherical-harmonic bands of the diffuse environment lighting", "SH_BANDS", lo=2, hi=5,
     extra_defines=lambda bands: {"SH_COEFFS": str(bands * bands)}, specialise=_drop_vanishing_bands)
 
+_NO_BEND = {"bend": "no_bend(x)"}
 SH_DIFFUSE = Choice(
     "sh_diffuse", "enum", "none", "SH diffuse irradiance for Oren-Nayar (Eq 28 / 28+29 / ...)", "SH_DIFFUSE",
     values=(
-        Variant("none", "Lambert's irradiance", ops={"dc": "unit_albedo(x, rho)", "linear": "unit_scale(x)"}),
+        Variant("none", "Lambert's irradiance",
+                ops={"dc": "unit_albedo(x, rho)", "linear": "unit_scale(x)", **_NO_BEND}),
         Variant("eq28", "DC band scaled by Eq 28", "Gotanda 2012 Eq 28",
-                ops={"dc": "DIFFUSE_EQ28(x, rho, sigma, shininess)", "linear": "unit_scale(x)"}),
+                ops={"dc": "DIFFUSE_EQ28(x, rho, sigma, shininess)", "linear": "unit_scale(x)", **_NO_BEND}),
         Variant("eq28_29", "Eq 28 and the linear band scaled by Eq 29", "Gotanda 2012 Eq 28-29",
                 ops={"dc": "DIFFUSE_EQ28(x, rho, sigma, shininess)",
-                     "linear": f"diffuse_eq29_scale({_SIGMA}, x, false)"}),
+                     "linear": f"diffuse_eq29_scale({_SIGMA}, x, false)", **_NO_BEND}),
         Variant("eq28_29_half", "Eq 28 and half-strength Eq 29", "Gotanda 2012 Eq 28-29, Figure 10",
                 ops={"dc": "DIFFUSE_EQ28(x, rho, sigma, shininess)",
-                     "linear": f"diffuse_eq29_scale({_SIGMA}, x, true)"}),
+                     "linear": f"diffuse_eq29_scale({_SIGMA}, x, true)", **_NO_BEND}),
         Variant("exact", "DC band scaled by the exact Eq 26 albedo", "Gotanda 2012 Eq 26",
-                ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)"}),
+                ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)", **_NO_BEND}),
+        Variant("bent", "the exact Eq 26 albedo times the irradiance along the view-bent normal (the model's "
+                "first moment, a pre-integrated table per model)",
+                "Gotanda 2012 Eq 26; Ramamoorthi and Hanrahan 2001; lookdev/shading/bent_ibl.py",
+                ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)",
+                     "bend": "DIFFUSE_BEND(x, sigma, shininess)"}),
     ),
     applies=_is_oren_nayar, when=_OREN_NAYAR,
-    ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess")}, **_DIFFUSE_SOURCES)
+    ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess"),
+         "bend": ("x", "sigma", "shininess")}, **_DIFFUSE_SOURCES)
 
 # the IBL absorption of the bottom specular (mirror) and diffuse (lambert) when the coat absorbs (ABSORPTION_*)
 LAYERED_IBL = Choice(

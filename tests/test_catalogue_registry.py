@@ -9,7 +9,8 @@ PUBLISHED = [  # docs/report.md's rows, in order
     "on_full", "lambert", "on_qualitative", "on_eq24", "on_eq25", "on_eq25_shininess", "fon", "eon",
     "layer_exact", "abs_linear", "abs_none", "fresnel_constant", "layer_approx", "norm_exact", "norm_linear",
     "sh2_lambert", "sh3_lambert", "sh4_lambert", "sh5_lambert", "on_none_sh3", "on_eq28_sh3", "on_eq28_29_sh3",
-    "on_eq28_29_half_sh3", "on_exact_sh3", "on_eq28_29_sh2", "on_eq28_29_sh4", "on_eq28_29_sh5", "libl_linear",
+    "on_eq28_29_half_sh3", "on_exact_sh3", "on_bent_sh3", "on_eq28_29_sh2", "on_eq28_29_sh4", "on_eq28_29_sh5",
+    "on_exact_irradiance_map", "on_bent_irradiance_map", "libl_linear",
     "libl_linear_fexact", "libl_exponential", "ibl_bp_lambert", "ibl_blinn_phong_specular", "ibl_ggx_specular"]
 
 

@@ -133,7 +133,7 @@ def test_diffuse_ibl_matches_numpy(cfg, gl_ctx):
     u_sh = [tuple(float(c) for c in row) for row in sh.prescaled(coeffs)]
     gpu = eval_glsl(INCLUDE, "diffuse_ibl(N, E, rho, sigma, shininess)",
                     dict(N=N, E=E, rho=rho, sigma=sigma, shininess=shininess), cfg.defines(),
-                    uniforms={"u_sh": u_sh}, ctx=gl_ctx)
+                    uniforms={"u_sh": u_sh}, ctx=gl_ctx, tables=True)
     ref = diffuse_ibl.diffuse_ibl(cfg, N, E, rho, sigma, shininess, lambda n: sh.irradiance_bands(coeffs, n))
     assert np.all(np.isfinite(gpu)) and np.all(gpu >= 0.0)
     assert _rel_error(gpu, ref) <= TOL

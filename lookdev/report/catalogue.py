@@ -161,6 +161,10 @@ def _ibl_rows() -> tuple:
                   f"bp-oren-nayar:sh_diffuse=eq28_29,sh_bands={b},debug_view=diffuse", _ON_MC,
                   f"bp-oren-nayar:sh_diffuse=eq28_29,sh_bands={b}", "ibl", image_params=_ON_IMG, kind="ibl")
            for b in bands if b != 3]
+        + [Approx(f"on_{v.name}_irradiance_map", "SH diffuse IBL, Oren-Nayar Eq 25", f"{v.doc}, irradiance map",
+                  v.cite, f"bp-oren-nayar:sh_diffuse={v.name},diffuse_ibl=irradiance_map,debug_view=diffuse", _ON_MC,
+                  f"bp-oren-nayar:sh_diffuse={v.name},diffuse_ibl=irradiance_map", "ibl", image_params=_ON_IMG,
+                  kind="ibl") for v in SH_DIFFUSE.values if v.name in _ON_IRRADIANCE_MAP]
         + [Approx("libl_linear", "layered IBL (bottom layer)", "Eq 6-9 + Eq 3 + Eq 5 (paper)", "Eq 6-9",
                   "layered-bp-lambert:layer_solo=bottom,layered_ibl=linear,absorption=linear,bottom_fresnel=constant",
                   _LAYER_REF, "layered-bp-lambert:layered_ibl=linear,absorption=linear,bottom_fresnel=constant",
@@ -179,6 +183,8 @@ def _ibl_rows() -> tuple:
 
 
 _LAMBERT_MC = "bp-lambert:debug_view=diffuse"
+# the SH adaptations also measured on the exact irradiance table (diffuse_ibl = irradiance_map): without SH truncation
+_ON_IRRADIANCE_MAP = ("exact", "bent")
 _ON_MC = "bp-oren-nayar:debug_view=diffuse"
 IBL = _ibl_rows()
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..config import ShaderConfig, twin_call
 from .albedo import on_full_k_fit
+from .bent_ibl import bent_normal
 from .diffuse import C1_FON, C2_FON, INV_PI, ON_FULL_K0, Array, _dot, _g_fujii, _g_plus, _normalize, _rgb
 
 
@@ -146,9 +147,18 @@ def sh_linear_scale(cfg: ShaderConfig, x, sigma, shininess) -> Array:
     return np.broadcast_to(out, x.shape) * 1.0
 
 
+def sh_bend(cfg: ShaderConfig, x, sigma, shininess) -> Array:
+    """The bend beta of the irradiance lookup from N towards E (sh_diffuse = bent: the model's table,
+    lookdev/shading/bent_ibl.py; else 0), (n,)."""
+    x = np.atleast_1d(np.asarray(x, dtype=np.float64))
+    out = twin_call(cfg, "sh_diffuse", "bend", x=x, sigma=sigma, shininess=shininess)
+    return np.broadcast_to(out, x.shape) * 1.0
+
+
 def diffuse_ibl(cfg: ShaderConfig, N, E, rho, sigma, shininess,
                 irradiance_bands: Callable[[Array], Array]) -> Array:
-    """Diffuse SH image-based lighting (Gotanda 2012 §3, Eq 26–29): (ρ/π)·max(0, Σ_l w_l·E_l(N)), (n, 3).
+    """Diffuse SH image-based lighting (Gotanda 2012 §3, Eq 26–29): (ρ/π)·max(0, Σ_l w_l·E_l(D)), (n, 3), D = N or
+    the view-bent normal of sh_diffuse = bent (`bent_ibl.bent_normal`).
 
     `irradiance_bands(N)` returns the Ramamoorthi–Hanrahan per-band irradiance Σ_m Â_l L_lm Y_lm(N), shape
     (bands, n, 3). Weights: w_0 = `sh_dc_scale` (Eq 28 or the exact Eq 26 albedo), w_1 = `sh_linear_scale`
@@ -156,7 +166,7 @@ def diffuse_ibl(cfg: ShaderConfig, N, E, rho, sigma, shininess,
     N, E = np.broadcast_arrays(_normalize(N), _normalize(E))
     n = len(N)
     x = np.clip(_dot(N, E), 0.0, 1.0)
-    bands = np.asarray(irradiance_bands(N), dtype=np.float64)
+    bands = np.asarray(irradiance_bands(bent_normal(N, E, sh_bend(cfg, x, sigma, shininess))), dtype=np.float64)
     weights = np.ones((len(bands), n, 3))
     weights[0] = sh_dc_scale(cfg, x, _rgb(rho, n), sigma, shininess)
     if len(bands) > 1:

@@ -9,6 +9,7 @@
 // the other models sigma = sqrt(2/s); FON / EON use Fujii's r = clamp(sigma, 0, 1).
 
 #include "constants.glsl"
+#include "material/bent_ibl.glsl"
 const float DIFFUSE_PI = LOOKDEV_PI;
 const float DIFFUSE_INV_PI = 0.318309886183791;
 const float DIFFUSE_EPS = LOOKDEV_EPS;
@@ -322,36 +323,43 @@ float diffuse_sh_linear_scale(float x, float sigma, float shininess) {
     return SH_DIFFUSE_LINEAR(x, sigma, shininess);
 }
 
+// The bend of the irradiance lookup from N towards E: the model's table in SH_DIFFUSE_BENT, else 0.
+float diffuse_sh_bend(float x, float sigma, float shininess) {
+    return SH_DIFFUSE_BEND(x, sigma, shininess);
+}
+
 #if HAS_ENV
 #include "sh.glsl"
 #include "irradiance_map.glsl"
 
-// Diffuse SH image-based lighting (Gotanda 2012 sec 3, Eq 26-29): (rho/pi) max(0, sum_l w_l E_l(N)), with
-// w_0 the Eq 28 / exact Eq 26 DC scale, w_1 Eq 29's S, w_l = 1 for l >= 2 (sec 7: N.E clamped to [0, 1], max(0, E)).
+// Diffuse SH image-based lighting (Gotanda 2012 sec 3, Eq 26-29): (rho/pi) max(0, sum_l w_l E_l(D)), with
+// w_0 the Eq 28 / exact Eq 26 DC scale, w_1 Eq 29's S, w_l = 1 for l >= 2 (sec 7: N.E clamped to [0, 1], max(0, E));
+// D = N, or the view-bent normal of sh_diffuse = bent (material/bent_ibl.glsl).
 vec3 diffuse_ibl(vec3 N, vec3 E, vec3 rho, float sigma, float shininess) {
     N = diffuse_normalize(N);
     E = diffuse_normalize(E);
     float x = clamp(dot(N, E), 0.0, 1.0);
     float s = x > 0.0 ? min(length(cross(N, E)), 1.0) : 1.0;
+    vec3 D = bent_normal(N, E, diffuse_sh_bend(x, sigma, shininess));
 #if DIFFUSE_IBL_MODE == DIFFUSE_IBL_IRRADIANCE_MAP
     // the exact irradiance (no bands): the model's DC scale multiplies all of it
-    return rho * (DIFFUSE_INV_PI * diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * irradiance_map(N));
+    return rho * (DIFFUSE_INV_PI * diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * irradiance_map(D));
 #endif
-    vec3 irradiance = diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * sh_irradiance_band(0, N);
+    vec3 irradiance = diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * sh_irradiance_band(0, D);
     float linear = diffuse_sh_linear_scale(x, sigma, shininess);
     // bands written out with constant l, so each call folds to its own band (a loop over l made llvmpipe
     // evaluate every band's branch in each iteration: 5 bands cost 2.7x the whole surface pass)
 #if SH_BANDS > 1
-    irradiance += linear * sh_irradiance_band(1, N);
+    irradiance += linear * sh_irradiance_band(1, D);
 #endif
 #if SH_BANDS > 2
-    irradiance += sh_irradiance_band(2, N);
+    irradiance += sh_irradiance_band(2, D);
 #endif
 #if SH_BANDS > 3
-    irradiance += sh_irradiance_band(3, N);
+    irradiance += sh_irradiance_band(3, D);
 #endif
 #if SH_BANDS > 4
-    irradiance += sh_irradiance_band(4, N);
+    irradiance += sh_irradiance_band(4, D);
 #endif
     return rho * (DIFFUSE_INV_PI * max(irradiance, vec3(0.0)));
 }

@@ -1,0 +1,138 @@
+"""The view-bent irradiance of the Oren-Nayar models (`sh_diffuse = bent`): the numpy twin of
+shaders/material/bent_ibl.glsl and the pre-integrated bend tables it reads.
+
+Under an environment L(w) a diffuse model reflects L_o(E) = integral of L(w) f_r(w, E) (N.w)+ dw (equations.md
+section 1, Eq 8 with the model's f_r). Written in the SH basis of the local frame (N = z, E in the xz plane), its
+transfer T(w) = f_r (N.w)+ has a DC term (the Eq 26 albedo, a(mu) pi) and a linear term, the moment
+m = integral of T(w) w dw, which for Lambert points along N and for every Oren-Nayar model leans towards E (the
+back-scattering lobe). A clamped cosine around a unit direction D has DC pi and moment (2 pi / 3) D; so
+
+    L_o  ~  a(mu) E(D) rho/pi,    D = cos(beta) N + sin(beta) t,   t = (E - (N.E) N)/|E - (N.E) N|,
+    beta(mu, sigma) = atan2(m_x, m_z),
+
+reproduces the model's SH bands 0 and (in direction) 1 with one irradiance lookup (SH or the exact irradiance
+table of diffuse_ibl = irradiance_map) along the bent direction instead of N: Ramamoorthi and Hanrahan 2001's
+irradiance, Sloan 2008's "bent normal" style lobe fit (Stupid SH Tricks, section on zonal-harmonic fitting) applied
+to the Oren-Nayar transfer. For Eq 25 at sigma = 0.5, |m| (3/2pi) / a stays within 2.5% of 1 (a clamped cosine
+has the right l = 1 length too), and beta reaches 14 degrees at grazing view.
+
+Tables (one per Oren-Nayar model, sampler `t_bend_<model>`): float32 (BEND_ROWS, BEND_COLS, 2) of (beta, a), a the
+numeric Eq 26 albedo per unit rho (kept as a check of the quadrature against each model's closed form). Column j:
+mu = max(j/(BEND_COLS-1), EPS); row i: u = sigma/(1 + sigma) = (i/(BEND_ROWS-1)) U_MAX, U_MAX = the sigma range's
+top mapped (sigma = 10). The row index is linear in u, which spends the rows where the models' coefficients move
+(sigma^2/(sigma^2 + k) saturates by sigma ~ 2). Models whose f_r depends on rho (the full model's
+inter-reflection, EON's multiple scattering) are integrated at rho = BEND_RHO.
+
+Quadrature (deterministic): Gauss-Legendre in cos(theta_i) on [0, mu] and [mu, 1] (the kink of max(N.L, N.E)) and
+in phi on [0, pi/2] and [pi/2, pi] (the sign switch of s_q at phi = pi/2; T is even in phi), BEND_QUAD nodes per
+panel.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from .. import constants
+from .ambient_brdf import table_lookup
+
+BEND_ROWS, BEND_COLS = 17, 33
+SIGMA_MAX = 10.0                            # top of the sigma parameter's declared range
+U_MAX = SIGMA_MAX / (1.0 + SIGMA_MAX)
+BEND_RHO = 0.5                              # albedo for the models whose f_r depends on rho
+BEND_QUAD = 24
+EPS = constants.EPS
+
+
+def sigma_to_row(sigma):
+    """Row coordinate in [0, 1] of a roughness: (sigma / (1 + sigma)) / U_MAX, sigma clamped at 0."""
+    s = np.maximum(np.asarray(sigma, np.float64), 0.0)
+    return s / (1.0 + s) / U_MAX
+
+
+def transfer_moments(model: str, mu, sigma: float, rho: float = BEND_RHO, n: int = BEND_QUAD):
+    """(a, m_x, m_z), each shaped like mu: the hemispherical integrals of T = f_r (N.L)+ (the model's numpy twin,
+    lookdev.shading.diffuse through the registry) over L, a = (1/rho) int T dL (the Eq 26 albedo per unit rho) and
+    m = (1/rho) int T L dL, in the local frame N = z, E = (sqrt(1 - mu^2), 0, mu); mu floored at EPS."""
+    from ..config import ShaderConfig, twin_call
+
+    mu = np.maximum(np.atleast_1d(np.asarray(mu, np.float64)), EPS)
+    x, w = np.polynomial.legendre.leggauss(n)
+    t, wt = 0.5 * (x + 1.0), 0.5 * w
+    c = np.concatenate([t[None, :] * mu[:, None], mu[:, None] + t[None, :] * (1.0 - mu[:, None])], axis=1)
+    wc = np.concatenate([wt[None, :] * mu[:, None], wt[None, :] * (1.0 - mu[:, None])], axis=1)    # (k, 2n)
+    p = np.concatenate([0.5 * np.pi * t, 0.5 * np.pi * (1.0 + t)])
+    wp = np.pi * np.concatenate([wt, wt])            # phi in [0, pi] twice (T is even in phi)
+    C = np.repeat(c[:, :, None], len(p), axis=2)
+    P = np.broadcast_to(p, C.shape)
+    S = np.sqrt(np.maximum(1.0 - C * C, 0.0))
+    L = np.stack([S * np.cos(P), S * np.sin(P), C], axis=-1).reshape(-1, 3)
+    weight = (wc[:, :, None] * wp[None, None, :]).reshape(len(mu), -1)
+    E = np.stack([np.sqrt(np.maximum(1.0 - mu * mu, 0.0)), np.zeros_like(mu), mu], axis=-1)
+    E = np.repeat(E, C.shape[1] * C.shape[2], axis=0)
+    count = len(L)
+    T = twin_call(ShaderConfig(diffuse=model), "diffuse", "radiance", N=np.broadcast_to([0.0, 0.0, 1.0], (count, 3)),
+                  L=L, E=E, rho=np.full((count, 3), rho), sigma=np.full(count, sigma),
+                  shininess=np.full(count, 1.0))[:, 0].reshape(len(mu), -1) / rho
+    L = L.reshape(len(mu), -1, 3)
+    return (np.sum(T * weight, axis=1), np.sum(T * L[..., 0] * weight, axis=1),
+            np.sum(T * L[..., 2] * weight, axis=1))
+
+
+@functools.lru_cache(maxsize=None)
+def bend_table(model: str) -> np.ndarray:
+    """The bend table of one diffuse model: float32 (BEND_ROWS, BEND_COLS, 2) of (beta, a) (module docstring);
+    beta = 0 exactly at mu = 1 (the moment lies along N there by symmetry). Read-only, cached."""
+    out = np.zeros((BEND_ROWS, BEND_COLS, 2))
+    mus = np.linspace(0.0, 1.0, BEND_COLS)
+    for i, u in enumerate(np.linspace(0.0, U_MAX, BEND_ROWS)):
+        a, mx, mz = transfer_moments(model, mus, u / (1.0 - u))
+        out[i, :, 0] = np.arctan2(mx, mz)
+        out[i, :, 1] = a
+    out[:, -1, 0] = 0.0
+    out = out.astype(np.float32)
+    out.setflags(write=False)
+    return out
+
+
+def bend_lookup(table: np.ndarray, x, sigma) -> np.ndarray:
+    """beta at (x = N.E, sigma), bilinear between texel centres (the GLSL bend_lookup)."""
+    return table_lookup(table, np.clip(np.asarray(x, np.float64), 0.0, 1.0), sigma_to_row(sigma))[..., 0]
+
+
+def _n(x) -> int:
+    return len(np.atleast_1d(x))
+
+
+# -- the `bend` operation of each diffuse model (lookdev/models.py): beta(N.E, sigma), GLSL names ---------------
+def no_bend(x):
+    """Lambert, and every sh_diffuse value but `bent`: no bend (the lookup stays along N)."""
+    return np.zeros(_n(x))
+
+
+def _model_bend(model: str):
+    def bend(x, sigma):
+        return np.broadcast_to(bend_lookup(bend_table(model), x, sigma), (_n(x),)) * 1.0
+    bend.__name__ = f"{model}_bend"
+    bend.__doc__ = f"beta(N.E, sigma) of {model} from its bend table (module docstring)."
+    return bend
+
+
+BENT_MODELS = ("on_full", "on_qualitative", "on_eq24", "on_eq25", "fon", "eon")
+for _model in BENT_MODELS:
+    globals()[f"{_model}_bend"] = _model_bend(_model)
+    globals()[f"table_{_model}"] = functools.partial(bend_table, _model)
+del _model
+
+
+def bent_normal(N, E, bend) -> np.ndarray:
+    """D = cos(beta) N + sin(beta) t, t the unit tangential part of E (E - (N.E) N); D = N where beta = 0 or E is
+    along N. N, E unit (n, 3); bend (n,). -> (n, 3)"""
+    N, E = np.asarray(N, np.float64), np.asarray(E, np.float64)
+    bend = np.broadcast_to(np.asarray(bend, np.float64), (len(N),))
+    et = E - np.sum(N * E, axis=-1, keepdims=True) * N
+    length = np.linalg.norm(et, axis=-1, keepdims=True)
+    d = np.cos(bend)[:, None] * N + np.sin(bend)[:, None] * et / np.maximum(length, EPS)
+    d = d / np.linalg.norm(d, axis=-1, keepdims=True)
+    return np.where((bend == 0.0)[:, None], N, d)

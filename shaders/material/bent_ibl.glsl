@@ -1,0 +1,61 @@
+// The view-bent irradiance of the Oren-Nayar models (sh_diffuse = bent; numpy twin and the table builder:
+// lookdev/shading/bent_ibl.py, whose docstring derives it). The model's transfer f_r (N.L)+ has the Eq 26 albedo
+// as its DC term and a first moment leaning from N towards E by beta(N.E, sigma); a clamped cosine around
+// D = cos(beta) N + sin(beta) t (t the unit tangential part of E) has the same DC and l = 1 direction, so
+// L_o ~ albedo E(D) rho/pi with one irradiance lookup along D (Ramamoorthi and Hanrahan 2001; the lobe fit of
+// Sloan 2008, "Stupid Spherical Harmonics Tricks"). beta comes from a pre-integrated table per model
+// (t_bend_<model>: column N.E, row sigma/(1 + sigma) over BEND_U_MAX).
+#include "constants.glsl"
+#include "material/table.glsl"
+
+uniform sampler2D t_bend_on_full;
+uniform sampler2D t_bend_on_qualitative;
+uniform sampler2D t_bend_on_eq24;
+uniform sampler2D t_bend_on_eq25;
+uniform sampler2D t_bend_fon;
+uniform sampler2D t_bend_eon;
+
+const float BEND_U_MAX = 10.0 / 11.0;   // sigma = 10, the top of the sigma range (bent_ibl.U_MAX)
+
+// beta at (x = N.E, sigma) from a bend table, bilinear between texel centres (table.glsl).
+float bend_lookup(sampler2D table, float x, float sigma) {
+    float s = max(sigma, 0.0);
+    return table_lookup(table, vec2(clamp(x, 0.0, 1.0), s / (1.0 + s) / BEND_U_MAX)).x;
+}
+
+// Lambert, and every sh_diffuse value but bent: no bend.
+float no_bend(float x) {
+    return 0.0;
+}
+
+float on_full_bend(float x, float sigma) {
+    return bend_lookup(t_bend_on_full, x, sigma);
+}
+
+float on_qualitative_bend(float x, float sigma) {
+    return bend_lookup(t_bend_on_qualitative, x, sigma);
+}
+
+float on_eq24_bend(float x, float sigma) {
+    return bend_lookup(t_bend_on_eq24, x, sigma);
+}
+
+float on_eq25_bend(float x, float sigma) {
+    return bend_lookup(t_bend_on_eq25, x, sigma);
+}
+
+float fon_bend(float x, float sigma) {
+    return bend_lookup(t_bend_fon, x, sigma);
+}
+
+float eon_bend(float x, float sigma) {
+    return bend_lookup(t_bend_eon, x, sigma);
+}
+
+// D = cos(beta) N + sin(beta) t, t = (E - (N.E) N)/|E - (N.E) N|; N where beta = 0 (N, E unit).
+vec3 bent_normal(vec3 N, vec3 E, float bend) {
+    if (bend == 0.0) return N;
+    vec3 et = E - dot(N, E) * N;
+    vec3 d = cos(bend) * N + sin(bend) * et / max(length(et), LOOKDEV_EPS);
+    return normalize(d);
+}
