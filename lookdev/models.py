@@ -128,7 +128,8 @@ LAYERED = Choice(
 # -- the coat (shaders/material/layered.glsl, lookdev/shading/layered.py) ---------------------------------------
 # absorption, per operation: direct(alpha, n_dot_l, n_dot_e, n1) the factor Ab of one light path; mirror and
 # lambert(alpha, ne, n1) its IBL forms for the bottom specular and diffuse (chosen by layered_ibl), ne >= EPS.
-_LAYER_SOURCES = dict(glsl_sources=("material/layered.glsl",), twin_modules=("lookdev.shading.layered",))
+_LAYER_SOURCES = dict(glsl_sources=("material/layered.glsl", "material/coat_ibl.glsl"),
+                      twin_modules=("lookdev.shading.layered", "lookdev.shading.coat_ibl"))
 _IBL_ABSORPTION = {"mirror": "LAYERED_IBL_MIRROR(alpha, ne, n1)", "lambert": "LAYERED_IBL_LAMBERT(alpha, ne, n1)"}
 ABSORPTION = Choice(
     "absorption", "enum", "exact", "absorption law of the coat (Eq 2 exact, Eq 3 linear, or none)", "ABSORPTION",
@@ -221,7 +222,11 @@ LAYERED_IBL = Choice(
                          "lambert": "ibl_absorption_lambert_linear(alpha, ne, n1)"}),
             Variant("exponential", "the exponential forms", "equations.md section 2",
                     ops={"mirror": "ibl_absorption_mirror_exponential(alpha, ne)",
-                         "lambert": "ibl_absorption_lambert_exponential(alpha, ne)"})),
+                         "lambert": "ibl_absorption_lambert_exponential(alpha, ne)"}),
+            Variant("refracted", "refracted paths both ways, the T-weighted mean absorption of the incident light",
+                    "Gotanda 2012 Eq 2, Eq 4 under IBL; lookdev/shading/coat_ibl.py",
+                    ops={"mirror": "ibl_absorption_mirror_refracted(alpha, ne, n1)",
+                         "lambert": "ibl_absorption_lambert_refracted(alpha, ne, n1)"})),
     applies=_layered, when=_LAYERED, ops={"mirror": ("alpha", "ne", "n1"), "lambert": ("alpha", "ne", "n1")},
     **_LAYER_SOURCES)
 

@@ -11,7 +11,7 @@ PUBLISHED = [  # docs/report.md's rows, in order
     "sh2_lambert", "sh3_lambert", "sh4_lambert", "sh5_lambert", "on_none_sh3", "on_eq28_sh3", "on_eq28_29_sh3",
     "on_eq28_29_half_sh3", "on_exact_sh3", "on_bent_sh3", "on_eq28_29_sh2", "on_eq28_29_sh4", "on_eq28_29_sh5",
     "on_exact_irradiance_map", "on_bent_irradiance_map", "libl_linear",
-    "libl_linear_fexact", "libl_exponential", "ibl_bp_lambert", "ibl_blinn_phong_specular", "ibl_ggx_specular"]
+    "libl_linear_fexact", "libl_exponential", "libl_refracted_sh3", "libl_refracted", "ibl_bp_lambert", "ibl_blinn_phong_specular", "ibl_ggx_specular"]
 
 
 def test_every_declared_value_has_its_row():

@@ -216,6 +216,8 @@ IBL_VARIANTS = {
                                        bottom_fresnel="constant"),
     "layered-abs-none": replace(LAYERED, absorption="none"),
     "layered-solo-bottom": replace(LAYERED, layer_solo="bottom"),
+    "layered-refracted": replace(LAYERED, layered_ibl="refracted"),
+    "layered-refracted-constant": replace(LAYERED, layered_ibl="refracted", bottom_fresnel="constant"),
 }
 
 

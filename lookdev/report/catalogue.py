@@ -177,6 +177,13 @@ def _ibl_rows() -> tuple:
                   "layered-bp-lambert:layer_solo=bottom,layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
                   _LAYER_REF, "layered-bp-lambert:layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
                   "ibl", image_params=_LAQ, kind="ibl"),
+           *(Approx(f"libl_refracted{key}", "layered IBL (bottom layer)", f"refracted paths, {what}",
+                    "Eq 2, Eq 4 under IBL",
+                    f"layered-bp-lambert:layer_solo=bottom,layered_ibl=refracted,absorption=exact,bottom_fresnel=exact"
+                    f"{tier}", _LAYER_REF,
+                    f"layered-bp-lambert:layered_ibl=refracted,absorption=exact,bottom_fresnel=exact{tier}", "ibl",
+                    image_params=_LAQ, kind="ibl")
+             for key, what, tier in (("_sh3", "SH 3", ""), ("", "irradiance map", ",diffuse_ibl=irradiance_map"))),
            Approx("ibl_bp_lambert", "whole material under IBL", "bp-lambert (SH 3 + AmbientBRDF)", "Eq 1, RH 2001",
                   "bp-lambert", "bp-lambert", "bp-lambert", "ibl", kind="ibl")]
         + _lobe_rows())

@@ -321,15 +321,17 @@ def layered_direct_terms(cfg, N, L, E, diffuse, shininess, specular_scale, n1, n
 
 
 def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_scale,
-                      n1, n2, coat_shininess, alpha):
-    """Section 2 layered IBL (Eq 6-9, or the exact-exponential forms by LAYERED_IBL_MODE):
+                      n1, n2, coat_shininess, alpha, shape=None):
+    """Section 2 layered IBL (Eq 6-9, the exact-exponential or the refracted forms by LAYERED_IBL_MODE):
         top             = R(N.E, s_c, F0(n1)) Env_{s_c}(R)                                  (AmbientBRDF, section 1)
         bottom_specular = k Ab_mirror(N.E) F_b,mirror(N.E) R(N.E, s, 1) Env_s(R)           (Eq 7)
         bottom_diffuse  = (1 - k F0b) Ab_lambert(N.E) T_d,IBL(N.E) diffuse_ibl              (Eq 9)
     R = reflect(-E, N). F_b,mirror is Eq 4's mirror form (exact) or Eq 5 (constant); R(mu, s, 1) = A + B is the
     lobe integral with the bottom Fresnel factored out. diffuse_ibl: (n, 3) diffuse IBL radiance of the bottom;
-    env_specular(R, s) -> (n, 3), the prefiltered radiance along R for the lobe of power s. Returns (top, bottom_diffuse,
-    bottom_specular) like layered_direct_terms."""
+    env_specular(R, s) -> (n, 3), the prefiltered radiance along R for the lobe of power s. shape: (n, 3), the
+    refracted form's correction of the bottom diffuse for its narrower lobe (coat_ibl.shape_factor, which
+    model.ibl computes from the SH bands), or None. Returns (top, bottom_diffuse, bottom_specular) like
+    layered_direct_terms."""
     n_dot_e = dot(N, E)
     ne = np.maximum(n_dot_e, EPS)
     R = 2.0 * n_dot_e[..., None] * N - E
@@ -338,6 +340,8 @@ def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_
     k = _f(specular_scale) if cfg.has_specular else np.zeros(())
     weight = (1.0 - k * f0_interface(n1, n2)) * ibl_top_transmission(cfg, n1, ne)
     bottom_diffuse = ibl_absorption_lambert(cfg, alpha, ne, n1) * weight[..., None] * diffuse_ibl
+    if shape is not None:
+        bottom_diffuse = bottom_diffuse * shape
     bottom_specular = None
     if cfg.has_specular:
         s = np.broadcast_to(_f(shininess), ne.shape)

@@ -130,11 +130,28 @@ def direct(cfg, p: dict, N, L, E) -> np.ndarray:
     return np.where((dot(N, L) > 0.0)[..., None], out, 0.0)
 
 
-def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable) -> np.ndarray:
+def _coat_shape(cfg, p: dict, N, irradiance_bands: Callable, sh_bands: Callable | None):
+    """The refracted layered IBL's shape factor (coat_ibl.shape_factor), or None where the configuration has none
+    (another layered_ibl, fewer than 3 SH bands)."""
+    cfg = cfg.canonical()
+    if not (cfg.layered and cfg.layered_ibl == "refracted" and cfg.sh_bands > 2):
+        return None
+    from .coat_ibl import shape_factor
+
+    bands = np.asarray((sh_bands or irradiance_bands)(N), np.float64)
+    irradiance = np.maximum(np.sum(np.asarray(irradiance_bands(N), np.float64), axis=0), 0.0)
+    lp = _layer_params(cfg, p)
+    return shape_factor(lp["alpha"], lp["coat_ior"], irradiance, bands[1], bands[2])
+
+
+def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
+        sh_bands: Callable | None = None) -> np.ndarray:
     """material_ibl: outgoing radiance from the environment. irradiance_bands(N) -> (bands, n, 3) (SH irradiance
     per band, see diffuse_ibl); env_specular(R, s) -> (n, 3), the prefiltered radiance along R for the
     Blinn-Phong lobe of power s (s of shape (n,)). Single layer: diffuse_ibl + AmbientBRDF x env_specular
-    (Gotanda 2010); layered: Eq 6-9 / exponential forms (layered.layered_ibl_terms). -> (n, 3)"""
+    (Gotanda 2010); layered: Eq 6-9 / exponential / refracted forms (layered.layered_ibl_terms). sh_bands(N): the
+    SH irradiance bands where irradiance_bands is the exact table (diffuse_ibl = irradiance_map; the refracted
+    form's shape factor reads bands 1 and 2), default irradiance_bands. -> (n, 3)"""
     if not cfg.has_env:
         raise LookdevError("material_ibl exists only in configurations with an environment (HAS_ENV)")
     N, E = _frame(N, E)
@@ -146,7 +163,7 @@ def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable) 
     if cfg.layered:
         lp = _layer_params(cfg, p)
         terms = layered_ibl_terms(cfg, N, E, diffuse, env_specular, s, k, lp["coat_ior"], lp["base_ior"],
-                                  lp["coat_shininess"], lp["alpha"])
+                                  lp["coat_shininess"], lp["alpha"], _coat_shape(cfg, p, N, irradiance_bands, sh_bands))
         diffuse_part, specular_part = combine_layers(cfg, *terms)
     else:
         def lobe(f0):

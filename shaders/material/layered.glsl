@@ -7,6 +7,8 @@
 #include "material/ambient_brdf.glsl"
 #if HAS_ENV
 #include "env_specular.glsl"
+#include "sh.glsl"
+#include "irradiance_map.glsl"
 #endif
 
 const float LAYER_EULER_GAMMA = 0.5772156649015329;
@@ -160,6 +162,8 @@ vec3 absorption(vec3 alpha, float n_dot_l, float n_dot_e, float n1) {
     return ABSORPTION_DIRECT(alpha, n_dot_l, n_dot_e, n1);
 }
 
+#include "material/coat_ibl.glsl"
+
 // -- E3 and the IBL absorption factors ---------------------------------------------------------------------------
 
 // Exponential integral E3(x), x >= 0: x < 1 power series (A-S 5.1.12), x >= 1 continued fraction (A-S 5.1.22),
@@ -251,7 +255,8 @@ LayerTerms layered_direct_terms(vec3 N, vec3 L, vec3 E, vec3 diffuse, float shin
 }
 
 #if HAS_ENV
-// Section 2 layered IBL (Eq 6-9, or the exponential forms by LAYERED_IBL_MODE); `diffuse_ibl_rad` is the bottom's
+// Section 2 layered IBL (Eq 6-9, the exponential or the refracted forms by LAYERED_IBL_MODE; refracted also
+// corrects the bottom diffuse for its narrower lobe, coat_shape_factor); `diffuse_ibl_rad` is the bottom's
 // diffuse_ibl. top = R(N.E, s_c, F0(n1)) Env(R, s_c); bottom specular = k Ab_mirror F_b,mirror R(N.E, s, 1) Env(R, s)
 // (Eq 7); bottom diffuse = (1 - k F0b) Ab_lambert T_d,IBL diffuse_ibl (Eq 9). R = reflect(-E, N).
 LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shininess, float k, float n1, float n2,
@@ -263,6 +268,16 @@ LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shinine
     t.top = ambient_specular(ne, coat_shininess, vec3(f0_ior(n1))) * env_specular(R, coat_shininess);
     float weight = (1.0 - k * f0_interface(n1, n2)) * ibl_top_transmission(n1, ne);
     t.bottom_diffuse = ibl_absorption_lambert(alpha, ne, n1) * weight * diffuse_ibl_rad;
+#if LAYERED_IBL_MODE == LAYERED_IBL_REFRACTED && SH_BANDS > 2
+    // the narrower lobe T a mu of the refracted paths (material/coat_ibl.glsl): SH bands 1 and 2 at N, against
+    // the irradiance the diffuse IBL read
+#if DIFFUSE_IBL_MODE == DIFFUSE_IBL_IRRADIANCE_MAP
+    vec3 irradiance = irradiance_map(N);
+#else
+    vec3 irradiance = max(sh_irradiance(N), vec3(0.0));
+#endif
+    t.bottom_diffuse *= coat_shape_factor(alpha, n1, irradiance, sh_irradiance_band(1, N), sh_irradiance_band(2, N));
+#endif
     t.bottom_specular = vec3(0.0);
 #if HAS_SPECULAR
     float fb = BOTTOM_FRESNEL_MIRROR(n1, n2, ne);
