@@ -57,12 +57,13 @@ def _printed(radiance: str, coefficients: str) -> dict:
 
 
 def _oren_nayar(name, doc, cite, ops, forms=None) -> Variant:
-    """An Oren-Nayar model; its `bend` operation reads its own pre-integrated bend table (lookdev/shading/bent_ibl.py,
+    """An Oren-Nayar model; its `bend` operation reads its block of the pre-integrated bend table (t_bend,
+    lookdev/shading/bent_ibl.py,
     sigma = ROUGHNESS_SIGMA: the printed shininess forms are the sigma forms at sigma^2 = 2/s)."""
     ops = {**ops, "bend": f"{name}_bend(x, {_SIGMA})"}
     return Variant(name, doc, cite, ops=ops, form_by="roughness_source" if forms else None, forms=forms or {},
                    compiles_to=_lambert_at_zero_sigma,
-                   tables={f"t_bend_{name}": f"lookdev.shading.bent_ibl:table_{name}"})
+                   tables={"t_bend": "lookdev.shading.bent_ibl:table"})
 
 
 DIFFUSE_MODELS = (

@@ -16,7 +16,8 @@ irradiance, Sloan 2008's "bent normal" style lobe fit (Stupid SH Tricks, section
 to the Oren-Nayar transfer. For Eq 25 at sigma = 0.5, |m| (3/2pi) / a stays within 2.5% of 1 (a clamped cosine
 has the right l = 1 length too), and beta reaches 14 degrees at grazing view.
 
-Tables (one per Oren-Nayar model, sampler `t_bend_<model>`): float32 (BEND_ROWS, BEND_COLS, 2) of (beta, a), a the
+Tables (one per Oren-Nayar model, stacked into the one texture `t_bend`, `table`): float32 (BEND_ROWS, BEND_COLS, 2)
+of (beta, a), a the
 numeric Eq 26 albedo per unit rho (kept as a check of the quadrature against each model's closed form). Column j:
 mu = max(j/(BEND_COLS-1), EPS); row i: u = sigma/(1 + sigma) = (i/(BEND_ROWS-1)) U_MAX, U_MAX = the sigma range's
 top mapped (sigma = 10). The row index is linear in u, which spends the rows where the models' coefficients move
@@ -96,9 +97,25 @@ def bend_table(model: str) -> np.ndarray:
     return out
 
 
-def bend_lookup(table: np.ndarray, x, sigma) -> np.ndarray:
-    """beta at (x = N.E, sigma), bilinear between texel centres (the GLSL bend_lookup)."""
-    return table_lookup(table, np.clip(np.asarray(x, np.float64), 0.0, 1.0), sigma_to_row(sigma))[..., 0]
+BENT_MODELS = ("on_full", "on_qualitative", "on_eq24", "on_eq25", "fon", "eon")
+
+
+@functools.lru_cache(maxsize=1)
+def table() -> np.ndarray:
+    """The one texture of every model's bend table (sampler t_bend): the BENT_MODELS blocks of BEND_ROWS rows
+    stacked in that order, float32 (len(BENT_MODELS) BEND_ROWS, BEND_COLS, 2). Read-only, cached."""
+    out = np.concatenate([bend_table(m) for m in BENT_MODELS], axis=0)
+    out.setflags(write=False)
+    return out
+
+
+def bend_lookup(model: int, x, sigma) -> np.ndarray:
+    """beta at (x = N.E, sigma) in block `model` of `table()`, bilinear between texel centres inside the block
+    (the GLSL bend_lookup; the row coordinate of the block's last row is an integer, so its neighbour below gets
+    weight 0)."""
+    rows = len(BENT_MODELS) * BEND_ROWS
+    y = (model * BEND_ROWS + np.clip(sigma_to_row(sigma), 0.0, 1.0) * (BEND_ROWS - 1)) / (rows - 1)
+    return table_lookup(table(), np.clip(np.asarray(x, np.float64), 0.0, 1.0), y)[..., 0]
 
 
 def _n(x) -> int:
@@ -111,19 +128,17 @@ def no_bend(x):
     return np.zeros(_n(x))
 
 
-def _model_bend(model: str):
+def _model_bend(index: int, model: str):
     def bend(x, sigma):
-        return np.broadcast_to(bend_lookup(bend_table(model), x, sigma), (_n(x),)) * 1.0
+        return np.broadcast_to(bend_lookup(index, x, sigma), (_n(x),)) * 1.0
     bend.__name__ = f"{model}_bend"
-    bend.__doc__ = f"beta(N.E, sigma) of {model} from its bend table (module docstring)."
+    bend.__doc__ = f"beta(N.E, sigma) of {model} from its block of the bend table (module docstring)."
     return bend
 
 
-BENT_MODELS = ("on_full", "on_qualitative", "on_eq24", "on_eq25", "fon", "eon")
-for _model in BENT_MODELS:
-    globals()[f"{_model}_bend"] = _model_bend(_model)
-    globals()[f"table_{_model}"] = functools.partial(bend_table, _model)
-del _model
+for _index, _model in enumerate(BENT_MODELS):
+    globals()[f"{_model}_bend"] = _model_bend(_index, _model)
+del _index, _model
 
 
 def bent_normal(N, E, bend) -> np.ndarray:

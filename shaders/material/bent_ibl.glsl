@@ -4,23 +4,22 @@
 // D = cos(beta) N + sin(beta) t (t the unit tangential part of E) has the same DC and l = 1 direction, so
 // L_o ~ albedo E(D) rho/pi with one irradiance lookup along D (Ramamoorthi and Hanrahan 2001; the lobe fit of
 // Sloan 2008, "Stupid Spherical Harmonics Tricks"). beta comes from a pre-integrated table per model
-// (t_bend_<model>: column N.E, row sigma/(1 + sigma) over BEND_U_MAX).
+// (t_bend, a block per model: column N.E, row sigma/(1 + sigma) over BEND_U_MAX).
 #include "constants.glsl"
 #include "material/table.glsl"
 
-uniform sampler2D t_bend_on_full;
-uniform sampler2D t_bend_on_qualitative;
-uniform sampler2D t_bend_on_eq24;
-uniform sampler2D t_bend_on_eq25;
-uniform sampler2D t_bend_fon;
-uniform sampler2D t_bend_eon;
+uniform sampler2D t_bend;   // the models' tables stacked, BEND_ROWS rows each, in bent_ibl.BENT_MODELS order
 
 const float BEND_U_MAX = 10.0 / 11.0;   // sigma = 10, the top of the sigma range (bent_ibl.U_MAX)
+const int BEND_ROWS = 17;               // bent_ibl.BEND_ROWS
 
-// beta at (x = N.E, sigma) from a bend table, bilinear between texel centres (table.glsl).
-float bend_lookup(sampler2D table, float x, float sigma) {
+// beta at (x = N.E, sigma) in block `model` of t_bend, bilinear between texel centres inside the block (table.glsl).
+float bend_lookup(int model, float x, float sigma) {
     float s = max(sigma, 0.0);
-    return table_lookup(table, vec2(clamp(x, 0.0, 1.0), s / (1.0 + s) / BEND_U_MAX)).x;
+    float r = clamp(s / (1.0 + s) / BEND_U_MAX, 0.0, 1.0);
+    float rows = float(textureSize(t_bend, 0).y);
+    float y = (float(model * BEND_ROWS) + r * float(BEND_ROWS - 1)) / (rows - 1.0);
+    return table_lookup(t_bend, vec2(clamp(x, 0.0, 1.0), y)).x;
 }
 
 // Lambert, and every sh_diffuse value but bent: no bend.
@@ -29,27 +28,27 @@ float no_bend(float x) {
 }
 
 float on_full_bend(float x, float sigma) {
-    return bend_lookup(t_bend_on_full, x, sigma);
+    return bend_lookup(0, x, sigma);
 }
 
 float on_qualitative_bend(float x, float sigma) {
-    return bend_lookup(t_bend_on_qualitative, x, sigma);
+    return bend_lookup(1, x, sigma);
 }
 
 float on_eq24_bend(float x, float sigma) {
-    return bend_lookup(t_bend_on_eq24, x, sigma);
+    return bend_lookup(2, x, sigma);
 }
 
 float on_eq25_bend(float x, float sigma) {
-    return bend_lookup(t_bend_on_eq25, x, sigma);
+    return bend_lookup(3, x, sigma);
 }
 
 float fon_bend(float x, float sigma) {
-    return bend_lookup(t_bend_fon, x, sigma);
+    return bend_lookup(4, x, sigma);
 }
 
 float eon_bend(float x, float sigma) {
-    return bend_lookup(t_bend_eon, x, sigma);
+    return bend_lookup(5, x, sigma);
 }
 
 // D = cos(beta) N + sin(beta) t, t = (E - (N.E) N)/|E - (N.E) N|; N where beta = 0 (N, E unit).
