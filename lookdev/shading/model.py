@@ -139,6 +139,9 @@ def _coat_shape(cfg, p: dict, N, irradiance_bands: Callable, sh_bands: Callable 
     from .coat_ibl import shape_factor
 
     bands = np.asarray((sh_bands or irradiance_bands)(N), np.float64)
+    if len(bands) < 3:
+        raise LookdevError("the refracted layered IBL reads SH bands 1 and 2: with the exact irradiance table as "
+                           "irradiance_bands, pass the SH bands as sh_bands")
     irradiance = np.maximum(np.sum(np.asarray(irradiance_bands(N), np.float64), axis=0), 0.0)
     lp = _layer_params(cfg, p)
     return shape_factor(lp["alpha"], lp["coat_ior"], irradiance, bands[1], bands[2])
