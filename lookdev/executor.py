@@ -2,8 +2,11 @@
 
 Three backends run the same module-level task functions:
 
-- in-process (`jobs=1`): the calling process's own headless context;
-- local processes (`jobs=N`): a pool of N spawned processes;
+- in-process (`jobs=1`): the calling process's own headless context (its libraries use every core);
+- local processes (`jobs=N`): N spawned processes, started once per run, each with cores/N threads for
+  llvmpipe, OpenMP (FLIP) and OpenBLAS, fed one item at a time by affinity (`AffinityQueue`: a worker keeps to
+  the environment, mesh and program it has loaded; one that runs out takes over the largest group left) and
+  sharing each environment's prefiltered chain through a folder that lasts as long as the run;
 - Dask distributed (`scheduler="tcp://HOST:PORT"`, or `"local"` for a `LocalCluster` of `jobs` workers): Dask is
   an optional extra (`pip install lookdev[distributed]`), imported only here and only when asked for. Workers
   must see the same files (meshes, environments, goldens) under the same paths, as on a shared file system.
@@ -89,16 +92,42 @@ class WorkerState:
 
 _STATE: WorkerState | None = None
 
-# A batch process that shares the machine with others renders and compares on one thread: llvmpipe's rasteriser
-# threads and FLIP's OpenMP threads would otherwise ask for every core in every process.
-ONE_THREAD = {"LP_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+# The thread pools a worker's libraries start: llvmpipe's rasteriser threads, FLIP's OpenMP threads, OpenBLAS's.
+THREAD_VARIABLES = ("LP_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 
 
-def one_thread_per_process() -> None:
-    """The initializer of a pool process (before any GL context or OpenMP runtime exists in it)."""
+def usable_cores() -> int:
     import os
 
-    os.environ.update(ONE_THREAD)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:          # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def worker_threads(jobs: int, cores: int | None = None) -> int:
+    """Threads per worker so that `jobs` workers together ask for the machine's cores and no more: on 2 cores,
+    2 workers get one thread each (llvmpipe and OpenMP threads of two processes contending for two cores spin and
+    switch instead of working); on 16 cores, 2 workers get 8."""
+    return max(1, (cores or usable_cores()) // jobs)
+
+
+def worker_environment(jobs: int, run_cache: str | None = None) -> dict[str, str]:
+    """The environment variables a batch worker starts with (before any GL context or OpenMP runtime exists in
+    it): its thread counts and, for workers on this machine, the run's shared cache folder."""
+    from .prefilter import RUN_CACHE_VARIABLE
+
+    env = {name: str(worker_threads(jobs)) for name in THREAD_VARIABLES}
+    if run_cache is not None:
+        env[RUN_CACHE_VARIABLE] = run_cache
+    return env
+
+
+def start_worker(env: dict[str, str]) -> None:
+    """The initializer of a pool process."""
+    import os
+
+    os.environ.update(env)
 
 
 def worker_state() -> WorkerState:
@@ -157,6 +186,28 @@ class Executor:
             raise LookdevError(f"--scheduler must be tcp://HOST:PORT (a running Dask scheduler) or 'local', "
                                f"got '{scheduler}'")
 
+    @property
+    def in_process(self) -> bool:
+        return self.scheduler is None and self.jobs == 1
+
+    def preflight(self) -> None:
+        """Fail before any work when the backend cannot run: Dask not installed, or its scheduler unreachable
+        (for commands that do other work before their batch)."""
+        if self.scheduler is None:
+            return
+        _import_distributed()
+        if self.scheduler != "local":
+            from distributed import Client
+
+            client = self._connect(Client)
+            client.close()
+
+    def _connect(self, client_class):
+        try:
+            return client_class(self.scheduler, timeout=10)
+        except OSError as exc:
+            raise LookdevError(f"cannot reach the Dask scheduler '{self.scheduler}': {exc}") from None
+
     def describe(self) -> str:
         if self.scheduler == "local":
             return f"Dask LocalCluster of {self.jobs} workers"
@@ -165,7 +216,9 @@ class Executor:
         return "in-process" if self.jobs == 1 else f"{self.jobs} processes"
 
     def map(self, fn: Callable, items: Sequence, progress: Progress | None = None,
-            names: Iterable[str] | None = None) -> list:
+            names: Iterable[str] | None = None, keys: Sequence[tuple] | None = None) -> list:
+        """`keys`: each item's affinity key, most significant part first (a suite's environment, mesh,
+        configuration): local processes keep a worker on items that share what it has loaded (AffinityQueue)."""
         items = list(items)
         names = list(names) if names is not None else [str(i) for i in range(len(items))]
         progress = progress or Progress(len(items), "", enabled=False)
@@ -177,49 +230,70 @@ class Executor:
                 out.append(fn(item))
                 progress.step(name)
             return out
-        return self._map_processes(fn, items, names, progress)
+        keys = [tuple(k) for k in keys] if keys is not None else [()] * len(items)
+        return self._map_processes(fn, items, names, progress, keys)
 
-    def _map_processes(self, fn, items, names, progress) -> list:
-        """N one-process pools, each given a contiguous share of the items: callers order items so that
-        neighbours share a mesh and an environment, and a process then loads (and prefilters) each once."""
+    def _map_processes(self, fn, items, names, progress, keys) -> list:
+        """One single-process pool per worker, started once for the run and fed one item at a time: a worker
+        that finishes is handed the next item by affinity (AffinityQueue), so the work stays balanced while each
+        worker loads few environments and meshes. Workers share each environment's prefiltered chain through a
+        folder that lives as long as the run (lookdev/prefilter.py), so a worker that takes over another
+        worker's environment reads its chain instead of building it again."""
         import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
+        import tempfile
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         results = [None] * len(items)
         # spawn, not fork: a forked child would inherit the parent's GL state; each process makes its own context
         context = multiprocessing.get_context("spawn")
         count = min(self.jobs, len(items))
-        bounds = [round(k * len(items) / count) for k in range(count + 1)]
-        pools = [ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=one_thread_per_process)
-                 for _ in range(count)]
-        try:
-            futures = {pools[k].submit(fn, items[i]): i for k in range(count) for i in range(bounds[k], bounds[k + 1])}
-            for future in as_completed(futures):
-                i = futures[future]
-                results[i] = future.result()
-                progress.step(names[i])
-        finally:
-            for pool in pools:
-                pool.shutdown(cancel_futures=True)
+        queue = AffinityQueue(keys, count)
+        with tempfile.TemporaryDirectory(prefix="lookdev-run-") as run_cache:
+            env = worker_environment(self.jobs, run_cache)
+            pools = [ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=start_worker,
+                                         initargs=(env,)) for _ in range(count)]
+            running = {}
+
+            def feed(worker: int) -> None:
+                i = queue.next_for(worker)
+                if i is not None:
+                    running[pools[worker].submit(fn, items[i])] = (worker, i)
+
+            try:
+                for worker in range(count):
+                    feed(worker)
+                while running:
+                    done, _ = wait(running, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        worker, i = running.pop(future)
+                        results[i] = future.result()
+                        progress.step(names[i])
+                        feed(worker)
+            finally:
+                for pool in pools:
+                    pool.shutdown(cancel_futures=True)
         return results
 
     def _map_dask(self, fn, items, names, progress) -> list:
-        try:
-            from distributed import Client, LocalCluster, as_completed
-        except ImportError:
-            raise LookdevError("--scheduler needs Dask distributed: pip install 'lookdev[distributed]'") from None
+        import tempfile
+
+        _import_distributed()
+
+        if self.scheduler == "local":                  # workers on this machine share the run's folder
+            with tempfile.TemporaryDirectory(prefix="lookdev-run-") as run_cache:
+                return self._run_dask(fn, items, names, progress, worker_environment(self.jobs, run_cache))
+        return self._run_dask(fn, items, names, progress, None)
+
+    def _run_dask(self, fn, items, names, progress, local_env) -> list:
+        from distributed import Client, LocalCluster, as_completed
+
         cluster = None
-        try:
-            if self.scheduler == "local":
-                cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, env=dict(ONE_THREAD))
-                client = Client(cluster)
-            else:
-                client = Client(self.scheduler, timeout=10)
-        except OSError as exc:
-            if cluster is not None:
-                cluster.close()
-            raise LookdevError(f"cannot reach the Dask scheduler '{self.scheduler}': {exc}") from None
+        if local_env is not None:
+            cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, env=local_env)
+            client = Client(cluster)
+        else:
+            client = self._connect(Client)
         try:
             futures = client.map(fn, items, pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
@@ -235,10 +309,77 @@ class Executor:
                 cluster.close()
 
 
+def _import_distributed() -> None:
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise LookdevError("--scheduler needs Dask distributed: pip install 'lookdev[distributed]'") from None
+
+
+def _shared_prefix(a: tuple, b: tuple) -> int:
+    n = 0
+    for x, y in zip(a, b):
+        if x != y:
+            break
+        n += 1
+    return n
+
+
+class AffinityQueue:
+    """Hands out the items of a batch to workers one at a time, by affinity key (a tuple, most significant part
+    first; items come in an order where neighbours share keys).
+
+    - A worker's first item opens the largest group (items sharing the key's first part) that no other worker
+      has opened, so workers start on different environments.
+    - After that a worker takes the item that shares the longest key prefix with the last one it took, nearest
+      to it in the batch's order: it keeps its environment, then its mesh, then its program.
+    - A worker whose groups are done takes over the largest group left, from its far end (the group's owner
+      works from the near end), so no worker idles while another has a queue.
+    """
+
+    def __init__(self, keys: Sequence[tuple], workers: int):
+        self.keys = [tuple(k) for k in keys]
+        self.left = list(range(len(self.keys)))
+        self.last: list[int | None] = [None] * workers
+
+    def _group(self, i: int):
+        return self.keys[i][:1]
+
+    def _take(self, worker: int, i: int) -> int:
+        self.left.remove(i)
+        self.last[worker] = i
+        return i
+
+    def next_for(self, worker: int) -> int | None:
+        if not self.left:
+            return None
+        if not any(self.keys[i] for i in self.left):           # no affinity: in order
+            return self._take(worker, self.left[0])
+        last = self.last[worker]
+        if last is not None:
+            best = max(_shared_prefix(self.keys[last], self.keys[i]) for i in self.left)
+            if best > 0:
+                near = min((i for i in self.left if _shared_prefix(self.keys[last], self.keys[i]) == best),
+                           key=lambda i: abs(i - last))
+                return self._take(worker, near)
+        sizes: dict[tuple, list[int]] = {}
+        for i in self.left:
+            sizes.setdefault(self._group(i), []).append(i)
+        if last is None:
+            opened = {self._group(i) for i in self.last if i is not None}
+            fresh = [g for g in sizes if g not in opened]
+            if fresh:
+                group = max(fresh, key=lambda g: len(sizes[g]))
+                return self._take(worker, sizes[group][0])
+        group = max(sizes, key=lambda g: len(sizes[g]))
+        return self._take(worker, sizes[group][-1])
+
+
 def add_executor_arguments(parser) -> None:
     """--jobs and --scheduler, the same on every batch command."""
     parser.add_argument("--jobs", "-j", type=int, default=1, metavar="N",
-                        help="render in N processes, each with its own headless context (default 1: in-process)")
+                        help="render in N processes, each with its own headless context and cores/N threads "
+                             "(default 1: in-process)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="run the renders on Dask distributed: tcp://HOST:PORT of a running scheduler, or "
                              "'local' for a LocalCluster of --jobs workers (pip install 'lookdev[distributed]')")

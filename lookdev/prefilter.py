@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import moderngl
 import numpy as np
@@ -95,13 +96,21 @@ class PrefilteredEnvironment:
         self.chain.build_mipmaps(0, self.layout.levels - 1)
         self.chain.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         self.chain.repeat_x, self.chain.repeat_y = True, False
-        self._build(programs)
+        shared = run_cache_file(half, self.layout)
+        levels = read_levels(shared, self.layout) if shared is not None else None
+        if levels is None:
+            levels = self._build(programs)
+            if shared is not None:
+                write_levels(shared, levels)
+        for level, data in enumerate(levels, start=1):
+            self.chain.write(data, level=level)
         # the box-filtered source only feeds the build; the chain's level 0 holds the same radiance
         self.source.release()
         self.source = None
 
-    def _build(self, programs) -> None:
-        """Render each level k >= 1 into a scratch target and write it into mip level k of the chain.
+    def _build(self, programs) -> list[bytes]:
+        """Render each level k >= 1 into a scratch target and return the levels' texels (RGBA half floats) for
+        mip levels 1, 2, ... of the chain.
 
         moderngl cannot attach a mip level to a framebuffer, so each level takes a read-back (a few hundred
         kilobytes in all); level 0 is the source radiance itself.
@@ -109,6 +118,7 @@ class PrefilteredEnvironment:
         ctx = self.ctx
         program = programs.get(ProgramSpec.of("fullscreen.vert", "prefilter.frag"))
         vao = ctx.vertex_array(program, [])
+        levels = []
         self.source.use(0)
         program["t_source"].value = 0
         program["u_source_size"].value = (float(self.layout.width), float(self.layout.height))
@@ -128,10 +138,70 @@ class PrefilteredEnvironment:
             program["u_power"].value = power
             program["u_samples"].value = self.RECURSIVE_SAMPLES if recursive else self.samples(level)
             vao.render(moderngl.TRIANGLES, vertices=3)
-            self.chain.write(fbo.read(components=4, dtype="f2"), level=level)
+            levels.append(fbo.read(components=4, dtype="f2"))
+            self.chain.write(levels[-1], level=level)      # the next level may read this one
             fbo.release()
             target.release()
         vao.release()
+        return levels
 
     def release(self) -> None:
         self.chain.release()
+
+
+# -- sharing a built chain between the workers of one batch run ---------------------------------------------------
+RUN_CACHE_VARIABLE = "LOOKDEV_RUN_CACHE"     # set by lookdev/executor.py in its workers, for one run
+
+
+def level_sizes(layout: ChainLayout) -> list[tuple[int, int]]:
+    return [(max(1, layout.width >> k), max(1, layout.height >> k)) for k in range(1, layout.levels)]
+
+
+def run_cache_file(half: np.ndarray, layout: ChainLayout):
+    """Where the workers of a batch run (lookdev/executor.py, local processes) keep this environment's chain:
+    in the folder the executor names in RUN_CACHE_VARIABLE for that run, under the SHA-256 of the source texels
+    and the build's settings. Only processes of one run on one machine share it (same code, same driver), and the
+    folder is removed when the run ends, so a chain is never read by another version or another GPU. None
+    outside such a run."""
+    import hashlib
+    import os
+
+    folder = os.environ.get(RUN_CACHE_VARIABLE)
+    if not folder:
+        return None
+    digest = hashlib.sha256(half.tobytes())
+    digest.update(repr((half.shape, layout, PrefilteredEnvironment.MAX_SAMPLES,
+                        PrefilteredEnvironment.RECURSIVE_MIN_POWER,
+                        PrefilteredEnvironment.RECURSIVE_SAMPLES)).encode())
+    return Path(folder) / f"chain-{digest.hexdigest()}.bin"
+
+
+def read_levels(path, layout: ChainLayout) -> list[bytes] | None:
+    """The levels another worker of the run wrote, or None (not written yet, or not of this layout)."""
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    sizes = [w * h * 8 for w, h in level_sizes(layout)]          # RGBA half floats
+    if len(data) != sum(sizes):
+        return None
+    offsets = np.cumsum([0] + sizes)
+    return [data[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
+
+
+def write_levels(path, levels: list[bytes]) -> None:
+    """Atomically (a reader sees the whole chain or none); a failed write only costs other workers a build."""
+    import os
+    import tempfile
+
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".chain-")
+    except OSError:
+        return
+    try:
+        with os.fdopen(fd, "wb") as f:
+            for data in levels:
+                f.write(data)
+        os.replace(tmp, path)
+    except OSError:
+        Path(tmp).unlink(missing_ok=True)

@@ -147,12 +147,12 @@ def jobs_for(suite: Suite, cases: list[Case], update: bool) -> list[CaseJob]:
 
 
 def run_suite(suite: Suite, cases: list[Case], executor, update: bool = False, progress=None) -> list[CaseResult]:
-    """Every case's result, in suite order. The cases are handed out grouped by environment, mesh and
-    configuration, so a worker reuses what it has loaded and compiled."""
+    """Every case's result, in suite order. The cases are handed out by affinity to their environment, mesh and
+    configuration (executor.AffinityQueue), so a worker reuses what it has loaded and compiled."""
     jobs = jobs_for(suite, cases, update)
     order = sorted(range(len(jobs)), key=lambda i: locality_key(jobs[i].case))
     results = executor.map(run_case, [jobs[i] for i in order], progress=progress,
-                           names=[cases[i].name for i in order])
+                           names=[cases[i].name for i in order], keys=[locality_key(jobs[i].case) for i in order])
     out = [None] * len(jobs)
     for i, result in zip(order, results):
         out[i] = result

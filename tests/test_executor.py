@@ -81,3 +81,81 @@ def test_processes_and_dask_local_cluster_match_in_process(tmp_path, gl_ctx):
 def test_unreachable_scheduler_is_a_clean_error():
     with pytest.raises(LookdevError, match="cannot reach the Dask scheduler 'tcp://127.0.0.1:9'"):
         Executor(1, "tcp://127.0.0.1:9").map(square, [1])
+
+
+def test_workers_ask_for_the_cores_and_no_more(monkeypatch):
+    from lookdev.executor import THREAD_VARIABLES, worker_environment, worker_threads
+    from lookdev.prefilter import RUN_CACHE_VARIABLE
+
+    assert [worker_threads(j, cores=2) for j in (1, 2, 3)] == [2, 1, 1]
+    assert [worker_threads(j, cores=16) for j in (1, 2, 5, 32)] == [16, 8, 3, 1]
+    monkeypatch.setattr("lookdev.executor.usable_cores", lambda: 4)
+    env = worker_environment(2, "/run/cache")
+    assert {k: env[k] for k in THREAD_VARIABLES} == dict.fromkeys(THREAD_VARIABLES, "2")
+    assert env[RUN_CACHE_VARIABLE] == "/run/cache" and RUN_CACHE_VARIABLE not in worker_environment(2)
+
+
+def drain(queue, order):
+    """Hand out every item, workers asking in `order` (cycled); returns each worker's items."""
+    taken = {w: [] for w in set(order)}
+    k = 0
+    while True:
+        w = order[k % len(order)]
+        i = queue.next_for(w)
+        if i is None:
+            return taken
+        taken[w].append(i)
+        k += 1
+
+
+def test_affinity_queue_keeps_workers_on_their_environment_and_balances():
+    from lookdev.executor import AffinityQueue
+
+    # two environments of 4 cases each (meshes a, b): each worker keeps to one environment, mesh by mesh
+    keys = [("e1", "a"), ("e1", "a"), ("e1", "b"), ("e1", "b"), ("e2", "a"), ("e2", "a"), ("e2", "b"), ("e2", "b")]
+    taken = drain(AffinityQueue(keys, 2), [0, 1])
+    assert taken == {0: [0, 1, 2, 3], 1: [4, 5, 6, 7]}
+    # one environment: the second worker takes the far end (the first keeps the near end), nothing twice
+    taken = drain(AffinityQueue([("e",)] * 6, 2), [0, 1])
+    assert taken[0] == [0, 1, 2] and taken[1] == [5, 4, 3]
+    # a worker that finishes its group takes over the largest group left, so none idles while items remain
+    keys = [("big",)] * 5 + [("small",)]
+    taken = drain(AffinityQueue(keys, 2), [0, 1, 1, 1, 0, 0])
+    assert taken[1][0] == 5 and taken[1][1:] == [4, 3]
+    assert sorted(taken[0] + taken[1]) == list(range(6))
+    # no keys: plain order
+    assert drain(AffinityQueue([()] * 3, 2), [0, 1]) == {0: [0, 2], 1: [1]}
+
+
+@pytest.mark.gpu
+def test_a_chain_shared_through_the_run_folder_is_the_chain_built(tmp_path, gl_ctx, monkeypatch):
+    from lookdev import prefilter
+    from lookdev.environment import load_environment
+    from lookdev.scene import HDRI_DIR
+    from lookdev.shaderlib import ProgramCache
+
+    def texels(pre):
+        return [pre.chain.read(level=k) for k in range(pre.layout.levels)]
+
+    radiance = load_environment(HDRI_DIR / "courtyard.exr").radiance[::4, ::4].copy()
+    programs = ProgramCache(gl_ctx)
+    built = prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance)
+    monkeypatch.setenv(prefilter.RUN_CACHE_VARIABLE, str(tmp_path))
+    first = prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance)          # builds and writes it
+    assert len(list(tmp_path.glob("chain-*.bin"))) == 1
+
+    def no_build(self, programs):
+        raise AssertionError("the chain was built again")
+
+    monkeypatch.setattr(prefilter.PrefilteredEnvironment, "_build", no_build)
+    shared = prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance)         # reads it
+    assert texels(shared) == texels(first) == texels(built)
+    # another environment is not served the first one's chain, nor is a truncated file read
+    with pytest.raises(AssertionError, match="built again"):
+        prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance * np.float32(0.5))
+    path = next(tmp_path.glob("chain-*.bin"))
+    path.write_bytes(path.read_bytes()[:-8])
+    with pytest.raises(AssertionError, match="built again"):
+        prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance)
+    for pre in (built, first, shared):
+        pre.release()

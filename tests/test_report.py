@@ -67,6 +67,20 @@ def test_json_schema_and_finite_numbers(quick_report):
         assert _finite(ref["noise_rms_rel"]) and ref["samples"] > 0 and ref["points"] > 100
 
 
+def test_image_errors_on_two_processes_are_the_in_process_numbers(quick_report, tmp_path):
+    from lookdev.cli import main
+
+    _, data, _, _ = quick_report
+    out = tmp_path / "jobs2"
+    assert main(["report", "--quick", "--out", str(out), "--no-progress", "--jobs", "2"]) == 0
+    batched = json.loads((out / "report.json").read_text())["errors"]["images"]
+    images = data["errors"]["images"]
+    for ref in images["references"] + batched["references"]:
+        assert ref.pop("seconds") > 0
+    assert len(batched["references"]) == len(images["references"]) > 1
+    assert batched == images
+
+
 def test_more_sh_bands_do_not_lose_to_fewer(quick_report):
     _, data, _, _ = quick_report
     rows = {r["key"]: r["per_env"]["studio"]["rms_rel"] for r in data["errors"]["images"]["rows"]}

@@ -24,6 +24,9 @@ def add_report_arguments(p) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true", help="print the whole report as JSON on stdout")
     p.add_argument("--force", action="store_true", help="replace report files already in --out")
+    from ..executor import add_executor_arguments
+
+    add_executor_arguments(p)       # the image errors' Monte Carlo; timing stays in this process
 
 
 def add_stress_arguments(p) -> None:
@@ -82,8 +85,12 @@ def report_command(args) -> int:
         if args.rounds < 2:
             raise LookdevError(f"--rounds must be >= 2, got {args.rounds}")
         settings.timing_rounds = args.rounds
+    from ..executor import executor_from_args
+
+    executor = executor_from_args(args)
+    executor.preflight()
     out = _out_dir(args.out, REPORT_FILES, args.force)
-    result = run_report(settings, out, show_progress=not args.no_progress)
+    result = run_report(settings, out, show_progress=not args.no_progress, executor=executor)
     if args.json:
         print(json.dumps(output._clean(result), indent=1))
     else:
@@ -102,19 +109,19 @@ def stress_command(args) -> int:
         unknown = [c for c in args.config if c not in known]
         if unknown:
             raise LookdevError(f"unknown stress configuration(s) {', '.join(unknown)}; shipped: {', '.join(CONFIGS)}")
-    from ..executor import check_jobs
+    from ..executor import executor_from_args
 
-    check_jobs(args.jobs)
+    executor = executor_from_args(args)
+    executor.preflight()
     out = _out_dir(args.out, STRESS_FILES, args.force)
 
     def progress(total, label):
         return output.Progress(total, label, enabled=not args.no_progress)
 
-    if args.jobs > 1 or args.scheduler:
-        from ..executor import executor_from_args
+    if not executor.in_process:
         from .batch import stress_in_batches
 
-        result = stress_in_batches(args.quick, out, args.config, executor_from_args(args), not args.no_progress)
+        result = stress_in_batches(args.quick, out, args.config, executor, not args.no_progress)
     else:
         result = stress.run(quick=args.quick, out_dir=out, progress_factory=progress, only=args.config)
     output.write_json(out / "stress.json", result)

@@ -1,6 +1,12 @@
-"""`lookdev stress --jobs N / --scheduler`: the configurations are split into contiguous shares, each share runs
-the same `stress.run` in a worker of the batch executor (its own headless context), and the rows are merged in
-the order one process would have produced them."""
+"""The report commands' independent work on the batch executor (lookdev/executor.py: local processes or Dask),
+merged in the order one process would have produced it, so the numbers are those of the in-process run:
+
+- `lookdev stress --jobs N / --scheduler`: the configurations are split into contiguous shares, each share runs
+  the same `stress.run` in a worker (its own headless context);
+- `lookdev report --jobs N / --scheduler`: the image errors (errors.image_errors), one task per environment and
+  Monte Carlo reference (the reference integral and the rows compared with it, which share its seeds), each
+  running the same `image_errors` on its share in a worker that keeps its renderers between tasks. The timing
+  phases stay in the calling process, alone on the machine."""
 
 from __future__ import annotations
 
@@ -34,3 +40,57 @@ def merge(results: list[dict]) -> dict:
     failed = [r["config"] for r in rows if r["shipped"] and r["problems"]]
     settings = dict(results[0]["settings"], configurations=len(rows))
     return {**results[0], "settings": settings, "rows": rows, "shipped_failed": failed, "ok": not failed}
+
+
+# -- lookdev report: the image errors ---------------------------------------------------------------------------
+_RENDERERS = None
+
+
+def worker_renderers():
+    """This process's report renderers (scenes.Renderers: one per environment, made on first use)."""
+    global _RENDERERS
+    if _RENDERERS is None:
+        from .scenes import Renderers
+
+        _RENDERERS = Renderers()
+    return _RENDERERS
+
+
+def image_error_share(task: tuple[tuple[str, ...], str, tuple[int, int], dict]) -> dict:
+    """A task function: `errors.image_errors` of some catalogue rows (one Monte Carlo family) under one
+    environment, in whichever process runs it."""
+    from . import catalogue, errors
+
+    keys, env, size, mc = task
+    return errors.image_errors([catalogue.BY_KEY[k] for k in keys], [env], size, worker_renderers(), mc)
+
+
+def image_errors_in_batches(rows: list, envs: list[str], size: tuple[int, int], mc: dict, executor,
+                            progress: bool) -> dict:
+    """`errors.image_errors(rows, envs, ...)` computed share by share on `executor`, merged."""
+    from ..executor import Progress
+    from . import errors
+
+    families = list(errors._mc_family_members(rows).values())
+    tasks = [(tuple(r.key for r in members), env, tuple(size), dict(mc)) for env in envs for members in families]
+    parts = executor.map(image_error_share, tasks, progress=Progress(len(tasks), "image errors", enabled=progress),
+                         names=[f"{env}: {members[0].reference or members[0].config}" for env in envs
+                                for members in families],
+                         keys=[(env,) for env in envs for _ in families])
+    return merge_image_errors(parts, rows, envs)
+
+
+def merge_image_errors(parts: list[dict], rows: list, envs: list[str]) -> dict:
+    """One `image_errors` result from those of its shares, which come in the in-process order (environment, then
+    family), so each row's environments and the references keep that order."""
+    from . import errors
+
+    entries: dict[str, dict] = {}
+    for part in parts:
+        for entry in part["rows"]:
+            merged = entries.setdefault(entry["key"], {k: v for k, v in entry.items() if k != "per_env"} | {
+                "per_env": {}})
+            merged["per_env"].update(entry["per_env"])
+    return {"settings": {**parts[0]["settings"], "environments": list(envs)},
+            "references": [ref for part in parts for ref in part["references"]],
+            "rows": [errors.summarise_row(entries[row.key]) for row in rows]}

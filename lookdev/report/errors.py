@@ -153,15 +153,7 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                         progress()
         finally:
             mc.release()
-    out = []
-    for row in rows:
-        entry = results[row.key]
-        vals = [v["rms_rel"] for v in entry["per_env"].values()]
-        entry["rms_rel_mean"] = float(np.mean(vals)) if vals else float("nan")
-        entry["rms_rel_corrected_mean"] = float(np.mean([v["rms_rel_corrected"] for v in entry["per_env"].values()])) \
-            if vals else float("nan")
-        entry["max_rel_max"] = float(np.max([v["max_rel"] for v in entry["per_env"].values()])) if vals else float("nan")
-        out.append(entry)
+    out = [summarise_row(results[row.key]) for row in rows]
     return {"settings": {"size": list(size), "environments": list(envs), "mesh": renderers.mesh_name,
                          "points": "shader-ball pixels (surface_points: DEBUG_NORMAL read-back, E = -camera ray)",
                          "montecarlo": dict(mc_settings),
@@ -170,6 +162,17 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                          "ibl rows": "the renderer's image (SH / AmbientBRDF / prefiltered / Eq 6-9) against the Monte "
                                      "Carlo of the reference BRDF"},
             "references": references, "rows": out}
+
+
+def summarise_row(entry: dict) -> dict:
+    """A row's figures over its environments (`per_env`): the mean rms_rel (raw and noise-corrected) and the
+    largest max_rel, added to the entry."""
+    vals = [v["rms_rel"] for v in entry["per_env"].values()]
+    entry["rms_rel_mean"] = float(np.mean(vals)) if vals else float("nan")
+    entry["rms_rel_corrected_mean"] = float(np.mean([v["rms_rel_corrected"] for v in entry["per_env"].values()])) \
+        if vals else float("nan")
+    entry["max_rel_max"] = float(np.max([v["max_rel"] for v in entry["per_env"].values()])) if vals else float("nan")
+    return entry
 
 
 def mc_integrals_count(rows: list[Approx], envs: list[str]) -> int:

@@ -54,7 +54,9 @@ class Settings:
                 "leaveout_rounds": self.leaveout_rounds, "rows": list(self.rows) if self.rows else "all"}
 
 
-def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, log=print) -> dict:
+def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, log=print, executor=None) -> dict:
+    """`executor` (lookdev/executor.py; None: this process) computes the image errors, the report's
+    independent Monte Carlo work (batch.py); everything timed runs in this process."""
     t_start = time.perf_counter()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -73,10 +75,16 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
     p = bar(len(direct_rows), "direction-grid errors")
     grid_res = errors.grid_errors(direct_rows, *settings.grid, gpu=True, progress=p)
     p.close()
-    p = bar(errors.mc_integrals_count(rows, list(settings.envs)), "image errors (Monte Carlo)")
-    image_res = errors.image_errors(rows, list(settings.envs), tuple(settings.image_size), renderers, settings.mc,
-                                    progress=p)
-    p.close()
+    if executor is None or executor.in_process:
+        p = bar(errors.mc_integrals_count(rows, list(settings.envs)), "image errors (Monte Carlo)")
+        image_res = errors.image_errors(rows, list(settings.envs), tuple(settings.image_size), renderers,
+                                        settings.mc, progress=p)
+        p.close()
+    else:
+        from .batch import image_errors_in_batches
+
+        image_res = image_errors_in_batches(rows, list(settings.envs), tuple(settings.image_size), settings.mc,
+                                            executor, show_progress)
     p = bar(settings.leaveout_rounds, "leave-out")
     leave_rows = leaveout.gpu_rows(tuple(settings.timing_size), settings.leaveout_rounds, settings.timing_env,
                                    renderers.ctx, progress=p)
