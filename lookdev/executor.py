@@ -27,6 +27,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
+from .affinity import AffinityQueue
 from .errors import LookdevError
 
 
@@ -115,7 +116,7 @@ def worker_threads(jobs: int, cores: int | None = None) -> int:
 def worker_environment(jobs: int, run_cache: str | None = None) -> dict[str, str]:
     """The environment variables a batch worker starts with (before any GL context or OpenMP runtime exists in
     it): its thread counts and, for workers on this machine, the run's shared cache folder."""
-    from .prefilter import RUN_CACHE_VARIABLE
+    from .run_cache import RUN_CACHE_VARIABLE
 
     env = {name: str(worker_threads(jobs)) for name in THREAD_VARIABLES}
     if run_cache is not None:
@@ -314,65 +315,6 @@ def _import_distributed() -> None:
         import distributed  # noqa: F401
     except ImportError:
         raise LookdevError("--scheduler needs Dask distributed: pip install 'lookdev[distributed]'") from None
-
-
-def _shared_prefix(a: tuple, b: tuple) -> int:
-    n = 0
-    for x, y in zip(a, b):
-        if x != y:
-            break
-        n += 1
-    return n
-
-
-class AffinityQueue:
-    """Hands out the items of a batch to workers one at a time, by affinity key (a tuple, most significant part
-    first; items come in an order where neighbours share keys).
-
-    - A worker's first item opens the largest group (items sharing the key's first part) that no other worker
-      has opened, so workers start on different environments.
-    - After that a worker takes the item that shares the longest key prefix with the last one it took, nearest
-      to it in the batch's order: it keeps its environment, then its mesh, then its program.
-    - A worker whose groups are done takes over the largest group left, from its far end (the group's owner
-      works from the near end), so no worker idles while another has a queue.
-    """
-
-    def __init__(self, keys: Sequence[tuple], workers: int):
-        self.keys = [tuple(k) for k in keys]
-        self.left = list(range(len(self.keys)))
-        self.last: list[int | None] = [None] * workers
-
-    def _group(self, i: int):
-        return self.keys[i][:1]
-
-    def _take(self, worker: int, i: int) -> int:
-        self.left.remove(i)
-        self.last[worker] = i
-        return i
-
-    def next_for(self, worker: int) -> int | None:
-        if not self.left:
-            return None
-        if not any(self.keys[i] for i in self.left):           # no affinity: in order
-            return self._take(worker, self.left[0])
-        last = self.last[worker]
-        if last is not None:
-            best = max(_shared_prefix(self.keys[last], self.keys[i]) for i in self.left)
-            if best > 0:
-                near = min((i for i in self.left if _shared_prefix(self.keys[last], self.keys[i]) == best),
-                           key=lambda i: abs(i - last))
-                return self._take(worker, near)
-        sizes: dict[tuple, list[int]] = {}
-        for i in self.left:
-            sizes.setdefault(self._group(i), []).append(i)
-        if last is None:
-            opened = {self._group(i) for i in self.last if i is not None}
-            fresh = [g for g in sizes if g not in opened]
-            if fresh:
-                group = max(fresh, key=lambda g: len(sizes[g]))
-                return self._take(worker, sizes[group][0])
-        group = max(sizes, key=lambda g: len(sizes[g]))
-        return self._take(worker, sizes[group][-1])
 
 
 def add_executor_arguments(parser) -> None:

@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import moderngl
 import numpy as np
 
-from . import latlong
+from . import latlong, run_cache
 from .shaderlib import ProgramSpec
 
 HALF_MAX = 65504.0
@@ -96,12 +95,11 @@ class PrefilteredEnvironment:
         self.chain.build_mipmaps(0, self.layout.levels - 1)
         self.chain.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         self.chain.repeat_x, self.chain.repeat_y = True, False
-        shared = run_cache_file(half, self.layout)
-        levels = read_levels(shared, self.layout) if shared is not None else None
-        if levels is None:
-            levels = self._build(programs)
-            if shared is not None:
-                write_levels(shared, levels)
+        # in a batch run, built by one worker and read by the others (lookdev/run_cache.py)
+        entry = run_cache.entry_path("chain", half.tobytes(), repr((half.shape, self.layout, self.MAX_SAMPLES,
+                                                                   self.RECURSIVE_MIN_POWER, self.RECURSIVE_SAMPLES)))
+        sizes = [w * h * 8 for w, h in level_sizes(self.layout)]        # RGBA half floats
+        levels = run_cache.shared(entry, sizes, lambda: self._build(programs))
         for level, data in enumerate(levels, start=1):
             self.chain.write(data, level=level)
         # the box-filtered source only feeds the build; the chain's level 0 holds the same radiance
@@ -149,59 +147,6 @@ class PrefilteredEnvironment:
         self.chain.release()
 
 
-# -- sharing a built chain between the workers of one batch run ---------------------------------------------------
-RUN_CACHE_VARIABLE = "LOOKDEV_RUN_CACHE"     # set by lookdev/executor.py in its workers, for one run
-
-
 def level_sizes(layout: ChainLayout) -> list[tuple[int, int]]:
+    """(width, height) of levels 1, 2, ... of the chain."""
     return [(max(1, layout.width >> k), max(1, layout.height >> k)) for k in range(1, layout.levels)]
-
-
-def run_cache_file(half: np.ndarray, layout: ChainLayout):
-    """Where the workers of a batch run (lookdev/executor.py, local processes) keep this environment's chain:
-    in the folder the executor names in RUN_CACHE_VARIABLE for that run, under the SHA-256 of the source texels
-    and the build's settings. Only processes of one run on one machine share it (same code, same driver), and the
-    folder is removed when the run ends, so a chain is never read by another version or another GPU. None
-    outside such a run."""
-    import hashlib
-    import os
-
-    folder = os.environ.get(RUN_CACHE_VARIABLE)
-    if not folder:
-        return None
-    digest = hashlib.sha256(half.tobytes())
-    digest.update(repr((half.shape, layout, PrefilteredEnvironment.MAX_SAMPLES,
-                        PrefilteredEnvironment.RECURSIVE_MIN_POWER,
-                        PrefilteredEnvironment.RECURSIVE_SAMPLES)).encode())
-    return Path(folder) / f"chain-{digest.hexdigest()}.bin"
-
-
-def read_levels(path, layout: ChainLayout) -> list[bytes] | None:
-    """The levels another worker of the run wrote, or None (not written yet, or not of this layout)."""
-    try:
-        data = path.read_bytes()
-    except OSError:
-        return None
-    sizes = [w * h * 8 for w, h in level_sizes(layout)]          # RGBA half floats
-    if len(data) != sum(sizes):
-        return None
-    offsets = np.cumsum([0] + sizes)
-    return [data[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
-
-
-def write_levels(path, levels: list[bytes]) -> None:
-    """Atomically (a reader sees the whole chain or none); a failed write only costs other workers a build."""
-    import os
-    import tempfile
-
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".chain-")
-    except OSError:
-        return
-    try:
-        with os.fdopen(fd, "wb") as f:
-            for data in levels:
-                f.write(data)
-        os.replace(tmp, path)
-    except OSError:
-        Path(tmp).unlink(missing_ok=True)

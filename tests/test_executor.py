@@ -85,7 +85,7 @@ def test_unreachable_scheduler_is_a_clean_error():
 
 def test_workers_ask_for_the_cores_and_no_more(monkeypatch):
     from lookdev.executor import THREAD_VARIABLES, worker_environment, worker_threads
-    from lookdev.prefilter import RUN_CACHE_VARIABLE
+    from lookdev.run_cache import RUN_CACHE_VARIABLE
 
     assert [worker_threads(j, cores=2) for j in (1, 2, 3)] == [2, 1, 1]
     assert [worker_threads(j, cores=16) for j in (1, 2, 5, 32)] == [16, 8, 3, 1]
@@ -109,7 +109,7 @@ def drain(queue, order):
 
 
 def test_affinity_queue_keeps_workers_on_their_environment_and_balances():
-    from lookdev.executor import AffinityQueue
+    from lookdev.affinity import AffinityQueue
 
     # two environments of 4 cases each (meshes a, b): each worker keeps to one environment, mesh by mesh
     keys = [("e1", "a"), ("e1", "a"), ("e1", "b"), ("e1", "b"), ("e2", "a"), ("e2", "a"), ("e2", "b"), ("e2", "b")]
@@ -131,6 +131,7 @@ def test_affinity_queue_keeps_workers_on_their_environment_and_balances():
 def test_a_chain_shared_through_the_run_folder_is_the_chain_built(tmp_path, gl_ctx, monkeypatch):
     from lookdev import prefilter
     from lookdev.environment import load_environment
+    from lookdev.run_cache import RUN_CACHE_VARIABLE
     from lookdev.scene import HDRI_DIR
     from lookdev.shaderlib import ProgramCache
 
@@ -140,7 +141,7 @@ def test_a_chain_shared_through_the_run_folder_is_the_chain_built(tmp_path, gl_c
     radiance = load_environment(HDRI_DIR / "courtyard.exr").radiance[::4, ::4].copy()
     programs = ProgramCache(gl_ctx)
     built = prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance)
-    monkeypatch.setenv(prefilter.RUN_CACHE_VARIABLE, str(tmp_path))
+    monkeypatch.setenv(RUN_CACHE_VARIABLE, str(tmp_path))
     first = prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance)          # builds and writes it
     assert len(list(tmp_path.glob("chain-*.bin"))) == 1
 
