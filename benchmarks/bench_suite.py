@@ -59,6 +59,15 @@ def run(suite: Path, args: tuple[str, ...], env: dict[str, str]) -> tuple[float,
     return seconds, cpu, result.stdout
 
 
+def autogroup() -> str:
+    """Whether the kernel shares the CPU between sessions (autogroups) rather than between processes: then,
+    with other sessions busy, a session gets its share however many processes it runs."""
+    try:
+        return "on" if Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1" else "off"
+    except OSError:
+        return "unknown"
+
+
 def metrics(stdout: str) -> list[str]:
     return [line.split("(")[0].strip() for line in stdout.splitlines() if line.startswith(("PASS", "FAIL"))]
 
@@ -99,7 +108,7 @@ def main() -> None:
                   "best_single_process": base_label,
                   "ratio_to_best_single_process": {k: round(v / base, 3) for k, v in best.items()},
                   "cpu_seconds_of_best": {k: round(v, 2) for k, v in cpu.items()},
-                  "cores": os.cpu_count(),
+                  "cores": os.cpu_count(), "sched_autogroup": autogroup(),
                   "runs_label_load_before_after_seconds": loads,
                   "same_metrics_as_jobs_1": {k: outputs[k] == outputs["jobs 1"] for k in outputs}}
         cases = ET.parse(Path(tmp) / "junitjobs_1.xml").getroot().find("testsuite").get("tests")

@@ -238,8 +238,8 @@ class Executor:
         """One single-process pool per worker, started once for the run and fed one item at a time: a worker
         that finishes is handed the next item by affinity (AffinityQueue), so the work stays balanced while each
         worker loads few environments and meshes. Workers share each environment's prefiltered chain through a
-        folder that lives as long as the run (lookdev/prefilter.py), so a worker that takes over another
-        worker's environment reads its chain instead of building it again."""
+        folder that lives as long as the run (lookdev/run_cache.py), so a worker that takes over another
+        worker's environment reads its chain (or waits for it) instead of building it again."""
         import multiprocessing
         import tempfile
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -279,7 +279,6 @@ class Executor:
         import tempfile
 
         _import_distributed()
-
         if self.scheduler == "local":                  # workers on this machine share the run's folder
             with tempfile.TemporaryDirectory(prefix="lookdev-run-") as run_cache:
                 return self._run_dask(fn, items, names, progress, worker_environment(self.jobs, run_cache))
