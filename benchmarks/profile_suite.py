@@ -41,8 +41,8 @@ def account(name: str, start: tuple[float, float]) -> None:
 
 
 def timed(owner, attr: str, name: str) -> None:
-    """Wrap owner.attr so that its calls are accounted to `name` (nested phases are subtracted by the caller's
-    reading: the table lists inclusive times, and 'draw' excludes what it triggers below)."""
+    """Wrap owner.attr so that its calls are accounted to `name`. Times are inclusive: 'draw' holds the SH
+    projection, chain and compiles it triggers, the chain the compile of its own program."""
     original = getattr(owner, attr)
 
     @functools.wraps(original)
@@ -97,14 +97,11 @@ def main() -> None:
         suite = load_suite(suite_path)
         results = suite_run.run_suite(suite, suite.cases, executor.Executor(1))
         account("whole run", t_start)
-    inner = sum(PHASES[k][0] for k in ("SH projection", "prefiltered chain", "irradiance table", "program compile")
-                if k in PHASES)
     rows = {k: {"wall_s": round(w, 3), "cpu_s": round(c, 3), "cpu_per_wall": round(c / w, 2) if w > 0 else None,
                 "calls": n} for k, (w, c, n) in PHASES.items()}
     print(json.dumps({"cases": len(results), "size": args.size, "threads": args.threads or "default",
                       "cores": os.cpu_count(), "load_average_1min": round(os.getloadavg()[0], 2),
-                      "phases": rows,
-                      "draw_less_what_it_triggered_s": round(PHASES["draw (inclusive)"][0] - inner, 3)}, indent=2))
+                      "phases": rows}, indent=2))
 
 
 if __name__ == "__main__":
