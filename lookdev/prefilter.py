@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from . import latlong
+from . import latlong, run_cache
 from .shaderlib import ProgramSpec
 
 HALF_MAX = 65504.0
@@ -95,13 +95,20 @@ class PrefilteredEnvironment:
         self.chain.build_mipmaps(0, self.layout.levels - 1)
         self.chain.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         self.chain.repeat_x, self.chain.repeat_y = True, False
-        self._build(programs)
+        # in a batch run, built by one worker and read by the others (lookdev/run_cache.py)
+        entry = run_cache.entry_path("chain", half.tobytes(), repr((half.shape, self.layout, self.MAX_SAMPLES,
+                                                                   self.RECURSIVE_MIN_POWER, self.RECURSIVE_SAMPLES)))
+        sizes = [w * h * 8 for w, h in level_sizes(self.layout)]        # RGBA half floats
+        levels = run_cache.shared(entry, sizes, lambda: self._build(programs))
+        for level, data in enumerate(levels, start=1):
+            self.chain.write(data, level=level)
         # the box-filtered source only feeds the build; the chain's level 0 holds the same radiance
         self.source.release()
         self.source = None
 
-    def _build(self, programs) -> None:
-        """Render each level k >= 1 into a scratch target and write it into mip level k of the chain.
+    def _build(self, programs) -> list[bytes]:
+        """Render each level k >= 1 into a scratch target and return the levels' texels (RGBA half floats) for
+        mip levels 1, 2, ... of the chain.
 
         moderngl cannot attach a mip level to a framebuffer, so each level takes a read-back (a few hundred
         kilobytes in all); level 0 is the source radiance itself.
@@ -109,6 +116,7 @@ class PrefilteredEnvironment:
         ctx = self.ctx
         program = programs.get(ProgramSpec.of("fullscreen.vert", "prefilter.frag"))
         vao = ctx.vertex_array(program, [])
+        levels = []
         self.source.use(0)
         program["t_source"].value = 0
         program["u_source_size"].value = (float(self.layout.width), float(self.layout.height))
@@ -128,10 +136,17 @@ class PrefilteredEnvironment:
             program["u_power"].value = power
             program["u_samples"].value = self.RECURSIVE_SAMPLES if recursive else self.samples(level)
             vao.render(moderngl.TRIANGLES, vertices=3)
-            self.chain.write(fbo.read(components=4, dtype="f2"), level=level)
+            levels.append(fbo.read(components=4, dtype="f2"))
+            self.chain.write(levels[-1], level=level)      # the next level may read this one
             fbo.release()
             target.release()
         vao.release()
+        return levels
 
     def release(self) -> None:
         self.chain.release()
+
+
+def level_sizes(layout: ChainLayout) -> list[tuple[int, int]]:
+    """(width, height) of levels 1, 2, ... of the chain."""
+    return [(max(1, layout.width >> k), max(1, layout.height >> k)) for k in range(1, layout.levels)]
