@@ -16,7 +16,7 @@ REAL = {
     "city": (35456.0, 0), "courtyard": (54.84375, 12), "forest": (1437.0, 826), "interior": (35744.0, 1),
     "night": (11600.0, 250), "studio": (616.5, 3), "sunrise": (34560.0, 358), "sunset": (6248.0, 4),
 }
-BUNDLED = ("studio", "courtyard", "sunset")
+BUNDLED = ("studio", "courtyard", "sunset", "city")
 
 
 def write_raw(path, pixels, fmt="float"):
@@ -45,7 +45,8 @@ def test_bundled_environments(name):
     assert env.fixed == {"nan": 0, "neg_inf": 0, "pos_inf": 0, "negative": negatives, "over_half": 0}
     assert env.name == name and env.path == HDRI_DIR / f"{name}.exr"
     line = env.summary()
-    assert "\n" not in line and name in line and f"{negatives} negative" in line and "1024x512" in line
+    fixed = f"{negatives} negative" if negatives else "fixed texel values: none"
+    assert "\n" not in line and name in line and fixed in line and "1024x512" in line
     assert 0.0 < env.mean < env.max
 
 
