@@ -123,3 +123,85 @@ def test_glsl_pdf_matches_its_formula(s, gl_ctx):
     ref = lobe_pdf(L32, E.astype(np.float32).astype(np.float64), s)
     floor = 1e-3 * ref.max()
     assert np.max(np.abs(gpu - ref) / np.maximum(ref, floor)) < 1e-4
+
+
+def _sunny_environment(h=64, w=128, sky=0.5, sun=2.0e4):
+    """A uniform sky with a sun of two texels 45 degrees up (docs/conventions.md latlong: row h/4)."""
+    from lookdev.environment import Environment
+
+    rad = np.full((h, w, 3), sky, np.float32)
+    rad[h // 4, w // 3: w // 3 + 2] = sun
+    return Environment.from_array(rad, name="sunny test sky")
+
+
+def test_bright_texels_are_the_sun_and_only_it():
+    from lookdev.latlong import texel_solid_angles
+    from lookdev.report.montecarlo import bright_texels
+
+    env = _sunny_environment()
+    lum = env.radiance @ np.array([0.2126, 0.7152, 0.0722])
+    omega = texel_solid_angles(*lum.shape)[:, None]
+    assert sorted(map(tuple, bright_texels(lum, omega))) == [(16, 42), (16, 43)]
+    assert len(bright_texels(np.ones((32, 64)), texel_solid_angles(32, 64)[:, None])) == 0   # no compact source
+
+
+def _specular_points(n=300, seed=5):
+    rng = np.random.default_rng(seed)
+    N = rng.normal(size=(n, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    E = N + 0.8 * rng.normal(size=(n, 3))
+    E /= np.linalg.norm(E, axis=1, keepdims=True)
+    keep = np.sum(N * E, axis=1) > 0.2
+    return N[keep], E[keep]
+
+
+def test_summing_the_sun_is_unbiased_and_cuts_the_noise(gl_ctx, monkeypatch):
+    """The Monte Carlo of the Eq 1 specular under a sunny sky against the independent brute-force texel sum
+    (lookdev/ibl_reference.py): within its noise with the sun summed texel by texel, and with a third of the
+    noise of the same samples without the split (measured 1.0% against 3.1%; the sun left to sampling)."""
+    from dataclasses import replace
+
+    from lookdev import ibl_reference
+    from lookdev.config import parse_config
+    from lookdev.report import montecarlo
+    from lookdev.report.errors import full_params
+
+    env = _sunny_environment()
+    N, E = _specular_points()
+    s = 16.0
+    p = full_params({"shininess": s, "f0": (0.04, 0.04, 0.04)})
+    cfg = replace(parse_config("bp-lambert"), debug_view="specular", has_env=False, light_count=1)
+    a, b = ibl_reference.blinn_phong(env.radiance.astype(np.float64), N, E, s)
+    brute = 0.04 * a + b
+    results = {}
+    for split in (True, False):
+        if not split:
+            monkeypatch.setattr(montecarlo, "SUN_TEXELS", 0)
+        mc = montecarlo.MonteCarlo(gl_ctx, env)
+        try:
+            assert len(mc.sampler.bright) == (2 if split else 0)
+            results[split] = mc.integrate(cfg, p, N, E, batches=8, per_batch=64)
+        finally:
+            mc.release()
+    split = results[True]
+    err = np.sqrt(np.mean((split.mean - brute) ** 2)) / np.sqrt(np.mean(brute ** 2))
+    # the brute force reads each texel at its centre: about 0.5% from the texel-wide sun at this lobe width
+    assert err < 3.0 * split.noise_rms_rel + 0.01, (err, split.noise_rms_rel)
+    assert results[False].noise_rms_rel > 2.0 * split.noise_rms_rel, (results[False].noise_rms_rel,
+                                                                      split.noise_rms_rel)
+
+
+def test_lobe_power_comes_from_the_lobe_declaration():
+    from dataclasses import replace
+
+    from lookdev.config import parse_config
+    from lookdev.report.errors import full_params
+    from lookdev.report.montecarlo import lobe_power, techniques_for
+    from lookdev.shading.ggx import ggx_bp_power
+
+    p = full_params({"shininess": 200.0, "roughness": 0.3})
+    assert lobe_power(parse_config("bp-lambert"), p) == 200.0
+    assert lobe_power(parse_config("bp-lambert:specular=ggx"), p) == pytest.approx(float(ggx_bp_power(0.3)))
+    t = techniques_for(replace(parse_config("bp-lambert:specular=ggx"), has_env=False), p)
+    assert t.lobe_s == pytest.approx(float(ggx_bp_power(0.3))) and t.lobe > t.env > t.cosine > 0.0
+    assert techniques_for(replace(parse_config("bp-lambert"), debug_view="diffuse"), p).lobe == 0.0

@@ -22,6 +22,11 @@ Estimator (unbiased):  c E(N) + mean over samples of [material_direct(N, L, E) -
     p_env(w) = Y(w) / sum(Y Omega)), the cosine lobe around N (always present: p > 0 wherever N.L > 0) and up
     to two normalised Blinn-Phong half-vector lobes (p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h)) for the
     specular and the coat.
+  * Bright texels (a sun; `bright_texels`) are taken out of the sampled environment and summed texel by texel,
+    one direction uniform in each texel's solid angle per batch: the integral over texel t of [f - c (N.L)+] L_t
+    is Omega_t times that sample's value. The sampled techniques see the environment without them.
+  * Mixture weights from the material (`techniques_for`): the lobe's share is the largest where the program has a
+    specular lobe, at the power the lobe declares for its prefiltered lookup (`lobe_power`: ggx_bp_power for GGX).
   * Randomised quasi-Monte Carlo: Roberts' 5-d Kronecker sequence in 32-bit fixed point, Cranley-Patterson
     rotated by the pcg4d hash (Jarzynski and Olano 2020) of (point, batch seed). Each batch is an independent
     unbiased estimate; two configurations integrated with the same seeds see the same sample directions
@@ -49,6 +54,9 @@ from ..shaderlib import ProgramCache, material_spec, shared_cache
 from ..uniforms import write_uniforms
 
 PACK_WIDTH = 512
+SUN_TEXELS = 512         # bright texels summed one by one (bright_texels), at most
+SUN_CONTRAST = 100.0     # ... each at least this many times the mean luminance
+SUN_FRACTION = 0.01      # ... and this fraction of the brightest
 _UNIT0 = 8  # texture units below this belong to the renderer
 
 MC_FRAG = "report/montecarlo.frag"  # under shaders/: includes, #line and hot reload like every program
@@ -83,12 +91,39 @@ class Techniques:
         return ", ".join(parts)
 
 
+def lobe_power(cfg: ShaderConfig, params: dict) -> float:
+    """The Blinn-Phong power of the configuration's specular lobe, as its prefiltered lookup asks for it: the
+    second argument of `env_specular` in the lobe's declared `env` operation (lookdev/models.py SPECULAR: the
+    shininess for Eq 1, ggx_bp_power(roughness) for GGX); the shininess for the layered bottom lobe."""
+    if cfg.layered or not cfg.has_specular:
+        return float(params.get("shininess", 64.0))
+    from ..config import twin_call
+    scope = {f"u_{k}": np.asarray(v, np.float64) for k, v in params.items()}
+    scope["env_specular"] = lambda R, s: s
+    return float(np.asarray(twin_call(cfg, "specular", "env", scope, R=None)))
+
+
+# Mixture weights: the balance heuristic is the best one-sample MIS weighting (Veach 1997, section 9.2.4: the
+# power heuristic helps only with several samples per technique), so what matters is the share of each technique.
+# The diffuse part is mostly carried by the control variate (exact for Lambert), so the residual is the specular
+# lobe's: most samples follow the lobe, environment luminance sampling catches bright regions the lobe misses, and
+# the cosine lobe keeps p > 0 wherever N.L > 0. Measured on the shader ball (1024 samples, bright texels summed):
+# lobe 0.3 -> 0.6 lowers the specular image noise by 0-15%; 0.8 or more raises it (up to 4x at lobe 0.9, where
+# the bright regions outside the lobe starve).
+MIX_WITH_LOBE = {"env": 0.3, "cosine": 0.1, "lobes": 0.6}
+MIX_DIFFUSE = {"env": 0.5, "cosine": 0.5}
+
+
 def techniques_for(cfg: ShaderConfig, params: dict) -> Techniques:
-    """Mixture for a configuration: environment + cosine always; the specular lobe(s) where the program has them."""
+    """Mixture for a configuration: environment + cosine always; the specular lobe(s) where the program has them,
+    at the lobe's own power (`lobe_power`), sharing MIX_WITH_LOBE["lobes"]."""
     lobe = cfg.has_specular and cfg.debug_view != "diffuse" and not (cfg.layered and cfg.layer_solo == "top")
     coat = cfg.layered and cfg.layer_solo != "bottom" and cfg.debug_view != "diffuse"
-    return Techniques(env=0.5, cosine=0.2 if (lobe or coat) else 0.5, lobe=0.3 if lobe else 0.0,
-                      coat=0.3 if coat else 0.0, lobe_s=float(params.get("shininess", 64.0)),
+    if not (lobe or coat):
+        return Techniques(env=MIX_DIFFUSE["env"], cosine=MIX_DIFFUSE["cosine"])
+    share = MIX_WITH_LOBE["lobes"] / (int(lobe) + int(coat))
+    return Techniques(env=MIX_WITH_LOBE["env"], cosine=MIX_WITH_LOBE["cosine"], lobe=share if lobe else 0.0,
+                      coat=share if coat else 0.0, lobe_s=lobe_power(cfg, params),
                       coat_s=float(params.get("coat_shininess", 1000.0)))
 
 
@@ -181,19 +216,45 @@ class _IrradianceBlocks:
         return out
 
 
+def bright_texels(lum: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """The compact bright sources (a sun) the estimator sums texel by texel instead of sampling: the brightest
+    texels, at most SUN_TEXELS, of luminance at least SUN_CONTRAST times the environment's mean and SUN_FRACTION of
+    its maximum; (K, 2) int array of (row, column), brightest first (K may be 0).
+
+    Why: a sun of a few texels holds a small share of the luminance (sunset: 7 texels, 2.3%), so luminance
+    sampling seldom picks it, and a sharp specular lobe seldom reaches it; where the sun lies inside the lobe at
+    grazing, both techniques are poor and the sample variance is that of a rare large value (sunset, s = 512: 23%
+    image noise after 1024 samples, 94% of it in 80 pixels). Summed over its texels, the sun's term has only the
+    variance of the BRDF across one texel."""
+    mean = float((lum * omega).sum() / (4.0 * np.pi))
+    flat = lum.ravel()
+    order = np.argsort(flat)[::-1][:SUN_TEXELS]
+    keep = order[(flat[order] >= SUN_CONTRAST * mean) & (flat[order] >= SUN_FRACTION * flat.max())]
+    return np.stack(np.unravel_index(keep, lum.shape), axis=1) if len(keep) else np.zeros((0, 2), int)
+
+
 class EnvironmentSampler:
-    """GPU textures of one environment for `MonteCarlo`: radiance, luminance pdf and the two CDFs; and the
-    clamped-cosine irradiance E(N) of the control variate."""
+    """GPU textures of one environment for `MonteCarlo`: the bright texels (`bright_texels`), the radiance without
+    them, its luminance pdf and the two CDFs; and the clamped-cosine irradiance E(N) of the control variate (of the
+    whole environment)."""
 
     def __init__(self, ctx, env: Environment):
-        rad = np.asarray(env.radiance, dtype=np.float64)
-        h, w, _ = rad.shape
-        lum = np.maximum(rad @ LUMINANCE, 0.0)
+        full = np.asarray(env.radiance, dtype=np.float64)
+        h, w, _ = full.shape
         omega = texel_solid_angles(h, w)[:, None]          # (h, 1), exact (docs/conventions.md)
+        bright = bright_texels(np.maximum(full @ LUMINANCE, 0.0), omega)
+        rad = full.copy()
+        rad[bright[:, 0], bright[:, 1]] = 0.0
+        self.bright = bright
+        lum = np.maximum(rad @ LUMINANCE, 0.0)
         weight = lum * omega
         total = weight.sum()
-        if total <= 0.0:
+        if total <= 0.0 and not len(bright):
             raise ValueError(f"environment {env.name} has no light to sample")
+        if total <= 0.0:            # nothing but the bright texels: sample the rest uniformly (it adds 0)
+            weight = np.broadcast_to(omega, lum.shape).copy()
+            total = weight.sum()
+            lum = np.zeros_like(lum)
         rows = weight.sum(axis=1)
         marginal = np.concatenate([[0.0], np.cumsum(rows) / total])
         marginal[-1] = 1.0
@@ -203,10 +264,16 @@ class EnvironmentSampler:
         cond[nz, 1:] = cum[nz] / rows[nz, None]
         cond[~nz, 1:] = np.arange(1, w + 1) / w
         cond[:, -1] = 1.0
-        self.pdf = lum / total                               # per unit solid angle
+        self.pdf = weight / omega / total                    # per unit solid angle
         self.size = (w, h)
         self.name = env.name
-        self._blocks = _IrradianceBlocks(rad)
+        self._blocks = _IrradianceBlocks(full)
+        count = max(len(bright), 1)
+        sun = np.zeros((2, count, 3))
+        if len(bright):
+            sun[0, :, 0], sun[0, :, 1] = bright[:, 1], bright[:, 0]          # (column i, row j)
+            sun[0, :, 2] = omega[bright[:, 0], 0]
+            sun[1] = full[bright[:, 0], bright[:, 1]]
 
         def tex(data, comps):
             data = np.ascontiguousarray(data, np.float32)
@@ -219,6 +286,7 @@ class EnvironmentSampler:
             "t_mc_env_pdf": tex(self.pdf, 1),
             "t_mc_marginal": tex(marginal[None, :], 1),
             "t_mc_conditional": tex(cond, 1),
+            "t_mc_sun": tex(sun, 3),
         }
 
     def irradiance(self, normals: np.ndarray) -> np.ndarray:
@@ -298,7 +366,8 @@ class MonteCarlo:
                     program[name].value = unit
             for name, value in (("u_mc_count", n), ("u_mc_width", width), ("u_mc_samples", per_batch),
                                 ("u_mc_weights", techniques.weights()),
-                                ("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s))):
+                                ("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s)),
+                                ("u_mc_sun_count", len(self.sampler.bright))):
                 if name in program:
                     program[name].value = value
             fbo.use()
@@ -319,8 +388,9 @@ class MonteCarlo:
             for t in inputs:
                 t.release()
         stack = np.stack(out)
+        bright = len(self.sampler.bright)
         return MCResult(stack.mean(axis=0), stack, batches * per_batch, time.perf_counter() - t0,
-                        techniques.describe())
+                        techniques.describe() + (f"; {bright} bright texels summed" if bright else ""))
 
     def integrate_converged(self, cfg, params, normals, eyes, target_noise: float, per_batch: int,
                             min_batches: int, max_batches: int, techniques: Techniques | None = None,
@@ -351,8 +421,10 @@ def surface_points(renderer, scene, size: tuple[int, int]):
     Deferred renderer (`Renderer.gbuffer`): N and the position are read back from its float32 G-buffer after a
     frame, and E = normalize(camera - position), exactly as shaders/surface.frag computes them; a pixel belongs
     to the mesh where the G-buffer was written (alpha 1). Otherwise N is read back from the surface pass in
-    DEBUG_NORMAL mode and E = -(camera ray through the pixel centre)."""
+    DEBUG_NORMAL mode and E = -(camera ray through the pixel centre). N is then the surface pass's visible normal
+    (bent towards E where N.E < 0.1), so the ground truth shades the normal the renderer shades."""
     from ..oracle import camera_rays
+    from ..visible_normal import visible_normal
 
     cfg = replace(scene.shader_config(), debug_view="normal")
     renderer.render_hdr(scene, size, cfg)
@@ -369,11 +441,13 @@ def surface_points(renderer, scene, size: tuple[int, int]):
         normals = normal[mask][:, :3]
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         eyes = scene.camera.eye()[None, :] - position[mask][:, :3]
-        return mask, normals, eyes / np.linalg.norm(eyes, axis=1, keepdims=True)
+        eyes /= np.linalg.norm(eyes, axis=1, keepdims=True)
+        # the normal the surface pass shades with (shaders/visible_normal.glsl: bent towards E where N.E < 0.1)
+        return mask, visible_normal(normals, eyes), eyes
     img = renderer.read_hdr(size).astype(np.float64)
     n = 2.0 * img - 1.0
     length = np.linalg.norm(n, axis=-1)
     mask = np.abs(length - 1.0) < 1e-3
     _, dirs = camera_rays(scene.camera, size)
     normals = n[mask] / length[mask][:, None]
-    return mask, normals, -dirs[mask]
+    return mask, visible_normal(normals, -dirs[mask]), -dirs[mask]

@@ -1,6 +1,7 @@
 #version 450 core
 // Monte Carlo IBL ground truth (lookdev/report/montecarlo.py): one-sample MIS over environment luminance,
-// cosine and Blinn-Phong lobes; estimator L_env(L) material_direct(N, L, E) / p(L). latlong.glsl comes first:
+// cosine and Blinn-Phong lobes; estimator L_env(L) material_direct(N, L, E) / p(L), plus the extracted bright
+// texels (the sun) summed texel by texel, one jittered direction in each. latlong.glsl comes first:
 // material.glsl includes it inside `#if HAS_ENV`, and every file is included once.
 #include "latlong.glsl"
 #include "material/material.glsl"
@@ -9,7 +10,8 @@
 uniform sampler2D t_mc_normal;       // packed points: N
 uniform sampler2D t_mc_eye;          // packed points: E
 uniform sampler2D t_mc_control;      // packed points: control-variate coefficient c (RGB)
-uniform sampler2D t_mc_env;          // radiance, texel (i, j) = image column i, row j (row 0 = top)
+uniform sampler2D t_mc_env;          // radiance less the bright texels, texel (i, j) = column i, row j (0 = top)
+uniform sampler2D t_mc_sun;          // 2 rows x count: (i, j, solid angle) of each bright texel; its radiance
 uniform sampler2D t_mc_env_pdf;      // solid-angle pdf of luminance sampling, per texel
 uniform sampler2D t_mc_marginal;     // (H + 1) x 1 CDF over rows
 uniform sampler2D t_mc_conditional;  // (W + 1) x H CDF over columns, per row
@@ -19,6 +21,7 @@ uniform int u_mc_samples;
 uniform uint u_mc_seed;
 uniform vec4 u_mc_weights;           // mixture weights: environment, cosine, lobe A, lobe B
 uniform vec2 u_mc_lobe_s;            // Blinn-Phong powers of lobes A and B
+uniform int u_mc_sun_count;          // bright texels in t_mc_sun
 out vec4 o_color;
 
 // frac(phi_5^-i) * 2^32, i = 1..5 (phi_5 = 1.1673039782614187, the real root of x^6 = x + 1): Roberts' R_5 sequence
@@ -58,16 +61,22 @@ ivec2 mc_texel(vec3 d) {
     return ivec2(i, j);
 }
 
+// a direction uniform in solid angle inside latlong texel (i, j) (docs/conventions.md mapping)
+vec3 mc_texel_direction(int i, int j, vec2 u) {
+    ivec2 size = textureSize(t_mc_env, 0);
+    float c0 = cos(MC_PI * float(j) / float(size.y));
+    float c1 = cos(MC_PI * float(j + 1) / float(size.y));
+    float ct = mix(c0, c1, u.x);
+    float st = sqrt(max(1.0 - ct * ct, 0.0));
+    float phi = 2.0 * MC_PI * ((float(i) + u.y) / float(size.x) - 0.5);
+    return vec3(st * sin(phi), ct, -st * cos(phi));
+}
+
 vec3 mc_sample_env(vec4 u) {
     ivec2 size = textureSize(t_mc_env, 0);
     int j = mc_search(t_mc_marginal, 0, size.y, u.x);
     int i = mc_search(t_mc_conditional, j, size.x, u.y);
-    float c0 = cos(MC_PI * float(j) / float(size.y));
-    float c1 = cos(MC_PI * float(j + 1) / float(size.y));
-    float ct = mix(c0, c1, u.z);
-    float st = sqrt(max(1.0 - ct * ct, 0.0));
-    float phi = 2.0 * MC_PI * ((float(i) + u.w) / float(size.x) - 0.5);
-    return vec3(st * sin(phi), ct, -st * cos(phi));
+    return mc_texel_direction(i, j, u.zw);
 }
 
 void main() {
@@ -104,5 +113,15 @@ void main() {
         vec3 f = material_direct(N, L, E) - c * max(dot(N, L), 0.0);
         sum += f * texelFetch(t_mc_env, mc_texel(L), 0).rgb / pdf;
     }
-    o_color = vec4(sum / float(u_mc_samples), 1.0);
+    sum /= float(u_mc_samples);
+    // the bright texels: integral over texel t of [f - c (N.L)+] L_t, one direction uniform in its solid angle
+    for (int t = 0; t < u_mc_sun_count; ++t) {
+        vec3 texel = texelFetch(t_mc_sun, ivec2(t, 0), 0).xyz;
+        vec2 u = mc_uniform4(uvec4(uint(index), u_mc_seed, uint(t), 0x165667b1u)).xy;
+        vec3 L = mc_texel_direction(int(texel.x), int(texel.y), u);
+        if (dot(N, L) <= 0.0) continue;
+        vec3 f = material_direct(N, L, E) - c * dot(N, L);
+        sum += f * texelFetch(t_mc_sun, ivec2(t, 1), 0).rgb * texel.z;
+    }
+    o_color = vec4(sum, 1.0);
 }
