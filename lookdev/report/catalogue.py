@@ -32,6 +32,10 @@ class Approx:
     grid_params: tuple = ()     # ((name, value), ...) tuples, one per parameter set of the grid
     image_params: tuple = ()    # ((name, value), ...)
     kind: str = "direct"        # "direct": BRDF vs BRDF; "ibl": renderer vs Monte Carlo
+    render_params: tuple = ()   # values only the approximation reads (ibl_samples, sh_window): set in the rendered
+                                # image and the timed case, not in the Monte Carlo reference
+    group: str = ""             # an IBL tier group ("diffuse IBL", ...): its rows go into the tier table
+    tier: str = ""              # the tier's name within its group (one per row of the tier table)
 
 
 def _sig(sigmas=SIGMAS):
@@ -173,14 +177,108 @@ def _ibl_rows() -> tuple:
                   "layered-bp-lambert:layer_solo=bottom,layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
                   _LAYER_REF, "layered-bp-lambert:layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
                   "ibl", image_params=_LAQ, kind="ibl"),
-           Approx("ibl_bp_lambert", "whole material under IBL", "bp-lambert (SH 3 + AmbientBRDF)", "Eq 1, RH 2001",
-                  "bp-lambert", "bp-lambert", "bp-lambert", "ibl", kind="ibl")]
+           ]
         + _lobe_rows())
 
 
 _LAMBERT_MC = "bp-lambert:debug_view=diffuse"
 _ON_MC = "bp-oren-nayar:debug_view=diffuse"
-IBL = _ibl_rows()
+
+# -- image-based lighting tiers: every value of DIFFUSE_IBL and SPECULAR_IBL (lookdev/models.py), with the values of
+# the parameters it reads measured at TIER_VALUES; a value declared there gets its rows here without an edit.
+TIER_VALUES = {"sh_window": (0.0, 4.0, 8.0),     # no window, and two Sloan 2017 widths W (bands)
+               "ibl_samples": (8, 32, 64)}       # lobe samples per pixel
+_KEY_LETTER = {"sh_window": "w", "ibl_samples": "n"}  # row keys: dibl_sh_b3_w4, sibl_importance_n32_s64, ...
+TIER_SH_BANDS = (3, 5)                           # the SH tier at the paper's bands and the most the program has
+TIER_SHININESS = (16.0, 64.0, 512.0)             # the issue's specular targets, f0 0.04
+GROUPS = ("diffuse IBL", "specular IBL", "whole material")
+
+
+def _settings(variant) -> list[tuple[tuple, str]]:
+    """(render_params, label suffix) of each measured setting of a tier value: the product of TIER_VALUES over
+    the parameters it reads (the parameter's default where TIER_VALUES has none)."""
+    from itertools import product
+
+    from ..shading.params import BY_NAME as PARAMS
+    names = [p for p in variant.params if p in TIER_VALUES]
+    out = []
+    for values in product(*(TIER_VALUES[p] for p in names)):
+        params = tuple(zip(names, values))
+        words = []
+        for name, value in params:
+            if name == "sh_window":
+                words.append(f"window W = {value:g}" if value else "no window")
+            else:
+                words.append(f"{value:g} {'samples' if name == 'ibl_samples' else PARAMS[name].name}")
+        out.append((params, ", ".join(words)))
+    return out
+
+
+def _key(*parts) -> str:
+    return "_".join(str(p).replace(".", "p").replace(" ", "") for p in parts if p != "")
+
+
+def _diffuse_tiers() -> list[tuple[str, str, tuple, str]]:
+    """(key part, configuration overrides, render_params, tier label) of every diffuse IBL tier."""
+    from ..models import DIFFUSE_IBL
+    out = []
+    for v in DIFFUSE_IBL.values:
+        bands = TIER_SH_BANDS if v.name == DIFFUSE_IBL.default else (None,)
+        for b in bands:
+            for params, words in _settings(v):
+                over = f"diffuse_ibl={v.name}" + (f",sh_bands={b}" if b else "")
+                label = ", ".join(x for x in (v.name, f"{b} bands" if b else "", words) if x)
+                out.append((_key(v.name, f"b{b}" if b else "", *(f"{_KEY_LETTER[n]}{x:g}" for n, x in params)), over,
+                            params, label))
+    return out
+
+
+def _specular_tiers() -> list[tuple[str, str, tuple, str]]:
+    from ..models import SPECULAR_IBL
+    out = []
+    for v in SPECULAR_IBL.values:
+        for params, words in _settings(v):
+            out.append((_key(v.name, *(f"{_KEY_LETTER[n]}{x:g}" for n, x in params)), f"specular_ibl={v.name}", params,
+                        ", ".join(x for x in (v.name, words) if x)))
+    return out
+
+
+def _tier_rows() -> list:
+    from ..models import DIFFUSE_IBL, SPECULAR_IBL
+    cite = {v.name: v.cite for c in (DIFFUSE_IBL, SPECULAR_IBL) for v in c.values}
+
+    def eq(over):
+        return "; ".join(cite[x.split("=")[1]] for x in over.split(",") if x.split("=")[0] in ("diffuse_ibl",
+                                                                                            "specular_ibl"))
+
+    rows = [Approx(f"dibl_{k}", "diffuse IBL tiers (Lambert)", label, eq(over),
+                   f"bp-lambert:{over},debug_view=diffuse", _LAMBERT_MC, f"bp-lambert:{over}", "ibl", kind="ibl",
+                   render_params=params, group="diffuse IBL", tier=label)
+            for k, over, params, label in _diffuse_tiers()]
+    for s in TIER_SHININESS:
+        rows += [Approx(f"sibl_{k}_s{s:g}", f"specular IBL tiers, s = {s:g}", label, eq(over),
+                        f"bp-lambert:{over},debug_view=specular", "bp-lambert:debug_view=specular",
+                        f"bp-lambert:{over}", "ibl", image_params=(("shininess", s),), kind="ibl",
+                        render_params=params, group="specular IBL", tier=label)
+                 for k, over, params, label in _specular_tiers()]
+    # the whole default material: the paper's tiers (both defaults, SH at its bands, no window), and every other
+    # diffuse tier with every specular tier
+    sh3 = _diffuse_tiers()[0]
+    best = [d for d in _diffuse_tiers() if not d[1].startswith(f"diffuse_ibl={DIFFUSE_IBL.default},")]
+    for dk, dover, dparams, dlabel in [sh3] + best:
+        for sk, sover, sparams, slabel in _specular_tiers():
+            if dk == sh3[0] and sover != f"specular_ibl={SPECULAR_IBL.default}":
+                continue
+            paper = dk == sh3[0]
+            over = f"{dover},{sover}"
+            label = f"{dlabel} + {slabel}" + (" (the paper's)" if paper else "")
+            rows.append(Approx("ibl_bp_lambert" if paper else f"whole_{dk}_{sk}", "whole material under IBL",
+                               label, eq(over), f"bp-lambert:{over}", "bp-lambert", f"bp-lambert:{over}", "ibl",
+                               kind="ibl", render_params=dparams + sparams, group="whole material", tier=label))
+    return rows
+
+
+IBL = _ibl_rows() + tuple(_tier_rows())
 
 ALL = DIRECT + IBL
 BY_KEY = {a.key: a for a in ALL}
@@ -218,12 +316,14 @@ def timing_cases(keys=None):
     aliases) with aliases mapping catalogue keys and base_direct / base_ibl / geometry_direct / geometry_ibl to
     case keys."""
     from ..config import parse_config
+    from ..shading.params import BY_NAME as PARAMS
     from .timing import Case
 
     seen, cases = {}, []
 
-    def add(key, label, config, scene, params=(), family="", baseline=False, geometry=False):
-        ident = (parse_config(config).key(), scene)
+    def add(key, label, config, scene, params=(), family="", baseline=False, geometry=False, render=()):
+        # values at their declared defaults change nothing: such a case is the one without them
+        ident = (parse_config(config).key(), scene, tuple((k, v) for k, v in render if PARAMS[k].default != v))
         if ident in seen:
             return seen[ident]
         seen[ident] = key
@@ -240,5 +340,6 @@ def timing_cases(keys=None):
     }
     for a in ALL:
         if keys is None or a.key in keys:
-            aliases[a.key] = add(f"t_{a.key}", a.label, a.timed, a.scene, a.image_params, a.family)
+            aliases[a.key] = add(f"t_{a.key}", a.label, a.timed, a.scene, a.image_params + a.render_params, a.family,
+                                 render=a.render_params)
     return cases, aliases

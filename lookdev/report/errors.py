@@ -14,7 +14,8 @@ largest max_rel over the sets, so a bright parameter set does not drown a dim on
   rms_rel = sqrt(sum (a - r)^2) / sqrt(sum r^2)
   max_rel = max |a - r| / max |r|                    (the largest error as a fraction of the reference's peak)
 For Monte Carlo references, noise_rel is the standard error of the compared quantity relative to RMS(r) (batch
-means), and rms_rel_corrected = sqrt(max(rms_rel^2 - noise_rel^2, 0)) removes the noise's expected share.
+means), and rms_rel_corrected = sqrt(max(rms_rel^2 - noise_rel^2, 0)) removes the noise's expected share; a row
+with rms_rel <= WITHIN_NOISE x noise_rel cannot be told from the reference at this noise (`within_noise`).
 """
 
 from __future__ import annotations
@@ -29,6 +30,10 @@ from ..shading.params import BY_NAME as PARAMS
 from .catalogue import Approx
 
 
+WITHIN_NOISE = 2.0
+GRAZING = 0.3            # N.E below this: the grazing pixels of the reference's noise breakdown
+
+
 def metrics(a: np.ndarray, r: np.ndarray) -> dict:
     a = np.asarray(a, np.float64)
     r = np.asarray(r, np.float64)
@@ -37,6 +42,13 @@ def metrics(a: np.ndarray, r: np.ndarray) -> dict:
     rms_rel = float(np.sqrt(np.mean(d * d)) / max(rms_r, 1e-300))
     max_rel = float(np.max(d) / max(float(np.max(np.abs(r))), 1e-300))
     return {"rms_rel": rms_rel, "max_rel": max_rel}
+
+
+def max_beyond_noise(a: np.ndarray, r: np.ndarray, stderr: np.ndarray, k: float = 3.0) -> float:
+    """The largest error the reference's noise cannot explain: max(|a - r| - k stderr, 0) / max |r|, per pixel and
+    channel (a lower bound of the true largest error wherever the reference is within k standard errors)."""
+    excess = np.maximum(np.abs(np.asarray(a, np.float64) - r) - k * np.nan_to_num(stderr, posinf=0.0), 0.0)
+    return float(np.max(excess) / max(float(np.max(np.abs(r))), 1e-300))
 
 
 def full_params(overrides) -> dict:
@@ -103,20 +115,20 @@ def _mc_family_members(rows: list[Approx]):
 def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], renderers, mc_settings: dict,
                  progress=None) -> dict:
     """Shader-ball image errors under each environment (module docstring). mc_settings: per_batch, min_batches,
-    max_batches, target_noise."""
+    max_batches, target_noise, bright_texels (optional: the most bright texels summed, montecarlo.SUN_TEXELS)."""
     from .montecarlo import MonteCarlo, difference_noise, surface_points, techniques_for
     from .scenes import make_scene, render_image
 
     ctx = renderers.ctx
     results = {row.key: {"key": row.key, "family": row.family, "label": row.label, "equation": row.equation,
                          "config": row.config, "reference": row.reference or row.config, "kind": row.kind,
-                         "params": dict(row.image_params), "per_env": {}} for row in rows}
+                         "params": dict(row.image_params + row.render_params), "per_env": {}} for row in rows}
     references = []
     families = _mc_family_members(rows)
     for env in envs:
         renderer = renderers.get(env)
         mask, normals, eyes = surface_points(renderer, make_scene("bp-lambert", env), size)
-        mc = MonteCarlo(ctx, renderers.environment(env))
+        mc = MonteCarlo(ctx, renderers.environment(env), bright=mc_settings.get("bright_texels"))
         try:
             for (ref_text, image_params), members in families.items():
                 p = full_params(image_params)
@@ -126,7 +138,12 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                     ref_cfg, p, normals, eyes, mc_settings["target_noise"], mc_settings["per_batch"],
                     mc_settings["min_batches"], mc_settings["max_batches"], tech)
                 batches = len(ref.batches)
+                var = np.sum(ref.stderr ** 2, axis=1)
+                top = np.sort(var)[::-1][:max(len(var) // 100, 1)]
+                n_dot_e = np.sum(normals * eyes, axis=1)
                 references.append({"env": env, "config": ref_text, "params": dict(image_params),
+                                   "variance_top1pct_share": float(top.sum() / max(var.sum(), 1e-300)),
+                                   "variance_grazing_share": float(var[n_dot_e < GRAZING].sum() / max(var.sum(), 1e-300)),
                                    "points": len(normals), "samples": ref.samples,
                                    "noise_rms_rel": ref.noise_rms_rel, "converged": converged,
                                    "target_noise": mc_settings["target_noise"], "seconds": ref.seconds,
@@ -143,10 +160,12 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                                                           batches, tech)
                             res = {**metrics(a.mean, ref.mean), "noise_rel": difference_noise(a, ref)}
                     else:
-                        scene = make_scene(row.config, env, 0, dict(image_params))
+                        scene = make_scene(row.config, env, 0, dict(image_params + row.render_params))
                         img = render_image(renderer, scene, size)[mask]
-                        res = {**metrics(img, ref.mean), "noise_rel": ref.noise_rms_rel}
+                        res = {**metrics(img, ref.mean), "noise_rel": ref.noise_rms_rel,
+                               "max_rel_corrected": max_beyond_noise(img, ref.mean, ref.stderr)}
                     res["rms_rel_corrected"] = float(np.sqrt(max(res["rms_rel"] ** 2 - res["noise_rel"] ** 2, 0.0)))
+                    res["within_noise"] = bool(row.reference) and res["rms_rel"] <= WITHIN_NOISE * res["noise_rel"]
                     res["mc_samples"] = ref.samples
                     results[row.key]["per_env"][env] = res
                     if progress is not None:
@@ -161,6 +180,9 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
         entry["rms_rel_corrected_mean"] = float(np.mean([v["rms_rel_corrected"] for v in entry["per_env"].values()])) \
             if vals else float("nan")
         entry["max_rel_max"] = float(np.max([v["max_rel"] for v in entry["per_env"].values()])) if vals else float("nan")
+        beyond = [v["max_rel_corrected"] for v in entry["per_env"].values() if "max_rel_corrected" in v]
+        if beyond:
+            entry["max_rel_corrected_max"] = float(np.max(beyond))
         out.append(entry)
     return {"settings": {"size": list(size), "environments": list(envs), "mesh": renderers.mesh_name,
                          "points": "shader-ball pixels (surface_points: DEBUG_NORMAL read-back, E = -camera ray)",

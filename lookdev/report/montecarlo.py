@@ -54,7 +54,7 @@ from ..shaderlib import ProgramCache, material_spec, shared_cache
 from ..uniforms import write_uniforms
 
 PACK_WIDTH = 512
-SUN_TEXELS = 512         # bright texels summed one by one (bright_texels), at most
+SUN_TEXELS = 512         # bright texels summed one by one (bright_texels), at most (the default)
 SUN_CONTRAST = 100.0     # ... each at least this many times the mean luminance
 SUN_FRACTION = 0.01      # ... and this fraction of the brightest
 _UNIT0 = 8  # texture units below this belong to the renderer
@@ -216,9 +216,9 @@ class _IrradianceBlocks:
         return out
 
 
-def bright_texels(lum: np.ndarray, omega: np.ndarray) -> np.ndarray:
+def bright_texels(lum: np.ndarray, omega: np.ndarray, most: int | None = None) -> np.ndarray:
     """The compact bright sources (a sun) the estimator sums texel by texel instead of sampling: the brightest
-    texels, at most SUN_TEXELS, of luminance at least SUN_CONTRAST times the environment's mean and SUN_FRACTION of
+    texels, at most `most` (default SUN_TEXELS), of luminance at least SUN_CONTRAST times the environment's mean and SUN_FRACTION of
     its maximum; (K, 2) int array of (row, column), brightest first (K may be 0).
 
     Why: a sun of a few texels holds a small share of the luminance (sunset: 7 texels, 2.3%), so luminance
@@ -228,7 +228,7 @@ def bright_texels(lum: np.ndarray, omega: np.ndarray) -> np.ndarray:
     variance of the BRDF across one texel."""
     mean = float((lum * omega).sum() / (4.0 * np.pi))
     flat = lum.ravel()
-    order = np.argsort(flat)[::-1][:SUN_TEXELS]
+    order = np.argsort(flat)[::-1][:SUN_TEXELS if most is None else most]
     keep = order[(flat[order] >= SUN_CONTRAST * mean) & (flat[order] >= SUN_FRACTION * flat.max())]
     return np.stack(np.unravel_index(keep, lum.shape), axis=1) if len(keep) else np.zeros((0, 2), int)
 
@@ -238,11 +238,11 @@ class EnvironmentSampler:
     them, its luminance pdf and the two CDFs; and the clamped-cosine irradiance E(N) of the control variate (of the
     whole environment)."""
 
-    def __init__(self, ctx, env: Environment):
+    def __init__(self, ctx, env: Environment, bright: int | None = None):
         full = np.asarray(env.radiance, dtype=np.float64)
         h, w, _ = full.shape
         omega = texel_solid_angles(h, w)[:, None]          # (h, 1), exact (docs/conventions.md)
-        bright = bright_texels(np.maximum(full @ LUMINANCE, 0.0), omega)
+        bright = bright_texels(np.maximum(full @ LUMINANCE, 0.0), omega, bright)
         rad = full.copy()
         rad[bright[:, 0], bright[:, 1]] = 0.0
         self.bright = bright
@@ -313,10 +313,10 @@ def control_coefficient(cfg: ShaderConfig, params: dict, normals: np.ndarray, ey
 class MonteCarlo:
     """GPU Monte Carlo integrator of one environment (module docstring)."""
 
-    def __init__(self, ctx, env: Environment, programs: ProgramCache | None = None):
+    def __init__(self, ctx, env: Environment, programs: ProgramCache | None = None, bright: int | None = None):
         self.ctx = ctx
         self.env = env
-        self.sampler = EnvironmentSampler(ctx, env)
+        self.sampler = EnvironmentSampler(ctx, env, bright)     # bright: most texels summed (SUN_TEXELS)
         self.programs = programs if programs is not None else shared_cache(ctx)
         self._irradiance: tuple[int, np.ndarray, np.ndarray] | None = None
 

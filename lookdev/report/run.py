@@ -30,7 +30,7 @@ class Settings:
     image_size: tuple = (224, 126)
     envs: tuple = ENVIRONMENTS
     mc: dict = field(default_factory=lambda: {"per_batch": 128, "min_batches": 8, "max_batches": 24,
-                                              "target_noise": 0.005})
+                                              "target_noise": 0.005, "bright_texels": 512})
     leaveout_rounds: int = 10
     rows: tuple | None = None          # catalogue keys; None: all
 
@@ -40,11 +40,13 @@ class Settings:
             return cls()
         return cls(quick=True, timing_size=(320, 180), timing_rounds=3, timing_warmup=1, grid=(8, 16),
                    image_size=(96, 54), envs=("studio",),
-                   mc={"per_batch": 32, "min_batches": 4, "max_batches": 8, "target_noise": 0.01},
+                   mc={"per_batch": 32, "min_batches": 4, "max_batches": 8, "target_noise": 0.01, "bright_texels": 64},
                    leaveout_rounds=2,
                    rows=("on_full", "lambert", "on_eq25", "on_eq25_shininess", "eon", "layer_exact", "abs_linear",
                          "layer_approx", "norm_exact", "norm_linear", "sh2_lambert", "sh3_lambert", "on_none_sh3",
-                         "on_eq28_29_sh3", "libl_linear", "libl_exponential"))
+                         "on_eq28_29_sh3", "libl_linear", "libl_exponential", "dibl_sh_b3_w0", "dibl_irradiance_map",
+                         "sibl_split_sum_s64", "sibl_importance_n8_s64", "ibl_bp_lambert",
+                         "whole_irradiance_map_importance_n8"))
 
     def to_dict(self) -> dict:
         return {"quick": self.quick, "timing_size": list(self.timing_size), "timing_rounds": self.timing_rounds,
@@ -147,7 +149,9 @@ def targets(result: dict) -> list[dict]:
     return out
 
 
-def plot_panels(result: dict) -> list[dict]:
+def family_points(result: dict) -> dict[str, list[dict]]:
+    """Per family, each row that has a cost and an error: {"key", "label", "time" (pass ratio), "error"
+    (direct: grid RMS; IBL: noise-corrected image RMS, mean over environments)}."""
     aliases = result["aliases"]
     cases = {c["key"]: c for c in result["timing"]["cases"]}
     families: dict[str, list] = {}
@@ -158,10 +162,25 @@ def plot_panels(result: dict) -> list[dict]:
         e = err.get("grid_rms_rel") if a.kind == "direct" else err.get("image_rms_rel_corrected")
         if e is None:
             continue
-        families.setdefault(a.family, []).append({"label": a.label, "time": cases[aliases[a.key]].get("ratio"),
-                                                  "error": e})
+        families.setdefault(a.family, []).append({"key": a.key, "label": a.label,
+                                                  "time": cases[aliases[a.key]].get("ratio"), "error": e})
+    return families
+
+
+def pareto_keys(result: dict) -> set[str]:
+    """The rows on their family's Pareto front of (pass ratio, error): no row of the family is both cheaper and
+    more accurate (output.pareto_front; the reference row, error 0, is on it)."""
+    out = set()
+    for points in family_points(result).values():
+        pts = [(p["time"] if p["time"] is not None else float("nan"),
+                p["error"] if p["error"] is not None else float("nan")) for p in points]
+        out |= {points[i]["key"] for i in output.pareto_front(pts)}
+    return out
+
+
+def plot_panels(result: dict) -> list[dict]:
     panels = []
-    for family, points in families.items():
+    for family, points in family_points(result).items():
         if len(points) < 2:
             continue
         direct = any(a.family == family and a.kind == "direct" for a in catalogue.ALL)
@@ -170,6 +189,63 @@ def plot_panels(result: dict) -> list[dict]:
                        "ylabel": "relative RMS error (" + ("direction grid" if direct else
                                                            "shader-ball images vs Monte Carlo") + ")"})
     return panels
+
+
+def _env_cell(per_env: dict) -> str:
+    """An image error: the noise-corrected RMS, or that it is within the Monte Carlo noise (errors.WITHIN_NOISE)."""
+    if per_env.get("within_noise"):
+        return f"within noise ({output.pct(per_env['noise_rel'])})"
+    return output.pct(per_env["rms_rel_corrected"])
+
+
+def tier_tables(result: dict) -> list[str]:
+    """Markdown: per IBL tier group (catalogue.GROUPS), one line per tier: its cost (pass ratio in the IBL scene),
+    its error per family (noise-corrected image RMS, mean over the environments, and the worst one), the largest
+    error beyond the reference's noise, the largest Monte Carlo noise, and the families where it is on the
+    Pareto front."""
+    pct = output.pct
+    images = {r["key"]: r for r in result["errors"]["images"]["rows"]}
+    cases = {c["key"]: c for c in result["timing"]["cases"]}
+    aliases = result["aliases"]
+    front = pareto_keys(result)
+    envs = result["settings"]["image_environments"]
+    lines = []
+    for group in catalogue.GROUPS:
+        rows = [a for a in catalogue.ALL if a.group == group and a.key in images]
+        if not rows:
+            continue
+        families = list(dict.fromkeys(a.family for a in rows))
+        tiers = list(dict.fromkeys(a.tier for a in rows))
+        short = {f: (f.split(", ", 1)[1] if ", " in f else "yes") for f in families}
+        table = []
+        for tier in tiers:
+            members = {a.family: a for a in rows if a.tier == tier}
+            first = next(iter(members.values()))
+            case = cases.get(aliases.get(first.key, ""))
+            cells, worst_max, noise, on = [], 0.0, 0.0, []
+            for f in families:
+                a = members.get(f)
+                im = images.get(a.key) if a else None
+                if not im or not im["per_env"]:
+                    cells.append("-")
+                    continue
+                per = [im["per_env"][e] for e in envs if e in im["per_env"]]
+                worst = max(zip(per, envs), key=lambda x: x[0]["rms_rel_corrected"])
+                within = all(v.get("within_noise") for v in per)
+                cells.append(f"within noise ({pct(max(v['noise_rel'] for v in per))})" if within else
+                             f"{pct(im['rms_rel_corrected_mean'])} ({worst[1]} {pct(worst[0]['rms_rel_corrected'])})")
+                worst_max = max(worst_max, im.get("max_rel_corrected_max", im["max_rel_max"]))
+                noise = max(noise, max(v["noise_rel"] for v in per))
+                if a.key in front:
+                    on.append(short[f])
+            table.append([tier, output.num(case.get("ratio")) if case else "-", *cells, pct(worst_max, 1),
+                          pct(noise), ", ".join(on) if on else ""])
+        heads = [f"error, {short[f]}" if len(families) > 1 else "error" for f in families]
+        lines += [f"**{group}** ({families[0] if len(families) == 1 else '; '.join(families)}; reference: "
+                  f"`{rows[0].reference}`)", "",
+                  output.table(["tier", "cost", *[h + " (worst env)" for h in heads], "max beyond noise",
+                                "MC noise", "Pareto front" + (" at" if len(families) > 1 else "")], table), ""]
+    return lines
 
 
 def markdown(result: dict, plot_name: str) -> str:
@@ -212,6 +288,22 @@ def markdown(result: dict, plot_name: str) -> str:
               "y its relative RMS error against its reference (direct light: direction grid; IBL: shader-ball "
               "images against the Monte Carlo ground truth, noise-corrected, mean over environments); the red step "
               "line is each family's Pareto front; the reference sits on the dotted floor (error 0).", ""]
+    tiers = tier_tables(result)
+    if tiers:
+        lines += ["## Image-based lighting: which tier to pick", "",
+                  "Each tier of `diffuse_ibl` and `specular_ibl` (lookdev/models.py; `sh_window` and `ibl_samples` at "
+                  "the values of catalogue.TIER_VALUES), rendered on the shader ball and measured against the Monte "
+                  "Carlo ground truth of the full BRDF. Cost: surface-pass time relative to bp-lambert (SH 3 + split "
+                  "sum) in the IBL scene at "
+                  f"{s['timing_size'][0]}x{s['timing_size'][1]}, finish-fenced wall clock, median ratio over "
+                  f"{s['timing_rounds']} interleaved rounds of this run. Error: relative RMS over the sphere's pixels, "
+                  "corrected for the reference's noise, mean over "
+                  f"{', '.join(s['image_environments'])} (in brackets the worst); 'within noise' where the error "
+                  "is at most twice the reference's noise on every environment. Max beyond noise: the largest "
+                  "per-pixel error less 3 standard errors of the reference, over the peak. Pareto front: no tier of "
+                  "the same family is both cheaper and more accurate. Full rows: the tier families below.", ""]
+        lines += tiers
+    front = pareto_keys(result)
     lines += ["## Approximations", "",
               f"Direction grid: {result['errors']['grid']['settings']['pairs']} (L, E) pairs "
               f"({result['errors']['grid']['settings']['grid']}), every parameter set of the row; rms = RMS(a - r) / "
@@ -234,23 +326,41 @@ def markdown(result: dict, plot_name: str) -> str:
             g = grid.get(a.key)
             im = images.get(a.key)
             c = cases.get(aliases.get(a.key, ""))
-            per_env = " / ".join(pct(im["per_env"][e]["rms_rel_corrected"]) for e in envs if e in im["per_env"]) if im else "-"
+            per_env = " / ".join(_env_cell(im["per_env"][e]) for e in envs if e in im["per_env"]) if im else "-"
             noise = pct(max(im["per_env"][e]["noise_rel"] for e in envs if e in im["per_env"]), 2) if im else "-"
-            rows.append([a.label, a.equation, (a.reference or "(reference)").replace(":", ": "),
+            label = a.label + (" (" + ", ".join(f"{k} = {v:g}" for k, v in a.render_params) + ")"
+                               if a.render_params and not a.group else "")
+            rows.append([label, a.equation, (a.reference or "(reference)").replace(":", ": "),
                          pct(g["rms_rel"]) if g else "-", pct(g["max_rel"], 1) if g else "-",
                          f"{g['gpu_vs_numpy_max_rel']:.1e}" if g else "-", per_env,
                          pct(im["max_rel_max"], 1) if im else "-", noise,
                          num(c.get("ratio")) if c else "-", num(c.get("net_ratio")) if c and "net_ratio" in c else "-",
-                         num(c["wall_ms_median"], 1) if c else "-", num(c["gl_query_ms_median"], 3) if c else "-"])
+                         num(c["wall_ms_median"], 1) if c else "-", num(c["gl_query_ms_median"], 3) if c else "-",
+                         "yes" if a.key in front else ""])
         lines += [output.table(["approximation", "equation", "reference", "grid rms", "grid max", "GPU",
                                 f"image rms ({' / '.join(envs)})", "image max", "MC noise", "pass ratio",
-                                "shading ratio", "wall ms", "GL query ms"], rows), ""]
+                                "shading ratio", "wall ms", "GL query ms", "Pareto front"], rows), ""]
     lines += ["## Monte Carlo ground truth", "",
               "The environment integrated with the reference configuration's full direct-light BRDF "
-              "(`lookdev/report/montecarlo.py`: control variate c (N.L) L with exact irradiance, MIS of "
-              "environment luminance / cosine / Blinn-Phong lobes, randomised QMC, batch-means noise).", ""]
-    mrows = [[r["env"], r["config"], str(r["points"]), str(r["samples"]), pct(r["noise_rms_rel"], 3),
-              "yes" if r["converged"] else f"no (target {pct(r['target_noise'], 2)})", r["techniques"],
+              "(`lookdev/report/montecarlo.py`: control variate c (N.L) L with exact irradiance, the bright texels "
+              "of a sun summed texel by texel, balance-heuristic MIS of environment luminance / cosine / the "
+              "material's Blinn-Phong lobes at their own powers, randomised QMC, batch-means noise). Where a "
+              "reference stops short of its target, the column says where its variance is: the share in the 1% "
+              f"noisiest pixels and at grazing (N.E < {errors.GRAZING:g}).", ""]
+
+    def converged(r):
+        if r["converged"]:
+            return "yes"
+        why = ""
+        if "variance_top1pct_share" in r:
+            why = (f"; {pct(r['variance_top1pct_share'], 0)} of the variance in 1% of the pixels, "
+                   f"{pct(r['variance_grazing_share'], 0)} at grazing")
+        return f"no (target {pct(r['target_noise'], 2)}{why})"
+
+    mrows = [[r["env"], r["config"] + "".join(f", {k} = {v:g}" for k, v in r["params"].items()
+                                              if k in ("shininess", "roughness", "sigma")), str(r["points"]),
+              str(r["samples"]),
+              pct(r["noise_rms_rel"], 3), converged(r), r["techniques"],
               f"{r['seconds']:.1f}"] for r in result["errors"]["images"]["references"]]
     lines += [output.table(["environment", "reference", "points", "samples", "noise (RMS stderr / RMS)",
                             "converged", "techniques", "s"], mrows), ""]

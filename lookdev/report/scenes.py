@@ -14,7 +14,7 @@ from ..scene import Light, Scene
 from ..shaderlib import shared_cache
 
 LIGHT = Light((0.55, 0.75, 0.35))          # one directional light, above and to the right of the camera
-ENVIRONMENTS = ("studio", "courtyard", "sunset")
+ENVIRONMENTS = ("studio", "courtyard", "sunset", "city")   # city: the sunny one
 
 
 def make_scene(config: str, env: str | None, lights: int = 0, params: dict | None = None,
