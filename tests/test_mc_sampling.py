@@ -143,6 +143,10 @@ def test_bright_texels_are_the_sun_and_only_it():
     omega = texel_solid_angles(*lum.shape)[:, None]
     assert sorted(map(tuple, bright_texels(lum, omega))) == [(16, 42), (16, 43)]
     assert len(bright_texels(np.ones((32, 64)), texel_solid_angles(32, 64)[:, None])) == 0   # no compact source
+    assert len(bright_texels(lum, omega, 1)) == 1 and len(bright_texels(lum, omega, 0)) == 0
+    for bad in (-1, 2.5, True, "8"):
+        with pytest.raises(ValueError, match="bright texels"):
+            bright_texels(lum, omega, bad)
 
 
 def _specular_points(n=300, seed=5):
@@ -205,3 +209,41 @@ def test_lobe_power_comes_from_the_lobe_declaration():
     t = techniques_for(replace(parse_config("bp-lambert:specular=ggx"), has_env=False), p)
     assert t.lobe_s == pytest.approx(float(ggx_bp_power(0.3))) and t.lobe > t.env > t.cosine > 0.0
     assert techniques_for(replace(parse_config("bp-lambert"), debug_view="diffuse"), p).lobe == 0.0
+
+
+class _Synthetic:
+    """Stands in for MonteCarlo.integrate: batches of unit mean and per-batch spread `sigma` at 100 points."""
+
+    def __init__(self, sigma):
+        self.sigma = sigma
+        self.calls = []
+
+    def integrate(self, cfg, params, normals, eyes, techniques, batches, per_batch, seed):
+        from lookdev.report.montecarlo import MCResult
+
+        self.calls.append(batches)
+        rng = np.random.default_rng(seed)
+        stack = 1.0 + self.sigma * rng.standard_normal((batches, 100, 3))
+        return MCResult(stack.mean(axis=0), stack, batches * per_batch, 0.0, "synthetic")
+
+
+@pytest.mark.parametrize("sigma, target, expect", [
+    (0.04, 0.01, "stretched"),     # 16 batches needed, cap 12, stretch 24: converges past the cap
+    (0.20, 0.01, "capped"),        # about 400 needed: stops at the cap
+    (0.04, 0.0, "capped"),         # target 0 (common random numbers: exactly max_batches)
+    (0.01, 0.01, "min"),           # converged at min_batches
+])
+def test_batch_cap_stretches_only_where_the_target_is_in_reach(sigma, target, expect):
+    from lookdev.report.montecarlo import MonteCarlo
+
+    mc = MonteCarlo.__new__(MonteCarlo)
+    fake = _Synthetic(sigma)
+    mc.integrate = fake.integrate
+    result, ok = MonteCarlo.integrate_converged(mc, None, {}, None, None, target, 16, 4, 12, stretch=2.0)
+    batches = len(result.batches)
+    if expect == "stretched":
+        assert ok and 12 < batches <= 24
+    elif expect == "capped":
+        assert not ok and batches == 12 and result.projected_samples > 24 * 16
+    else:
+        assert ok and batches == 4 and result.projected_samples == 4 * 16

@@ -164,3 +164,42 @@ def test_texture_map_costs_and_the_roughness_conversion(quick_report):
         assert c["peak_ratio"] == pytest.approx(1.0)                                # s = 2/alpha^2 - 2 matches the peak
         assert 0.0 < c["l1"] < 2.0
     assert "## Texture maps" in (out / "report.md").read_text()
+
+
+def test_tier_table_pareto_column_and_within_noise(quick_report):
+    """The which-tier table holds every tier group measured, the Pareto front is exactly the undominated rows of
+    each family (recomputed here from the JSON), and a row is 'within noise' exactly when its error is at most
+    WITHIN_NOISE times the reference's noise."""
+    from lookdev.report import catalogue
+    from lookdev.report.errors import WITHIN_NOISE
+    from lookdev.report.run import family_points, pareto_keys
+
+    _, data, out, _ = quick_report
+    md = (out / "report.md").read_text()
+    section = md.split("## Image-based lighting: which tier to pick")[1].split("## Approximations")[0]
+    for group in catalogue.GROUPS:
+        assert f"**{group}**" in section
+    assert "irradiance_map" in section and "importance, 8 samples" in section and "Pareto front" in section
+    front = pareto_keys(data)
+    for points in family_points(data).values():
+        for p in points:
+            dominated = any(q is not p and q["time"] <= p["time"] and q["error"] <= p["error"]
+                            and (q["time"], q["error"]) != (p["time"], p["error"]) for q in points)
+            assert (p["key"] in front) == (not dominated), p
+    assert {"ibl_bp_lambert", "whole_irradiance_map_importance_n8"} & front
+    for r in data["errors"]["images"]["rows"]:
+        for e in r["per_env"].values():
+            if r["reference"] != r["config"]:
+                assert e["within_noise"] == (e["rms_rel"] <= WITHIN_NOISE * e["noise_rel"])
+            if "max_rel_corrected" in e:
+                assert 0.0 <= e["max_rel_corrected"] <= e["max_rel"]
+
+
+def test_max_beyond_noise():
+    from lookdev.report.errors import max_beyond_noise
+
+    r = np.array([1.0, 2.0, 4.0])
+    a = np.array([1.5, 2.0, 4.0])
+    assert max_beyond_noise(a, r, np.zeros(3)) == pytest.approx(0.5 / 4.0)
+    assert max_beyond_noise(a, r, np.array([0.1, 0.0, 0.0])) == pytest.approx(0.2 / 4.0)
+    assert max_beyond_noise(a, r, np.array([0.2, 0.0, 0.0])) == 0.0

@@ -145,6 +145,7 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                                    "variance_top1pct_share": float(top.sum() / max(var.sum(), 1e-300)),
                                    "variance_grazing_share": float(var[n_dot_e < GRAZING].sum() / max(var.sum(), 1e-300)),
                                    "points": len(normals), "samples": ref.samples,
+                                   "projected_samples": ref.projected_samples,
                                    "noise_rms_rel": ref.noise_rms_rel, "converged": converged,
                                    "target_noise": mc_settings["target_noise"], "seconds": ref.seconds,
                                    "techniques": ref.techniques})

@@ -127,6 +127,18 @@ def techniques_for(cfg: ShaderConfig, params: dict) -> Techniques:
                       coat_s=float(params.get("coat_shininess", 1000.0)))
 
 
+STRETCH = 2.0            # integrate_converged: a reference projected to converge may take this many times the cap
+
+
+def _projected_batches(noise: float, target: float, batches: int) -> int:
+    """Batches the noise level projects to need for `target` (noise ~ 1/sqrt(batches)); huge when target is 0."""
+    if noise <= target:
+        return batches
+    if target <= 0.0 or not np.isfinite(noise):
+        return 2 ** 40
+    return int(np.ceil(batches * (noise / target) ** 2))
+
+
 @dataclass
 class MCResult:
     mean: np.ndarray        # (P, 3) float64
@@ -134,6 +146,7 @@ class MCResult:
     samples: int            # per point, in all
     seconds: float
     techniques: str
+    projected_samples: int = 0   # integrate_converged: samples per point the target would take at this noise
 
     @property
     def stderr(self) -> np.ndarray:
@@ -218,14 +231,16 @@ class _IrradianceBlocks:
 
 def bright_texels(lum: np.ndarray, omega: np.ndarray, most: int | None = None) -> np.ndarray:
     """The compact bright sources (a sun) the estimator sums texel by texel instead of sampling: the brightest
-    texels, at most `most` (default SUN_TEXELS), of luminance at least SUN_CONTRAST times the environment's mean and SUN_FRACTION of
-    its maximum; (K, 2) int array of (row, column), brightest first (K may be 0).
+    texels, at most `most` (default SUN_TEXELS; 0: none), of luminance at least SUN_CONTRAST times the
+    environment's mean and SUN_FRACTION of its maximum; (K, 2) int array of (row, column), brightest first.
 
     Why: a sun of a few texels holds a small share of the luminance (sunset: 7 texels, 2.3%), so luminance
     sampling seldom picks it, and a sharp specular lobe seldom reaches it; where the sun lies inside the lobe at
     grazing, both techniques are poor and the sample variance is that of a rare large value (sunset, s = 512: 23%
     image noise after 1024 samples, 94% of it in 80 pixels). Summed over its texels, the sun's term has only the
     variance of the BRDF across one texel."""
+    if most is not None and (isinstance(most, bool) or not isinstance(most, (int, np.integer)) or most < 0):
+        raise ValueError(f"the number of bright texels to sum must be a whole number >= 0, got {most!r}")
     mean = float((lum * omega).sum() / (4.0 * np.pi))
     flat = lum.ravel()
     order = np.argsort(flat)[::-1][:SUN_TEXELS if most is None else most]
@@ -394,17 +409,27 @@ class MonteCarlo:
 
     def integrate_converged(self, cfg, params, normals, eyes, target_noise: float, per_batch: int,
                             min_batches: int, max_batches: int, techniques: Techniques | None = None,
-                            seed: int = 1) -> tuple[MCResult, bool]:
-        """Add batches of `per_batch` samples until noise_rms_rel <= target_noise (True) or max_batches (False)."""
+                            seed: int = 1, stretch: float = STRETCH) -> tuple[MCResult, bool]:
+        """Add batches of `per_batch` samples until noise_rms_rel <= target_noise (True) or the cap (False). The
+        cap is max_batches, stretched to `stretch` x max_batches while the batches the noise projects to need
+        (B (noise / target)^2, the noise falling as 1/sqrt(B)) fit in it: a reference about to converge gets
+        there, one that cannot stops at max_batches. `result.projected_samples` is that projection."""
         result = self.integrate(cfg, params, normals, eyes, techniques, min_batches, per_batch, seed)
         stack = result.batches
         spent = result.seconds
-        while result.noise_rms_rel > target_noise and len(stack) < max_batches:
-            more = min(max(len(stack) // 2, 2), max_batches - len(stack))
+        longest = max(int(stretch * max_batches), max_batches)
+        needed = _projected_batches(result.noise_rms_rel, target_noise, len(stack))
+        while result.noise_rms_rel > target_noise:
+            cap = longest if needed <= longest else max_batches
+            if len(stack) >= cap:
+                break
+            more = min(max(len(stack) // 2, 2), cap - len(stack), max(needed - len(stack), 1))
             extra = self.integrate(cfg, params, normals, eyes, techniques, more, per_batch, seed + 1000 + len(stack))
             stack = np.concatenate([stack, extra.batches])
             spent += extra.seconds
             result = MCResult(stack.mean(axis=0), stack, len(stack) * per_batch, spent, result.techniques)
+            needed = _projected_batches(result.noise_rms_rel, target_noise, len(stack))
+        result.projected_samples = int(min(needed, 2 ** 40)) * per_batch
         return result, result.noise_rms_rel <= target_noise
 
     def release(self) -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from . import catalogue, errors, leaveout, map_cost, output, timing
+from . import catalogue, errors, leaveout, map_cost, montecarlo, output, timing
 from .scenes import ENVIRONMENTS, Renderers
 
 
@@ -344,17 +344,21 @@ def markdown(result: dict, plot_name: str) -> str:
               "The environment integrated with the reference configuration's full direct-light BRDF "
               "(`lookdev/report/montecarlo.py`: control variate c (N.L) L with exact irradiance, the bright texels "
               "of a sun summed texel by texel, balance-heuristic MIS of environment luminance / cosine / the "
-              "material's Blinn-Phong lobes at their own powers, randomised QMC, batch-means noise). Where a "
-              "reference stops short of its target, the column says where its variance is: the share in the 1% "
-              f"noisiest pixels and at grazing (N.E < {errors.GRAZING:g}).", ""]
+              "material's Blinn-Phong lobes at their own powers, randomised QMC, batch-means noise; batches are "
+              f"added to max_batches, or to {montecarlo.STRETCH:g} x max_batches where the noise projects to reach "
+              "its target within that). Where a reference stops short of its target, the column says how many "
+              "samples the noise projects to need and where its variance is: the share in the 1% noisiest pixels "
+              f"and at grazing (N.E < {errors.GRAZING:g}).", ""]
 
     def converged(r):
         if r["converged"]:
             return "yes"
         why = ""
+        if r.get("projected_samples"):
+            why += f"; it would take about {r['projected_samples']:.2g} samples"
         if "variance_top1pct_share" in r:
-            why = (f"; {pct(r['variance_top1pct_share'], 0)} of the variance in 1% of the pixels, "
-                   f"{pct(r['variance_grazing_share'], 0)} at grazing")
+            why += (f"; {pct(r['variance_top1pct_share'], 0)} of the variance in 1% of the pixels, "
+                    f"{pct(r['variance_grazing_share'], 0)} at grazing")
         return f"no (target {pct(r['target_noise'], 2)}{why})"
 
     mrows = [[r["env"], r["config"] + "".join(f", {k} = {v:g}" for k, v in r["params"].items()
