@@ -68,7 +68,8 @@ def test_every_ibl_tier_has_its_rows():
         samples = {dict(a.render_params).get("ibl_samples") for a in family}
         assert set(catalogue.TIER_VALUES["ibl_samples"]) <= samples
         assert len({(a.reference, a.image_params) for a in family}) == 1 and len({a.family for a in family}) == 1
-    whole = {(c.diffuse_ibl, c.specular_ibl) for c in (NamedConfig.parse(a.config).cfg for a in by_group["whole material"])}
+    configs = [NamedConfig.parse(a.config).cfg for a in by_group["whole material"]]
+    whole = {(c.diffuse_ibl, c.specular_ibl) for c in configs}
     assert (DIFFUSE_IBL.default, SPECULAR_IBL.default) in whole
     others = [v.name for v in DIFFUSE_IBL.values if v.name != DIFFUSE_IBL.default]
     assert {(d, v.name) for d in others for v in SPECULAR_IBL.values} <= whole

@@ -143,7 +143,8 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                 n_dot_e = np.sum(normals * eyes, axis=1)
                 references.append({"env": env, "config": ref_text, "params": dict(image_params),
                                    "variance_top1pct_share": float(top.sum() / max(var.sum(), 1e-300)),
-                                   "variance_grazing_share": float(var[n_dot_e < GRAZING].sum() / max(var.sum(), 1e-300)),
+                                   "variance_grazing_share": float(var[n_dot_e < GRAZING].sum()
+                                                                   / max(var.sum(), 1e-300)),
                                    "points": len(normals), "samples": ref.samples,
                                    "projected_samples": ref.projected_samples,
                                    "noise_rms_rel": ref.noise_rms_rel, "converged": converged,

@@ -55,6 +55,7 @@ from ..uniforms import write_uniforms
 
 PACK_WIDTH = 512
 SUN_TEXELS = 512         # bright texels summed one by one (bright_texels), at most (the default)
+DIFFUSE_SUN_TEXELS = 64  # ... for a program without a specular lobe
 SUN_CONTRAST = 100.0     # ... each at least this many times the mean luminance
 SUN_FRACTION = 0.01      # ... and this fraction of the brightest
 _UNIT0 = 8  # texture units below this belong to the renderer
@@ -253,7 +254,7 @@ class EnvironmentSampler:
     them, its luminance pdf and the two CDFs; and the clamped-cosine irradiance E(N) of the control variate (of the
     whole environment)."""
 
-    def __init__(self, ctx, env: Environment, bright: int | None = None):
+    def __init__(self, ctx, env: Environment, bright: int | None = None, blocks: "_IrradianceBlocks | None" = None):
         full = np.asarray(env.radiance, dtype=np.float64)
         h, w, _ = full.shape
         omega = texel_solid_angles(h, w)[:, None]          # (h, 1), exact (docs/conventions.md)
@@ -282,7 +283,7 @@ class EnvironmentSampler:
         self.pdf = weight / omega / total                    # per unit solid angle
         self.size = (w, h)
         self.name = env.name
-        self._blocks = _IrradianceBlocks(full)
+        self._blocks = blocks if blocks is not None else _IrradianceBlocks(full)
         count = max(len(bright), 1)
         sun = np.zeros((2, count, 3))
         if len(bright):
@@ -331,9 +332,22 @@ class MonteCarlo:
     def __init__(self, ctx, env: Environment, programs: ProgramCache | None = None, bright: int | None = None):
         self.ctx = ctx
         self.env = env
-        self.sampler = EnvironmentSampler(ctx, env, bright)     # bright: most texels summed (SUN_TEXELS)
+        # bright: the most texels summed where the program has a specular lobe (default SUN_TEXELS); a diffuse-only
+        # program sums at most DIFFUSE_SUN_TEXELS (its residual after the control variate is small)
+        self.sampler = EnvironmentSampler(ctx, env, bright)
+        most = SUN_TEXELS if bright is None else bright
+        self._diffuse_sampler = self.sampler if most <= DIFFUSE_SUN_TEXELS else None
+        self._diffuse_most = min(most, DIFFUSE_SUN_TEXELS)
         self.programs = programs if programs is not None else shared_cache(ctx)
         self._irradiance: tuple[int, np.ndarray, np.ndarray] | None = None
+
+    def sampler_for(self, techniques: Techniques) -> EnvironmentSampler:
+        """The lobe sampler (more bright texels summed) where a specular lobe is sampled, else the diffuse one."""
+        if techniques.lobe > 0.0 or techniques.coat > 0.0:
+            return self.sampler
+        if self._diffuse_sampler is None:
+            self._diffuse_sampler = EnvironmentSampler(self.ctx, self.env, self._diffuse_most, self.sampler._blocks)
+        return self._diffuse_sampler
 
     def program(self, cfg: ShaderConfig):
         cfg = replace(cfg, has_env=False, light_count=1)
@@ -352,6 +366,7 @@ class MonteCarlo:
         t0 = time.perf_counter()
         program, cfg = self.program(cfg)
         techniques = techniques or techniques_for(cfg, params)
+        sampler = self.sampler_for(techniques)
         decls = used_param_decls(cfg)
         write_uniforms(program, decls, params)
         control = control_coefficient(cfg, params, normals, eyes)
@@ -373,7 +388,7 @@ class MonteCarlo:
         out = []
         try:
             units = {"t_mc_normal": inputs[0], "t_mc_eye": inputs[1], "t_mc_control": inputs[2],
-                     **self.sampler.textures}
+                     **sampler.textures}
             for unit, (name, tex) in enumerate(units.items(), start=_UNIT0):
                 tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
                 tex.use(unit)
@@ -382,7 +397,7 @@ class MonteCarlo:
             for name, value in (("u_mc_count", n), ("u_mc_width", width), ("u_mc_samples", per_batch),
                                 ("u_mc_weights", techniques.weights()),
                                 ("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s)),
-                                ("u_mc_sun_count", len(self.sampler.bright))):
+                                ("u_mc_sun_count", len(sampler.bright))):
                 if name in program:
                     program[name].value = value
             fbo.use()
@@ -403,7 +418,7 @@ class MonteCarlo:
             for t in inputs:
                 t.release()
         stack = np.stack(out)
-        bright = len(self.sampler.bright)
+        bright = len(sampler.bright)
         return MCResult(stack.mean(axis=0), stack, batches * per_batch, time.perf_counter() - t0,
                         techniques.describe() + (f"; {bright} bright texels summed" if bright else ""))
 
@@ -434,6 +449,8 @@ class MonteCarlo:
 
     def release(self) -> None:
         """Release the sampler's textures (the programs belong to the cache)."""
+        if self._diffuse_sampler is not None and self._diffuse_sampler is not self.sampler:
+            self._diffuse_sampler.release()
         self.sampler.release()
 
 
