@@ -37,6 +37,7 @@ def test_quick_report_runs_and_writes_its_files(quick_report):
                     "## Monte Carlo ground truth", "## Timing", "## Leaving out what a scene does not need"):
         assert heading in md
     assert "Settings: quick = True" in md and "](report.png)" in md
+    assert "load average (1 minute)" in md.split("\n")[2] and "Machine load during this run" in md
 
 
 def test_json_schema_and_finite_numbers(quick_report):
