@@ -114,7 +114,8 @@ def pareto_front(points: list[tuple[float, float]]) -> list[int]:
 
 def plot_error_time(path: Path, panels: list[dict], title: str) -> None:
     """One panel per approximation family: each approximation a point (relative cost, relative RMS error), the
-    reference at error 0 drawn on the axis floor, and the family's Pareto front as a step line.
+    reference at error 0 drawn on the axis floor, and the family's Pareto front as a step line through its ringed
+    members.
     panels: [{"title", "xlabel", "ylabel", "points": [{"label", "time", "error"}]}]."""
     import matplotlib
 
@@ -137,6 +138,8 @@ def plot_error_time(path: Path, panels: list[dict], title: str) -> None:
             ax.scatter([t], [e], marker=marker, s=28, zorder=3)
             ax.annotate(p["label"], (t, e), fontsize=7, xytext=(3, 3), textcoords="offset points")
         front = pareto_front(shown)
+        for i in front:     # the front's members ringed in the front's colour
+            ax.scatter([shown[i][0]], [shown[i][1]], s=90, facecolors="none", edgecolors="tab:red", lw=1.0, zorder=4)
         if front:
             xs, ys = [], []
             for k, i in enumerate(front):
