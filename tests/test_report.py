@@ -173,7 +173,7 @@ def test_tier_table_pareto_column_and_within_noise(quick_report):
     WITHIN_NOISE times the reference's noise."""
     from lookdev.report import catalogue
     from lookdev.report.errors import WITHIN_NOISE
-    from lookdev.report.run import family_points, pareto_keys
+    from lookdev.report.tiers import family_points, pareto_keys
 
     _, data, out, _ = quick_report
     md = (out / "report.md").read_text()

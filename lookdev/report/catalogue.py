@@ -5,7 +5,8 @@ equations.md (the project's math reference, shared/docs/).
 Direct-light approximations are measured on a dense direction grid (numpy float64 twins, checked against the GPU)
 and on shader-ball images under real environments (Monte Carlo of the environment with each BRDF, common random
 numbers). Image-based-lighting approximations are measured on shader-ball images: the renderer's output against
-the Monte Carlo ground truth of the same configuration's full BRDF.
+the Monte Carlo ground truth of the same configuration's full BRDF. The IBL tier rows (`_tier_rows`) are derived
+from the registry's `diffuse_ibl` and `specular_ibl` values.
 """
 
 from __future__ import annotations
@@ -176,8 +177,7 @@ def _ibl_rows() -> tuple:
            Approx("libl_exponential", "layered IBL (bottom layer)", "exponential forms", "EQ.md section 2 (exp)",
                   "layered-bp-lambert:layer_solo=bottom,layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
                   _LAYER_REF, "layered-bp-lambert:layered_ibl=exponential,absorption=exact,bottom_fresnel=exact",
-                  "ibl", image_params=_LAQ, kind="ibl"),
-           ]
+                  "ibl", image_params=_LAQ, kind="ibl")]
         + _lobe_rows())
 
 
@@ -196,10 +196,9 @@ GROUPS = ("diffuse IBL", "specular IBL", "whole material")
 
 def _settings(variant) -> list[tuple[tuple, str]]:
     """(render_params, label suffix) of each measured setting of a tier value: the product of TIER_VALUES over
-    the parameters it reads (the parameter's default where TIER_VALUES has none)."""
+    the parameters it reads (a parameter TIER_VALUES does not list stays at its declared default)."""
     from itertools import product
 
-    from ..shading.params import BY_NAME as PARAMS
     names = [p for p in variant.params if p in TIER_VALUES]
     out = []
     for values in product(*(TIER_VALUES[p] for p in names)):
@@ -209,7 +208,7 @@ def _settings(variant) -> list[tuple[tuple, str]]:
             if name == "sh_window":
                 words.append(f"window W = {value:g}" if value else "no window")
             else:
-                words.append(f"{value:g} {'samples' if name == 'ibl_samples' else PARAMS[name].name}")
+                words.append(f"{value:g} {'samples' if name == 'ibl_samples' else name}")
         out.append((params, ", ".join(words)))
     return out
 
@@ -263,7 +262,9 @@ def _tier_rows() -> list:
                  for k, over, params, label in _specular_tiers()]
     # the whole default material: the paper's tiers (both defaults, SH at its bands, no window), and every other
     # diffuse tier with every specular tier
-    sh3 = _diffuse_tiers()[0]
+    from ..shading.params import BY_NAME as PARAMS
+    default = f"diffuse_ibl={DIFFUSE_IBL.default},sh_bands={TIER_SH_BANDS[0]}"
+    sh3 = next(d for d in _diffuse_tiers() if d[1] == default and all(PARAMS[k].default == v for k, v in d[2]))
     best = [d for d in _diffuse_tiers() if not d[1].startswith(f"diffuse_ibl={DIFFUSE_IBL.default},")]
     for dk, dover, dparams, dlabel in [sh3] + best:
         for sk, sover, sparams, slabel in _specular_tiers():

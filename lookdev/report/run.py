@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from . import catalogue, errors, leaveout, map_cost, montecarlo, output, timing
+from . import catalogue, errors, leaveout, map_cost, montecarlo, output, tiers, timing
 from .scenes import ENVIRONMENTS, Renderers
 
 
@@ -58,7 +58,7 @@ class Settings:
 
 def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, log=print) -> dict:
     t_start = time.perf_counter()
-    load = {"start": _load_average()}
+    load = {"start": timing.load_average()}
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = [a for a in catalogue.ALL if settings.rows is None or a.key in settings.rows]
@@ -72,7 +72,7 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
     timing_res = timing.measure(cases, tuple(settings.timing_size), settings.timing_rounds, settings.timing_env,
                                 renderers, warmup=settings.timing_warmup, progress=p)
     p.close()
-    load["after_timing"] = _load_average()
+    load["after_timing"] = timing.load_average()
     direct_rows = [a for a in rows if a.kind == "direct"]
     p = bar(len(direct_rows), "direction-grid errors")
     grid_res = errors.grid_errors(direct_rows, *settings.grid, gpu=True, progress=p)
@@ -98,7 +98,7 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
         "generated": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "machine": {"renderer": timing_res["renderer"], "software_renderer": timing_res["software"],
                     "cpus": os.cpu_count(), "python": platform.python_version(), "platform": platform.platform(),
-                    "load_average": {**load, "end": _load_average()}},
+                    "load_average": {**load, "end": timing.load_average()}},
         "settings": settings.to_dict(),
         "timing": timing_res,
         "aliases": aliases,
@@ -112,23 +112,6 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
     result["seconds"] = time.perf_counter() - t_start
     output.write_json(out_dir / "report.json", result)
     return result
-
-
-def _load_average() -> list[float] | None:
-    """The 1, 5 and 15 minute load averages of the machine (None where the platform has none)."""
-    try:
-        return [round(x, 2) for x in os.getloadavg()]
-    except (AttributeError, OSError):
-        return None
-
-
-def load_text(result: dict) -> str:
-    """'load average 1.2 / 3.4 / 5.6 at the start, ... after the timing, ... at the end' (1-minute figures)."""
-    load = result["machine"].get("load_average") or {}
-    parts = [f"{v[0]:.2f} {where.replace('_', ' ')}" for where, v in
-             (("at the start", load.get("start")), ("after the timing", load.get("after_timing")),
-              ("at the end", load.get("end"))) if v]
-    return ("load average (1 minute) " + ", ".join(parts)) if parts else "load average not available"
 
 
 # -- derived tables ---------------------------------------------------------------------------------------------
@@ -169,38 +152,9 @@ def targets(result: dict) -> list[dict]:
     return out
 
 
-def family_points(result: dict) -> dict[str, list[dict]]:
-    """Per family, each row that has a cost and an error: {"key", "label", "time" (pass ratio), "error"
-    (direct: grid RMS; IBL: noise-corrected image RMS, mean over environments)}."""
-    aliases = result["aliases"]
-    cases = {c["key"]: c for c in result["timing"]["cases"]}
-    families: dict[str, list] = {}
-    for a in catalogue.ALL:
-        if a.key not in aliases or aliases[a.key] not in cases:
-            continue
-        err = _error_of(result, a.key)
-        e = err.get("grid_rms_rel") if a.kind == "direct" else err.get("image_rms_rel_corrected")
-        if e is None:
-            continue
-        families.setdefault(a.family, []).append({"key": a.key, "label": a.label,
-                                                  "time": cases[aliases[a.key]].get("ratio"), "error": e})
-    return families
-
-
-def pareto_keys(result: dict) -> set[str]:
-    """The rows on their family's Pareto front of (pass ratio, error): no row of the family is both cheaper and
-    more accurate (output.pareto_front; the reference row, error 0, is on it)."""
-    out = set()
-    for points in family_points(result).values():
-        pts = [(p["time"] if p["time"] is not None else float("nan"),
-                p["error"] if p["error"] is not None else float("nan")) for p in points]
-        out |= {points[i]["key"] for i in output.pareto_front(pts)}
-    return out
-
-
 def plot_panels(result: dict) -> list[dict]:
     panels = []
-    for family, points in family_points(result).items():
+    for family, points in tiers.family_points(result).items():
         if len(points) < 2:
             continue
         direct = any(a.family == family and a.kind == "direct" for a in catalogue.ALL)
@@ -209,63 +163,6 @@ def plot_panels(result: dict) -> list[dict]:
                        "ylabel": "relative RMS error (" + ("direction grid" if direct else
                                                            "shader-ball images vs Monte Carlo") + ")"})
     return panels
-
-
-def _env_cell(per_env: dict) -> str:
-    """An image error: the noise-corrected RMS, or that it is within the Monte Carlo noise (errors.WITHIN_NOISE)."""
-    if per_env.get("within_noise"):
-        return f"within noise ({output.pct(per_env['noise_rel'])})"
-    return output.pct(per_env["rms_rel_corrected"])
-
-
-def tier_tables(result: dict) -> list[str]:
-    """Markdown: per IBL tier group (catalogue.GROUPS), one line per tier: its cost (pass ratio in the IBL scene),
-    its error per family (noise-corrected image RMS, mean over the environments, and the worst one), the largest
-    error beyond the reference's noise, the largest Monte Carlo noise, and the families where it is on the
-    Pareto front."""
-    pct = output.pct
-    images = {r["key"]: r for r in result["errors"]["images"]["rows"]}
-    cases = {c["key"]: c for c in result["timing"]["cases"]}
-    aliases = result["aliases"]
-    front = pareto_keys(result)
-    envs = result["settings"]["image_environments"]
-    lines = []
-    for group in catalogue.GROUPS:
-        rows = [a for a in catalogue.ALL if a.group == group and a.key in images]
-        if not rows:
-            continue
-        families = list(dict.fromkeys(a.family for a in rows))
-        tiers = list(dict.fromkeys(a.tier for a in rows))
-        short = {f: (f.split(", ", 1)[1] if ", " in f else "yes") for f in families}
-        table = []
-        for tier in tiers:
-            members = {a.family: a for a in rows if a.tier == tier}
-            first = next(iter(members.values()))
-            case = cases.get(aliases.get(first.key, ""))
-            cells, worst_max, noise, on = [], 0.0, 0.0, []
-            for f in families:
-                a = members.get(f)
-                im = images.get(a.key) if a else None
-                if not im or not im["per_env"]:
-                    cells.append("-")
-                    continue
-                per = [im["per_env"][e] for e in envs if e in im["per_env"]]
-                worst = max(zip(per, envs), key=lambda x: x[0]["rms_rel_corrected"])
-                within = all(v.get("within_noise") for v in per)
-                cells.append(f"within noise ({pct(max(v['noise_rel'] for v in per))})" if within else
-                             f"{pct(im['rms_rel_corrected_mean'])} ({worst[1]} {pct(worst[0]['rms_rel_corrected'])})")
-                worst_max = max(worst_max, im.get("max_rel_corrected_max", im["max_rel_max"]))
-                noise = max(noise, max(v["noise_rel"] for v in per))
-                if a.key in front:
-                    on.append(short[f])
-            table.append([tier, output.num(case.get("ratio")) if case else "-", *cells, pct(worst_max, 1),
-                          pct(noise), ", ".join(on) if on else ""])
-        heads = [f"error, {short[f]}" if len(families) > 1 else "error" for f in families]
-        lines += [f"**{group}** ({families[0] if len(families) == 1 else '; '.join(families)}; reference: "
-                  f"`{rows[0].reference}`)", "",
-                  output.table(["tier", "cost", *[h + " (worst env)" for h in heads], "max beyond noise",
-                                "MC noise", "Pareto front" + (" at" if len(families) > 1 else "")], table), ""]
-    return lines
 
 
 def markdown(result: dict, plot_name: str) -> str:
@@ -277,7 +174,7 @@ def markdown(result: dict, plot_name: str) -> str:
         "",
         f"Generated by `{result['command']}` (lookdev {result['lookdev_version']}) on {result['generated']}, in "
         f"{result['seconds']:.0f} s, on `{result['machine']['renderer']}` ({result['machine']['cpus']} CPUs; "
-        f"{load_text(result)}). Every number below was measured in that run.",
+        f"{timing.load_text(result)}). Every number below was measured in that run.",
         "",
         "Settings: " + "; ".join(f"{k} = {v}" for k, v in s.items()) + ".",
         "",
@@ -308,8 +205,8 @@ def markdown(result: dict, plot_name: str) -> str:
               "y its relative RMS error against its reference (direct light: direction grid; IBL: shader-ball "
               "images against the Monte Carlo ground truth, noise-corrected, mean over environments); the red step "
               "line is each family's Pareto front; the reference sits on the dotted floor (error 0).", ""]
-    tiers = tier_tables(result)
-    if tiers:
+    tier_lines = tiers.tier_tables(result)
+    if tier_lines:
         lines += ["## Image-based lighting: which tier to pick", "",
                   "Each tier of `diffuse_ibl` and `specular_ibl` (lookdev/models.py; `sh_window` and `ibl_samples` at "
                   "the values of catalogue.TIER_VALUES), rendered on the shader ball and measured against the Monte "
@@ -322,8 +219,8 @@ def markdown(result: dict, plot_name: str) -> str:
                   "is at most twice the reference's noise on every environment. Max beyond noise: the largest "
                   "per-pixel error less 3 standard errors of the reference, over the peak. Pareto front: no tier of "
                   "the same family is both cheaper and more accurate. Full rows: the tier families below.", ""]
-        lines += tiers
-    front = pareto_keys(result)
+        lines += tier_lines
+    front = tiers.pareto_keys(result)
     lines += ["## Approximations", "",
               f"Direction grid: {result['errors']['grid']['settings']['pairs']} (L, E) pairs "
               f"({result['errors']['grid']['settings']['grid']}), every parameter set of the row; rms = RMS(a - r) / "
@@ -346,7 +243,7 @@ def markdown(result: dict, plot_name: str) -> str:
             g = grid.get(a.key)
             im = images.get(a.key)
             c = cases.get(aliases.get(a.key, ""))
-            per_env = " / ".join(_env_cell(im["per_env"][e]) for e in envs if e in im["per_env"]) if im else "-"
+            per_env = " / ".join(tiers.env_cell(im["per_env"][e]) for e in envs if e in im["per_env"]) if im else "-"
             noise = pct(max(im["per_env"][e]["noise_rel"] for e in envs if e in im["per_env"]), 2) if im else "-"
             label = a.label + (" (" + ", ".join(f"{k} = {v:g}" for k, v in a.render_params) + ")"
                                if a.render_params and not a.group else "")
@@ -388,7 +285,8 @@ def markdown(result: dict, plot_name: str) -> str:
               f"{r['seconds']:.1f}"] for r in result["errors"]["images"]["references"]]
     lines += [output.table(["environment", "reference", "points", "samples", "noise (RMS stderr / RMS)",
                             "converged", "techniques", "s"], mrows), ""]
-    lines += ["## Timing", "", tm["gl_query_note"], "", f"Machine load during this run: {load_text(result)}.", "",
+    lines += ["## Timing", "", tm["gl_query_note"], "",
+              f"Machine load during this run: {timing.load_text(result)}.", "",
               "Settings: " + "; ".join(f"{k} = {v}" for k, v in tm["settings"].items()) + ".", ""]
     trows = [[c["label"], c["config"], c["scene"], num(c["wall_ms_median"], 2),
               f"[{c['wall_ms_q1']:.2f}, {c['wall_ms_q3']:.2f}]", num(c.get("ratio")),
@@ -434,7 +332,8 @@ def write_outputs(result: dict, out_dir: Path) -> None:
 
 
 def summary_lines(result: dict) -> list[str]:
-    lines = [f"{result['command']}: {result['seconds']:.0f} s on {result['machine']['renderer']}; {load_text(result)}",
+    lines = [f"{result['command']}: {result['seconds']:.0f} s on {result['machine']['renderer']}; "
+             f"{timing.load_text(result)}",
              "settings: " + "; ".join(f"{k}={v}" for k, v in result["settings"].items()),
              result["timing"]["gl_query_note"], "targets (paper PS3 ratio; ours: pass ratio, shading-only ratio):"]
     for t in result["targets"]:

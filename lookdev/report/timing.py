@@ -20,6 +20,7 @@ Eq 6-9). A "geometry" case (DEBUG_NORMAL: the same mesh and rasterisation, no sh
 from __future__ import annotations
 
 import contextlib
+import os
 import random
 from dataclasses import dataclass
 
@@ -171,3 +172,20 @@ def pair_ratio(timing: dict, numerator: str, denominator: str) -> dict:
     b = np.asarray(rows[denominator]["wall_ms"])
     med, q1, q3 = _quartiles(a / b)
     return {"ratio": med, "ratio_q1": q1, "ratio_q3": q3, "numerator": numerator, "denominator": denominator}
+
+
+def load_average() -> list[float] | None:
+    """The 1, 5 and 15 minute load averages of the machine (None where the platform has none)."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
+def load_text(result: dict) -> str:
+    """'load average (1 minute) 1.20 at the start, 3.40 after the timing, 5.60 at the end' (of a report)."""
+    load = result["machine"].get("load_average") or {}
+    parts = [f"{v[0]:.2f} {where.replace('_', ' ')}" for where, v in
+             (("at the start", load.get("start")), ("after the timing", load.get("after_timing")),
+              ("at the end", load.get("end"))) if v]
+    return ("load average (1 minute) " + ", ".join(parts)) if parts else "load average not available"
