@@ -57,7 +57,7 @@ PACK_WIDTH = 512
 # bright texels summed one by one (bright_texels), at most: by default 64, a sun's few texels (sunset 7, city 6)
 # at a small cost per batch (the progressive reference render keeps short batches); `lookdev report` asks for 512,
 # which also takes in the studio's area lights (studio, s = 16, 1024 samples: image noise 4.6% with 64, 3.1% with
-# 256, 1.25% with 512, at about 4x the time per batch of 64)
+# 256, 1.25% with 512; each texel costs one BRDF evaluation per point and batch, as one sample does)
 SUN_TEXELS = 64
 DIFFUSE_SUN_TEXELS = 64  # ... for a program without a specular lobe
 SUN_CONTRAST = 100.0     # ... each at least this many times the mean luminance
