@@ -16,10 +16,13 @@ the GLSL or the SH / prefilter / AmbientBRDF code: no table, no projection, no m
 
 Cost control, each to a stated bound:
   * downsampling: the sums run on the environment box-downsampled (flux-preserving, weighted by exact solid
-    angles) to the coarsest power-of-two width with TEXELS_PER_LOBE texels across the lobe (the reflected
-    Blinn-Phong lobe 2/sqrt(s) radians, the cosine lobe 1 radian, capped at DIFFUSE_FACTOR). A box of a sixth of
-    the lobe adds a variance of 1/432 of the lobe's: measured on the sunny city environment against the full
-    resolution, 0.06% (irradiance, factor 4), 0.16% (s = 64, factor 4) and 0.22% (s = 512, factor 2) relative RMS.
+    angles) to the coarsest power-of-two width with TEXELS_PER_LOBE texels across the lobe's narrow axis (the
+    cosine lobe 1 radian, capped at DIFFUSE_FACTOR; the reflected Blinn-Phong lobe 2/sqrt(s) radians in the plane
+    of incidence and 2 N.E/sqrt(s) across it: L = 2 (E.h) h - E moves by 2 (E.h) dh for a half vector tilted out
+    of the plane, and E.h ~ N.E near the mirror direction), so each shading point is summed at the factor its own
+    N.E allows. A box of a sixth of the lobe adds a variance of 1/432 of the lobe's: measured on the sunny city
+    environment against the full resolution, 0.06% (irradiance, factor 4). A factor from the in-plane width
+    alone (2/sqrt(s)) was 5.3% (f0 = 0.04) and 2.9% (f0 = 1) off at N.E < 0.6 on sunset at s = 512.
   * culling: for a group of points whose reflection vectors lie within delta of their mean R, a texel w with
     angle(w, R) > delta + 2 theta_c is skipped, where (cos theta_c)^s = CULL_RATIO. Exact: reflecting E about two
     half vectors h1, h2 gives directions at most 2 angle(h1, h2) apart (the two reflections compose to a rotation
@@ -100,9 +103,10 @@ def bp_norm_exact(s: float) -> float:
     return (s + 2.0) / (4.0 * math.pi * (2.0 - 2.0 ** (-0.5 * s)))
 
 
-def specular_downsample_factor(width: int, s: float) -> int:
-    """The largest power-of-two factor that keeps TEXELS_PER_LOBE texels across the reflected lobe 2/sqrt(s)."""
-    lobe = 2.0 / math.sqrt(max(s, 1e-6))
+def specular_downsample_factor(width: int, s: float, n_dot_e: float = 1.0) -> int:
+    """The largest power-of-two factor that keeps TEXELS_PER_LOBE texels across the reflected lobe's narrow axis,
+    2 N.E / sqrt(s) (module docstring)."""
+    lobe = 2.0 * min(max(n_dot_e, 1e-4), 1.0) / math.sqrt(max(s, 1e-6))
     factor = 1
     while width % (2 * factor) == 0 and (2.0 * math.pi / (width / (2 * factor))) <= lobe / TEXELS_PER_LOBE:
         factor *= 2
@@ -128,13 +132,23 @@ def _groups(reflections: np.ndarray) -> list[np.ndarray]:
 def blinn_phong(radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
     """(A, B), each (n, 3): the Eq 1 specular integral (Gotanda 2010) of the environment at each (N, E) is
     F0 A + B with Schlick's Fresnel. Normals and eyes unit (n, 3); N.E is clamped to >= 1e-4 (the renderer's
-    back-facing policy, equations.md section 7)."""
+    back-facing policy, equations.md section 7). Each point is summed at the downsampling its N.E allows."""
     h, w, _ = radiance.shape
-    small = downsample(radiance, specular_downsample_factor(w, s))
-    dirs, flux = _texels(small)
-    dirs32, flux32 = dirs.astype(np.float32), flux.astype(np.float32)
     N = np.asarray(normals, np.float64)
     E = np.asarray(eyes, np.float64)
+    factors = np.array([specular_downsample_factor(w, s, ne) for ne in np.sum(N * E, axis=1)], np.int64)
+    A = np.zeros((len(N), 3))
+    B = np.zeros((len(N), 3))
+    for factor in np.unique(factors):
+        sel = factors == factor
+        A[sel], B[sel] = _blinn_phong_at(downsample(radiance, int(factor)), N[sel], E[sel], s)
+    return A, B
+
+
+def _blinn_phong_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+    """`blinn_phong` of the points (N, E) on one (downsampled) environment."""
+    dirs, flux = _texels(small)
+    dirs32, flux32 = dirs.astype(np.float32), flux.astype(np.float32)
     n_dot_e = np.sum(N * E, axis=1)
     R = 2.0 * n_dot_e[:, None] * N - E            # the reflection of E about N (the culling centre)
     R /= np.maximum(np.linalg.norm(R, axis=1, keepdims=True), 1e-12)

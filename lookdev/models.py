@@ -283,6 +283,13 @@ SPECULAR_IBL = Choice(
     applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered and cfg.specular == "blinn_phong",
     when="the configuration is single-layer Blinn-Phong with an environment and a specular term")
 
+ENV_LIGHTS = Choice(
+    "env_lights", "bool", False,
+    "the environment's brightest texels (a sun) as exact lights with the full BRDF, the specular IBL of the rest "
+    "(lookdev/env_lights.py)", "ENV_LIGHTS",
+    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
+    when="the configuration is single-layer with an environment and a specular term")
+
 # scene features: derived by ShaderConfig.specialise from what the scene holds
 HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",
                  "HAS_ENV", derived=True,
@@ -304,7 +311,7 @@ MAPS = Choice("maps", "names", (), "parameters read from texture maps, and the n
               extra_defines=lambda names: {"NORMAL_MAP": str(int("normal" in names))})
 
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR,
+               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, ENV_LIGHTS, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR,
                SPECULAR, MAPS)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 # parameters every program reads, whatever its choices

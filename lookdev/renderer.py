@@ -37,7 +37,8 @@ _UNIT_IRRADIANCE = 1       # the irradiance table of diffuse_ibl = irradiance_ma
 TABLES = tables()          # the pre-integrated tables the models declare: sampler -> builder
 # the texture-map targets of the G-buffer, then the mapped parameters' textures (two units each: maps.glsl)
 _UNIT_UV, _UNIT_UV_DY, _UNIT_TANGENT = (_UNIT_TABLES + len(TABLES) + i for i in range(3))
-_UNIT_MAPS = _UNIT_TANGENT + 1
+_UNIT_ENV_LIGHTS = _UNIT_TANGENT + 1   # the split texels of env_lights (lookdev/env_lights.py)
+_UNIT_MAPS = _UNIT_TANGENT + 2
 
 
 class EnvironmentResources:
@@ -49,6 +50,7 @@ class EnvironmentResources:
         self._rotated: dict[tuple[int, float], np.ndarray] = {}
         self._prefiltered: PrefilteredEnvironment | None = None
         self._irradiance = None
+        self._lights = None
         self.sh_projections = 0
 
     def sh(self, bands: int, rotation_deg: float) -> np.ndarray:
@@ -79,6 +81,19 @@ class EnvironmentResources:
         return self._irradiance
 
     @property
+    def lights(self):
+        """(EnvLights, the remainder's prefiltered chain, the lights' texture) of env_lights, built on first use."""
+        if self._lights is None:
+            from .env_lights import split
+
+            lights = split(self.env.radiance)
+            table = lights.table()
+            texture = self.ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._lights = (lights, PrefilteredEnvironment(self.ctx, self.programs, lights.remainder), texture)
+        return self._lights
+
+    @property
     def is_prefiltered(self) -> bool:
         return self._prefiltered is not None
 
@@ -87,6 +102,9 @@ class EnvironmentResources:
             self._prefiltered.release()
         if self._irradiance is not None:
             self._irradiance.release()
+        if self._lights is not None:
+            self._lights[1].release()
+            self._lights[2].release()
 
 
 class MeshBuffers:
@@ -321,6 +339,8 @@ class Renderer:
             self.env.prefiltered  # built (once) before any target is bound: building it binds its own targets
         if self.env is not None and cfg.has_env and cfg.diffuse_ibl == "irradiance_map":
             self.env.irradiance_map  # the same: its build binds its own target
+        if self.env is not None and any(c.has_env and c.env_lights for c, _, _ in passes):
+            self.env.lights  # the same: the remainder's chain
         color, fbo, _ = self.hdr_target(size)
         fbo.use()
         self.ctx.viewport = (0, 0) + size
@@ -388,12 +408,18 @@ class Renderer:
 
     def _bind_environment(self, program, cfg_bands: int | None, values) -> None:
         if "t_env_prefiltered" in program:
-            pre = self.env.prefiltered
+            # env_lights: the surface's specular reads the remainder's chain beside the split texels
+            pre = self.env.lights[1] if "t_env_lights" in program else self.env.prefiltered
             pre.chain.use(_UNIT_ENV)
             for name, value in (("t_env_prefiltered", _UNIT_ENV), ("u_env_p0", pre.layout.p0),
                                 ("u_env_max_lod", pre.layout.max_lod)):
                 if name in program:
                     program[name].value = value
+        if "t_env_lights" in program:
+            lights, _, texture = self.env.lights
+            texture.use(_UNIT_ENV_LIGHTS)
+            program["t_env_lights"].value = _UNIT_ENV_LIGHTS
+            program["u_env_light_count"].value = lights.count
         if "t_irradiance" in program:
             self.env.irradiance_map.texture.use(_UNIT_IRRADIANCE)
             program["t_irradiance"].value = _UNIT_IRRADIANCE

@@ -12,6 +12,9 @@
 #if HAS_ENV
 #include "env_specular.glsl"
 #include "material/specular_ibl.glsl"
+#if ENV_LIGHTS
+#include "env_lights.glsl"
+#endif
 #endif
 #include "material/layered.glsl"
 #include "material/view.glsl"
@@ -117,6 +120,9 @@ vec3 material_ibl(vec3 N, vec3 E) {
     float n_dot_e = dot(N, E);
     vec3 R = 2.0 * n_dot_e * N - E;
     vec3 lobe = LOBE_AMBIENT(max(n_dot_e, BP_EPS), u_f0) * LOBE_ENV(R);
+#endif
+#if ENV_LIGHTS
+    lobe += env_lights_specular(N, E);   // the split texels; the chain holds the remainder (env_lights)
 #endif
     material_single_layer(diffuse, lobe, spec.x, diffuse_part, specular_part);
 #else

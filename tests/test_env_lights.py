@@ -1,0 +1,157 @@
+"""env_lights: the environment's brightest texels split off as exact lights (lookdev/env_lights.py): the split is
+exact, the GLSL sum matches its numpy twin for each lobe, and on a small sunny environment the split brings the
+specular tiers to the brute force where they were far off without it."""
+
+from dataclasses import replace
+
+import moderngl
+import numpy as np
+import pytest
+
+from lookdev import SHADER_DIR, env_lights, latlong
+from lookdev.config import ShaderConfig, parse_config, used_param_decls
+from lookdev.environment import Environment
+from lookdev.errors import LookdevError
+from lookdev.ibl_measure import Reference, Tier, measure, render, shading_points, sphere_renderer, sphere_scene
+from lookdev.params import ParamValues
+from lookdev.shaderlib import preprocess, uniform_declarations
+from lookdev.shading.env_lights import env_lights_specular
+from lookdev.shading.params import ALL as ALL_PARAMS
+from lookdev.uniforms import write_uniforms
+
+SUN = latlong.dir_from_uv(0.3, 0.42)
+
+
+def sunny(h=64, w=128, sun=2.0e4):
+    """A sky brighter above, and a sun of a few texels near the horizon."""
+    d = latlong.texel_directions(h, w)
+    sky = 0.3 + 0.5 * np.maximum(d[..., 1:2], 0.0) + 0.1 * d[..., 0:1] * np.array([1.0, 0.6, 0.3])
+    disc = (d @ SUN > np.cos(0.05))[..., None] * sun * np.array([1.0, 0.9, 0.7])
+    return (sky + disc).astype(np.float32)
+
+
+def test_the_split_is_exact():
+    rad = sunny()
+    lights = env_lights.split(rad)
+    h, w, _ = rad.shape
+    omega = latlong.texel_solid_angles(h, w)[:, None, None]
+    assert 0 < lights.count <= env_lights.MAX_LIGHTS
+    # remainder + lights hold the environment's flux, texel by texel where a light sits
+    flux = lights.remainder.astype(np.float64) * omega
+    total = flux.reshape(-1, 3).sum(0) + lights.irradiance.sum(0)
+    np.testing.assert_allclose(total, (rad * omega).reshape(-1, 3).sum(0), rtol=1e-5)
+    assert (lights.remainder @ env_lights.LUMINANCE).max() <= lights.threshold * (1 + 1e-5)
+    np.testing.assert_allclose(lights.directions @ SUN, 1.0, atol=1 - np.cos(0.06))   # the sun's texels
+    # a smooth sky has nothing above the threshold; the remainder is the environment
+    smooth = env_lights.split(sunny(sun=0.0))
+    assert smooth.count == 0 and np.array_equal(smooth.remainder, sunny(sun=0.0))
+    assert smooth.table().shape == (2, 1, 4)
+
+
+def test_at_most_max_lights_are_split():
+    rng = np.random.default_rng(4)
+    rad = np.full((32, 64, 3), 0.1, np.float32)
+    rad.reshape(-1, 3)[rng.choice(32 * 64, 15, replace=False)] = rng.uniform(1e3, 1e4, (15, 1))  # 15 bright texels
+    lights = env_lights.split(rad, most=10)
+    assert lights.count == 10
+    lum = rad @ env_lights.LUMINANCE
+    assert np.sort(lum.ravel())[-11] <= lights.threshold
+
+
+def gpu_lights(ctx, cfg, lights, N, E, values):
+    entry = "\n".join(["#version 450 core", '#include "material/material.glsl"',
+                       "uniform sampler2D t_in_N;", "uniform sampler2D t_in_E;", "out vec4 o_color;",
+                       "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);",
+                       "    vec3 N = texelFetch(t_in_N, p, 0).xyz;", "    vec3 E = texelFetch(t_in_E, p, 0).xyz;",
+                       "    o_color = vec4(env_lights_specular(N, E), 1.0);", "}"])
+    virtual = (SHADER_DIR / "<test>").resolve()
+    decls = used_param_decls(cfg)
+    fs = preprocess("<test>", cfg.defines(), uniform_declarations(decls),
+                    reader=lambda path: entry if path == virtual else path.read_text(encoding="utf-8"))
+    program = ctx.program(vertex_shader=preprocess("fullscreen.vert").text, fragment_shader=fs.text)
+    write_uniforms(program, decls, values)
+    n = len(N)
+    table = lights.table()
+    owned = [ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")]
+    owned[0].filter = (moderngl.NEAREST, moderngl.NEAREST)
+    owned[0].use(0)
+    program["t_env_lights"].value = 0
+    program["u_env_light_count"].value = lights.count
+    for unit, (name, data) in enumerate((("t_in_N", N), ("t_in_E", E)), start=1):
+        padded = np.zeros((n, 4), np.float32)
+        padded[:, :3] = data
+        tex = ctx.texture((n, 1), 4, padded.tobytes(), dtype="f4")
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        tex.use(unit)
+        program[name].value = unit
+        owned.append(tex)
+    target = ctx.texture((n, 1), 4, dtype="f4")
+    fbo = ctx.framebuffer(color_attachments=[target])
+    fbo.use()
+    ctx.viewport = (0, 0, n, 1)
+    vao = ctx.vertex_array(program, [])
+    vao.render(moderngl.TRIANGLES, vertices=3)
+    out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(n, 4)[:, :3].astype(np.float64)
+    for item in owned + [vao, fbo, target, program]:
+        item.release()
+    return out
+
+
+@pytest.mark.parametrize("lobe,params", [("blinn_phong", {"shininess": 300.0}), ("ggx", {"roughness": 0.3})])
+def test_gpu_matches_numpy(gl_ctx, lobe, params):
+    lights = env_lights.split(sunny())
+    rng = np.random.default_rng(2)
+    N = rng.normal(size=(256, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    # eyes near the mirror direction of the sun, so that the lobes see it
+    to_world = latlong.rotation_y(30.0)
+    sun = to_world @ SUN
+    E = 2.0 * (N @ sun)[:, None] * N - sun + rng.normal(size=(256, 3)) * 0.1
+    E /= np.linalg.norm(E, axis=1, keepdims=True)
+    cfg = ShaderConfig(specular=lobe, env_lights=True, has_env=True, light_count=0)
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update(dict(params, f0=(0.04, 0.5, 1.0), env_rotation=30.0, env_intensity=0.5))
+    gpu = gpu_lights(gl_ctx, cfg, lights, N, E, values.values)
+    ref = env_lights_specular(cfg, values.values, N, E, lights)
+    assert np.all(np.isfinite(gpu)) and ref.max() > 1.0
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    # a wrong rotation is a different image
+    wrong = env_lights_specular(cfg, dict(values.values, env_rotation=31.0), N, E, lights)
+    assert np.sqrt(np.mean((wrong - gpu) ** 2) / np.mean(ref ** 2)) > 20 * err
+
+
+def test_env_lights_is_a_single_layer_choice():
+    cfg = parse_config("bp-lambert:env_lights=true")
+    assert cfg.env_lights and cfg.defines()["ENV_LIGHTS"] == "1"
+    assert not replace(cfg, has_env=False).canonical().env_lights
+    with pytest.raises(LookdevError, match="env_lights"):
+        parse_config("layered-bp-lambert:env_lights=true")
+    with pytest.raises(LookdevError, match="env_lights"):
+        parse_config("bp-lambert:env_lights=sun")
+
+
+SIZE = (40, 40)
+
+
+@pytest.fixture(scope="module")
+def sunny_sphere(gl_ctx):
+    env = Environment.from_array(sunny(), "sunny")
+    r = sphere_renderer(env, gl_ctx, subdivisions=4)
+    render(r, sphere_scene("bp-lambert", {}), SIZE)
+    points = shading_points(r, sphere_scene("bp-lambert", {}), SIZE)
+    return r, Reference(env.radiance, points)
+
+
+@pytest.mark.parametrize("s,f0", [(16.0, 0.04), (512.0, 0.04), (64.0, 1.0)])
+def test_the_split_meets_the_brute_force_under_a_sun(sunny_sphere, s, f0):
+    """Importance sampling of the remainder plus the exact sun is within 5% of the brute force where, without the
+    split, it is several times further off."""
+    r, ref = sunny_sphere
+    params = {"shininess": s, "f0": (f0, f0, f0)}
+    tier = "bp-lambert:specular_ibl=importance"
+    split = measure(r, ref, Tier("split", "specular", tier + ",env_lights=true", (("ibl_samples", 64),)),
+                    params, SIZE)
+    whole = measure(r, ref, Tier("whole", "specular", tier, (("ibl_samples", 64),)), params, SIZE)
+    assert split["all"] < 0.05, split
+    assert whole["all"] > 3 * split["all"], (whole, split)
