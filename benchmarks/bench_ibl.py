@@ -11,6 +11,7 @@ Run: .venv/bin/python benchmarks/bench_ibl.py [--size 128] [--env NAME_OR_PATH .
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -38,6 +39,11 @@ SPECULAR_TIERS = [
     Tier("split_sum_dominant", "specular", "bp-lambert:specular_ibl=split_sum_dominant"),
     Tier("importance 16", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 16),)),
     Tier("importance 64", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 64),)),
+    Tier("split_sum + lights", "specular", "bp-lambert:env_lights=true"),
+    Tier("importance 16 + lights", "specular", "bp-lambert:specular_ibl=importance,env_lights=true",
+         (("ibl_samples", 16),)),
+    Tier("importance 64 + lights", "specular", "bp-lambert:specular_ibl=importance,env_lights=true",
+         (("ibl_samples", 64),)),
 ]
 SHININESS = (16.0, 64.0, 512.0)
 F0 = ((0.04, 0.04, 0.04), (1.0, 1.0, 1.0))
@@ -71,7 +77,7 @@ def cost_ms(renderer, config: str, params: dict, size, repeats: int = 5) -> floa
 
 def row(label: str, errs: dict[str, float]) -> str:
     cols = [errs["all"]] + [errs[name] for name, _, _ in NE_BANDS] + ([errs["dark"]] if "dark" in errs else [])
-    return f"{label:<34} " + " ".join(f"{100 * c:7.2f}" for c in cols)
+    return f"{label:<38} " + " ".join(f"{100 * c:7.2f}" for c in cols)
 
 
 def table_build_ms(renderer) -> float:
@@ -90,7 +96,8 @@ def table_build_ms(renderer) -> float:
 def costs(renderer, size) -> None:
     """Surface-pass time of every tier (median of fenced frames), as ratios to the first tier of its kind."""
     print(f"\nirradiance table build: {table_build_ms(renderer):.0f} ms (once per environment)")
-    print(f"cost: surface pass at {size[0]}x{size[1]}, median of 7 finish-fenced frames")
+    print(f"cost: surface pass at {size[0]}x{size[1]}, median of 7 finish-fenced frames; load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     for tiers, params in ((DIFFUSE_TIERS, {"specular_scale": 0.0}), (SPECULAR_TIERS, {"shininess": 64.0})):
         base = None
         for tier in tiers:
@@ -109,7 +116,8 @@ def main() -> None:
     args = ap.parse_args()
     size = (args.size, args.size)
     ctx = headless_context()
-    print(f"renderer: {renderer_string(ctx)}; sphere at {args.size}x{args.size}; relative RMS in %")
+    print(f"renderer: {renderer_string(ctx)}; sphere at {args.size}x{args.size}; relative RMS in %; "
+          f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     header = "    all grazing  middle head-on"
     first = not args.no_cost
     for path in environments(args.env):
@@ -118,13 +126,17 @@ def main() -> None:
         render(renderer, sphere_scene("bp-lambert", {}), size)
         points = shading_points(renderer, sphere_scene("bp-lambert", {}), size)
         ref = Reference(env.radiance, points)
-        print(f"\n== {path.stem} ({env.width}x{env.height}, max {env.max:.0f}, {len(points.normals)} points)")
+        from lookdev.env_lights import split
+
+        lights = split(env.radiance)
+        print(f"\n== {path.stem} ({env.width}x{env.height}, max {env.max:.0f}, {len(points.normals)} points; "
+              f"env_lights: {lights.count} lights above {lights.threshold:.3g})")
         if args.kind in ("diffuse", "both"):
-            print(f"{'diffuse tier':<34} {header}    dark")
+            print(f"{'diffuse tier':<38} {header}    dark")
             for tier in DIFFUSE_TIERS:
                 print(row(tier.name, measure(renderer, ref, tier, {"base_color": (1.0, 1.0, 1.0)}, size)))
         if args.kind in ("specular", "both"):
-            print(f"{'specular tier':<34} {header}")
+            print(f"{'specular tier':<38} {header}")
             for tier in SPECULAR_TIERS:
                 for s in SHININESS:
                     for f0 in F0:

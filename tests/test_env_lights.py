@@ -42,20 +42,28 @@ def test_the_split_is_exact():
     np.testing.assert_allclose(total, (rad * omega).reshape(-1, 3).sum(0), rtol=1e-5)
     assert (lights.remainder @ env_lights.LUMINANCE).max() <= lights.threshold * (1 + 1e-5)
     np.testing.assert_allclose(lights.directions @ SUN, 1.0, atol=1 - np.cos(0.06))   # the sun's texels
+    # a few texels: one light each, no gathering
+    assert lights.count == np.sum(rad @ env_lights.LUMINANCE > lights.threshold)
     # a smooth sky has nothing above the threshold; the remainder is the environment
     smooth = env_lights.split(sunny(sun=0.0))
     assert smooth.count == 0 and np.array_equal(smooth.remainder, sunny(sun=0.0))
     assert smooth.table().shape == (2, 1, 4)
 
 
-def test_at_most_max_lights_are_split():
+@pytest.mark.parametrize("most", [10, 3])
+def test_many_bright_texels_gather_into_at_most_max_lights(most):
     rng = np.random.default_rng(4)
     rad = np.full((32, 64, 3), 0.1, np.float32)
     rad.reshape(-1, 3)[rng.choice(32 * 64, 15, replace=False)] = rng.uniform(1e3, 1e4, (15, 1))  # 15 bright texels
-    lights = env_lights.split(rad, most=10)
-    assert lights.count == 10
-    lum = rad @ env_lights.LUMINANCE
-    assert np.sort(lum.ravel())[-11] <= lights.threshold
+    lights = env_lights.split(rad, most=most)
+    assert lights.count == most
+    omega = latlong.texel_solid_angles(32, 64)[:, None, None]
+    total = (lights.remainder.astype(np.float64) * omega).reshape(-1, 3).sum(0) + lights.irradiance.sum(0)
+    np.testing.assert_allclose(total, (rad * omega).reshape(-1, 3).sum(0), rtol=1e-5)   # still exact in flux
+    np.testing.assert_allclose(np.linalg.norm(lights.directions, axis=1), 1.0, rtol=1e-12)
+    # gathered into 8x8 blocks, still more than `most`: the brightest blocks are lights, the rest stays whole
+    lum = lights.remainder @ env_lights.LUMINANCE
+    assert 0 < np.sum(lum > 2 * lights.threshold) < 15
 
 
 def gpu_lights(ctx, cfg, lights, N, E, values):
