@@ -274,14 +274,15 @@ DIFFUSE_IBL = Choice(
 
 SPECULAR_IBL = Choice(
     "specular_ibl", "enum", "split_sum",
-    "specular image-based lighting: the split sum, or filtered importance sampling of the Eq 1 lobe", "SPECULAR_IBL",
+    "specular image-based lighting: the split sum, or filtered importance sampling of the lobe", "SPECULAR_IBL",
     values=(Variant("split_sum", "AmbientBRDF x the prefiltered chain along R (one lookup)", "Gotanda 2010"),
             Variant("split_sum_dominant", "the split sum read along the lobe's dominant direction (R bent to N)",
                     "Lagarde and de Rousiers 2014, Listing 22"),
-            Variant("importance", "ibl_samples samples of the Eq 1 lobe, each read from the level its pdf asks for",
-                    "Colbert and Krivanek 2007, GPU Gems 3 ch. 20", params=("ibl_samples",))),
-    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered and cfg.specular == "blinn_phong",
-    when="the configuration is single-layer Blinn-Phong with an environment and a specular term")
+            Variant("importance", "ibl_samples samples of the lobe (Eq 1 or GGX), each read from the level its pdf "
+                    "asks for", "Colbert and Krivanek 2007, GPU Gems 3 ch. 20; Walter et al. 2007 Eq 35",
+                    params=("ibl_samples",))),
+    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
+    when="the configuration is single-layer with an environment and a specular term")
 
 ENV_LIGHTS = Choice(
     "env_lights", "bool", False,

@@ -15,7 +15,9 @@ from lookdev.prefilter import PrefilteredEnvironment
 from lookdev.shaderlib import ProgramCache, preprocess, uniform_declarations
 from lookdev.shading import ambient_brdf as ab
 from lookdev.shading.params import ALL as ALL_PARAMS
-from lookdev.shading.specular_ibl import hammersley, specular_ibl_importance, specular_ibl_split_sum
+from lookdev.shading.ggx import ggx_radiance, ggx_table
+from lookdev.shading.specular_ibl import (hammersley, specular_ibl_importance, specular_ibl_importance_ggx,
+                                          specular_ibl_split_sum, specular_ibl_split_sum_ggx)
 from lookdev.uniforms import write_uniforms
 
 CFG = ShaderConfig(specular_ibl="importance", has_env=True, light_count=0)
@@ -38,11 +40,13 @@ def directions(n=300, seed=2):
 
 
 def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
+    call = "specular_ibl_ggx(N, E, u_roughness, u_f0)" if cfg.specular == "ggx" else \
+        "specular_ibl(N, E, u_shininess, u_f0)"
     entry = "\n".join(["#version 450 core", '#include "material/material.glsl"',
                        "uniform sampler2D t_in_N;", "uniform sampler2D t_in_E;", "out vec4 o_color;",
                        "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);",
                        "    vec3 N = texelFetch(t_in_N, p, 0).xyz;", "    vec3 E = texelFetch(t_in_E, p, 0).xyz;",
-                       "    o_color = vec4(specular_ibl(N, E, u_shininess, u_f0), 1.0);", "}"])
+                       f"    o_color = vec4({call}, 1.0);", "}"])
     virtual = (SHADER_DIR / "<test>").resolve()
     decls = used_param_decls(cfg)
     fs = preprocess("<test>", cfg.defines(), uniform_declarations(decls),
@@ -57,11 +61,11 @@ def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
         program["t_env_prefiltered"].value = 0
         program["u_env_p0"].value = pre.layout.p0
         program["u_env_max_lod"].value = pre.layout.max_lod
-        table = ab.table()
+        sampler, table = ("t_ggx_brdf", ggx_table()) if cfg.specular == "ggx" else ("t_ambient_brdf", ab.table())
         brdf = ctx.texture((table.shape[1], table.shape[0]), 2, np.ascontiguousarray(table, np.float32).tobytes(),
                            dtype="f4")
         brdf.use(1)
-        program["t_ambient_brdf"].value = 1
+        program[sampler].value = 1
         textures.append(brdf)
         for unit, (name, data) in enumerate((("t_in_N", N), ("t_in_E", E)), start=2):
             padded = np.zeros((n, 4), np.float32)
@@ -127,6 +131,69 @@ def test_split_sum_matches_numpy(gl_ctx, mode):
     assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
+GGX = replace(CFG, specular="ggx")
+
+
+@pytest.mark.parametrize("r,samples,f0", [(0.5, 8, 0.04), (0.15, 32, 1.0)])
+def test_ggx_importance_matches_numpy(gl_ctx, r, samples, f0):
+    N, E = directions()
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update({"roughness": r, "ibl_samples": samples, "f0": (f0, f0, f0)})
+    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, GGX, environment(), N, E, values.values)
+    ref = specular_ibl_importance_ggx(N, E, r, np.full(3, f0), chain, p0, samples)
+    assert np.all(np.isfinite(gpu)) and np.all(gpu >= 0.0)
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    other = specular_ibl_importance_ggx(N, E, r, np.full(3, f0), chain, p0, 2 * samples)
+    assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
+
+
+@pytest.mark.parametrize("mode", ["split_sum", "split_sum_dominant"])
+def test_ggx_split_sum_matches_numpy(gl_ctx, mode):
+    N, E = directions()
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update({"roughness": 0.3, "f0": (0.04, 0.5, 1.0)})
+    cfg = replace(GGX, specular_ibl=mode)
+    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
+    f0 = np.array([0.04, 0.5, 1.0])
+    ref = specular_ibl_split_sum_ggx(N, E, 0.3, f0, chain, p0, dominant=mode == "split_sum_dominant")
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    other = specular_ibl_split_sum_ggx(N, E, 0.3, f0, chain, p0, dominant=mode != "split_sum_dominant")
+    assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
+
+
+def brute_force_ggx(radiance, N, E, r, f0, chunk=4096):
+    """sum_t L_t f_ggx(N, w_t, E) N.w_t Omega_t over every texel (ggx_radiance is f N.L per unit irradiance)."""
+    h, w, _ = radiance.shape
+    dirs = latlong.texel_directions(h, w).reshape(-1, 3)
+    flux = radiance.reshape(-1, 3).astype(np.float64) * np.repeat(latlong.texel_solid_angles(h, w), w)[:, None]
+    out = np.zeros((len(N), 3))
+    n = len(N)
+    for i in range(0, len(dirs), chunk):
+        d, f = dirs[i:i + chunk], flux[i:i + chunk]
+        pairs = ggx_radiance(np.repeat(N, len(d), axis=0), np.tile(d, (n, 1)), np.repeat(E, len(d), axis=0), f0, r)
+        out += np.einsum("ptc,tc->pc", pairs.reshape(n, len(d), 3), f)
+    return out
+
+
+def test_ggx_importance_meets_the_brute_force(gl_ctx):
+    """64 GGX half vectors per point against the sum over every texel of a 512-wide environment: the sampler, its
+    pdf, its weights and the level choice together; the split sum is several times further off."""
+    N, E = directions(60, seed=5)
+    front = np.sum(N * E, axis=1) > 0.1          # the shading normals of visible pixels (lookdev/visible_normal.py)
+    N, E = N[front], E[front]
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update({"roughness": 0.4, "ibl_samples": 64, "f0": (1.0, 1.0, 1.0)})
+    rad = environment(256, 512)
+    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, GGX, rad, N, E, values.values)
+    want = brute_force_ggx(rad, N, E, 0.4, np.ones(3))
+    err = np.sqrt(np.mean((gpu - want) ** 2) / np.mean(want ** 2))
+    assert err < 0.04, err
+    split, _, _ = gpu_specular_ibl(gl_ctx, replace(GGX, specular_ibl="split_sum"), rad, N, E, values.values)
+    assert np.sqrt(np.mean((split - want) ** 2) / np.mean(want ** 2)) > 3 * err
+
+
 def test_constant_environment_is_exact_at_any_sample_count(gl_ctx):
     N, E = directions(100)
     values = ParamValues.defaults(ALL_PARAMS)
@@ -151,6 +218,7 @@ def test_importance_applies_only_to_the_single_layer_specular():
     assert "ibl_samples" in CFG.used_params()
     assert "ibl_samples" not in replace(CFG, layered=True).used_params()
     assert "ibl_samples" not in replace(CFG, has_env=False).used_params()
+    assert "ibl_samples" in replace(CFG, specular="ggx").used_params()      # the GGX lobe samples too
     assert replace(CFG, has_env=False).canonical().specular_ibl == "split_sum"
 
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import latlong
 from .ambient_brdf import ambient_specular
+from .ggx import ggx_alpha, ggx_ambient, ggx_bp_power, ggx_d, ggx_visibility
 from .specular import EPS, bp_power, schlick
 
 LOD_BIAS = 1.0   # SPECULAR_IBL_LOD_BIAS: levels above the sample's own (Colbert and Krivanek 2007's +1)
@@ -104,3 +105,58 @@ def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: 
     split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
     mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), split)
     return ambient_specular(cfg, ne, np.full(len(N), float(s)), f0) * mean
+
+
+def specular_ibl_split_sum_ggx(N, E, roughness: float, f0, chain, p0: float, dominant: bool = False) -> np.ndarray:
+    """specular_ibl_ggx's split sums: ggx_ambient(N.E, roughness, F0) x the chain along R (or the dominant
+    direction) at the Blinn-Phong power of the same width, s = 2/a^2 - 2 (Walter et al. 2007 section 5.2)."""
+    N = np.asarray(N, np.float64)
+    E = np.asarray(E, np.float64)
+    n_dot_e = np.sum(N * E, axis=1)
+    s = float(ggx_bp_power(roughness))
+    R = 2.0 * n_dot_e[:, None] * N - E
+    if dominant:
+        R = specular_ibl_dominant(N, R, s)
+    lod = np.full(len(N), lod_for_phong(0.25 * s, p0, float(len(chain) - 1)))
+    return ggx_ambient(np.maximum(n_dot_e, EPS), np.full(len(N), float(roughness)), f0) * chain_sample(chain, R, lod)
+
+
+def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int) -> np.ndarray:
+    """Filtered importance sampling of the GGX lobe (Colbert and Krivanek 2007; half vectors from D(h) n.h, Walter
+    et al. 2007 Eq 35, Karis 2013), the twin of specular_ibl_importance_ggx: ggx_ambient x the Fresnel-, V- and
+    N.L-weighted mean of the chain, each sample read at the level of its solid angle 4 E.h / (n D n.h)."""
+    N = np.asarray(N, np.float64)
+    E = np.asarray(E, np.float64)
+    f0 = np.asarray(f0, np.float64)
+    ne = np.maximum(np.sum(N * E, axis=1), EPS)
+    a = float(ggx_alpha(roughness))
+    up = np.where((np.abs(N[:, 1]) < 0.999)[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
+    T = np.cross(up, N)
+    T /= np.linalg.norm(T, axis=1, keepdims=True)
+    B = np.cross(N, T)
+    max_lod = float(len(chain) - 1)
+    total = np.zeros((len(N), 3))
+    weight = np.zeros((len(N), 3))
+    for xi in hammersley(samples):
+        cos2_h = (1.0 - xi[1]) / (1.0 + (a * a - 1.0) * xi[1])
+        cos_h = np.sqrt(cos2_h)
+        sin2_h = max(0.0, 1.0 - cos2_h)
+        phi = 2.0 * np.pi * xi[0]
+        h = np.cos(phi) * np.sqrt(sin2_h) * T + np.sin(phi) * np.sqrt(sin2_h) * B + cos_h * N
+        eh = np.sum(E * h, axis=1)
+        L = 2.0 * eh[:, None] * h - E
+        nl = np.sum(N * L, axis=1)
+        ok = (nl > 0.0) & (eh > 0.0)
+        p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * np.where(ok, eh, 1.0))
+        omega = 1.0 / (samples * np.maximum(p_l, 1e-30))
+        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + LOD_BIAS
+        vis = ggx_visibility(np.maximum(nl, 0.0), ne, a)
+        w = schlick(f0, eh) * (vis * np.maximum(nl, 0.0) * eh / max(cos_h, 1e-30))[:, None]
+        w = np.where(ok[:, None], w, 0.0)
+        total += w * chain_sample(chain, L, lod)
+        weight += w
+    R = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
+    s = float(ggx_bp_power(roughness))
+    split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
+    mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), split)
+    return ggx_ambient(ne, np.full(len(N), float(roughness)), f0) * mean

@@ -117,9 +117,7 @@ vec3 material_ibl(vec3 N, vec3 E) {
 #if SPECULAR_MODE == SPECULAR_BLINN_PHONG
     vec3 lobe = specular_ibl(N, E, u_shininess, u_f0);   // SPECULAR_IBL_MODE: split sum or importance sampling
 #else
-    float n_dot_e = dot(N, E);
-    vec3 R = 2.0 * n_dot_e * N - E;
-    vec3 lobe = LOBE_AMBIENT(max(n_dot_e, BP_EPS), u_f0) * LOBE_ENV(R);
+    vec3 lobe = specular_ibl_ggx(N, E, u_roughness, u_f0);  // the same modes on the GGX lobe
 #endif
 #if ENV_LIGHTS
     lobe += env_lights_specular(N, E);   // the split texels; the chain holds the remainder (env_lights)

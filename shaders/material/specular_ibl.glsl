@@ -9,7 +9,11 @@
 //               lobe-weighted mean radiance, and AmbientBRDF (the same integral under L = 1) its scale, so a
 //               constant environment is exact at any sample count (where every sample falls below the
 //               horizon, the split sum's lookup along R stands in).
+//   GGX (specular = ggx, specular_ibl_ggx): the same three modes on the GGX lobe: split_sum its table x the chain
+//               at the Blinn-Phong power of the same width; importance half vectors from the GGX distribution
+//               (Walter et al. 2007 Eq 35-36; Karis 2013), p_h = D(h) n.h, p_L = p_h / (4 E.h).
 #include "material/specular.glsl"
+#include "material/ggx.glsl"
 #include "material/ambient_brdf.glsl"
 #include "env_specular.glsl"
 
@@ -60,6 +64,41 @@ vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
     vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : env_specular(R, s);
     return ambient_specular(ne, s, f0) * mean;
 }
+
+// Colbert and Krivanek 2007 on the GGX lobe (ggx.glsl): u_ibl_samples half vectors from D(h) n.h, inverse CDF
+// cos^2 th = (1 - xi) / (1 + (a^2 - 1) xi) (Walter et al. 2007 Eq 35; Karis 2013), L = reflect(-E, h),
+// p_L = D n.h / (4 E.h); f N.L / p_L = 4 V F N.L E.h / n.h, so the samples give the lobe-weighted mean radiance
+// and ggx_ambient (the same integral under L = 1) its scale, as for the Eq 1 lobe above.
+vec3 specular_ibl_importance_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
+    float ne = max(dot(N, E), BP_EPS);
+    float a = ggx_alpha(roughness);
+    vec3 up = abs(N.y) < 0.999 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    vec3 T = normalize(cross(up, N));
+    vec3 B = cross(N, T);
+    int n = max(u_ibl_samples, 1);
+    vec3 sum = vec3(0.0);
+    vec3 weight = vec3(0.0);
+    for (int i = 0; i < n; ++i) {
+        vec2 xi = specular_ibl_hammersley(uint(i), uint(n));
+        float cos2_h = (1.0 - xi.y) / (1.0 + (a * a - 1.0) * xi.y);
+        float cos_h = sqrt(cos2_h);
+        float sin2_h = max(0.0, 1.0 - cos2_h);
+        float sin_h = sqrt(sin2_h);
+        float phi = 2.0 * SPECULAR_IBL_PI * xi.x;
+        vec3 h = cos(phi) * sin_h * T + sin(phi) * sin_h * B + cos_h * N;
+        float eh = dot(E, h);
+        vec3 L = 2.0 * eh * h - E;
+        float nl = dot(N, L);
+        if (nl <= 0.0 || eh <= 0.0) continue;
+        float p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * eh);
+        vec3 w = schlick(f0, eh) * (ggx_visibility(nl, ne, a) * nl * eh / max(cos_h, 1e-30));
+        sum += w * env_sample_lod(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
+        weight += w;
+    }
+    vec3 R = 2.0 * dot(N, E) * N - E;
+    vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : env_specular(R, ggx_bp_power(roughness));
+    return ggx_ambient(ne, roughness, f0) * mean;
+}
 #endif
 
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
@@ -84,5 +123,22 @@ vec3 specular_ibl(vec3 N, vec3 E, float s, vec3 f0) {
 #else
     vec3 R = 2.0 * n_dot_e * N - E;
     return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
+#endif
+}
+
+// The GGX lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS: split_sum is the lobe's
+// LOBE_AMBIENT x LOBE_ENV (ggx_ambient x the chain at ggx_bp_power), split_sum_dominant the same along the dominant
+// direction of that power, importance specular_ibl_importance_ggx.
+vec3 specular_ibl_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
+    float n_dot_e = dot(N, E);
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
+    return specular_ibl_importance_ggx(N, E, roughness, f0);
+#else
+    float s = ggx_bp_power(roughness);
+    vec3 R = 2.0 * n_dot_e * N - E;
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
+    R = specular_ibl_dominant(N, R, s);
+#endif
+    return ggx_ambient(max(n_dot_e, BP_EPS), roughness, f0) * env_specular(R, s);
 #endif
 }
