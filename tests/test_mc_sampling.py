@@ -26,6 +26,17 @@ def lobe_pdf(L, E, s):
     return np.where(ok, (s + 1.0) / (2.0 * np.pi) * np.maximum(nh, 0.0) ** s / (4.0 * np.where(ok, eh, 1.0)), 0.0)
 
 
+def ggx_pdf(L, E, a):
+    """Solid-angle pdf of the GGX half vectors around N = +z: p_h = D(h) n.h with D = a^2/(pi ((n.h)^2 (a^2 - 1)
+    + 1)^2) (Walter et al. 2007 Eq 33), p_L = p_h / (4 E.h)."""
+    h = L + E
+    h = h / np.maximum(np.linalg.norm(h, axis=-1, keepdims=True), 1e-300)
+    nh, eh = h[..., 2], np.sum(E * h, axis=-1)
+    ok = (nh > 0.0) & (eh > 0.0)
+    d = a * a / (np.pi * (nh * nh * (a * a - 1.0) + 1.0) ** 2)
+    return np.where(ok, d * nh / (4.0 * np.where(ok, eh, 1.0)), 0.0)
+
+
 def cosine_pdf(L, E, s):
     return np.maximum(L[..., 2], 0.0) / np.pi
 
@@ -68,7 +79,9 @@ def _directions(theta_deg):
 
 CASES = [("mc_sample_cos(vec3(0.0, 0.0, 1.0), u)", cosine_pdf, 1.0, 30.0)] + [
     ("mc_sample_lobe(vec3(0.0, 0.0, 1.0), E, u, s)", lobe_pdf, s, theta)
-    for s in (2.0, 10.0, 60.0) for theta in (0.0, 40.0, 70.0)]
+    for s in (2.0, 10.0, 60.0) for theta in (0.0, 40.0, 70.0)] + [
+    ("mc_sample_ggx(vec3(0.0, 0.0, 1.0), E, u, s)", ggx_pdf, a, theta)      # s carries GGX's alpha
+    for a in (0.2, 0.4, 0.8) for theta in (0.0, 40.0, 70.0)]   # a = 0.2: the width of s = 48
 
 
 @pytest.mark.parametrize("expr, pdf, s, theta", CASES, ids=[f"{c[1].__name__}-s{c[2]:g}-E{c[3]:g}" for c in CASES])
@@ -92,24 +105,28 @@ def test_samples_follow_their_pdf(expr, pdf, s, theta, gl_ctx):
     assert p > 1e-3 / len(CASES), f"chi-square p = {p:.2e}"
 
 
-def test_a_wrong_pdf_is_rejected(gl_ctx):
-    """The test has power: the lobe's samples against the pdf of a lobe 20% wider fail."""
+@pytest.mark.parametrize("expr, pdf, drawn, tested", [
+    ("mc_sample_lobe(vec3(0.0, 0.0, 1.0), E, u, s)", lobe_pdf, 10.0, 8.0),
+    ("mc_sample_ggx(vec3(0.0, 0.0, 1.0), E, u, s)", ggx_pdf, 0.4, 0.44)], ids=["blinn_phong", "ggx"])
+def test_a_wrong_pdf_is_rejected(gl_ctx, expr, pdf, drawn, tested):
+    """The test has power: the lobe's samples against the pdf of a lobe 10-20% wider fail."""
     from lookdev.gpu_eval import eval_glsl
 
     rng = np.random.default_rng(1)
     E = _directions(40.0)
     u = rng.random((N_SAMPLES, 2))
-    L = eval_glsl(INCLUDE, "mc_sample_lobe(vec3(0.0, 0.0, 1.0), E, u, s)",
-                  {"E": np.tile(E, (N_SAMPLES, 1)), "u": u, "s": np.full(N_SAMPLES, 10.0)}, ctx=gl_ctx)
-    lost = lobe_pdf(L, np.broadcast_to(E, L.shape), 8.0) == 0.0
-    probabilities = _bin_probabilities(lobe_pdf, E, 8.0).ravel()
+    L = eval_glsl(INCLUDE, expr, {"E": np.tile(E, (N_SAMPLES, 1)), "u": u, "s": np.full(N_SAMPLES, drawn)},
+                  ctx=gl_ctx)
+    lost = pdf(L, np.broadcast_to(E, L.shape), tested) == 0.0
+    probabilities = _bin_probabilities(pdf, E, tested).ravel()
     observed = np.append(_histogram(L[~lost]).ravel(), lost.sum())
     expected = N_SAMPLES * np.append(probabilities, max(1.0 - probabilities.sum(), 0.0))
     assert _chi_square_p(observed, expected) < 1e-6
 
 
-@pytest.mark.parametrize("s", (2.0, 60.0))
-def test_glsl_pdf_matches_its_formula(s, gl_ctx):
+@pytest.mark.parametrize("fn, pdf, s", [("mc_pdf_lobe", lobe_pdf, 2.0), ("mc_pdf_lobe", lobe_pdf, 60.0),
+                                        ("mc_pdf_ggx", ggx_pdf, 0.1), ("mc_pdf_ggx", ggx_pdf, 0.6)])
+def test_glsl_pdf_matches_its_formula(fn, pdf, s, gl_ctx):
     from lookdev.gpu_eval import eval_glsl
 
     rng = np.random.default_rng(2)
@@ -118,8 +135,54 @@ def test_glsl_pdf_matches_its_formula(s, gl_ctx):
     L /= np.linalg.norm(L, axis=1, keepdims=True)
     E = np.tile(_directions(40.0), (n, 1))
     L32 = L.astype(np.float32).astype(np.float64)
-    gpu = eval_glsl(INCLUDE, "mc_pdf_lobe(vec3(0.0, 0.0, 1.0), E, L, s)", {"E": E, "L": L32, "s": np.full(n, s)},
+    gpu = eval_glsl(INCLUDE, f"{fn}(vec3(0.0, 0.0, 1.0), E, L, s)", {"E": E, "L": L32, "s": np.full(n, s)},
                     out_components=1, ctx=gl_ctx)[:, 0]
-    ref = lobe_pdf(L32, E.astype(np.float32).astype(np.float64), s)
+    ref = pdf(L32, E.astype(np.float32).astype(np.float64), s)
     floor = 1e-3 * ref.max()
     assert np.max(np.abs(gpu - ref) / np.maximum(ref, floor)) < 1e-4
+
+
+def test_the_integrator_samples_the_configuration_lobe():
+    """A GGX configuration's lobe technique is the GGX sampler at the material's alpha; Blinn-Phong keeps its own."""
+    from lookdev.config import parse_config
+    from lookdev.report.montecarlo import techniques_for
+
+    ggx = techniques_for(parse_config("bp-lambert:specular=ggx"), {"roughness": 0.3})
+    assert ggx.lobe_alpha == pytest.approx(0.09) and ggx.lobe > 0.0 and "GGX" in ggx.describe()
+    assert techniques_for(parse_config("bp-lambert"), {"shininess": 64.0}).lobe_alpha == 0.0
+    assert techniques_for(parse_config("layered-bp-lambert"), {}).lobe_alpha == 0.0
+
+
+def test_ggx_sampling_converges_to_the_white_furnace(gl_ctx):
+    """Under constant radiance the GGX specular is its table (ggx_ambient, Karis 2013's pre-integration): the
+    integrator meets it within its own noise, and sampling the GGX lobe is less noisy than the Blinn-Phong lobe
+    of the same width in its place."""
+    from dataclasses import replace
+
+    from lookdev.config import parse_config
+    from lookdev.environment import Environment
+    from lookdev.report.errors import full_params
+    from lookdev.report.montecarlo import MonteCarlo, techniques_for
+    from lookdev.shading.ggx import ggx_ambient, ggx_bp_power
+
+    rng = np.random.default_rng(6)
+    n = rng.normal(size=(600, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    e = n + 0.6 * rng.normal(size=(600, 3))
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    front = np.sum(n * e, axis=1) > 0.1
+    n, e = n[front], e[front]
+    cfg = replace(parse_config("bp-lambert:specular=ggx"), debug_view="specular")
+    p = full_params({"roughness": 0.2, "f0": (1.0, 1.0, 1.0)})
+    mc = MonteCarlo(gl_ctx, Environment.constant(1.0, 64, 128))
+    try:
+        ggx = mc.integrate(cfg, p, n, e, batches=8, per_batch=64)
+        mu = np.sum(n * e, axis=1)
+        expected = p["specular_scale"] * ggx_ambient(mu, np.full(len(mu), 0.2), np.ones(3))[:, 0]
+        err = np.sqrt(np.mean((ggx.mean[:, 0] - expected) ** 2)) / np.sqrt(np.mean(expected ** 2))
+        assert err < 3.0 * ggx.noise_rms_rel + 2e-3, (err, ggx.noise_rms_rel)
+        bp = replace(techniques_for(cfg, p), lobe_alpha=0.0, lobe_s=float(ggx_bp_power(0.2)))
+        other = mc.integrate(cfg, p, n, e, techniques=bp, batches=8, per_batch=64)
+        assert ggx.noise_rms_rel < 0.8 * other.noise_rms_rel, (ggx.noise_rms_rel, other.noise_rms_rel)
+    finally:
+        mc.release()

@@ -65,6 +65,7 @@ class Techniques:
     coat: float = 0.0
     lobe_s: float = 64.0
     coat_s: float = 1000.0
+    lobe_alpha: float = 0.0   # > 0: lobe A samples the GGX distribution of this alpha (Walter et al. 2007 Eq 35)
 
     def weights(self) -> tuple[float, float, float, float]:
         w = np.array([self.env, self.cosine, self.lobe, self.coat], dtype=np.float64)
@@ -77,7 +78,8 @@ class Techniques:
         e, c, a, b = self.weights()
         parts = [f"env luminance {e:.2f}", f"cosine {c:.2f}"]
         if a:
-            parts.append(f"Blinn-Phong s={self.lobe_s:g} {a:.2f}")
+            parts.append(f"GGX alpha={self.lobe_alpha:.3g} {a:.2f}" if self.lobe_alpha > 0.0
+                         else f"Blinn-Phong s={self.lobe_s:g} {a:.2f}")
         if b:
             parts.append(f"Blinn-Phong s={self.coat_s:g} {b:.2f}")
         return ", ".join(parts)
@@ -89,7 +91,17 @@ def techniques_for(cfg: ShaderConfig, params: dict) -> Techniques:
     coat = cfg.layered and cfg.layer_solo != "bottom" and cfg.debug_view != "diffuse"
     return Techniques(env=0.5, cosine=0.2 if (lobe or coat) else 0.5, lobe=0.3 if lobe else 0.0,
                       coat=0.3 if coat else 0.0, lobe_s=float(params.get("shininess", 64.0)),
-                      coat_s=float(params.get("coat_shininess", 1000.0)))
+                      coat_s=float(params.get("coat_shininess", 1000.0)), lobe_alpha=_ggx_alpha(cfg, params))
+
+
+def _ggx_alpha(cfg: ShaderConfig, params: dict) -> float:
+    """The GGX alpha of a single-layer GGX lobe (the sampler of lobe A), 0 for the Blinn-Phong lobes."""
+    if cfg.layered or not cfg.has_specular or cfg.canonical().specular != "ggx":
+        return 0.0
+    from ..shading.ggx import ggx_alpha
+    from ..shading.params import BY_NAME
+
+    return float(ggx_alpha(float(params.get("roughness", BY_NAME["roughness"].default))))
 
 
 @dataclass
@@ -298,7 +310,8 @@ class MonteCarlo:
                     program[name].value = unit
             for name, value in (("u_mc_count", n), ("u_mc_width", width), ("u_mc_samples", per_batch),
                                 ("u_mc_weights", techniques.weights()),
-                                ("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s))):
+                                ("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s)),
+                                ("u_mc_lobe_alpha", techniques.lobe_alpha)):
                 if name in program:
                     program[name].value = value
             fbo.use()

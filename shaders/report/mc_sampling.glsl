@@ -1,5 +1,6 @@
-// Direction sampling of the Monte Carlo ground truth (shaders/report/montecarlo.frag): the cosine lobe around N
-// and the normalised Blinn-Phong half-vector lobe, p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h), with their
+// Direction sampling of the Monte Carlo ground truth (shaders/report/montecarlo.frag): the cosine lobe around N,
+// the normalised Blinn-Phong half-vector lobe, p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h), and the GGX
+// distribution of half vectors, p_h = D(h) n.h (Walter et al. 2007 Eq 35-36), p_L = p_h / (4 E.h), with their
 // pdfs. tests/test_mc_sampling.py checks each sampler against its pdf (chi-square, as Mitsuba tests its samplers).
 
 #include "constants.glsl"
@@ -39,4 +40,30 @@ float mc_pdf_lobe(vec3 N, vec3 E, vec3 L, float s) {
     float nh = dot(N, h), eh = dot(E, h);
     if (nh <= 0.0 || eh <= 1e-7) return 0.0;
     return (s + 1.0) / (2.0 * MC_PI) * exp2(s * log2(nh)) / (4.0 * eh);
+}
+
+// GGX half vectors (Walter et al. 2007 Eq 35-36): cos^2 th = (1 - u) / (1 + (a^2 - 1) u), phi uniform; L = reflect.
+vec3 mc_sample_ggx(vec3 N, vec3 E, vec2 u, float a) {
+    vec3 t, b;
+    mc_basis(N, t, b);
+    float c2 = (1.0 - u.x) / (1.0 + (a * a - 1.0) * u.x);
+    float ch = sqrt(max(c2, 0.0));
+    float sh = sqrt(max(1.0 - c2, 0.0));
+    float phi = 2.0 * MC_PI * u.y;
+    vec3 h = sh * cos(phi) * t + sh * sin(phi) * b + ch * N;
+    return 2.0 * dot(E, h) * h - E;
+}
+
+// p_L = D(h) n.h / (4 E.h), D = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2) (Walter et al. 2007 Eq 33), written with
+// |n x h|^2 as ggx.glsl does
+float mc_pdf_ggx(vec3 N, vec3 E, vec3 L, float a) {
+    vec3 h = L + E;
+    float len = length(h);
+    if (len < 1e-6) return 0.0;
+    h /= len;
+    float nh = dot(N, h), eh = dot(E, h);
+    if (nh <= 0.0 || eh <= 1e-7) return 0.0;
+    vec3 c = cross(N, h);
+    float d = dot(c, c) + nh * nh * a * a;
+    return a * a / (MC_PI * d * d) * nh / (4.0 * eh);
 }

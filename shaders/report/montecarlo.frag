@@ -1,6 +1,6 @@
 #version 450 core
 // Monte Carlo IBL ground truth (lookdev/report/montecarlo.py): one-sample MIS over environment luminance,
-// cosine and Blinn-Phong lobes; estimator L_env(L) material_direct(N, L, E) / p(L). latlong.glsl comes first:
+// cosine and Blinn-Phong (or GGX) lobes; estimator L_env(L) material_direct(N, L, E) / p(L). latlong.glsl comes first:
 // material.glsl includes it inside `#if HAS_ENV`, and every file is included once.
 #include "latlong.glsl"
 #include "material/material.glsl"
@@ -19,6 +19,7 @@ uniform int u_mc_samples;
 uniform uint u_mc_seed;
 uniform vec4 u_mc_weights;           // mixture weights: environment, cosine, lobe A, lobe B
 uniform vec2 u_mc_lobe_s;            // Blinn-Phong powers of lobes A and B
+uniform float u_mc_lobe_alpha;       // > 0: lobe A is the GGX distribution of this alpha instead (specular = ggx)
 out vec4 o_color;
 
 // frac(phi_5^-i) * 2^32, i = 1..5 (phi_5 = 1.1673039782614187, the real root of x^6 = x + 1): Roberts' R_5 sequence
@@ -92,12 +93,14 @@ void main() {
         vec3 L;
         if (a.x < cw.x) L = mc_sample_env(b);
         else if (a.x < cw.y) L = mc_sample_cos(N, b.xy);
-        else if (a.x < cw.z) L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
+        else if (a.x < cw.z) L = u_mc_lobe_alpha > 0.0 ? mc_sample_ggx(N, E, b.xy, u_mc_lobe_alpha)
+                                                     : mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
         else L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.y);
         if (dot(N, L) <= 0.0) continue;
         float pdf = w.y * max(dot(N, L), 0.0) / MC_PI;
         if (w.x > 0.0) pdf += w.x * texelFetch(t_mc_env_pdf, mc_texel(L), 0).r;
-        if (w.z > 0.0) pdf += w.z * mc_pdf_lobe(N, E, L, u_mc_lobe_s.x);
+        if (w.z > 0.0) pdf += w.z * (u_mc_lobe_alpha > 0.0 ? mc_pdf_ggx(N, E, L, u_mc_lobe_alpha)
+                                                           : mc_pdf_lobe(N, E, L, u_mc_lobe_s.x));
         if (w.w > 0.0) pdf += w.w * mc_pdf_lobe(N, E, L, u_mc_lobe_s.y);
         if (pdf <= 0.0) continue;
         // control variate c (N.L)+ L_env, whose integral c E(N) is added on the CPU
