@@ -278,6 +278,11 @@ SPECULAR_IBL = Choice(
     values=(Variant("split_sum", "AmbientBRDF x the prefiltered chain along R (one lookup)", "Gotanda 2010"),
             Variant("split_sum_dominant", "the split sum read along the lobe's dominant direction (R bent to N)",
                     "Lagarde and de Rousiers 2014, Listing 22"),
+            Variant("split_sum_fitted", "the split sum per Fresnel term, each read along its lobe's mean direction "
+                    "at the level of its spread (two lookups; lookdev/shading/lobe_fit.py)",
+                    "Gotanda 2010; Lagarde and de Rousiers 2014 (dominant direction)",
+                    tables={"t_lobe_fit_bp": "lookdev.shading.lobe_fit:bp_fit_table",
+                            "t_lobe_fit_ggx": "lookdev.shading.lobe_fit:ggx_fit_table"}),
             Variant("importance", "ibl_samples samples of the lobe (Eq 1 or GGX), each read from the level its pdf "
                     "asks for", "Colbert and Krivanek 2007, GPU Gems 3 ch. 20; Walter et al. 2007 Eq 35",
                     params=("ibl_samples",))),

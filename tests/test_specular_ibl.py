@@ -14,10 +14,13 @@ from lookdev.params import ParamValues
 from lookdev.prefilter import PrefilteredEnvironment
 from lookdev.shaderlib import ProgramCache, preprocess, uniform_declarations
 from lookdev.shading import ambient_brdf as ab
+from lookdev.shading.ambient_brdf import table_lookup
 from lookdev.shading.params import ALL as ALL_PARAMS
 from lookdev.shading.ggx import ggx_radiance, ggx_table
+from lookdev.shading.lobe_fit import bp_fit_table, ggx_fit_table
 from lookdev.shading.specular_ibl import (hammersley, specular_ibl_importance, specular_ibl_importance_ggx,
-                                          specular_ibl_split_sum, specular_ibl_split_sum_ggx)
+                                          specular_ibl_split_sum, specular_ibl_split_sum_fitted,
+                                          specular_ibl_split_sum_fitted_ggx, specular_ibl_split_sum_ggx)
 from lookdev.uniforms import write_uniforms
 
 CFG = ShaderConfig(specular_ibl="importance", has_env=True, light_count=0)
@@ -67,6 +70,13 @@ def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
         brdf.use(1)
         program[sampler].value = 1
         textures.append(brdf)
+        if cfg.specular_ibl == "split_sum_fitted":
+            name, fit = ("t_lobe_fit_ggx", ggx_fit_table()) if cfg.specular == "ggx" else \
+                ("t_lobe_fit_bp", bp_fit_table())
+            tex = ctx.texture((fit.shape[1], fit.shape[0]), 4, np.ascontiguousarray(fit).tobytes(), dtype="f4")
+            tex.use(4)
+            program[name].value = 4
+            textures.append(tex)
         for unit, (name, data) in enumerate((("t_in_N", N), ("t_in_E", E)), start=2):
             padded = np.zeros((n, 4), np.float32)
             padded[:, :3] = data
@@ -194,6 +204,41 @@ def test_ggx_importance_meets_the_brute_force(gl_ctx):
     assert np.sqrt(np.mean((split - want) ** 2) / np.mean(want ** 2)) > 3 * err
 
 
+@pytest.mark.parametrize("lobe,params", [("blinn_phong", {"shininess": 40.0}), ("ggx", {"roughness": 0.35})])
+def test_split_sum_fitted_matches_numpy(gl_ctx, lobe, params):
+    N, E = directions()
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update(dict(params, f0=(0.04, 0.5, 1.0)))
+    cfg = replace(CFG, specular=lobe, specular_ibl="split_sum_fitted")
+    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
+    f0 = np.array([0.04, 0.5, 1.0])
+    if lobe == "ggx":
+        ref = specular_ibl_split_sum_fitted_ggx(N, E, 0.35, f0, chain, p0)
+        plain = specular_ibl_split_sum_ggx(N, E, 0.35, f0, chain, p0)
+    else:
+        ref = specular_ibl_split_sum_fitted(cfg, N, E, 40.0, f0, chain, p0)
+        plain = specular_ibl_split_sum(cfg, N, E, 40.0, f0, chain, p0)
+    assert np.all(np.isfinite(gpu))
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    assert np.sqrt(np.mean((plain - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
+
+
+def test_the_fitted_lobe_is_the_split_sum_head_on():
+    """Head-on the fitted lobe is centred on N with the power s/4 the chain's Phong levels assume for Eq 1
+    (env_specular), and at grazing it bends towards N and narrows (squashed by E.h across the plane)."""
+    from lookdev.shading.ambient_brdf import s_to_t
+
+    tab = bp_fit_table()
+    for s in (64.0, 512.0):
+        head_on = table_lookup(tab, 1.0, s_to_t(s))
+        assert abs(head_on[0]) < 1e-6 and abs(head_on[2]) < 1e-6
+        assert 2.0 ** (2.0 * head_on[1]) == pytest.approx(s / 4.0, rel=0.03)
+        grazing = table_lookup(tab, 0.2, s_to_t(s))
+        assert grazing[0] > 0.0 and 2.0 ** (2.0 * grazing[1]) > s / 4.0
+    assert np.all(np.isfinite(ggx_fit_table()))
+
+
 def test_constant_environment_is_exact_at_any_sample_count(gl_ctx):
     N, E = directions(100)
     values = ParamValues.defaults(ALL_PARAMS)
@@ -205,6 +250,9 @@ def test_constant_environment_is_exact_at_any_sample_count(gl_ctx):
     want = 0.5 * ab.ambient_specular(CFG, ne, np.full(len(ne), 64.0), np.full(3, 0.04))
     np.testing.assert_allclose(gpu, want, rtol=2e-3, atol=1e-6)
     np.testing.assert_allclose(split, want, rtol=2e-3, atol=1e-6)
+    fitted, _, _ = gpu_specular_ibl(gl_ctx, replace(CFG, specular_ibl="split_sum_fitted"),
+                                    np.full((32, 64, 3), 0.5, np.float32), N, E, values.values)
+    np.testing.assert_allclose(fitted, want, rtol=2e-3, atol=1e-6)
 
 
 @pytest.mark.parametrize("bad", [0, 257, -3, 2.5])

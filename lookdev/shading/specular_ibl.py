@@ -160,3 +160,46 @@ def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, sa
     split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
     mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), split)
     return ggx_ambient(ne, np.full(len(N), float(roughness)), f0) * mean
+
+
+def specular_ibl_fitted(N, E, fit, ab, f0, chain, p0: float) -> np.ndarray:
+    """The split sum per Fresnel term (specular_ibl_fitted, lookdev/shading/lobe_fit.py): F0 A chain(d_A, lod_A) +
+    B chain(d_B, lod_B), d = cos(theta) N + sin(theta) t with t the in-plane direction towards R and theta =
+    acos(N.E) - delta, lod = 0.5 log2(p0) - q. fit (n, 4), ab (n, 2) the lobe's (A, B)."""
+    N = np.asarray(N, np.float64)
+    E = np.asarray(E, np.float64)
+    ne = np.sum(N * E, axis=1)
+    t = ne[:, None] * N - E
+    length = np.linalg.norm(t, axis=1, keepdims=True)
+    t = np.where(length > 1e-6, t / np.maximum(length, 1e-300), 0.0)
+    max_lod = float(len(chain) - 1)
+    lod0 = 0.5 * np.log2(p0)
+    parts = []
+    theta_r = np.arccos(np.clip(ne, 0.0, 1.0))
+    for delta, q in ((fit[:, 0], fit[:, 1]), (fit[:, 2], fit[:, 3])):
+        theta = theta_r - delta
+        d = np.cos(theta)[:, None] * N + np.sin(theta)[:, None] * t
+        parts.append(chain_sample(chain, d, np.clip(lod0 - q, 0.0, max_lod)))
+    return np.asarray(f0, np.float64) * ab[:, 0:1] * parts[0] + ab[:, 1:2] * parts[1]
+
+
+def specular_ibl_split_sum_fitted(cfg, N, E, s: float, f0, chain, p0: float) -> np.ndarray:
+    """split_sum_fitted of the Eq 1 lobe: the lobe_fit table and the AmbientBRDF at (N.E, s)."""
+    from .ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup
+    from .lobe_fit import bp_fit_table
+
+    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
+    fit = table_lookup(bp_fit_table(), ne, np.full(len(ne), float(s_to_t(s))))
+    ab = ambient_brdf_lookup(ne, np.full(len(ne), float(s))) * np.asarray(norm_ratio(cfg, s))
+    return specular_ibl_fitted(N, E, fit, ab, f0, chain, p0)
+
+
+def specular_ibl_split_sum_fitted_ggx(N, E, roughness: float, f0, chain, p0: float) -> np.ndarray:
+    """split_sum_fitted of the GGX lobe: the lobe_fit table and the GGX table at (N.E, roughness)."""
+    from .ambient_brdf import table_lookup
+    from .ggx import ggx_brdf
+    from .lobe_fit import ggx_fit_table
+
+    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
+    r = np.full(len(ne), float(roughness))
+    return specular_ibl_fitted(N, E, table_lookup(ggx_fit_table(), ne, r), ggx_brdf(ne, r), f0, chain, p0)

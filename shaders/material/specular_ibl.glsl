@@ -2,6 +2,8 @@
 // twin is lookdev/shading/specular_ibl.py. Both return k-free outgoing radiance: the integral over the sphere of
 // L_env(L) f_spec(N, L, E) N.L, with f_spec the Eq 1 Blinn-Phong of Gotanda 2010.
 //   split_sum:  AmbientBRDF R(N.E, s, F0) x the prefiltered chain along R = reflect(-E, N) (env_specular).
+//   split_sum_fitted: per Fresnel term, the chain along the lobe's mean direction at the level of its spread
+//               (lookdev/shading/lobe_fit.py; specular_ibl_fitted).
 //   importance: filtered importance sampling (Colbert and Krivanek 2007, "GPU-based importance sampling",
 //               GPU Gems 3 ch. 20): u_ibl_samples half vectors h drawn from the normalised Blinn-Phong
 //               distribution p_h = (s+1)/(2 pi) (n.h)^s, L = reflect(-E, h), p_L = p_h / (4 E.h); each L read
@@ -112,11 +114,38 @@ vec3 specular_ibl_dominant(vec3 N, vec3 R, float s) {
 }
 #endif
 
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
+// The split sum per Fresnel term along the lobe's fitted direction at the level of its fitted spread
+// (lookdev/shading/lobe_fit.py): fit = (delta_A, q_A, delta_B, q_B) at (N.E, the lobe's parameter), the direction
+// at theta = acos(N.E) - delta from N towards R in the plane of incidence, q = 0.5 log2(p) of the moment-matched
+// Phong lobe; ab = (A, B) the lobe's pre-integrated table. F0 A chain(d_A, lod_A) + B chain(d_B, lod_B),
+// lod = 0.5 log2(p0) - q.
+vec3 specular_ibl_fitted(vec3 N, vec3 E, vec4 fit, vec2 ab, vec3 f0) {
+    float ne = dot(N, E);
+    vec3 t = ne * N - E;                      // R = ne N + t: the in-plane direction towards R
+    float len = length(t);
+    t = len > 1e-6 ? t / len : vec3(0.0);     // head-on: the lobe is symmetric about N (theta = 0)
+    float theta_r = acos(clamp(ne, 0.0, 1.0));
+    vec3 d_a = cos(theta_r - fit.x) * N + sin(theta_r - fit.x) * t;
+    vec3 d_b = cos(theta_r - fit.z) * N + sin(theta_r - fit.z) * t;
+    float lod0 = 0.5 * log2(u_env_p0);
+    vec3 a = env_sample_lod(d_a, clamp(lod0 - fit.y, 0.0, u_env_max_lod));
+    vec3 b = env_sample_lod(d_b, clamp(lod0 - fit.w, 0.0, u_env_max_lod));
+    return f0 * ab.x * a + ab.y * b;
+}
+uniform sampler2D t_lobe_fit_bp;    // the lobe's table (a program keeps the one its lobe reads)
+uniform sampler2D t_lobe_fit_ggx;
+#endif
+
 // The Eq 1 specular under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7).
 vec3 specular_ibl(vec3 N, vec3 E, float s, vec3 f0) {
     float n_dot_e = dot(N, E);
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
     return specular_ibl_importance(N, E, s, f0);
+#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
+    float ne = max(n_dot_e, BP_EPS);
+    vec4 fit = table_lookup4(t_lobe_fit_bp, vec2(ne, ambient_brdf_t(s)));
+    return specular_ibl_fitted(N, E, fit, ambient_brdf(ne, s) * (bp_norm(s) / bp_norm_exact(s)), f0);
 #elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
     vec3 R = specular_ibl_dominant(N, 2.0 * n_dot_e * N - E, s);
     return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
@@ -133,6 +162,9 @@ vec3 specular_ibl_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
     float n_dot_e = dot(N, E);
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
     return specular_ibl_importance_ggx(N, E, roughness, f0);
+#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
+    float ne = max(n_dot_e, BP_EPS);
+    return specular_ibl_fitted(N, E, table_lookup4(t_lobe_fit_ggx, vec2(ne, roughness)), ggx_brdf(ne, roughness), f0);
 #else
     float s = ggx_bp_power(roughness);
     vec3 R = 2.0 * n_dot_e * N - E;

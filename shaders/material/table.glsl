@@ -14,3 +14,16 @@ vec2 table_lookup(sampler2D table, vec2 xy01) {
     vec2 d = texelFetch(table, i0 + ivec2(1, 1), 0).xy;
     return mix(a * (1.0 - f.x) + b * f.x, c * (1.0 - f.x) + d * f.x, f.y);
 }
+
+// The same lookup of a four-channel table (lookdev/shading/lobe_fit.py).
+vec4 table_lookup4(sampler2D table, vec2 xy01) {
+    ivec2 size = textureSize(table, 0);
+    vec2 xy = clamp(xy01, 0.0, 1.0) * vec2(size - ivec2(1));
+    ivec2 i0 = min(ivec2(floor(xy)), size - ivec2(2));
+    vec2 f = xy - vec2(i0);
+    vec4 a = texelFetch(table, i0, 0);
+    vec4 b = texelFetch(table, i0 + ivec2(1, 0), 0);
+    vec4 c = texelFetch(table, i0 + ivec2(0, 1), 0);
+    vec4 d = texelFetch(table, i0 + ivec2(1, 1), 0);
+    return mix(a * (1.0 - f.x) + b * f.x, c * (1.0 - f.x) + d * f.x, f.y);
+}
