@@ -39,13 +39,23 @@ SPECULAR_TIERS = [
     Tier("split_sum_dominant", "specular", "bp-lambert:specular_ibl=split_sum_dominant"),
     Tier("importance 16", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 16),)),
     Tier("importance 64", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 64),)),
+    Tier("split_sum_fitted", "specular", "bp-lambert:specular_ibl=split_sum_fitted"),
     Tier("split_sum + lights", "specular", "bp-lambert:env_lights=true"),
+    Tier("split_sum_fitted + lights", "specular", "bp-lambert:specular_ibl=split_sum_fitted,env_lights=true"),
     Tier("importance 16 + lights", "specular", "bp-lambert:specular_ibl=importance,env_lights=true",
          (("ibl_samples", 16),)),
     Tier("importance 64 + lights", "specular", "bp-lambert:specular_ibl=importance,env_lights=true",
          (("ibl_samples", 64),)),
 ]
+_GGX = "bp-lambert:specular=ggx"
+GGX_TIERS = [
+    Tier("split_sum", "ggx", _GGX),
+    Tier("split_sum_fitted + lights", "ggx", _GGX + ",specular_ibl=split_sum_fitted,env_lights=true"),
+    Tier("importance 64", "ggx", _GGX + ",specular_ibl=importance", (("ibl_samples", 64),)),
+    Tier("importance 64 + lights", "ggx", _GGX + ",specular_ibl=importance,env_lights=true", (("ibl_samples", 64),)),
+]
 SHININESS = (16.0, 64.0, 512.0)
+ROUGHNESS = (0.3, 0.5)       # GGX; the Blinn-Phong powers of the same width, 2/alpha^2 - 2: 245, 30
 F0 = ((0.04, 0.04, 0.04), (1.0, 1.0, 1.0))
 
 
@@ -98,12 +108,13 @@ def costs(renderer, size) -> None:
     print(f"\nirradiance table build: {table_build_ms(renderer):.0f} ms (once per environment)")
     print(f"cost: surface pass at {size[0]}x{size[1]}, median of 7 finish-fenced frames; load average "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    for tiers, params in ((DIFFUSE_TIERS, {"specular_scale": 0.0}), (SPECULAR_TIERS, {"shininess": 64.0})):
+    for tiers, params in ((DIFFUSE_TIERS, {"specular_scale": 0.0}), (SPECULAR_TIERS, {"shininess": 64.0}),
+                          (GGX_TIERS, {"roughness": 0.3})):
         base = None
         for tier in tiers:
             ms = cost_ms(renderer, tier.config, dict(params, **dict(tier.params)), size, repeats=7)
             base = base or ms
-            print(f"{tier.kind:<9} {tier.name:<24} {ms:7.2f} ms  {ms / base:5.2f}x")
+            print(f"{tier.kind:<9} {tier.name:<28} {ms:7.2f} ms  {ms / base:5.2f}x")
 
 
 def main() -> None:
@@ -143,6 +154,12 @@ def main() -> None:
                         params = {"shininess": s, "f0": f0}
                         errs = measure(renderer, ref, tier, params, size)
                         print(row(f"{tier.name} s={s:g} f0={f0[0]:g}", errs))
+            print(f"{'GGX tier':<38} {header}")
+            for tier in GGX_TIERS:
+                for r in ROUGHNESS:
+                    for f0 in F0:
+                        errs = measure(renderer, ref, tier, {"roughness": r, "f0": f0}, size)
+                        print(row(f"{tier.name} r={r:g} f0={f0[0]:g}", errs))
         if first:
             first = False
             costs(renderer, (args.cost_size, args.cost_size))

@@ -7,7 +7,8 @@ normals and eye vectors the GPU shaded. Two kinds of tier:
   * diffuse: the configuration with specular_scale = 0 renders (rho/pi) E(N); the reference is
     (rho/pi) sum_t L_t max(0, N.w_t) Omega_t;
   * specular: the configuration in debug_view = specular renders k (F0 A + B) (Eq 1 integrated under the
-    environment, Gotanda 2010); the reference is the Blinn-Phong brute force.
+    environment, Gotanda 2010); the reference is the Blinn-Phong brute force (kind "ggx": a specular = ggx
+    configuration against the GGX brute force).
 
 Error: the energy-relative RMS  sqrt(sum |gpu - ref|^2 / sum |ref|^2)  over sphere pixels and RGB channels,
 overall and per band of N.E (grazing < 0.6 <= middle < 0.8 <= head-on), and for diffuse also over the darkest
@@ -33,7 +34,7 @@ class Tier:
     """One real-time configuration measured against the brute force."""
 
     name: str
-    kind: str            # "diffuse" or "specular"
+    kind: str            # "diffuse", "specular" (the Eq 1 lobe) or "ggx" (a specular=ggx configuration)
     config: str          # NAME[:choice=value,...]
     params: tuple = ()   # (name, value) pairs the tier sets (e.g. ibl_samples)
 
@@ -111,6 +112,7 @@ class Reference:
         self.radiance, self.points = radiance, points
         self._irradiance = None
         self._specular: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._ggx: dict[float, tuple[np.ndarray, np.ndarray]] = {}
 
     def diffuse(self, rho) -> np.ndarray:
         if self._irradiance is None:
@@ -121,6 +123,12 @@ class Reference:
         if s not in self._specular:
             self._specular[s] = ibl_reference.blinn_phong(self.radiance, self.points.normals, self.points.eyes, s)
         a, b = self._specular[s]
+        return np.asarray(f0, np.float64) * a + b
+
+    def ggx(self, roughness: float, f0) -> np.ndarray:
+        if roughness not in self._ggx:
+            self._ggx[roughness] = ibl_reference.ggx(self.radiance, self.points.normals, self.points.eyes, roughness)
+        a, b = self._ggx[roughness]
         return np.asarray(f0, np.float64) * a + b
 
 
@@ -137,6 +145,8 @@ def measure(renderer: Renderer, reference: Reference, tier: Tier, params: dict, 
     gpu = img[reference.points.mask]
     if tier.kind == "diffuse":
         ref = reference.diffuse(scene.params["base_color"])
+    elif tier.kind == "ggx":
+        ref = scene.params["specular_scale"] * reference.ggx(float(scene.params["roughness"]), scene.params["f0"])
     else:
         ref = scene.params["specular_scale"] * reference.specular(float(scene.params["shininess"]),
                                                                   scene.params["f0"])

@@ -80,3 +80,27 @@ def test_culling_changes_nothing(monkeypatch):
     full = ibl_reference.blinn_phong(rad, n, e, 300.0)
     for c, f in zip(culled, full):
         np.testing.assert_allclose(c, f, rtol=1e-5, atol=1e-7 * np.abs(f).max())
+
+
+def test_ggx_is_the_lobe_summed_over_every_texel():
+    """One lit texel: the GGX sum is its flux times ggx_radiance (lookdev/shading/ggx.py, written separately);
+    under constant radiance it is the GGX table (Karis 2013's pre-integration)."""
+    from lookdev.shading.ggx import ggx_ambient, ggx_radiance
+
+    h, w = 128, 256
+    rad = np.zeros((h, w, 3))
+    j, i = 40, 100
+    rad[j, i] = (5.0, 3.0, 1.0)
+    light = latlong.texel_directions(h, w)[j, i]
+    omega = latlong.texel_solid_angles(h, w)[j]
+    n = unit([[0.1, 1.0, 0.2], [0.0, 1.0, 0.0], [0.5, 0.5, 0.0]])
+    e = unit(2 * (n @ light)[:, None] * n - light + np.array([0.05, 0.0, 0.02]))
+    f0 = np.array([0.04, 0.5, 1.0])
+    a, b = ibl_reference.ggx(rad, n, e, 0.3)
+    want = ggx_radiance(n, np.tile(light, (3, 1)), e, f0, 0.3) * rad[j, i] * omega
+    np.testing.assert_allclose(f0 * a + b, want, rtol=2e-3, atol=1e-12)
+    mus = np.array([0.3, 0.7, 0.95])
+    n = np.tile([0.0, 1.0, 0.0], (3, 1))
+    e = np.stack([np.sqrt(1 - mus ** 2), mus, np.zeros(3)], axis=1)
+    a, b = ibl_reference.ggx(np.ones((128, 256, 3)), n, e, 0.5)
+    np.testing.assert_allclose(a[:, 0] + b[:, 0], ggx_ambient(mus, np.full(3, 0.5), np.ones(3))[:, 0], rtol=1e-2)
