@@ -46,6 +46,8 @@ SPECULAR_TIERS = [
          (("ibl_samples", 16),)),
     Tier("importance 64 + lights", "specular", "bp-lambert:specular_ibl=importance,env_lights=true",
          (("ibl_samples", 64),)),
+    Tier("importance 128 + lights", "specular", "bp-lambert:specular_ibl=importance,env_lights=true",
+         (("ibl_samples", 128),)),
 ]
 _GGX = "bp-lambert:specular=ggx"
 GGX_TIERS = [
@@ -124,7 +126,15 @@ def main() -> None:
     ap.add_argument("--cost-size", type=int, default=512, help="image side of the cost measurement")
     ap.add_argument("--no-cost", action="store_true", help="errors only")
     ap.add_argument("--kind", choices=("diffuse", "specular", "both"), default="both")
+    ap.add_argument("--tiers", default="", help="comma-separated tier names to run (default: all)")
     args = ap.parse_args()
+    if args.tiers:
+        wanted = {n.strip() for n in args.tiers.split(",")}
+        known = {t.name for t in DIFFUSE_TIERS + SPECULAR_TIERS + GGX_TIERS}
+        if wanted - known:
+            ap.error(f"unknown tiers: {', '.join(sorted(wanted - known))} (known: {', '.join(sorted(known))})")
+        for tiers in (DIFFUSE_TIERS, SPECULAR_TIERS, GGX_TIERS):
+            tiers[:] = [t for t in tiers if t.name in wanted]
     size = (args.size, args.size)
     ctx = headless_context()
     print(f"renderer: {renderer_string(ctx)}; sphere at {args.size}x{args.size}; relative RMS in %; "
