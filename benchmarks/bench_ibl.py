@@ -105,18 +105,28 @@ def table_build_ms(renderer) -> float:
     return ms
 
 
-def costs(renderer, size) -> None:
-    """Surface-pass time of every tier (median of fenced frames), as ratios to the first tier of its kind."""
+def costs(renderer, size, rounds: int = 3) -> None:
+    """Surface-pass time of every tier (median of fenced frames, then the median over `rounds` interleaved rounds
+    of all tiers, so that a load spike on the shared machine lands in one round), as ratios to the first tier of
+    its kind."""
     print(f"\nirradiance table build: {table_build_ms(renderer):.0f} ms (once per environment)")
-    print(f"cost: surface pass at {size[0]}x{size[1]}, median of 7 finish-fenced frames; load average "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    for tiers, params in ((DIFFUSE_TIERS, {"specular_scale": 0.0}), (SPECULAR_TIERS, {"shininess": 64.0}),
-                          (GGX_TIERS, {"roughness": 0.3})):
+    print(f"cost: surface pass at {size[0]}x{size[1]}, median of 7 finish-fenced frames, median of {rounds} "
+          f"rounds; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    groups = ((DIFFUSE_TIERS, {"specular_scale": 0.0}), (SPECULAR_TIERS, {"shininess": 64.0}),
+              (GGX_TIERS, {"roughness": 0.3}))
+    times: dict[str, list[float]] = {}
+    for _ in range(rounds):
+        for tiers, params in groups:
+            for tier in tiers:
+                ms = cost_ms(renderer, tier.config, dict(params, **dict(tier.params)), size, repeats=7)
+                times.setdefault(tier.kind + tier.name, []).append(ms)
+    for tiers, _ in groups:
         base = None
         for tier in tiers:
-            ms = cost_ms(renderer, tier.config, dict(params, **dict(tier.params)), size, repeats=7)
+            ms = float(np.median(times[tier.kind + tier.name]))
             base = base or ms
             print(f"{tier.kind:<9} {tier.name:<28} {ms:7.2f} ms  {ms / base:5.2f}x")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 def main() -> None:
@@ -125,6 +135,7 @@ def main() -> None:
     ap.add_argument("--env", nargs="*", default=[], help="environment names (bundled) or paths")
     ap.add_argument("--cost-size", type=int, default=512, help="image side of the cost measurement")
     ap.add_argument("--no-cost", action="store_true", help="errors only")
+    ap.add_argument("--cost-only", action="store_true", help="costs only (on the first environment)")
     ap.add_argument("--kind", choices=("diffuse", "specular", "both"), default="both")
     ap.add_argument("--tiers", default="", help="comma-separated tier names to run (default: all)")
     args = ap.parse_args()
@@ -147,6 +158,10 @@ def main() -> None:
         render(renderer, sphere_scene("bp-lambert", {}), size)
         points = shading_points(renderer, sphere_scene("bp-lambert", {}), size)
         ref = Reference(env.radiance, points)
+        if args.cost_only:
+            print(f"\n== {path.stem} ({env.width}x{env.height})")
+            costs(renderer, (args.cost_size, args.cost_size))
+            return
         from lookdev.env_lights import split
 
         lights = split(env.radiance)
