@@ -39,3 +39,15 @@ def test_a_wrong_tier_is_caught(gl_ctx):
     good = measure(r, ref, Tier("sh5", "diffuse", "bp-lambert:sh_bands=5"), {}, SIZE)["all"]
     bad = measure(r, ref, Tier("sh2", "diffuse", "bp-lambert:sh_bands=2"), {}, SIZE)["all"]
     assert good < 0.02 and bad > 3 * good
+
+
+def test_bench_ibl_refuses_an_unknown_tier():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    bench = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_ibl.py"
+    proc = subprocess.run([sys.executable, str(bench), "--tiers", "split_sum,importance 999"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "unknown tiers: importance 999" in proc.stderr
+    assert "Traceback" not in proc.stderr
