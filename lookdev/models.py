@@ -294,14 +294,27 @@ DIFFUSE_IBL = Choice(
 
 SPECULAR_IBL = Choice(
     "specular_ibl", "enum", "split_sum",
-    "specular image-based lighting: the split sum, or filtered importance sampling of the Eq 1 lobe", "SPECULAR_IBL",
+    "specular image-based lighting: the split sum, or filtered importance sampling of the lobe", "SPECULAR_IBL",
     values=(Variant("split_sum", "AmbientBRDF x the prefiltered chain along R (one lookup)", "Gotanda 2010"),
             Variant("split_sum_dominant", "the split sum read along the lobe's dominant direction (R bent to N)",
                     "Lagarde and de Rousiers 2014, Listing 22"),
-            Variant("importance", "ibl_samples samples of the Eq 1 lobe, each read from the level its pdf asks for",
-                    "Colbert and Krivanek 2007, GPU Gems 3 ch. 20", params=("ibl_samples",))),
-    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered and cfg.specular == "blinn_phong",
-    when="the configuration is single-layer Blinn-Phong with an environment and a specular term")
+            Variant("split_sum_fitted", "the split sum per Fresnel term, each read along its lobe's mean direction "
+                    "at the level of its spread (two lookups; lookdev/shading/lobe_fit.py)",
+                    "Gotanda 2010; Lagarde and de Rousiers 2014 (dominant direction)",
+                    tables={"t_lobe_fit_bp": "lookdev.shading.lobe_fit:bp_fit_table",
+                            "t_lobe_fit_ggx": "lookdev.shading.lobe_fit:ggx_fit_table"}),
+            Variant("importance", "ibl_samples samples of the lobe (Eq 1 or GGX), each read from the level its pdf "
+                    "asks for", "Colbert and Krivanek 2007, GPU Gems 3 ch. 20; Walter et al. 2007 Eq 35",
+                    params=("ibl_samples",))),
+    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
+    when="the configuration is single-layer with an environment and a specular term")
+
+ENV_LIGHTS = Choice(
+    "env_lights", "bool", False,
+    "the environment's brightest texels (a sun) as exact lights with the full BRDF, the specular IBL of the rest "
+    "(lookdev/env_lights.py)", "ENV_LIGHTS",
+    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
+    when="the configuration is single-layer with an environment and a specular term")
 
 # scene features: derived by ShaderConfig.specialise from what the scene holds
 HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",
@@ -324,7 +337,7 @@ MAPS = Choice("maps", "names", (), "parameters read from texture maps, and the n
               extra_defines=lambda names: {"NORMAL_MAP": str(int("normal" in names))})
 
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR,
+               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, ENV_LIGHTS, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR,
                SPECULAR, MAPS)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 # parameters every program reads, whatever its choices

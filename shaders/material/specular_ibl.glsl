@@ -2,6 +2,8 @@
 // twin is lookdev/shading/specular_ibl.py. Both return k-free outgoing radiance: the integral over the sphere of
 // L_env(L) f_spec(N, L, E) N.L, with f_spec the Eq 1 Blinn-Phong of Gotanda 2010.
 //   split_sum:  AmbientBRDF R(N.E, s, F0) x the prefiltered chain along R = reflect(-E, N) (env_specular).
+//   split_sum_fitted: per Fresnel term, the chain along the lobe's mean direction at the level of its spread
+//               (lookdev/shading/lobe_fit.py; specular_ibl_fitted).
 //   importance: filtered importance sampling (Colbert and Krivanek 2007, "GPU-based importance sampling",
 //               GPU Gems 3 ch. 20): u_ibl_samples half vectors h drawn from the normalised Blinn-Phong
 //               distribution p_h = (s+1)/(2 pi) (n.h)^s, L = reflect(-E, h), p_L = p_h / (4 E.h); each L read
@@ -9,7 +11,11 @@
 //               lobe-weighted mean radiance, and AmbientBRDF (the same integral under L = 1) its scale, so a
 //               constant environment is exact at any sample count (where every sample falls below the
 //               horizon, the split sum's lookup along R stands in).
+//   GGX (specular = ggx, specular_ibl_ggx): the same three modes on the GGX lobe: split_sum its table x the chain
+//               at the Blinn-Phong power of the same width; importance half vectors from the GGX distribution
+//               (Walter et al. 2007 Eq 35-36; Karis 2013), p_h = D(h) n.h, p_L = p_h / (4 E.h).
 #include "material/specular.glsl"
+#include "material/ggx.glsl"
 #include "material/ambient_brdf.glsl"
 #include "env_specular.glsl"
 
@@ -60,6 +66,41 @@ vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
     vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : env_specular(R, s);
     return ambient_specular(ne, s, f0) * mean;
 }
+
+// Colbert and Krivanek 2007 on the GGX lobe (ggx.glsl): u_ibl_samples half vectors from D(h) n.h, inverse CDF
+// cos^2 th = (1 - xi) / (1 + (a^2 - 1) xi) (Walter et al. 2007 Eq 35; Karis 2013), L = reflect(-E, h),
+// p_L = D n.h / (4 E.h); f N.L / p_L = 4 V F N.L E.h / n.h, so the samples give the lobe-weighted mean radiance
+// and ggx_ambient (the same integral under L = 1) its scale, as for the Eq 1 lobe above.
+vec3 specular_ibl_importance_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
+    float ne = max(dot(N, E), BP_EPS);
+    float a = ggx_alpha(roughness);
+    vec3 up = abs(N.y) < 0.999 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    vec3 T = normalize(cross(up, N));
+    vec3 B = cross(N, T);
+    int n = max(u_ibl_samples, 1);
+    vec3 sum = vec3(0.0);
+    vec3 weight = vec3(0.0);
+    for (int i = 0; i < n; ++i) {
+        vec2 xi = specular_ibl_hammersley(uint(i), uint(n));
+        float cos2_h = (1.0 - xi.y) / (1.0 + (a * a - 1.0) * xi.y);
+        float cos_h = sqrt(cos2_h);
+        float sin2_h = max(0.0, 1.0 - cos2_h);
+        float sin_h = sqrt(sin2_h);
+        float phi = 2.0 * SPECULAR_IBL_PI * xi.x;
+        vec3 h = cos(phi) * sin_h * T + sin(phi) * sin_h * B + cos_h * N;
+        float eh = dot(E, h);
+        vec3 L = 2.0 * eh * h - E;
+        float nl = dot(N, L);
+        if (nl <= 0.0 || eh <= 0.0) continue;
+        float p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * eh);
+        vec3 w = schlick(f0, eh) * (ggx_visibility(nl, ne, a) * nl * eh / max(cos_h, 1e-30));
+        sum += w * env_sample_lod(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
+        weight += w;
+    }
+    vec3 R = 2.0 * dot(N, E) * N - E;
+    vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : env_specular(R, ggx_bp_power(roughness));
+    return ggx_ambient(ne, roughness, f0) * mean;
+}
 #endif
 
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
@@ -73,16 +114,63 @@ vec3 specular_ibl_dominant(vec3 N, vec3 R, float s) {
 }
 #endif
 
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
+// The split sum per Fresnel term along the lobe's fitted direction at the level of its fitted spread
+// (lookdev/shading/lobe_fit.py): fit = (delta_A, q_A, delta_B, q_B) at (N.E, the lobe's parameter), the direction
+// at theta = acos(N.E) - delta from N towards R in the plane of incidence, q = 0.5 log2(p) of the moment-matched
+// Phong lobe; ab = (A, B) the lobe's pre-integrated table. F0 A chain(d_A, lod_A) + B chain(d_B, lod_B),
+// lod = 0.5 log2(p0) - q.
+vec3 specular_ibl_fitted(vec3 N, vec3 E, vec4 fit, vec2 ab, vec3 f0) {
+    float ne = dot(N, E);
+    vec3 t = ne * N - E;                      // R = ne N + t: the in-plane direction towards R
+    float len = length(t);
+    t = len > 1e-6 ? t / len : vec3(0.0);     // head-on: the lobe is symmetric about N (theta = 0)
+    float theta_r = acos(clamp(ne, 0.0, 1.0));
+    vec3 d_a = cos(theta_r - fit.x) * N + sin(theta_r - fit.x) * t;
+    vec3 d_b = cos(theta_r - fit.z) * N + sin(theta_r - fit.z) * t;
+    float lod0 = 0.5 * log2(u_env_p0);
+    vec3 a = env_sample_lod(d_a, clamp(lod0 - fit.y, 0.0, u_env_max_lod));
+    vec3 b = env_sample_lod(d_b, clamp(lod0 - fit.w, 0.0, u_env_max_lod));
+    return f0 * ab.x * a + ab.y * b;
+}
+uniform sampler2D t_lobe_fit_bp;    // the lobe's table (a program keeps the one its lobe reads)
+uniform sampler2D t_lobe_fit_ggx;
+#endif
+
 // The Eq 1 specular under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7).
 vec3 specular_ibl(vec3 N, vec3 E, float s, vec3 f0) {
     float n_dot_e = dot(N, E);
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
     return specular_ibl_importance(N, E, s, f0);
+#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
+    float ne = max(n_dot_e, BP_EPS);
+    vec4 fit = table_lookup4(t_lobe_fit_bp, vec2(ne, ambient_brdf_t(s)));
+    return specular_ibl_fitted(N, E, fit, ambient_brdf(ne, s) * (bp_norm(s) / bp_norm_exact(s)), f0);
 #elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
     vec3 R = specular_ibl_dominant(N, 2.0 * n_dot_e * N - E, s);
     return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
 #else
     vec3 R = 2.0 * n_dot_e * N - E;
     return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
+#endif
+}
+
+// The GGX lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS: split_sum is the lobe's
+// LOBE_AMBIENT x LOBE_ENV (ggx_ambient x the chain at ggx_bp_power), split_sum_dominant the same along the dominant
+// direction of that power, importance specular_ibl_importance_ggx.
+vec3 specular_ibl_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
+    float n_dot_e = dot(N, E);
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
+    return specular_ibl_importance_ggx(N, E, roughness, f0);
+#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
+    float ne = max(n_dot_e, BP_EPS);
+    return specular_ibl_fitted(N, E, table_lookup4(t_lobe_fit_ggx, vec2(ne, roughness)), ggx_brdf(ne, roughness), f0);
+#else
+    float s = ggx_bp_power(roughness);
+    vec3 R = 2.0 * n_dot_e * N - E;
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
+    R = specular_ibl_dominant(N, R, s);
+#endif
+    return ggx_ambient(max(n_dot_e, BP_EPS), roughness, f0) * env_specular(R, s);
 #endif
 }
