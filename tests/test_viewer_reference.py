@@ -158,10 +158,8 @@ def test_the_reference_lane_matches_the_headless_reference_within_the_noise(app,
     rel = np.sqrt(np.mean(d ** 2)) / np.sqrt(np.mean(headless[mesh] ** 2))
     allowed = 3.0 * np.hypot(ref.noise, mc.noise_rms_rel)
     assert rel <= allowed, (rel, ref.noise, mc.noise_rms_rel)
-    # a wrong intensity (1.6x) or exposure (0.5 EV: 1.41x) shows here; the lane's pixel errors are correlated
-    # (one sample sequence for every pixel), so the mean is allowed the lane's own noise, not its noise / sqrt(n)
-    mean_ratio = viewer[mesh].mean() / headless[mesh].mean()
-    assert abs(mean_ratio - 1.0) < max(0.02, 2.0 * ref.noise), (mean_ratio, ref.noise)
+    mean_ratio = viewer[mesh].mean() / headless[mesh].mean()   # a wrong intensity or exposure shows here
+    assert abs(mean_ratio - 1.0) < 0.02
 
 
 @pytest.mark.window
