@@ -246,12 +246,20 @@ def _diffuse_tiers() -> list[tuple[str, str, tuple, str]]:
 
 
 def _specular_tiers() -> list[tuple[str, str, tuple, str]]:
-    from ..models import SPECULAR_IBL
+    """(key part, configuration overrides, render_params, tier label) of every specular IBL tier: each value of
+    SPECULAR_IBL at each setting, and, with the environment's bright texels split off as exact lights
+    (`env_lights`, lookdev/env_lights.py), each value at its most accurate setting (the last one)."""
+    from ..models import ENV_LIGHTS, SPECULAR_IBL
     out = []
     for v in SPECULAR_IBL.values:
-        for params, words in _settings(v):
+        settings = _settings(v)
+        for params, words in settings:
             out.append((_key(v.name, *(f"{_KEY_LETTER[n]}{x:g}" for n, x in params)), f"specular_ibl={v.name}", params,
                         ", ".join(x for x in (v.name, words) if x)))
+        params, words = settings[-1]
+        out.append((_key(v.name, *(f"{_KEY_LETTER[n]}{x:g}" for n, x in params), "lights"),
+                    f"specular_ibl={v.name},{ENV_LIGHTS.name}=true", params,
+                    ", ".join(x for x in (v.name, words, "bright texels as lights") if x)))
     return out
 
 
