@@ -214,3 +214,14 @@ def test_max_beyond_noise():
     assert max_beyond_noise(a, r, np.zeros(3)) == pytest.approx(0.5 / 4.0)
     assert max_beyond_noise(a, r, np.array([0.1, 0.0, 0.0])) == pytest.approx(0.2 / 4.0)
     assert max_beyond_noise(a, r, np.array([0.2, 0.0, 0.0])) == 0.0
+
+
+def test_rows_that_leave_no_family_to_plot_still_write_every_file(tmp_path):
+    """`--rows` with a single row: no family has two points to plot; the report still writes its three files
+    (the figure says there is nothing to plot) instead of failing."""
+    from lookdev.cli import main
+
+    assert main(["report", "--quick", "--rows", "sh3_lambert", "--out", str(tmp_path), "--no-progress"]) == 0
+    assert (tmp_path / "report.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "SH 3 bands" in (tmp_path / "report.md").read_text()
+    assert json.loads((tmp_path / "report.json").read_text())

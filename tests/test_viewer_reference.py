@@ -3,6 +3,7 @@ integrator's own statistics, the preset and bad input (no GL), and in a real win
 restart, sleeping once converged, agreement with `lookdev render --reference`, the difference view's metrics
 against numpy, and refused scenes shown in the error overlay."""
 
+import multiprocessing
 import tomllib
 from pathlib import Path
 
@@ -129,11 +130,17 @@ def test_the_reference_lane_accumulates_restarts_on_a_change_and_sleeps_once_con
     assert ref.estimate is not None and ref.estimate.count.sum() > 0 and app.last_frame_drew == [0]
 
 
+def _headless_reference(scene, path: str) -> float:
+    """`render_reference` of `scene` at 1024 samples per pixel into `path`; its relative noise."""
+    from lookdev.reference_render import ReferenceTarget, render_reference
+
+    _, mc, _ = render_reference(scene, Path(path), ReferenceTarget(spp=1024), log=lambda m: None)
+    return float(mc.noise_rms_rel)
+
+
 @pytest.mark.window
 def test_the_reference_lane_matches_the_headless_reference_within_the_noise(app, tmp_path):
-    from lookdev.gl import headless_context
     from lookdev.imageio import read_pixels
-    from lookdev.reference_render import ReferenceTarget, render_reference
 
     act = app.actions
     assert act.set_param(0, "env_intensity", 1.6) and act.set_param(0, "exposure", 0.5)
@@ -144,10 +151,10 @@ def test_the_reference_lane_matches_the_headless_reference_within_the_noise(app,
     shot = act.screenshot(tmp_path / "view")
     assert shot is not None
     viewer, _ = read_pixels(tmp_path / "view.exr")
-    with headless_context():
-        _, mc, _ = render_reference(app.state.lane_scene(0, SIZE), tmp_path / "headless.exr",
-                                    ReferenceTarget(spp=1024), log=lambda m: None)
-    app.window.make_current()
+    # the headless path in a process of its own, as `lookdev render --reference` runs (not on this process's
+    # cached EGL context, which the other modules' tests have used)
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        mc_noise = pool.apply(_headless_reference, (app.state.lane_scene(0, SIZE), str(tmp_path / "headless.exr")))
     headless, _ = read_pixels(tmp_path / "headless.exr")
     assert viewer.shape == headless.shape == (SIZE[1], SIZE[0], 3)
     mesh = np.abs(viewer - headless).max(axis=-1) > 1e-6
@@ -156,8 +163,8 @@ def test_the_reference_lane_matches_the_headless_reference_within_the_noise(app,
     np.testing.assert_allclose(viewer[background], headless[background], rtol=1e-5, atol=1e-6)
     d = viewer[mesh] - headless[mesh]
     rel = np.sqrt(np.mean(d ** 2)) / np.sqrt(np.mean(headless[mesh] ** 2))
-    allowed = 3.0 * np.hypot(ref.noise, mc.noise_rms_rel)
-    assert rel <= allowed, (rel, ref.noise, mc.noise_rms_rel)
+    allowed = 3.0 * np.hypot(ref.noise, mc_noise)
+    assert rel <= allowed, (rel, ref.noise, mc_noise)
     mean_ratio = viewer[mesh].mean() / headless[mesh].mean()   # a wrong intensity or exposure shows here
     assert abs(mean_ratio - 1.0) < 0.02
 

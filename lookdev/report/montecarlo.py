@@ -426,7 +426,8 @@ class MonteCarlo:
             fbo.use()
             ctx.viewport = (0, 0, width, rows)
             ctx.scissor = None
-            ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND)
+            # no state another pass left on a shared context may reach the full-screen triangle
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
             for b in range(batches):
                 program["u_mc_seed"].value = (seed * 7919 + b * 104729) & 0xFFFFFFFF
                 vao.render(moderngl.TRIANGLES, vertices=3)

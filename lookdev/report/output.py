@@ -123,11 +123,14 @@ def plot_error_time(path: Path, panels: list[dict], title: str) -> None:
     import matplotlib.pyplot as plt
 
     n = len(panels)
-    cols = min(3, n)
-    rows = -(-n // cols)
+    cols = max(1, min(3, n))
+    rows = max(1, -(-n // cols))
     fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.2 * rows), squeeze=False)
     for ax in axes.ravel()[n:]:
         ax.axis("off")
+    if n == 0:       # rows chosen with --rows that leave no family of two measured points: the figure says so
+        axes[0, 0].text(0.5, 0.5, "no approximation family\nwith two or more measured rows", ha="center",
+                        va="center", fontsize=9)
     for ax, panel in zip(axes.ravel(), panels):
         pts = [p for p in panel["points"] if p["time"] is not None and p["error"] is not None]
         errors = [p["error"] for p in pts if p["error"] > 0]
