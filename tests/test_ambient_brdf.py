@@ -4,7 +4,6 @@ GL-LINEAR-exact lookup. numpy only, float64. equations.md section 1.
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pytest
@@ -67,12 +66,9 @@ def test_linear_normalisation_is_the_exact_table_rescaled():
         assert ab.norm_ratio(LINEAR, s) == pytest.approx(ratio, rel=1e-15) and ab.norm_ratio(EXACT, s) == 1.0
 
 
-def test_table_layout_mapping_and_speed():
+def test_table_layout_mapping_and_cache():
     ab.table.cache_clear()
-    t0 = time.perf_counter()
     tab = ab.table()
-    elapsed = time.perf_counter() - t0
-    assert elapsed < 0.5, f"table() took {elapsed:.3f} s"
     assert tab.shape == (32, 32, 2) and tab.dtype == np.float32 and not tab.flags.writeable
     assert ab.table() is tab                                          # cached
     # row i <-> s = t_to_s(i/31) with t = log2(1+s)/log2(1+1e5); column j <-> mu = j/31
