@@ -70,6 +70,15 @@ def specular_ibl_split_sum(cfg, N, E, s: float, f0, chain, p0: float, dominant: 
             * chain_sample(chain, R, lod))
 
 
+def _tangent_frame(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T, B) around each unit N as specular_ibl.glsl builds them: T = normalize(up x N), up = +Y unless N is
+    nearly +-Y (then +X), B = N x T."""
+    up = np.where((np.abs(N[:, 1]) < 0.999)[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
+    T = np.cross(up, N)
+    T /= np.linalg.norm(T, axis=1, keepdims=True)
+    return T, np.cross(N, T)
+
+
 def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: int) -> np.ndarray:
     """Filtered importance sampling of the Eq 1 lobe (Colbert and Krivanek 2007; Gotanda 2010), see the GLSL file
     header: AmbientBRDF(N.E, s, F0) x the Fresnel- and N.L-weighted mean of the chain over `samples` half vectors
@@ -78,10 +87,7 @@ def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: 
     E = np.asarray(E, np.float64)
     f0 = np.asarray(f0, np.float64)
     ne = np.maximum(np.sum(N * E, axis=1), EPS)
-    up = np.where((np.abs(N[:, 1]) < 0.999)[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
-    T = np.cross(up, N)
-    T /= np.linalg.norm(T, axis=1, keepdims=True)
-    B = np.cross(N, T)
+    T, B = _tangent_frame(N)
     max_lod = float(len(chain) - 1)
     total = np.zeros((len(N), 3))
     weight = np.zeros((len(N), 3))
@@ -130,10 +136,7 @@ def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, sa
     f0 = np.asarray(f0, np.float64)
     ne = np.maximum(np.sum(N * E, axis=1), EPS)
     a = float(ggx_alpha(roughness))
-    up = np.where((np.abs(N[:, 1]) < 0.999)[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
-    T = np.cross(up, N)
-    T /= np.linalg.norm(T, axis=1, keepdims=True)
-    B = np.cross(N, T)
+    T, B = _tangent_frame(N)
     max_lod = float(len(chain) - 1)
     total = np.zeros((len(N), 3))
     weight = np.zeros((len(N), 3))
