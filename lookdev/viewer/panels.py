@@ -1,124 +1,33 @@
-"""The imgui interface. Widgets for parameters are generated from their declarations (lookdev/params.py):
-a colour picker for a "color", a logarithmic slider when `log` is set, the range from `lo`/`hi`, the unit in
-the format and the declaration's `doc` (with its range) as the tooltip. Structural choices are combos built
-from their declarations (lookdev/models.py), shown where they apply. Every widget calls `ViewerActions`; nothing here touches the state directly.
+"""The imgui interface: the side panel (lanes, configuration, parameters, maps, scene, files, errors), the
+view's navigation and the keyboard. Widgets for parameters are generated from their declarations
+(lookdev/viewer/widgets.py); structural choices are combos built from their declarations (lookdev/models.py),
+shown where they apply. Every widget calls `ViewerActions`; nothing here touches the state directly.
 
-Overlays drawn over the view: each lane's name and configuration, its error (a shader that does not
-compile), the wipe line and the metrics.
+Drawn beside the panel: the timers dock (lookdev/viewer/timers_window.py), each lane's overlay (its name and
+configuration, the wipe line, its error: lookdev/viewer/lane_overlays.py) and the error overlay
+(lookdev/viewer/overlay.py).
 """
 
 from __future__ import annotations
 
-import math
-from typing import Any
-
 from .. import ASSET_DIR, HDRI_DIR
 from ..config import CONFIGS, USER_CHOICES, used_param_decls
-from ..params import Param
+from ..reference_render import NOISE_RANGE
 from ..tonemap import TONEMAPPERS
 from ..upaxis import UP_AXES
 from .dock import PANEL_WIDTH, TIMERS_HEIGHT, DockLayout, clamp_panel_width, dock_layout
-from .lanes import placements
+from .lane_overlays import lane_cells  # noqa: F401  (importable from here)
+from .lane_overlays import lane_overlays
 from .overlay import ErrorOverlay
-from ..reference_render import NOISE_RANGE
 from .state import BACKGROUND_MODES, LANE_MODES, LAYOUTS, LIGHTING_LOCKS, MAX_LANES
-from .timers import METHODS
+from .timers_window import timers_window
+from .widgets import ITEM_RECTS, combo, param_widget  # noqa: F401  (ITEM_RECTS: importable from here)
 
 GROUP_ORDER = ("material", "coat", "light", "environment", "view")
 GROUP_TITLES = {"material": "Material", "coat": "Coat (top layer)", "light": "Lights",
                 "environment": "Environment", "view": "View"}
 MESH_CHOICES = ("shaderball", "bunny", "teapot", "suzanne", "sphere")
 WIPE_GRAB_PX = 6.0
-
-
-def tooltip(decl: Param) -> str:
-    scale = ", logarithmic" if decl.log else ""
-    unit = f" {decl.unit}" if decl.unit else ""
-    return f"{decl.doc}\nrange {decl.range_text()}{unit}{scale}"
-
-
-def clamp_value(decl: Param, value: Any) -> Any:
-    if decl.kind == "color":
-        return tuple(min(max(float(v), decl.lo), decl.hi) for v in value)
-    if decl.kind in ("float", "int"):
-        v = min(max(float(value), decl.lo), decl.hi)
-        return int(round(v)) if decl.kind == "int" else v
-    return bool(value)
-
-
-LOG_DECADES = 5.0          # a logarithmic control spans this many decades below its upper bound (at most)
-ITEM_RECTS: dict[str, tuple[float, float, float, float]] = {}   # name -> (x0, y0, x1, y1) of its last frame
-
-
-def log_floor(decl: Param) -> float:
-    """The low end of a logarithmic control: the declared lower bound, or LOG_DECADES below the upper one
-    when the declaration starts at 0 (0 and the values below stay reachable by typing, right-click menu)."""
-    return float(decl.lo) if decl.lo > 0 else float(decl.hi) * 10.0 ** -LOG_DECADES
-
-
-def log_drag(imgui, label: str, decl: Param, value: float) -> tuple[bool, float]:
-    """A logarithmic control: a drag of the exponent t = log10(value) over [log10(log_floor), log10(hi)], one
-    widget width spanning the whole range (imgui's drag modifiers: Alt 100x finer, Shift 10x coarser). The
-    widget shows the value itself; typing one (0 included) goes through the right-click menu."""
-    lo, hi = math.log10(log_floor(decl)), math.log10(float(decl.hi))
-    t = math.log10(min(max(float(value), log_floor(decl)), float(decl.hi)))
-    speed = (hi - lo) / max(imgui.calc_item_width(), 1.0)
-    text = f"{float(value):.4g}" + (f" {decl.unit}" if decl.unit else "")
-    changed, t = imgui.drag_float(label, t, speed, lo, hi, text.replace("%", "%%"),
-                                  imgui.SliderFlags_.no_input | imgui.SliderFlags_.always_clamp)
-    return changed, 10.0 ** t if changed else value
-
-
-def param_widget(imgui, decl: Param, value: Any, label: str) -> tuple[bool, Any]:
-    """One widget for one declaration; returns (changed, value clamped into the declared range).
-
-    Linear floats are sliders (Ctrl+click types a value); logarithmic ones are `log_drag`s. Colours have a
-    picker. A right click offers the reset to the declared default and, for a logarithmic value, a field to
-    type it."""
-    frame_width = imgui.calc_item_width()
-    if decl.kind == "color":
-        flags = imgui.ColorEditFlags_.float
-        if decl.hi > 1.0:
-            flags |= imgui.ColorEditFlags_.hdr
-        changed, rgb = imgui.color_edit3(label, list(value), flags)
-        new = tuple(rgb)
-    elif decl.kind == "float" and decl.log:
-        changed, new = log_drag(imgui, label, decl, value)
-    elif decl.kind == "float":
-        fmt = "%.3f" + (f" {decl.unit}" if decl.unit else "")
-        changed, new = imgui.slider_float(label, float(value), float(decl.lo), float(decl.hi), fmt)
-    elif decl.kind == "int":
-        changed, new = imgui.slider_int(label, int(value), int(decl.lo), int(decl.hi))
-    else:
-        changed, new = imgui.checkbox(label, bool(value))
-    lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
-    ITEM_RECTS[decl.name] = (lo.x, lo.y, lo.x + frame_width, hi.y)     # the frame, less the label
-    imgui.set_item_tooltip(tooltip(decl) + "\nright click: reset to the default" +
-                           (", type a value" if decl.log else ""))
-    if imgui.begin_popup_context_item(f"reset {decl.name}"):
-        default = decl.default
-        text = ", ".join(f"{v:g}" for v in default) if decl.kind == "color" else f"{default:g}" \
-            if decl.kind in ("float", "int") else str(default)
-        if imgui.menu_item(f"reset to the default ({text})", "", False)[0]:
-            changed, new = True, default
-        r0, r1 = imgui.get_item_rect_min(), imgui.get_item_rect_max()
-        ITEM_RECTS["reset " + decl.name] = (r0.x, r0.y, r1.x, r1.y)
-        if decl.kind == "float" and decl.log:
-            typed, v = imgui.input_float("value", float(value), 0.0, 0.0, "%.6g",
-                                         imgui.InputTextFlags_.enter_returns_true)
-            if typed:
-                changed, new = True, v
-        imgui.end_popup()
-    return changed, clamp_value(decl, new) if changed else value
-
-
-def _combo(imgui, label: str, current: str, items, doc: str | None = None) -> tuple[bool, str]:
-    items = list(items)
-    index = items.index(current) if current in items else 0
-    changed, index = imgui.combo(label, index, items)
-    if doc:
-        imgui.set_item_tooltip(doc)
-    return changed, items[index]
 
 
 class ViewerUI:
@@ -211,8 +120,8 @@ class ViewerUI:
         imgui.pop_item_width()
         imgui.end()
         if self.show_timers and layout.timers is not None:
-            self._timers_window(layout.timers)
-        self._overlays(layout.view)
+            timers_window(imgui, self.implot, self.app, layout.timers)
+        lane_overlays(imgui, self.app, layout.view)
         self.error_overlay.build(imgui, self.app, layout.view)
         self.interacting = imgui.is_any_item_active() or self._view_dragging or self.dragging_wipe
         io = imgui.get_io()
@@ -262,7 +171,7 @@ class ViewerUI:
             imgui.set_item_tooltip("a new lane with the focused lane's configuration and values")
         if len(state.lanes) < 2:
             return
-        changed, layout = _combo(imgui, "layout", state.layout, LAYOUTS,
+        changed, layout = combo(imgui, "layout", state.layout, LAYOUTS,
                                  "grid: side by side; wipe: two lanes split by a draggable line; "
                                  "difference: heat map of each lane against the reference")
         if changed:
@@ -313,12 +222,12 @@ class ViewerUI:
         imgui.text(f"lane {chr(65 + i)}")
         imgui.same_line()
         imgui.set_next_item_width(imgui.get_font_size() * 7.0)
-        changed, mode = _combo(imgui, "##mode", lane.mode, LANE_MODES,
+        changed, mode = combo(imgui, "##mode", lane.mode, LANE_MODES,
                                "realtime: the configuration's program; reference: its ground truth by progressive "
                                "GPU Monte Carlo of the environment (restarts on any change)")
         if changed:
             act.set_choice(i, "mode", mode)
-        changed, base = _combo(imgui, "configuration", lane.base, CONFIGS, CONFIGS[lane.base][1])
+        changed, base = combo(imgui, "configuration", lane.base, CONFIGS, CONFIGS[lane.base][1])
         if changed:
             act.set_choice(i, "config", base)
         if any(ln.mode == "reference" for ln in state.lanes):
@@ -334,11 +243,11 @@ class ViewerUI:
             act.set_choice(i, "layered", layered)
         for choice in USER_CHOICES:  # the combos of the choices that apply (lookdev/models.py)
             if choice.kind == "enum" and choice.applies(cfg):
-                changed, value = _combo(imgui, choice.name, getattr(cfg, choice.name), choice.names, choice.doc)
+                changed, value = combo(imgui, choice.name, getattr(cfg, choice.name), choice.names, choice.doc)
                 if changed:
                     act.set_choice(i, choice.name, value)
         if app.renderer.env is not None:
-            changed, band = _combo(imgui, "sh_bands", str(cfg.sh_bands), ("2", "3", "4", "5"),
+            changed, band = combo(imgui, "sh_bands", str(cfg.sh_bands), ("2", "3", "4", "5"),
                                    "spherical-harmonic bands of the diffuse environment lighting")
             if changed:
                 act.set_choice(i, "sh_bands", int(band))
@@ -380,16 +289,16 @@ class ViewerUI:
         imgui, app = self.imgui, self.app
         state, act = app.state, app.actions
         scene = state.scene
-        changed, mode = _combo(imgui, "background", state.background_mode, BACKGROUND_MODES,
+        changed, mode = combo(imgui, "background", state.background_mode, BACKGROUND_MODES,
                                "the environment behind the mesh: sharp, blurred (background_blur) or hidden")
         if changed:
             act.set_choice(0, "background", mode)
-        changed, lock = _combo(imgui, "lighting", state.lighting, LIGHTING_LOCKS,
+        changed, lock = combo(imgui, "lighting", state.lighting, LIGHTING_LOCKS,
                                "lighting (environment and lights) fixed in the world, or turning with the "
                                "camera's orbit")
         if changed:
             act.set_choice(0, "lighting", lock)
-        changed, tm = _combo(imgui, "tone mapper", scene.tonemap, TONEMAPPERS)
+        changed, tm = combo(imgui, "tone mapper", scene.tonemap, TONEMAPPERS)
         if changed:
             act.set_choice(0, "tonemap", tm)
         changed, on = imgui.checkbox("turntable", state.turntable)
@@ -404,14 +313,14 @@ class ViewerUI:
             act.reset_camera()
         scales = {"adaptive": None, "full": 1.0, "1/2": 0.5, "1/4": 0.25}
         current = next((k for k, v in scales.items() if v == state.interactive_scale), "adaptive")
-        changed, label = _combo(imgui, "interacting", current, scales,
+        changed, label = combo(imgui, "interacting", current, scales,
                                 "resolution of the lanes while a slider, the camera, the wipe or the turntable "
                                 "moves; adaptive: as high as holds 30 fps (full resolution the frame after)")
         if changed:
             act.set_interactive_scale(scales[label])
         imgui.separator()
         imgui.text(f"mesh: {scene.mesh}")
-        changed, up = _combo(imgui, "up axis", scene.up, UP_AXES,
+        changed, up = combo(imgui, "up axis", scene.up, UP_AXES,
                              "the mesh's up axis: y, or z for Blender / 3ds Max exports (glTF is y by its "
                              "specification); turned to the world's +Y and framed standing")
         if changed:
@@ -482,65 +391,6 @@ class ViewerUI:
                 else:
                     imgui.text_wrapped(m.text)
 
-    def _timers_window(self, rect) -> None:
-        imgui, implot, app = self.imgui, self.implot, self.app
-        timers, state = app.timers, app.state
-        imgui.set_next_window_pos((rect.x, rect.y), imgui.Cond_.always)
-        imgui.set_next_window_size((rect.w, rect.h), imgui.Cond_.always)
-        flags = (imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
-                 | imgui.WindowFlags_.no_title_bar)
-        imgui.set_next_window_bg_alpha(1.0)
-        imgui.begin("timers", None, flags)
-        imgui.begin_child("timer figures", (rect.w * 0.5, 0))
-        method = timers.primary
-        imgui.text_wrapped(f"method: {METHODS[method]}")
-        if timers.query_warning:
-            imgui.push_text_wrap_pos(0.0)
-            imgui.text_colored((1.0, 0.75, 0.3, 1.0), timers.query_warning)
-            imgui.pop_text_wrap_pos()
-        if method == "fenced":
-            changed, every = imgui.slider_int("fence every N frames", max(timers.fence_every, 1), 1, 30)
-            if changed:
-                timers.fence_every = every
-        table = timers.stats()
-        if imgui.begin_table("sections", 4, imgui.TableFlags_.borders | imgui.TableFlags_.row_bg):
-            for title in ("section", "mean ms", "min", "max"):
-                imgui.table_setup_column(title)
-            imgui.table_headers_row()
-            for name in sorted(table):
-                s = table[name]
-                if s.mean is None:
-                    continue
-                imgui.table_next_row()
-                for col, text in enumerate((name, f"{s.mean:.2f}", f"{s.min:.2f}", f"{s.max:.2f}")):
-                    imgui.table_set_column_index(col)
-                    imgui.text(text)
-            imgui.end_table()
-        iv = timers.interval
-        if iv.mean is not None:
-            imgui.text(f"present interval: mean {iv.mean:.1f} ms, min {iv.min:.1f}, max {iv.max:.1f} "
-                       "(wall clock, includes idle waits)")
-        if len(state.lanes) > 1:
-            names = [f"frame/lane{i}" for i in range(len(state.lanes))]
-            rel = timers.relative(names, f"frame/lane{state.baseline}")
-            changed, base = imgui.combo("baseline", state.baseline,
-                                        [chr(65 + i) for i in range(len(state.lanes))])
-            if changed:
-                app.actions.set_baseline(base)
-            imgui.text("cost vs baseline: " + "  ".join(
-                f"{chr(65 + i)} {rel[n]:.2f}x" if rel[n] is not None else f"{chr(65 + i)} -"
-                for i, n in enumerate(names)))
-        imgui.end_child()
-        imgui.same_line()
-        if implot.begin_plot("history (ms)", (-1, -1)):
-            implot.setup_axes("sample", "ms", implot.AxisFlags_.auto_fit, implot.AxisFlags_.auto_fit)
-            for name in ["frame"] + [n for n in sorted(table) if n.count("/") == 1 and n.startswith("frame/lane")]:
-                s = table.get(name)
-                if s is not None and len(s.samples) > 1:
-                    implot.plot_line(name, s.history())
-            implot.end_plot()
-        imgui.end()
-
     # -- view interaction and overlays ------------------------------------------------------------------
     @property
     def _view_dragging(self) -> bool:
@@ -600,57 +450,3 @@ class ViewerUI:
         for n, key in enumerate((K._1, K._2, K._3, K._4)):
             if imgui.is_key_pressed(key, False) and n < len(self.app.state.lanes):
                 act.focus(n)
-
-    def _overlays(self, view) -> None:
-        """Over the view, each inside its own lane (clipped to it): the lane's name and configuration, the
-        wipe line, the lane's draw error."""
-        imgui, app = self.imgui, self.app
-        state = app.state
-        draw = imgui.get_background_draw_list()
-        white = imgui.get_color_u32((1.0, 1.0, 1.0, 0.9))
-        shadow = imgui.get_color_u32((0.0, 0.0, 0.0, 0.75))
-        red = imgui.get_color_u32((1.0, 0.35, 0.35, 1.0))
-        n = len(state.lanes)
-        cells = lane_cells(state, view)
-        if n > 1 and state.layout == "wipe":
-            x = view.x + state.wipe * view.w
-            draw.add_line((x, view.y), (x, view.y + view.h), white, 2.0)
-        for i, (x, y, cw, ch) in cells:
-            draw.push_clip_rect((x, y), (x + cw, y + ch), True)
-            reference = app.compositor.references.get(i) if state.lanes[i].mode == "reference" else None
-            if n > 1 or reference is not None:
-                if state.layout != "wipe" and n > 1:
-                    draw.add_rect((x, y), (x + cw, y + ch), shadow, 0.0, 1.0)
-                label = state.lanes[i].label(i)
-                if state.layout == "difference" and i != state.reference and n > 1:
-                    label = f"|{chr(65 + i)} - {chr(65 + state.reference)}| x {state.diff_gain:g}"
-                if reference is not None:
-                    label += "\n" + reference.status()
-                tx = x + 8 if state.layout != "wipe" or i == state.wipe_lanes[0] else x + 10
-                dy = 22 + 16 * label.count("\n")
-                draw.add_text((tx + 1, y + ch - dy + 1), shadow, label)
-                draw.add_text((tx, y + ch - dy), white, label)
-            err = state.lanes[i].error
-            if err:
-                draw.add_text((x + 8, y + 8), red, _wrap(f"{chr(65 + i)}: {err}", max(20, int(cw / 7.5))))
-            draw.pop_clip_rect()
-
-
-def lane_cells(state, view) -> list[tuple[int, tuple[float, float, float, float]]]:
-    """(lane, (x, y, w, h)) of each lane's visible part, window pixels with a top-left origin: the same split
-    as the compositor's placements."""
-    out = []
-    for p in placements(state.layout, len(state.lanes), view.size, state.wipe, state.wipe_lanes):
-        x, y, w, h = p.rect()
-        out.append((p.lane, (view.x + x, view.y + view.h - y - h, w, h)))
-    return out
-
-
-def _wrap(text: str, width: int) -> str:
-    out = []
-    for line in text.splitlines()[:12]:
-        while len(line) > width:
-            out.append(line[:width])
-            line = line[width:]
-        out.append(line)
-    return "\n".join(out)
