@@ -145,6 +145,7 @@ class Window:
         if self.closed:
             return
         self.closed = True
+        self.make_current()      # glfw releases a current window's context: not while EGL's is current
         self.glfw.destroy_window(self.handle)
         self.handle = None
         _restore_headless_context()
@@ -164,8 +165,8 @@ def _restore_headless_context() -> None:
     the headless EGL context, if one exists. Make it current again, as it was before the window opened."""
     from . import gl
 
-    if gl.headless_context.cache_info().currsize:
-        gl.headless_context().__enter__()
+    if gl.headless_context_exists():
+        gl.headless_context()
 
 
 def _release_egl_context() -> None:

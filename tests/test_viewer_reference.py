@@ -3,7 +3,6 @@ integrator's own statistics, the preset and bad input (no GL), and in a real win
 restart, sleeping once converged, agreement with `lookdev render --reference`, the difference view's metrics
 against numpy, and refused scenes shown in the error overlay."""
 
-import multiprocessing
 import tomllib
 from pathlib import Path
 
@@ -151,10 +150,8 @@ def test_the_reference_lane_matches_the_headless_reference_within_the_noise(app,
     shot = act.screenshot(tmp_path / "view")
     assert shot is not None
     viewer, _ = read_pixels(tmp_path / "view.exr")
-    # the headless path in a process of its own, as `lookdev render --reference` runs (not on this process's
-    # cached EGL context, which the other modules' tests have used)
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
-        mc_noise = pool.apply(_headless_reference, (app.state.lane_scene(0, SIZE), str(tmp_path / "headless.exr")))
+    # the headless path in this process, on its cached EGL context, beside the window (lookdev/gl.py)
+    mc_noise = _headless_reference(app.state.lane_scene(0, SIZE), str(tmp_path / "headless.exr"))
     headless, _ = read_pixels(tmp_path / "headless.exr")
     assert viewer.shape == headless.shape == (SIZE[1], SIZE[0], 3)
     mesh = np.abs(viewer - headless).max(axis=-1) > 1e-6

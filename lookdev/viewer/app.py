@@ -360,6 +360,7 @@ class ViewerApp:
         if getattr(self, "_closed", False):
             return
         self._closed = True
+        self.window.make_current()    # the releases below are the window context's (headless work may have run)
         if self.ui is not None:
             self.ui.shutdown()
         self.compositor.release()
