@@ -50,6 +50,18 @@ class _ConfigMethods:
         reset = {c.name: c.default for c in ALL_CHOICES if not c.applies(self) and getattr(self, c.name) != c.default}
         return replace(self, **reset) if reset else self
 
+    def environment_choices(self) -> tuple[str, ...]:
+        """The user choices set away from their default that matter only with an environment (their
+        declarations' `applies`: diffuse_ibl, specular_ibl, env_lights), as `choice=value` texts. Without an
+        environment they would be dropped silently (`specialise`); `check_environment_choices` refuses them."""
+        with_env, without = replace(self, has_env=True), replace(self, has_env=False)
+        out = []
+        for c in USER_CHOICES:
+            value = getattr(self, c.name)
+            if value != c.default and c.applies(with_env) and not c.applies(without):
+                out.append(f"{c.name}={str(value).lower() if c.kind == 'bool' else value}")
+        return tuple(out)
+
     def used_params(self) -> tuple[str, ...]:
         """Names of the parameters this configuration's program reads (uniforms it declares): those every program
         reads plus what each applicable choice's value declares."""
@@ -164,6 +176,23 @@ def parse_config(text: str) -> ShaderConfig:
             raise LookdevError(f"configuration choice '{key}' does not apply to '{text}': {known[key].doc}; "
                                f"it matters only when {known[key].when}")
     return cfg
+
+
+def check_environment_choices(cfg: ShaderConfig, has_env: bool, where: str = "--env none") -> None:
+    """Refuse a configuration that asks for environment lighting choices a scene without an environment cannot
+    honour (the headless front doors: `lookdev render`, batches, presets); the viewer draws such a lane without
+    them and shows the same reason on it (lookdev/viewer/lanes.py)."""
+    if has_env:
+        return
+    choices = cfg.environment_choices()
+    if choices:
+        raise LookdevError(environment_choices_text(choices, where))
+
+
+def environment_choices_text(choices, where: str = "--env none") -> str:
+    return (f"configuration choice{'s' if len(choices) > 1 else ''} {', '.join(choices)} "
+            f"{'need' if len(choices) > 1 else 'needs'} an environment: this scene has none ({where}); "
+            "give an environment or drop the choice from the configuration")
 
 
 @functools.lru_cache(maxsize=512)

@@ -76,6 +76,9 @@ class WorkerState:
     def render(self, scene) -> Frame:
         from .headless import Offscreen, check_image, metadata
 
+        from .config import check_environment_choices
+
+        check_environment_choices(scene.shader_config(), scene.environment_path() is not None)
         t0 = time.perf_counter()
         self.load(scene)
         size = (scene.width, scene.height)
@@ -176,16 +179,33 @@ def check_jobs(jobs) -> int:
     return jobs
 
 
+def check_scheduler(scheduler: str | None) -> str | None:
+    """None, 'local', or the address of a running Dask scheduler: tcp:// or tls:// with a host and a port in
+    [1, 65535] (Dask's own parser raises ValueError on a missing or non-numeric port). An inproc:// address lives
+    inside the process that made it: no command line can reach one."""
+    if scheduler is None or scheduler == "local":
+        return scheduler
+    usage = f"--scheduler must be tcp://HOST:PORT (a running Dask scheduler) or 'local', got '{scheduler}'"
+    if not isinstance(scheduler, str):
+        raise LookdevError(usage)
+    scheme, sep, rest = scheduler.partition("://")
+    if not sep or scheme not in ("tcp", "tls"):
+        raise LookdevError(usage)
+    host, colon, port = rest.rpartition(":")
+    if host.startswith("[") and host.endswith("]"):       # an IPv6 address, [::1]:8786
+        host = host[1:-1]
+    if not colon or not host or any(c in host for c in "[]/ ") or not port.isdigit() \
+            or not 1 <= int(port) <= 65535:
+        raise LookdevError(f"{usage}: a host and a port in [1, 65535] are needed")
+    return scheduler
+
+
 class Executor:
     """Runs `fn(item)` for independent items and returns the results in the items' order."""
 
     def __init__(self, jobs: int = 1, scheduler: str | None = None):
         self.jobs = check_jobs(jobs)
-        self.scheduler = scheduler
-        if scheduler is not None and not (scheduler == "local" or scheduler.startswith(("tcp://", "tls://",
-                                                                                        "inproc://"))):
-            raise LookdevError(f"--scheduler must be tcp://HOST:PORT (a running Dask scheduler) or 'local', "
-                               f"got '{scheduler}'")
+        self.scheduler = check_scheduler(scheduler)
 
     @property
     def in_process(self) -> bool:
@@ -206,7 +226,7 @@ class Executor:
     def _connect(self, client_class):
         try:
             return client_class(self.scheduler, timeout=10)
-        except OSError as exc:
+        except (OSError, ValueError, TypeError) as exc:     # unreachable; TLS without a security context
             raise LookdevError(f"cannot reach the Dask scheduler '{self.scheduler}': {exc}") from None
 
     def describe(self) -> str:
@@ -289,7 +309,8 @@ class Executor:
 
         cluster = None
         if local_env is not None:
-            cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
+            # no more workers than items, as local processes (--jobs 100000 starts as many as there is work)
+            cluster = LocalCluster(n_workers=max(1, min(self.jobs, len(items))), threads_per_worker=1, processes=True,
                                    dashboard_address=None, env=local_env)
             client = Client(cluster)
         else:

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .config import check_environment_choices
 from .errors import LookdevError
 from .gl import headless_context, renderer_string
 from .offscreen import Offscreen
@@ -90,6 +91,7 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
     out = Path(out)
     check_output_path(out)
     cfg = scene.shader_config()
+    check_environment_choices(cfg, scene.environment_path() is not None)
     ctx = headless_context()
     renderer = Renderer(ctx)
     load_ms = load_scene_assets(renderer, scene, log)

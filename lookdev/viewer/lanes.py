@@ -35,6 +35,7 @@ from dataclasses import dataclass, replace
 import moderngl
 import numpy as np
 
+from ..config import environment_choices_text
 from ..errors import LookdevError
 from ..nonfinite import NonFiniteCounter
 from ..offscreen import Offscreen as Target  # the one offscreen target type (lanes call it Target)
@@ -194,6 +195,9 @@ class LaneCompositor:
             with section:
                 self.renderer.draw(scene, target.fbo, p.size, lane.cfg, scissor=p.scissor)
             lane.error = None
+            unmet = lane.cfg.environment_choices() if self.renderer.env is None else ()
+            if unmet:         # drawn without them (as `specialise` drops them); `lookdev render` refuses them
+                lane.error = environment_choices_text(unmet, "environment: none") + "; drawn without them"
             self._count_nonfinite(p)
         except LookdevError as exc:        # a shader that does not compile: the lane keeps its last image
             lane.error = str(exc)
