@@ -6,8 +6,12 @@ computed on the GPU when the environment is first used (shaders/irradiance.frag)
 table (RGBA float32, bilinear, u repeats), read by shaders/irradiance_map.glsl. The source is the environment
 box-downsampled, flux-preserving (`lookdev.ibl_reference.downsample`), to at most SOURCE_W texels across:
 the cosine lobe is a radian wide, so 128 texels across move no radiance by more than 1/40 of it (measured by
-benchmarks/bench_ibl.py against the full-resolution brute force). An environment smaller than that, or of a size
-no power of two divides, is summed at its own resolution: every size has a table.
+benchmarks/bench_ibl.py against the full-resolution brute force). An environment of a size no power of two
+divides is summed at its own resolution; one narrower than SOURCE_W has each texel split into k x k equal
+sub-texels of its radiance (k = ceil(SOURCE_W / width)): the cosine is then evaluated at the sub-texel centres,
+so the sum is the exact convolution of the piecewise-constant environment to within 0.1% (at the texel centre
+alone, a texel of an 8x4 environment spans 45 degrees and a constant environment came out 5% off pi L).
+Every size has a table.
 
 `irradiance_table` and `lookup` are the numpy twins.
 """
@@ -26,8 +30,13 @@ SOURCE_W = 128
 
 def table_source(radiance: np.ndarray) -> np.ndarray:
     """The radiance the table sums: downsampled by the largest power of two that keeps >= SOURCE_W texels
-    across and divides both sides (1 for a small or odd-sized environment)."""
+    across and divides both sides (1 for an odd-sized environment); an environment narrower than SOURCE_W with
+    each texel repeated k x k times (k = ceil(SOURCE_W / width)), the same piecewise-constant radiance on finer
+    texels (each texel's sub-texels' exact solid angles sum to its own)."""
     h, w, _ = radiance.shape
+    if w < SOURCE_W:
+        k = -(-SOURCE_W // w)
+        return np.repeat(np.repeat(np.asarray(radiance, np.float32), k, axis=0), k, axis=1)
     factor = 1
     while w // (2 * factor) >= SOURCE_W and w % (2 * factor) == 0 and h % (2 * factor) == 0:
         factor *= 2

@@ -16,14 +16,25 @@ def sky(h=64, w=128):
     return (0.3 + 0.5 * np.maximum(d[..., 1:2], 0.0) + sun * np.array([1.0, 0.9, 0.7])).astype(np.float32)
 
 
-def test_table_source_keeps_small_and_odd_environments():
+def test_table_source_keeps_odd_environments_and_splits_small_ones():
     assert table_source(np.ones((512, 1024, 3), np.float32)).shape == (64, 128, 3)
-    assert table_source(np.ones((8, 16, 3), np.float32)).shape == (8, 16, 3)      # too small: summed as it is
-    assert table_source(np.ones((30, 60, 3), np.float32)).shape == (30, 60, 3)
+    assert table_source(np.ones((75, 150, 3), np.float32)).shape == (75, 150, 3)     # odd: summed as it is
+    assert table_source(np.ones((8, 16, 3), np.float32)).shape == (64, 128, 3)      # small: 8 x 8 sub-texels
+    assert table_source(np.ones((15, 30, 3), np.float32)).shape == (75, 150, 3)     # k = ceil(128 / 30)
+    rad = np.random.default_rng(2).uniform(0.0, 5.0, (4, 8, 3)).astype(np.float32)
+    src = table_source(rad)
+    np.testing.assert_array_equal(src[::16, ::16], rad)        # each texel's radiance on each of its sub-texels
+    flux = lambda r: np.sum(r * np.repeat(latlong.texel_solid_angles(*r.shape[:2]), r.shape[1])
+                            .reshape(r.shape[:2])[..., None], axis=(0, 1))
+    np.testing.assert_allclose(flux(src), flux(rad), rtol=1e-6)
 
 
 def test_numpy_table_of_a_constant_environment_is_pi():
     np.testing.assert_allclose(irradiance_table(np.full((16, 32, 3), 2.0)), 2.0 * np.pi, rtol=2e-2)
+    # at the texel centres alone a 45-degree texel misses the clamped cosine by 5%; split, by under 0.1%
+    for h, w in ((4, 8), (5, 10), (15, 30)):
+        table = irradiance_table(table_source(np.full((h, w, 3), 2.0, np.float32)))
+        np.testing.assert_allclose(table, 2.0 * np.pi, rtol=1e-3, err_msg=f"{w}x{h}")
 
 
 @pytest.mark.parametrize("shape", [(64, 128), (8, 16)])
