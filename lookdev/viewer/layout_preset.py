@@ -107,7 +107,10 @@ def parse_layout(table, template: ParamValues, path: Path | str) -> LayoutPlan:
             modes.append(mode)
             if not isinstance(entry["config"], str):
                 raise LookdevError(f"viewer.lanes[{i}].config must be a string")
-            config = NamedConfig.parse(entry["config"])
+            try:
+                config = NamedConfig.parse(entry["config"])
+            except LookdevError as exc:
+                raise LookdevError(f"viewer.lanes[{i}].config: {exc}") from None
             own = entry.get("params", {})
             if not isinstance(own, dict):
                 raise LookdevError(f"viewer.lanes[{i}].params must be a table")
