@@ -32,5 +32,7 @@ def quality(radiance: np.ndarray, coeffs: np.ndarray) -> Quality:
     omega = np.repeat(latlong.texel_solid_angles(GRID_H, GRID_W), GRID_W)[:, None]
     lum = approx @ LUMINANCE
     i = int(np.argmin(lum))
-    rms = float(np.sqrt(np.sum(omega * (approx - exact) ** 2) / np.sum(omega * exact ** 2)))
+    err, energy = float(np.sum(omega * (approx - exact) ** 2)), float(np.sum(omega * exact ** 2))
+    # a black environment: SH and exact are both zero, the same image (no 0/0 NaN in the text or the JSON)
+    rms = float(np.sqrt(err / energy)) if energy > 0.0 else 0.0 if err == 0.0 else float("inf")
     return Quality(float(lum[i]), tuple(float(c) for c in normals[i]), float((exact @ LUMINANCE).min()), rms)

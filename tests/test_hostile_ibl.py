@@ -370,6 +370,12 @@ def test_a_preset_without_an_environment_in_the_viewer(tmp_path):
         for _ in range(3):
             app.frame()
         assert lanes[1].error is None                # with an environment the choices apply again
+        env = app.renderer.env
+        for shape, message in (((2, 3), "3x2 is too small for an environment"), ((37, 75), "is not 2:1")):
+            bad = env_file(tmp_path, f"bad{shape[1]}", np.full(shape + (3,), 0.5))
+            assert not app.actions.load_environment(str(bad))
+            assert message in app.state.messages[-1].text and app.state.messages[-1].level == "error"
+            assert app.renderer.env is env           # the current environment is kept
 
 
 @pytest.mark.window
@@ -381,3 +387,33 @@ def test_view_falls_back_visibly_and_refuses_bad_values(tmp_path, capsys):
                    "'ibl_samples' = 0 is out of its range")
     assert_refused(capsys, tmp_path, ["view", "--size", "96x54", "--config", "bp-lambert:specular_ibl=nope",
                                       "--frames", "1"], "is not one of")
+
+
+# -- lookdev sh ----------------------------------------------------------------------------------------------------
+def _strict_json(text):
+    import json
+
+    def refuse(constant):
+        raise AssertionError(f"{constant} in the JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.parametrize("shape", [(32, 64), (4, 8)])
+def test_sh_quality_of_black_and_tiny_environments_is_a_number(tmp_path, capsys, shape):
+    """A black environment's SH irradiance is exactly its (zero) irradiance: error 0, not 0/0; the smallest
+    constant one is exact too."""
+    for name, value in (("black", 0.0), ("constant", 0.7)):
+        env = env_file(tmp_path, name, np.full(shape + (3,), value))
+        rc = main(["sh", str(env), "--json", "--window", "auto"])
+        out = capsys.readouterr()
+        assert rc == 0, out.err
+        assert "RuntimeWarning" not in out.err
+        result = _strict_json(out.out)
+        for part in ("irradiance", "window"):
+            assert result[part]["rms_rel"] == pytest.approx(0.0, abs=2e-4)
+            assert result[part]["min_luminance"] == pytest.approx(np.pi * value, rel=1e-3)
+    for bad, message in (("6", "--bands must be in [1, 5], got 6"), ("0", "--bands must be in [1, 5], got 0")):
+        assert_refused(capsys, tmp_path, ["sh", env, "--bands", bad], message)
+    for bad in ("-1", "nan", "inf", "1e9", "0"):
+        assert_refused(capsys, tmp_path, ["sh", env, "--window", bad], f"--window {bad} is out of range")
