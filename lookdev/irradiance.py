@@ -28,15 +28,24 @@ TABLE_W, TABLE_H = 64, 32
 SOURCE_W = 128
 
 
+def split_texels(radiance: np.ndarray, width: int = SOURCE_W) -> np.ndarray:
+    """`radiance` with each texel repeated k x k times (k = ceil(width / its width)) when it is narrower than
+    `width`, else itself: the same piecewise-constant radiance on finer texels (the exact solid angles of a
+    texel's sub-texels sum to its own), so that a sum at texel centres follows the cosine across each texel."""
+    w = radiance.shape[1]
+    if w >= width:
+        return radiance
+    k = -(-width // w)
+    return np.repeat(np.repeat(np.asarray(radiance, np.float32), k, axis=0), k, axis=1)
+
+
 def table_source(radiance: np.ndarray) -> np.ndarray:
     """The radiance the table sums: downsampled by the largest power of two that keeps >= SOURCE_W texels
     across and divides both sides (1 for an odd-sized environment); an environment narrower than SOURCE_W with
-    each texel repeated k x k times (k = ceil(SOURCE_W / width)), the same piecewise-constant radiance on finer
-    texels (each texel's sub-texels' exact solid angles sum to its own)."""
+    its texels split (`split_texels`)."""
     h, w, _ = radiance.shape
     if w < SOURCE_W:
-        k = -(-SOURCE_W // w)
-        return np.repeat(np.repeat(np.asarray(radiance, np.float32), k, axis=0), k, axis=1)
+        return split_texels(radiance)
     factor = 1
     while w // (2 * factor) >= SOURCE_W and w % (2 * factor) == 0 and h % (2 * factor) == 0:
         factor *= 2

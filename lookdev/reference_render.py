@@ -89,6 +89,18 @@ def check_reference_mesh(scene, mesh) -> None:
                            "(add --no-mesh-materials)")
 
 
+def integration_environment(env):
+    """The environment the Monte Carlo integrator is given: `env`, or, narrower than the irradiance table's
+    source (lookdev/irradiance.py SOURCE_W), `env` with its texels split k x k (`split_texels`). The integrator
+    reads the environment texel by texel (nearest), so its radiance is the same; its control variate's exact
+    irradiance, a sum at texel centres, then follows the cosine across each texel (a constant 8x4 environment's
+    reference came out 3.6% dark, 1.8% at 10x5)."""
+    from .irradiance import split_texels
+
+    radiance = split_texels(env.radiance)
+    return env if radiance is env.radiance else replace(env, radiance=radiance)
+
+
 def env_frame(vectors: np.ndarray, rotation_deg: float) -> np.ndarray:
     """World directions -> the environment's own frame: undo the rotation about +Y (shaders/env_specular.glsl
     env_unrotate, docs/conventions.md)."""
@@ -128,7 +140,7 @@ def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
         rotation = float(params.get("env_rotation", 0.0))
         normals, eyes = env_frame(normals, rotation), env_frame(eyes, rotation)
         mc_cfg = replace(cfg, has_env=False, light_count=1)
-        mc = MonteCarlo(ctx, renderer.env.env)
+        mc = MonteCarlo(ctx, integration_environment(renderer.env.env))
         try:
             tech = techniques_for(mc_cfg, params)
             if target.spp is not None:

@@ -225,9 +225,9 @@ def _render(capsys, tmp_path, env, config, *extra):
 @pytest.mark.gpu
 @pytest.mark.parametrize("h, w", [(4, 8), (5, 10), (15, 30)])
 def test_the_smallest_and_odd_sized_constant_environments_light_every_tier_alike(tmp_path, capsys, h, w):
-    """A constant environment L: the diffuse of white Lambert is L at every pixel in every diffuse tier (the
-    irradiance table sums a small environment on sub-texels), and every specular tier (prefiltered chain,
-    lobe samples, env_lights' split) gives the split sum's AmbientBRDF x L."""
+    """A constant environment L: the diffuse of white Lambert is L at every pixel in every diffuse tier and in the
+    Monte Carlo reference (both sum a small environment on sub-texels), and every specular tier (prefiltered
+    chain, lobe samples, env_lights' split) gives the split sum's AmbientBRDF x L."""
     env = env_file(tmp_path, "const", np.full((h, w, 3), 0.7))
     diffuse = ("--set", "base_color=1,1,1", "--set", "specular_scale=0", "--tonemap", "linear")
     for config in ("bp-lambert", "bp-lambert:diffuse_ibl=irradiance_map"):
@@ -235,6 +235,9 @@ def test_the_smallest_and_odd_sized_constant_environments_light_every_tier_alike
         mesh = np.abs(image - 0.18).max(axis=-1) > 1e-3         # the no-environment grey is not behind it
         assert mesh.sum() > 300
         np.testing.assert_allclose(image[mesh], 0.7, rtol=2e-3, err_msg=config)   # half floats: 4.9e-4
+    # the ground truth too: its control variate sums the split texels (reference_render.integration_environment)
+    ref, _ = _render(capsys, tmp_path, env, "bp-lambert", *diffuse, "--reference", "--spp", "256")
+    np.testing.assert_allclose(ref[mesh], 0.7, rtol=3e-3)
     base, _ = _render(capsys, tmp_path, env, "bp-lambert:debug_view=specular")
     mesh = base.max(axis=-1) > 0
     assert mesh.sum() > 300

@@ -35,7 +35,8 @@ import moderngl
 import numpy as np
 
 from ..errors import LookdevError
-from ..reference_render import MAX_SPP, check_reference_mesh, check_reference_scene, env_frame
+from ..reference_render import (MAX_SPP, check_reference_mesh, check_reference_scene, env_frame,
+                                integration_environment)
 
 PER_BATCH = 16            # samples per point in one batch (a pass): small, so a pass takes few frames
 MIN_PASSES = 2            # the least that estimates the noise
@@ -196,7 +197,7 @@ class ReferenceLane:
         env = self.renderer.env.env
         if self._mc is None or self._mc_env is not env:
             self.release_integrator()
-            self._mc, self._mc_env = MonteCarlo(self.ctx, env, self.renderer.programs), env
+            self._mc, self._mc_env = MonteCarlo(self.ctx, integration_environment(env), self.renderer.programs), env
         params = dict(scene.params.values)
         rotation = float(params.get("env_rotation", 0.0))
         normals, eyes = env_frame(normals, rotation), env_frame(eyes, rotation)
