@@ -26,7 +26,6 @@ from .widgets import ITEM_RECTS, combo, param_widget  # noqa: F401  (ITEM_RECTS:
 GROUP_ORDER = ("material", "coat", "light", "environment", "view")
 GROUP_TITLES = {"material": "Material", "coat": "Coat (top layer)", "light": "Lights",
                 "environment": "Environment", "view": "View"}
-MESH_CHOICES = ("shaderball", "bunny", "teapot", "suzanne", "sphere")
 WIPE_GRAB_PX = 6.0
 
 
