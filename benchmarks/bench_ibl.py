@@ -35,13 +35,15 @@ DIFFUSE_TIERS = [
     Tier("irradiance_map", "diffuse", "bp-lambert:diffuse_ibl=irradiance_map"),
 ]
 SPECULAR_TIERS = [
-    Tier("split_sum", "specular", "bp-lambert"),
+    Tier("split_sum_classic", "specular", "bp-lambert"),
     Tier("split_sum_dominant", "specular", "bp-lambert:specular_ibl=split_sum_dominant"),
     Tier("importance 16", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 16),)),
     Tier("importance 64", "specular", "bp-lambert:specular_ibl=importance", (("ibl_samples", 64),)),
     Tier("split_sum_fitted", "specular", "bp-lambert:specular_ibl=split_sum_fitted"),
-    Tier("split_sum + lights", "specular", "bp-lambert:env_lights=true"),
+    Tier("split_sum", "specular", "bp-lambert:specular_ibl=split_sum"),
+    Tier("split_sum_classic + lights", "specular", "bp-lambert:env_lights=true"),
     Tier("split_sum_fitted + lights", "specular", "bp-lambert:specular_ibl=split_sum_fitted,env_lights=true"),
+    Tier("split_sum + lights", "specular", "bp-lambert:specular_ibl=split_sum,env_lights=true"),
     Tier("importance 16 + lights", "specular", "bp-lambert:specular_ibl=importance,env_lights=true",
          (("ibl_samples", 16),)),
     Tier("importance 64 + lights", "specular", "bp-lambert:specular_ibl=importance,env_lights=true",
@@ -51,8 +53,10 @@ SPECULAR_TIERS = [
 ]
 _GGX = "bp-lambert:specular=ggx"
 GGX_TIERS = [
-    Tier("split_sum", "ggx", _GGX),
+    Tier("split_sum_classic", "ggx", _GGX),
     Tier("split_sum_fitted + lights", "ggx", _GGX + ",specular_ibl=split_sum_fitted,env_lights=true"),
+    Tier("split_sum", "ggx", _GGX + ",specular_ibl=split_sum"),
+    Tier("split_sum + lights", "ggx", _GGX + ",specular_ibl=split_sum,env_lights=true"),
     Tier("importance 64", "ggx", _GGX + ",specular_ibl=importance", (("ibl_samples", 64),)),
     Tier("importance 64 + lights", "ggx", _GGX + ",specular_ibl=importance,env_lights=true", (("ibl_samples", 64),)),
 ]

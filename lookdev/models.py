@@ -293,9 +293,18 @@ DIFFUSE_IBL = Choice(
     applies=lambda cfg: cfg.has_env, when="the scene has an environment")
 
 SPECULAR_IBL = Choice(
-    "specular_ibl", "enum", "split_sum",
-    "specular image-based lighting: the split sum, or filtered importance sampling of the lobe", "SPECULAR_IBL",
-    values=(Variant("split_sum", "AmbientBRDF x the prefiltered chain along R (one lookup)", "Gotanda 2010"),
+    "specular_ibl", "enum", "split_sum_classic",
+    "specular image-based lighting: the split sum (the paper's by default), or filtered importance sampling of "
+    "the lobe", "SPECULAR_IBL",
+    values=(Variant("split_sum", "the split sum per Fresnel term as three reads along the plane of incidence, each at "
+                    "the level of the lobe's width across it: the stretched grazing lobe as an anisotropic footprint "
+                    "(six lookups; lookdev/shading/lobe_taps.py)",
+                    "Gotanda 2010; Schilling et al. 1996 and McCormack et al. 1999 (footprint assembly)",
+                    tables={"t_lobe_taps_bp_a": "lookdev.shading.lobe_taps:bp_taps_a",
+                            "t_lobe_taps_bp_b": "lookdev.shading.lobe_taps:bp_taps_b",
+                            "t_lobe_taps_ggx_a": "lookdev.shading.lobe_taps:ggx_taps_a",
+                            "t_lobe_taps_ggx_b": "lookdev.shading.lobe_taps:ggx_taps_b"}),
+            Variant("split_sum_classic", "AmbientBRDF x the prefiltered chain along R (one lookup)", "Gotanda 2010"),
             Variant("split_sum_dominant", "the split sum read along the lobe's dominant direction (R bent to N)",
                     "Lagarde and de Rousiers 2014, Listing 22"),
             Variant("split_sum_fitted", "the split sum per Fresnel term, each read along its lobe's mean direction "

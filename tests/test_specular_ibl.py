@@ -1,5 +1,6 @@
-"""Specular IBL choices (specular_ibl = split_sum | importance): the GLSL against its numpy twin on a real
-prefiltered chain, the constant-environment identity, and bad sample counts."""
+"""Specular IBL choices (specular_ibl = split_sum_classic | split_sum_dominant | split_sum_fitted | split_sum |
+importance): the GLSL against its numpy twin on a real prefiltered chain, the constant-environment identity, the
+tapped split sum against the brute force at grazing, and bad sample counts."""
 
 from dataclasses import replace
 
@@ -16,11 +17,13 @@ from lookdev.shaderlib import ProgramCache, preprocess, uniform_declarations
 from lookdev.shading import ambient_brdf as ab
 from lookdev.shading.ambient_brdf import table_lookup
 from lookdev.shading.params import ALL as ALL_PARAMS
-from lookdev.shading.ggx import ggx_radiance, ggx_table
+from lookdev.shading.ggx import ggx_ambient, ggx_radiance, ggx_table
 from lookdev.shading.lobe_fit import bp_fit_table, ggx_fit_table
+from lookdev.shading.lobe_taps import TAPS, bp_taps, ggx_taps
 from lookdev.shading.specular_ibl import (hammersley, specular_ibl_importance, specular_ibl_importance_ggx,
                                           specular_ibl_split_sum, specular_ibl_split_sum_fitted,
-                                          specular_ibl_split_sum_fitted_ggx, specular_ibl_split_sum_ggx)
+                                          specular_ibl_split_sum_fitted_ggx, specular_ibl_split_sum_ggx,
+                                          specular_ibl_split_sum_taps, specular_ibl_split_sum_taps_ggx)
 from lookdev.uniforms import write_uniforms
 
 CFG = ShaderConfig(specular_ibl="importance", has_env=True, light_count=0)
@@ -77,6 +80,13 @@ def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
             tex.use(4)
             program[name].value = 4
             textures.append(tex)
+        if cfg.specular_ibl == "split_sum":
+            lobe, tabs = ("ggx", ggx_taps()) if cfg.specular == "ggx" else ("bp", bp_taps())
+            for unit, (term, tab) in enumerate(zip("ab", tabs), start=5):
+                tex = ctx.texture((tab.shape[1], tab.shape[0]), 4, np.ascontiguousarray(tab).tobytes(), dtype="f4")
+                tex.use(unit)
+                program[f"t_lobe_taps_{lobe}_{term}"].value = unit
+                textures.append(tex)
         for unit, (name, data) in enumerate((("t_in_N", N), ("t_in_E", E)), start=2):
             padded = np.zeros((n, 4), np.float32)
             padded[:, :3] = data
@@ -125,7 +135,7 @@ def test_importance_matches_numpy(gl_ctx, s, samples, f0):
     assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
-@pytest.mark.parametrize("mode", ["split_sum", "split_sum_dominant"])
+@pytest.mark.parametrize("mode", ["split_sum_classic", "split_sum_dominant"])
 def test_split_sum_matches_numpy(gl_ctx, mode):
     N, E = directions()
     values = ParamValues.defaults(ALL_PARAMS)
@@ -158,7 +168,7 @@ def test_ggx_importance_matches_numpy(gl_ctx, r, samples, f0):
     assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
-@pytest.mark.parametrize("mode", ["split_sum", "split_sum_dominant"])
+@pytest.mark.parametrize("mode", ["split_sum_classic", "split_sum_dominant"])
 def test_ggx_split_sum_matches_numpy(gl_ctx, mode):
     N, E = directions()
     values = ParamValues.defaults(ALL_PARAMS)
@@ -200,7 +210,8 @@ def test_ggx_importance_meets_the_brute_force(gl_ctx):
     want = brute_force_ggx(rad, N, E, 0.4, np.ones(3))
     err = np.sqrt(np.mean((gpu - want) ** 2) / np.mean(want ** 2))
     assert err < 0.04, err
-    split, _, _ = gpu_specular_ibl(gl_ctx, replace(GGX, specular_ibl="split_sum"), rad, N, E, values.values)
+    split, _, _ = gpu_specular_ibl(gl_ctx, replace(GGX, specular_ibl="split_sum_classic"), rad, N, E,
+                                   values.values)
     assert np.sqrt(np.mean((split - want) ** 2) / np.mean(want ** 2)) > 3 * err
 
 
@@ -224,6 +235,74 @@ def test_split_sum_fitted_matches_numpy(gl_ctx, lobe, params):
     assert np.sqrt(np.mean((plain - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
+@pytest.mark.parametrize("lobe,params", [("blinn_phong", {"shininess": 40.0}), ("ggx", {"roughness": 0.35})])
+def test_split_sum_taps_match_numpy(gl_ctx, lobe, params):
+    N, E = directions()
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update(dict(params, f0=(0.04, 0.5, 1.0)))
+    cfg = replace(CFG, specular=lobe, specular_ibl="split_sum")
+    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
+    f0 = np.array([0.04, 0.5, 1.0])
+    if lobe == "ggx":
+        ref = specular_ibl_split_sum_taps_ggx(N, E, 0.35, f0, chain, p0)
+        fitted = specular_ibl_split_sum_fitted_ggx(N, E, 0.35, f0, chain, p0)
+    else:
+        ref = specular_ibl_split_sum_taps(cfg, N, E, 40.0, f0, chain, p0)
+        fitted = specular_ibl_split_sum_fitted(cfg, N, E, 40.0, f0, chain, p0)
+    assert np.all(np.isfinite(gpu)) and np.all(gpu >= 0.0)
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    assert np.sqrt(np.mean((fitted - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
+
+
+def test_the_taps_coincide_head_on_and_spread_along_the_plane_at_grazing():
+    """Head-on the lobe is round: the taps coincide on R at about the Phong power s/4 of env_specular; at grazing
+    they spread along the plane of incidence (towards N and the horizon) and read a sharper level than the
+    round lobe's, the lobe's width across the plane."""
+    from lookdev.shading.ambient_brdf import s_to_t
+
+    a, b = bp_taps()
+    assert a.shape == b.shape == (32, 32, TAPS + 1) and np.all(np.isfinite(bp_taps())) and \
+        np.all(np.isfinite(ggx_taps()))
+    for s in (64.0, 512.0):
+        head_on = table_lookup(a, 1.0, s_to_t(s))
+        np.testing.assert_allclose(head_on[:TAPS], 0.0, atol=1e-6)
+        assert 2.0 ** (2.0 * head_on[TAPS]) == pytest.approx(s / 4.0, rel=0.1)
+        grazing = table_lookup(a, 0.2, s_to_t(s))
+        assert grazing[0] > grazing[1] > grazing[2]          # ordered from N towards the horizon
+        assert grazing[0] - grazing[2] > 2.0 / np.sqrt(s)    # wider than the round lobe's width
+        assert grazing[TAPS] > head_on[TAPS] + 0.5           # across the plane: more than a level sharper
+
+
+def brute_force_bp(radiance, N, E, s, f0):
+    from lookdev import ibl_reference
+
+    a, b = ibl_reference.blinn_phong(radiance, N, E, s)
+    return np.asarray(f0) * a + b
+
+
+@pytest.mark.parametrize("s", [64.0, 512.0])
+def test_split_sum_follows_the_stretched_lobe_at_grazing(gl_ctx, s):
+    """Points at grazing (0.15 < N.E < 0.5) under a sky with a sharp bright spot, against the brute force that sums
+    every texel (lookdev/ibl_reference.py): the taps are several times closer than the classic split sum and
+    closer than the single fitted read."""
+    N, E = directions(2000, seed=7)
+    ne = np.sum(N * E, axis=1)
+    keep = (ne > 0.15) & (ne < 0.5)
+    N, E = N[keep][:150], E[keep][:150]
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update({"shininess": s, "f0": (0.04, 0.04, 0.04)})
+    rad = environment(256, 512)
+    want = brute_force_bp(rad, N, E, s, np.full(3, 0.04))
+    errs = {}
+    for mode in ("split_sum", "split_sum_fitted", "split_sum_classic"):
+        got, _, _ = gpu_specular_ibl(gl_ctx, replace(CFG, specular_ibl=mode), rad, N, E, values.values)
+        errs[mode] = np.sqrt(np.mean((got - want) ** 2) / np.mean(want ** 2))
+    print(errs)
+    assert errs["split_sum"] < 0.1 and errs["split_sum_classic"] > 2.0 * errs["split_sum"]
+    assert errs["split_sum_fitted"] > 1.2 * errs["split_sum"], errs
+
+
 def test_the_fitted_lobe_is_the_split_sum_head_on():
     """Head-on the fitted lobe is centred on N with the power s/4 the chain's Phong levels assume for Eq 1
     (env_specular), and at grazing it bends towards N and narrows (squashed by E.h across the plane)."""
@@ -244,7 +323,7 @@ def test_constant_environment_is_exact_at_any_sample_count(gl_ctx):
     values = ParamValues.defaults(ALL_PARAMS)
     values.update({"shininess": 64.0, "ibl_samples": 3})
     gpu, _, _ = gpu_specular_ibl(gl_ctx, CFG, np.full((32, 64, 3), 0.5, np.float32), N, E, values.values)
-    split, _, _ = gpu_specular_ibl(gl_ctx, replace(CFG, specular_ibl="split_sum"),
+    split, _, _ = gpu_specular_ibl(gl_ctx, replace(CFG, specular_ibl="split_sum_classic"),
                                    np.full((32, 64, 3), 0.5, np.float32), N, E, values.values)
     ne = np.sum(N * E, axis=1)
     want = 0.5 * ab.ambient_specular(CFG, ne, np.full(len(ne), 64.0), np.full(3, 0.04))
@@ -253,6 +332,12 @@ def test_constant_environment_is_exact_at_any_sample_count(gl_ctx):
     fitted, _, _ = gpu_specular_ibl(gl_ctx, replace(CFG, specular_ibl="split_sum_fitted"),
                                     np.full((32, 64, 3), 0.5, np.float32), N, E, values.values)
     np.testing.assert_allclose(fitted, want, rtol=2e-3, atol=1e-6)
+    for lobe in ("blinn_phong", "ggx"):
+        cfg = replace(CFG, specular=lobe, specular_ibl="split_sum")
+        taps, _, _ = gpu_specular_ibl(gl_ctx, cfg, np.full((32, 64, 3), 0.5, np.float32), N, E, values.values)
+        exact = want if lobe == "blinn_phong" else \
+            0.5 * ggx_ambient(ne, np.full(len(ne), values.values["roughness"]), np.full(3, 0.04))
+        np.testing.assert_allclose(taps, exact, rtol=2e-3, atol=1e-6)
 
 
 @pytest.mark.parametrize("bad", [0, 257, -3, 2.5])
@@ -267,7 +352,7 @@ def test_importance_applies_only_to_the_single_layer_specular():
     assert "ibl_samples" not in replace(CFG, layered=True).used_params()
     assert "ibl_samples" not in replace(CFG, has_env=False).used_params()
     assert "ibl_samples" in replace(CFG, specular="ggx").used_params()      # the GGX lobe samples too
-    assert replace(CFG, has_env=False).canonical().specular_ibl == "split_sum"
+    assert replace(CFG, has_env=False).canonical().specular_ibl == "split_sum_classic"
 
 
 @pytest.mark.parametrize("args,message", [

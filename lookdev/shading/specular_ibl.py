@@ -206,3 +206,53 @@ def specular_ibl_split_sum_fitted_ggx(N, E, roughness: float, f0, chain, p0: flo
     ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
     r = np.full(len(ne), float(roughness))
     return specular_ibl_fitted(N, E, table_lookup(ggx_fit_table(), ne, r), ggx_brdf(ne, r), f0, chain, p0)
+
+
+def specular_ibl_taps(N, E, tap_a, tap_b, ab, f0, chain, p0: float) -> np.ndarray:
+    """The tapped split sum (specular_ibl_taps, lookdev/shading/lobe_taps.py): F0 A taps_A + B taps_B, each the mean
+    over k of the chain along d_k = cos(theta_k) N + sin(theta_k) t, theta_k = acos(N.E) - delta_k, t the in-plane
+    direction towards R, at lod = 0.5 log2(p0) - q. tap_a, tap_b (n, TAPS + 1) rows (delta_1 .. delta_TAPS, q);
+    ab (n, 2) the lobe's (A, B)."""
+    N = np.asarray(N, np.float64)
+    E = np.asarray(E, np.float64)
+    ne = np.sum(N * E, axis=1)
+    t = ne[:, None] * N - E
+    length = np.linalg.norm(t, axis=1, keepdims=True)
+    t = np.where(length > 1e-6, t / np.maximum(length, 1e-300), 0.0)
+    theta_r = np.arccos(np.clip(ne, 0.0, 1.0))
+    lod0 = 0.5 * np.log2(p0)
+    parts = []
+    for tap in (tap_a, tap_b):
+        taps = tap.shape[1] - 1
+        lod = np.clip(lod0 - tap[:, taps], 0.0, float(len(chain) - 1))
+        total = np.zeros((len(N), 3))
+        for k in range(taps):
+            theta = theta_r - tap[:, k]
+            total += chain_sample(chain, np.cos(theta)[:, None] * N + np.sin(theta)[:, None] * t, lod)
+        parts.append(total / taps)
+    return np.asarray(f0, np.float64) * ab[:, 0:1] * parts[0] + ab[:, 1:2] * parts[1]
+
+
+def specular_ibl_split_sum_taps(cfg, N, E, s: float, f0, chain, p0: float) -> np.ndarray:
+    """split_sum of the Eq 1 lobe: the lobe_taps tables and the AmbientBRDF at (N.E, s)."""
+    from .ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup
+    from .lobe_taps import bp_taps
+
+    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
+    t = np.full(len(ne), float(s_to_t(s)))
+    tabs = bp_taps()
+    ab = ambient_brdf_lookup(ne, np.full(len(ne), float(s))) * np.asarray(norm_ratio(cfg, s))
+    return specular_ibl_taps(N, E, table_lookup(tabs[0], ne, t), table_lookup(tabs[1], ne, t), ab, f0, chain, p0)
+
+
+def specular_ibl_split_sum_taps_ggx(N, E, roughness: float, f0, chain, p0: float) -> np.ndarray:
+    """split_sum of the GGX lobe: the lobe_taps tables and the GGX table at (N.E, roughness)."""
+    from .ambient_brdf import table_lookup
+    from .ggx import ggx_brdf
+    from .lobe_taps import ggx_taps
+
+    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
+    r = np.full(len(ne), float(roughness))
+    tabs = ggx_taps()
+    return specular_ibl_taps(N, E, table_lookup(tabs[0], ne, r), table_lookup(tabs[1], ne, r), ggx_brdf(ne, r), f0,
+                             chain, p0)

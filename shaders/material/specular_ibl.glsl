@@ -1,7 +1,10 @@
 // Specular image-based lighting of the single-layer Eq 1 lobe, by SPECULAR_IBL_MODE (lookdev/models.py); the numpy
 // twin is lookdev/shading/specular_ibl.py. Both return k-free outgoing radiance: the integral over the sphere of
 // L_env(L) f_spec(N, L, E) N.L, with f_spec the Eq 1 Blinn-Phong of Gotanda 2010.
-//   split_sum:  AmbientBRDF R(N.E, s, F0) x the prefiltered chain along R = reflect(-E, N) (env_specular).
+//   split_sum:  per Fresnel term, SPECULAR_IBL_TAPS reads of the chain along the plane of incidence at the level
+//               of the lobe's width across it: the stretched grazing lobe as an anisotropic footprint of isotropic
+//               reads (lookdev/shading/lobe_taps.py; specular_ibl_taps).
+//   split_sum_classic: AmbientBRDF R(N.E, s, F0) x the prefiltered chain along R = reflect(-E, N) (env_specular).
 //   split_sum_fitted: per Fresnel term, the chain along the lobe's mean direction at the level of its spread
 //               (lookdev/shading/lobe_fit.py; specular_ibl_fitted).
 //   importance: filtered importance sampling (Colbert and Krivanek 2007, "GPU-based importance sampling",
@@ -11,8 +14,8 @@
 //               lobe-weighted mean radiance, and AmbientBRDF (the same integral under L = 1) its scale, so a
 //               constant environment is exact at any sample count (where every sample falls below the
 //               horizon, the split sum's lookup along R stands in).
-//   GGX (specular = ggx, specular_ibl_ggx): the same three modes on the GGX lobe: split_sum its table x the chain
-//               at the Blinn-Phong power of the same width; importance half vectors from the GGX distribution
+//   GGX (specular = ggx, specular_ibl_ggx): the same modes on the GGX lobe: split_sum_classic its table x the
+//               chain at the Blinn-Phong power of the same width, split_sum and split_sum_fitted their GGX tables; importance half vectors from the GGX distribution
 //               (Walter et al. 2007 Eq 35-36; Karis 2013), p_h = D(h) n.h, p_L = p_h / (4 E.h).
 #include "material/specular.glsl"
 #include "material/ggx.glsl"
@@ -114,6 +117,38 @@ vec3 specular_ibl_dominant(vec3 N, vec3 R, float s) {
 }
 #endif
 
+#if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM
+const int SPECULAR_IBL_TAPS = 3;   // reads per Fresnel term (lookdev.shading.lobe_taps.TAPS): one RGBA table texel
+
+// One Fresnel term of the tapped split sum (lookdev/shading/lobe_taps.py): tap = (delta_1, delta_2, delta_3, q),
+// the mean over k of the chain along the plane of incidence at theta_k = acos(N.E) - delta_k from N towards R
+// (t the in-plane unit direction towards R), all at lod = 0.5 log2(p0) - q, the lobe's width across the plane.
+vec3 specular_ibl_taps_term(vec3 N, vec3 t, float theta_r, vec4 tap) {
+    float lod = clamp(0.5 * log2(u_env_p0) - tap.w, 0.0, u_env_max_lod);
+    vec3 sum = vec3(0.0);
+    for (int k = 0; k < SPECULAR_IBL_TAPS; ++k) {
+        float theta = theta_r - tap[k];
+        sum += env_sample_lod(cos(theta) * N + sin(theta) * t, lod);
+    }
+    return sum / float(SPECULAR_IBL_TAPS);
+}
+
+// The tapped split sum: F0 A taps_A + B taps_B, ab = (A, B) the lobe's pre-integrated table (exact under a
+// constant environment).
+vec3 specular_ibl_taps(vec3 N, vec3 E, vec4 tap_a, vec4 tap_b, vec2 ab, vec3 f0) {
+    float ne = dot(N, E);
+    vec3 t = ne * N - E;                      // R = ne N + t: the in-plane direction towards R
+    float len = length(t);
+    t = len > 1e-6 ? t / len : vec3(0.0);     // head-on: the taps coincide on N
+    float theta_r = acos(clamp(ne, 0.0, 1.0));
+    return f0 * ab.x * specular_ibl_taps_term(N, t, theta_r, tap_a) + ab.y * specular_ibl_taps_term(N, t, theta_r, tap_b);
+}
+uniform sampler2D t_lobe_taps_bp_a;   // the lobe's tables, one per Fresnel term (a program keeps those it reads)
+uniform sampler2D t_lobe_taps_bp_b;
+uniform sampler2D t_lobe_taps_ggx_a;
+uniform sampler2D t_lobe_taps_ggx_b;
+#endif
+
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
 // The split sum per Fresnel term along the lobe's fitted direction at the level of its fitted spread
 // (lookdev/shading/lobe_fit.py): fit = (delta_A, q_A, delta_B, q_B) at (N.E, the lobe's parameter), the direction
@@ -142,6 +177,11 @@ vec3 specular_ibl(vec3 N, vec3 E, float s, vec3 f0) {
     float n_dot_e = dot(N, E);
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
     return specular_ibl_importance(N, E, s, f0);
+#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM
+    float ne = max(n_dot_e, BP_EPS);
+    vec2 at = vec2(ne, ambient_brdf_t(s));
+    return specular_ibl_taps(N, E, table_lookup4(t_lobe_taps_bp_a, at), table_lookup4(t_lobe_taps_bp_b, at),
+                             ambient_brdf(ne, s) * (bp_norm(s) / bp_norm_exact(s)), f0);
 #elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
     float ne = max(n_dot_e, BP_EPS);
     vec4 fit = table_lookup4(t_lobe_fit_bp, vec2(ne, ambient_brdf_t(s)));
@@ -149,23 +189,28 @@ vec3 specular_ibl(vec3 N, vec3 E, float s, vec3 f0) {
 #elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
     vec3 R = specular_ibl_dominant(N, 2.0 * n_dot_e * N - E, s);
     return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
-#else
+#else   // split_sum_classic
     vec3 R = 2.0 * n_dot_e * N - E;
     return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
 #endif
 }
 
-// The GGX lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS: split_sum is the lobe's
+// The GGX lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS: split_sum_classic is the lobe's
 // LOBE_AMBIENT x LOBE_ENV (ggx_ambient x the chain at ggx_bp_power), split_sum_dominant the same along the dominant
 // direction of that power, importance specular_ibl_importance_ggx.
 vec3 specular_ibl_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
     float n_dot_e = dot(N, E);
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
     return specular_ibl_importance_ggx(N, E, roughness, f0);
+#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM
+    float ne = max(n_dot_e, BP_EPS);
+    vec2 at = vec2(ne, roughness);
+    return specular_ibl_taps(N, E, table_lookup4(t_lobe_taps_ggx_a, at), table_lookup4(t_lobe_taps_ggx_b, at),
+                             ggx_brdf(ne, roughness), f0);
 #elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
     float ne = max(n_dot_e, BP_EPS);
     return specular_ibl_fitted(N, E, table_lookup4(t_lobe_fit_ggx, vec2(ne, roughness)), ggx_brdf(ne, roughness), f0);
-#else
+#else   // split_sum_classic, split_sum_dominant
     float s = ggx_bp_power(roughness);
     vec3 R = 2.0 * n_dot_e * N - E;
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
