@@ -23,8 +23,9 @@ Per (N.E, lobe parameter) and Fresnel term (A: 1 - (1 - E.h)^5, B: (1 - E.h)^5) 
 
 and the specular is F0 A mean_k chain(d_A,k, lod_A) + B mean_k chain(d_B,k, lod_B), lod = 0.5 log2(p0) - q (the
 chain's level <-> power mapping, lookdev/prefilter.py) and (A, B) the lobe's pre-integrated table: exact under a
-constant environment. Head-on the lobe is round: the taps coincide on R at the level of the Phong power s/4 of
-env_specular.
+constant environment. Head-on the lobe is round: the taps coincide on R at about the level of the Phong power s/4
+of env_specular. GGX's long tail would make the moment-matched level too wide for its peak: its level is the peak's
+(the Phong power of the same curvature) head-on, narrowing with N.E as its across-the-plane moment does (ggx_taps).
 
 Quadrature, weights and table layout as lookdev/shading/lobe_fit.py (half vectors from the lobe's own
 distribution on a Gauss-Legendre grid, weights f N.L / pdf); one RGBA table per Fresnel term and lobe.
@@ -37,7 +38,7 @@ import functools
 import numpy as np
 
 from .ambient_brdf import t_to_s
-from .ggx import ggx_alpha, ggx_visibility
+from .ggx import ggx_alpha, ggx_bp_power, ggx_visibility
 from .lobe_fit import P_MIN, _grid
 from .specular import EPS
 
@@ -127,7 +128,18 @@ def ggx_taps(n_mu: int = 32, n_r: int = 32, n_quad: int = 96, taps: int = TAPS) 
     def weight(r, mu):
         a = float(ggx_alpha(r))
         return lambda nl, eh, c: 4.0 * ggx_visibility(nl, mu, a) * nl * eh / np.maximum(c, 1e-30)
-    return _table(np.linspace(0.0, 1.0, n_r), _ggx_cos_h, weight, n_mu, n_quad, taps)
+    rs = np.linspace(0.0, 1.0, n_r)
+    table = np.array(_table(rs, _ggx_cos_h, weight, n_mu, n_quad, taps))
+    # GGX's long tail dominates its second moments, so the moment-matched level is too wide for the peak that
+    # carries the highlight: the level is the Phong power of the peak's curvature (s = 2/a^2 - 2, Walter et al.
+    # 2007 sec. 5.2, p = s/4 as env_specular) head-on, and the moments only say how it narrows with N.E (the shift
+    # of q from its head-on value). On forest and courtyard with env_lights, r = 0.3 and 0.5: 12-31% -> 6-22% relative RMS.
+    for i, r in enumerate(rs):
+        core = 0.5 * np.log2(max(float(ggx_bp_power(r)) / 4.0, P_MIN))
+        table[:, i, :, taps] += core - table[0, i, -1, taps]
+    table = table.astype(np.float32)
+    table.setflags(write=False)
+    return table
 
 
 # the four tables the models declare (lookdev/models.py): one per lobe and Fresnel term
