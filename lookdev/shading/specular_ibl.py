@@ -13,7 +13,14 @@ from .ambient_brdf import ambient_specular
 from .ggx import ggx_alpha, ggx_ambient, ggx_bp_power, ggx_d, ggx_visibility
 from .specular import EPS, bp_power, schlick
 
-LOD_BIAS = 1.0   # SPECULAR_IBL_LOD_BIAS: levels above the sample's own (Colbert and Krivanek 2007's +1)
+LOD_BIAS = 1.0          # SPECULAR_IBL_LOD_BIAS: levels above the sample's own (Colbert and Krivanek 2007's +1)
+LOD_BIAS_LIGHTS = 0.5   # the same with env_lights: the remainder is bounded by the split's threshold
+
+
+def lod_bias(env_lights: bool) -> float:
+    """SPECULAR_IBL_LOD_BIAS: +1 level (Colbert and Krivanek 2007) against a sun few samples see; with env_lights
+    the remainder holds no sun and half a level keeps sharp lobes sharp."""
+    return LOD_BIAS_LIGHTS if env_lights else LOD_BIAS
 
 
 def hammersley(n: int) -> np.ndarray:
@@ -89,6 +96,7 @@ def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: 
     ne = np.maximum(np.sum(N * E, axis=1), EPS)
     T, B = _tangent_frame(N)
     max_lod = float(len(chain) - 1)
+    bias = lod_bias(bool(getattr(cfg, "env_lights", False)))
     total = np.zeros((len(N), 3))
     weight = np.zeros((len(N), 3))
     for xi in hammersley(samples):
@@ -102,7 +110,7 @@ def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: 
         ok = (nl > 0.0) & (eh > 0.0)
         p_l = (s + 1.0) / (2.0 * np.pi) * bp_power(cos_h, s) / (4.0 * np.where(ok, eh, 1.0))
         omega = 1.0 / (samples * np.maximum(p_l, 1e-30))
-        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + LOD_BIAS
+        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + bias
         w = schlick(f0, eh) * (nl / np.maximum(nl, ne) * eh)[:, None]
         w = np.where(ok[:, None], w, 0.0)
         total += w * chain_sample(chain, L, lod)
@@ -127,10 +135,12 @@ def specular_ibl_split_sum_ggx(N, E, roughness: float, f0, chain, p0: float, dom
     return ggx_ambient(np.maximum(n_dot_e, EPS), np.full(len(N), float(roughness)), f0) * chain_sample(chain, R, lod)
 
 
-def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int) -> np.ndarray:
+def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int,
+                                env_lights: bool = False) -> np.ndarray:
     """Filtered importance sampling of the GGX lobe (Colbert and Krivanek 2007; half vectors from D(h) n.h, Walter
     et al. 2007 Eq 35, Karis 2013), the twin of specular_ibl_importance_ggx: ggx_ambient x the Fresnel-, V- and
-    N.L-weighted mean of the chain, each sample read at the level of its solid angle 4 E.h / (n D n.h)."""
+    N.L-weighted mean of the chain, each sample read at the level of its solid angle 4 E.h / (n D n.h), plus
+    lod_bias(env_lights) levels."""
     N = np.asarray(N, np.float64)
     E = np.asarray(E, np.float64)
     f0 = np.asarray(f0, np.float64)
@@ -138,6 +148,7 @@ def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, sa
     a = float(ggx_alpha(roughness))
     T, B = _tangent_frame(N)
     max_lod = float(len(chain) - 1)
+    bias = lod_bias(env_lights)
     total = np.zeros((len(N), 3))
     weight = np.zeros((len(N), 3))
     for xi in hammersley(samples):
@@ -152,7 +163,7 @@ def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, sa
         ok = (nl > 0.0) & (eh > 0.0)
         p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * np.where(ok, eh, 1.0))
         omega = 1.0 / (samples * np.maximum(p_l, 1e-30))
-        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + LOD_BIAS
+        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + bias
         vis = ggx_visibility(np.maximum(nl, 0.0), ne, a)
         w = schlick(f0, eh) * (vis * np.maximum(nl, 0.0) * eh / max(cos_h, 1e-30))[:, None]
         w = np.where(ok[:, None], w, 0.0)

@@ -24,7 +24,14 @@
 
 #include "constants.glsl"
 const float SPECULAR_IBL_PI = LOOKDEV_PI;
-const float SPECULAR_IBL_LOD_BIAS = 1.0;   // levels above the sample's own (lookdev.shading.specular_ibl.LOD_BIAS)
+// levels above the sample's own (lookdev.shading.specular_ibl.lod_bias): Colbert and Krivanek's +1 guards against
+// a sun that few samples see; with env_lights the remainder is bounded by the split's threshold and half a level
+// keeps the sharp lobes sharp (forest, s = 512, f0 0.04, 128 samples: 5.7% -> 3.1%, bench_ibl)
+#if ENV_LIGHTS
+const float SPECULAR_IBL_LOD_BIAS = 0.5;
+#else
+const float SPECULAR_IBL_LOD_BIAS = 1.0;
+#endif
 
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
 // Hammersley point i of n (Colbert and Krivanek 2007 sec. 20.4: a deterministic low-discrepancy set).
