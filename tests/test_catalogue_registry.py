@@ -94,10 +94,11 @@ def test_a_new_tier_value_gets_rows_without_editing_the_catalogue(monkeypatch):
 
 
 def test_timing_cases_share_what_is_the_same_program_and_values():
-    cases, aliases = catalogue.timing_cases({"ibl_bp_lambert", "dibl_sh_b3_w0", "sibl_split_sum_s16",
+    cases, aliases = catalogue.timing_cases({"ibl_bp_lambert", "dibl_sh_b3_w0", "sibl_split_sum_classic_s16",
                                              "sibl_importance_n8_s16", "sibl_importance_n8_s512",
                                              "sibl_importance_n32_s16"})
     # the paper's tiers at default values are the bp-lambert IBL baseline; shininess does not split a timing case,
     # the sample count does
-    assert aliases["ibl_bp_lambert"] == aliases["dibl_sh_b3_w0"] == aliases["sibl_split_sum_s16"] == aliases["base_ibl"]
+    assert aliases["ibl_bp_lambert"] == aliases["dibl_sh_b3_w0"] == aliases["sibl_split_sum_classic_s16"] \
+        == aliases["base_ibl"]
     assert aliases["sibl_importance_n8_s16"] == aliases["sibl_importance_n8_s512"] != aliases["sibl_importance_n32_s16"]

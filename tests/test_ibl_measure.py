@@ -27,8 +27,10 @@ def test_constant_environment_is_exact_for_every_tier(gl_ctx):
     """Under constant radiance SH irradiance and the split sum (AmbientBRDF x lobe average) are exact."""
     r, ref, _ = harness(gl_ctx, np.full((64, 128, 3), 0.7))
     assert measure(r, ref, Tier("sh3", "diffuse", "bp-lambert"), {}, SIZE)["all"] < 2e-3
-    errs = measure(r, ref, Tier("split_sum", "specular", "bp-lambert"), {"shininess": 64.0}, SIZE)
-    assert errs["head-on"] < 3e-3 and errs["middle"] < 3e-3 and errs["grazing"] < 3e-3 and errs["all"] < 3e-3
+    for tier in (Tier("split_sum_classic", "specular", "bp-lambert"),
+                 Tier("split_sum", "specular", "bp-lambert:specular_ibl=split_sum")):
+        errs = measure(r, ref, tier, {"shininess": 64.0}, SIZE)
+        assert errs["head-on"] < 3e-3 and errs["middle"] < 3e-3 and errs["grazing"] < 3e-3 and errs["all"] < 3e-3
 
 
 def test_a_wrong_tier_is_caught(gl_ctx):

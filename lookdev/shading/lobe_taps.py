@@ -14,7 +14,8 @@ anisotropic footprint from isotropic mip reads (the idea of the footprint assemb
   * every tap reads the level of the normalised Phong lobe whose variance across the plane is the lobe's,
     var_v = E[(L.v)^2] = 1 / (p + 3) for a Phong lobe of power p, v the axis across the plane;
   * the taps' offsets about the mean are scaled so that taps + their own spread have the lobe's variance along
-    the plane: var_u = var_v + sum_k (alpha_k - mean)^2 / TAPS (second moments matched on both axes).
+    the plane: var_u = var_v + sum_k sin^2(alpha_k - mean) / TAPS (second moments matched on both axes), never
+    beyond the parts' own mean angles (scale <= 1).
 
 Per (N.E, lobe parameter) and Fresnel term (A: 1 - (1 - E.h)^5, B: (1 - E.h)^5) the table holds
 
@@ -64,15 +65,14 @@ def _taps(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: np.n
     for row, part in enumerate((w * (1.0 - fc), w * fc)):
         total = part.sum()
         if total <= 0.0:
-            out[row] = [theta_r] * taps + [0.5 * np.log2(P_MIN)]
+            out[row] = [0.0] * taps + [0.5 * np.log2(P_MIN)]      # no weight: on R, widest
             continue
         pw = part / total
         m = pw @ L
         mean = float(np.arctan2(-m[0], m[2]))                 # the mean direction's angle
-        d = np.array([-np.sin(mean), 0.0, np.cos(mean)])
-        u = np.array([-np.cos(mean), 0.0, -np.sin(mean)])     # along the plane, perpendicular to d
-        var_u = float(pw @ (L @ u) ** 2)                      # second moments about d, as sines: a Phong lobe
-        var_v = float(pw @ L[:, 1] ** 2)                      # of power p has 1 / (p + 3) on either axis
+        u = np.array([-np.cos(mean), 0.0, -np.sin(mean)])     # along the plane, perpendicular to the mean
+        var_u = float(pw @ (L @ u) ** 2)                      # second moments about the mean, as sines: a Phong
+        var_v = float(pw @ L[:, 1] ** 2)                      # lobe of power p has 1 / (p + 3) on either axis
         p = max(1.0 / max(var_v, 1e-12) - 3.0, P_MIN)
         # equal-weight parts along the plane, in angle order; each part's mean direction's angle
         order = np.argsort(theta)
@@ -87,7 +87,6 @@ def _taps(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: np.n
         scale = min(np.sqrt(want / spread), 1.0) if spread > 1e-20 else 0.0
         out[row, :taps] = theta_r - (mean + scale * (means - mean))
         out[row, taps] = 0.5 * np.log2(p)
-        del d
     return out
 
 
@@ -133,7 +132,8 @@ def ggx_taps(n_mu: int = 32, n_r: int = 32, n_quad: int = 96, taps: int = TAPS) 
     # GGX's long tail dominates its second moments, so the moment-matched level is too wide for the peak that
     # carries the highlight: the level is the Phong power of the peak's curvature (s = 2/a^2 - 2, Walter et al.
     # 2007 sec. 5.2, p = s/4 as env_specular) head-on, and the moments only say how it narrows with N.E (the shift
-    # of q from its head-on value). On forest and courtyard with env_lights, r = 0.3 and 0.5: 12-31% -> 6-22% relative RMS.
+    # of q from its head-on value). On forest and courtyard with env_lights, r = 0.3 and 0.5: 12-31% -> 6-22%
+    # relative RMS.
     for i, r in enumerate(rs):
         core = 0.5 * np.log2(max(float(ggx_bp_power(r)) / 4.0, P_MIN))
         table[:, i, :, taps] += core - table[0, i, -1, taps]

@@ -15,7 +15,8 @@
 //               constant environment is exact at any sample count (where every sample falls below the
 //               horizon, the split sum's lookup along R stands in).
 //   GGX (specular = ggx, specular_ibl_ggx): the same modes on the GGX lobe: split_sum_classic its table x the
-//               chain at the Blinn-Phong power of the same width, split_sum and split_sum_fitted their GGX tables; importance half vectors from the GGX distribution
+//               chain at the Blinn-Phong power of the same width, split_sum and split_sum_fitted their GGX tables;
+//               importance half vectors from the GGX distribution
 //               (Walter et al. 2007 Eq 35-36; Karis 2013), p_h = D(h) n.h, p_L = p_h / (4 E.h).
 #include "material/specular.glsl"
 #include "material/ggx.glsl"
@@ -148,7 +149,8 @@ vec3 specular_ibl_taps(vec3 N, vec3 E, vec4 tap_a, vec4 tap_b, vec2 ab, vec3 f0)
     float len = length(t);
     t = len > 1e-6 ? t / len : vec3(0.0);     // head-on: the taps coincide on N
     float theta_r = acos(clamp(ne, 0.0, 1.0));
-    return f0 * ab.x * specular_ibl_taps_term(N, t, theta_r, tap_a) + ab.y * specular_ibl_taps_term(N, t, theta_r, tap_b);
+    return f0 * ab.x * specular_ibl_taps_term(N, t, theta_r, tap_a)
+         + ab.y * specular_ibl_taps_term(N, t, theta_r, tap_b);
 }
 uniform sampler2D t_lobe_taps_bp_a;   // the lobe's tables, one per Fresnel term (a program keeps those it reads)
 uniform sampler2D t_lobe_taps_bp_b;
