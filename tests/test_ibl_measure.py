@@ -1,6 +1,7 @@
 """The sphere harness of lookdev/ibl_measure.py: shading points from the G-buffer, tiers against the brute force."""
 
 import numpy as np
+import pytest
 
 from lookdev import latlong
 from lookdev.environment import Environment
@@ -53,3 +54,14 @@ def test_bench_ibl_refuses_an_unknown_tier():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "unknown tiers: importance 999" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("taps", ["0", "2,x", "17"])
+def test_bench_lobe_taps_refuses_a_bad_tap_count(taps):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    bench = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_lobe_taps.py"
+    proc = subprocess.run([sys.executable, str(bench), "--taps", taps], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "--taps" in proc.stderr and "Traceback" not in proc.stderr
