@@ -45,7 +45,7 @@ class Settings:
                    rows=("on_full", "lambert", "on_eq25", "on_eq25_shininess", "eon", "layer_exact", "abs_linear",
                          "layer_approx", "norm_exact", "norm_linear", "sh2_lambert", "sh3_lambert", "on_none_sh3",
                          "on_eq28_29_sh3", "libl_linear", "libl_exponential", "dibl_sh_b3_w0", "dibl_irradiance_map",
-                         "sibl_split_sum_s64", "sibl_importance_n8_s64", "ibl_bp_lambert",
+                         "sibl_split_sum_classic_s64", "sibl_split_sum_s64", "sibl_importance_n8_s64", "ibl_bp_lambert",
                          "whole_irradiance_map_importance_n8"))
 
     def to_dict(self) -> dict:
