@@ -1,6 +1,7 @@
 """The sphere harness of lookdev/ibl_measure.py: shading points from the G-buffer, tiers against the brute force."""
 
 import numpy as np
+import pytest
 
 from lookdev import latlong
 from lookdev.environment import Environment
@@ -27,8 +28,10 @@ def test_constant_environment_is_exact_for_every_tier(gl_ctx):
     """Under constant radiance SH irradiance and the split sum (AmbientBRDF x lobe average) are exact."""
     r, ref, _ = harness(gl_ctx, np.full((64, 128, 3), 0.7))
     assert measure(r, ref, Tier("sh3", "diffuse", "bp-lambert"), {}, SIZE)["all"] < 2e-3
-    errs = measure(r, ref, Tier("split_sum", "specular", "bp-lambert"), {"shininess": 64.0}, SIZE)
-    assert errs["head-on"] < 3e-3 and errs["middle"] < 3e-3 and errs["grazing"] < 3e-3 and errs["all"] < 3e-3
+    for tier in (Tier("split_sum_classic", "specular", "bp-lambert"),
+                 Tier("split_sum", "specular", "bp-lambert:specular_ibl=split_sum")):
+        errs = measure(r, ref, tier, {"shininess": 64.0}, SIZE)
+        assert errs["head-on"] < 3e-3 and errs["middle"] < 3e-3 and errs["grazing"] < 3e-3 and errs["all"] < 3e-3
 
 
 def test_a_wrong_tier_is_caught(gl_ctx):
@@ -51,3 +54,14 @@ def test_bench_ibl_refuses_an_unknown_tier():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "unknown tiers: importance 999" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("taps", ["0", "2,x", "17"])
+def test_bench_lobe_taps_refuses_a_bad_tap_count(taps):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    bench = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_lobe_taps.py"
+    proc = subprocess.run([sys.executable, str(bench), "--taps", taps], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "--taps" in proc.stderr and "Traceback" not in proc.stderr
