@@ -235,7 +235,7 @@ class _Synthetic:
         self.sigma = sigma
         self.calls = []
 
-    def integrate(self, cfg, params, normals, eyes, techniques, batches, per_batch, seed):
+    def integrate(self, cfg, params, normals, eyes, techniques, batches, per_batch, seed, **plan):
         from lookdev.report.montecarlo import MCResult
 
         self.calls.append(batches)
@@ -300,13 +300,15 @@ def test_ggx_sampling_converges_to_the_white_furnace(gl_ctx):
     p = full_params({"roughness": 0.2, "f0": (1.0, 1.0, 1.0)})
     mc = MonteCarlo(gl_ctx, Environment.constant(1.0, 64, 128))
     try:
-        ggx = mc.integrate(cfg, p, n, e, batches=8, per_batch=64)
+        # the plain estimator (control_variate=False): with the albedo control variate a constant environment
+        # has no variance left to compare the samplers by (test_albedo_control_variate_*)
+        ggx = mc.integrate(cfg, p, n, e, batches=8, per_batch=64, control_variate=False)
         mu = np.sum(n * e, axis=1)
         expected = p["specular_scale"] * ggx_ambient(mu, np.full(len(mu), 0.2), np.ones(3))[:, 0]
         err = np.sqrt(np.mean((ggx.mean[:, 0] - expected) ** 2)) / np.sqrt(np.mean(expected ** 2))
         assert err < 3.0 * ggx.noise_rms_rel + 2e-3, (err, ggx.noise_rms_rel)
         bp = replace(techniques_for(cfg, p), lobe_alpha=0.0, lobe_s=float(ggx_bp_power(0.2)))
-        other = mc.integrate(cfg, p, n, e, techniques=bp, batches=8, per_batch=64)
+        other = mc.integrate(cfg, p, n, e, techniques=bp, batches=8, per_batch=64, control_variate=False)
         assert ggx.noise_rms_rel < 0.8 * other.noise_rms_rel, (ggx.noise_rms_rel, other.noise_rms_rel)
     finally:
         mc.release()

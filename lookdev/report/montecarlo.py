@@ -52,6 +52,7 @@ from ..environment import LUMINANCE, Environment
 from ..latlong import texel_solid_angles
 from ..shaderlib import ProgramCache, material_spec, shared_cache
 from ..uniforms import write_uniforms
+from .mc_albedo import albedo_table
 
 PACK_WIDTH = 512
 # bright texels summed one by one (bright_texels), at most: by default 64, a sun's few texels (sunset 7, city 6)
@@ -86,6 +87,10 @@ class Techniques:
             raise ValueError("the cosine technique must have a positive weight (it keeps p > 0 where N.L > 0)")
         w = w / w.sum()
         return tuple(float(x) for x in w)
+
+    def powers(self) -> tuple[float, ...]:
+        """The Blinn-Phong powers of the sampled lobes (the albedo quadrature's panel edges follow their widths)."""
+        return tuple(s for s, w in ((self.lobe_s, self.lobe), (self.coat_s, self.coat)) if w > 0.0) or (1.0,)
 
     def describe(self) -> str:
         e, c, a, b = self.weights()
@@ -135,6 +140,30 @@ def techniques_for(cfg: ShaderConfig, params: dict) -> Techniques:
                       lobe_alpha=_ggx_alpha(cfg, params))
 
 
+# Candidate mixtures (environment, cosine, lobe) a pilot pass chooses from per point (`MonteCarlo.integrate`), where
+# the albedo control variate is taken: the fixed mixture's share of the lobe is right for no lobe everywhere. Measured
+# (benchmarks/bench_mc_noise.py, courtyard, 2048 samples): lobe 0.3 is best at s = 5 (noise 2.8% against 3.1% at
+# 0.6), lobe 0.93 at s = 64 and 512 (1.6% and 0.85% against 1.9% and 1.1%); the best per point beats the best fixed.
+CANDIDATES = ((0.3, 0.1, 0.6), (0.6, 0.1, 0.3), (0.1, 0.05, 0.85), (0.03, 0.02, 0.95))
+
+
+def _describe_mixtures(weights: np.ndarray, techniques: Techniques) -> str:
+    """The lobe and the share of the points each candidate mixture was chosen for."""
+    lobe = (f"GGX alpha={techniques.lobe_alpha:.3g}" if techniques.lobe_alpha > 0.0
+            else f"Blinn-Phong s={techniques.lobe_s:g}")
+    cand = MonteCarlo.candidates(techniques)
+    share = [float(np.mean(np.all(np.isclose(weights, c), axis=1))) for c in cand]
+    mix = ", ".join(f"{c[0]:.2f}/{c[1]:.2f}/{c[2]:.2f} at {100 * f:.0f}%" for c, f in zip(cand, share))
+    return f"env luminance/cosine/{lobe} per point from a pilot: {mix}"
+
+
+def uses_albedo(cfg: ShaderConfig, techniques: Techniques) -> bool:
+    """Whether the estimator takes the albedo control variate: where a specular lobe is sampled (the residual of
+    the diffuse control variate is then mostly the lobe's) and the BRDF is a single layer, whose albedo quadrature
+    (lookdev/report/mc_albedo.py) has its kinks (N.L = N.E, the horizon) on panel edges."""
+    return (techniques.lobe > 0.0 or techniques.coat > 0.0) and not cfg.layered
+
+
 def _ggx_alpha(cfg: ShaderConfig, params: dict) -> float:
     """The GGX alpha of a single-layer GGX lobe (the sampler of lobe A), 0 for the Blinn-Phong lobes."""
     if cfg.layered or not cfg.has_specular or cfg.canonical().specular != "ggx":
@@ -165,6 +194,8 @@ class MCResult:
     seconds: float
     techniques: str
     projected_samples: int = 0   # integrate_converged: samples per point the target would take at this noise
+    beta: np.ndarray | None = None   # the albedo control variate's coefficients (P, 3); zeros where unused
+    weights: np.ndarray | None = None   # the mixture weights per point (P, 4)
 
     @property
     def stderr(self) -> np.ndarray:
@@ -378,49 +409,110 @@ class MonteCarlo:
 
     def integrate(self, cfg: ShaderConfig, params: dict, normals: np.ndarray, eyes: np.ndarray,
                   techniques: Techniques | None = None, batches: int = 16, per_batch: int = 256,
-                  seed: int = 1, progress=None, control_variate: bool = True) -> MCResult:
+                  seed: int = 1, progress=None, control_variate: bool = True,
+                  beta: np.ndarray | None = None, weights: np.ndarray | None = None) -> MCResult:
         """Batch estimates at each point. normals, eyes: (P, 3) world-space unit vectors. `control_variate`
-        False: c = 0, the plain MIS estimator (unbiased, noisier for the diffuse part), which skips the exact
-        irradiance E(N) of the control variate (a CPU sum over texels, about a millisecond per point)."""
+        False: c = 0 and beta = 0, the plain MIS estimator (unbiased, noisier), which skips the exact irradiance
+        E(N) of the control variate (a CPU sum over texels, about a millisecond per point) and the albedo table.
+        beta: the albedo control variate's coefficients (P, 3) (`result.beta` of an earlier call, so that every
+        batch of a reference is drawn alike); None: from a pilot pass where `uses_albedo` says so, else 0.
+        weights: the mixture weights per point (P, 4) (`result.weights`); None: where `uses_albedo` says so, the
+        candidate (CANDIDATES) a second pilot pass finds of least variance at each point, else the techniques'."""
         t0 = time.perf_counter()
         program, cfg = self.program(cfg)
         techniques = techniques or techniques_for(cfg, params)
         sampler = self.sampler_for(techniques)
         decls = used_param_decls(cfg)
         write_uniforms(program, decls, params)
+        for name, value in (("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s)),
+                            ("u_mc_lobe_alpha", techniques.lobe_alpha)):
+            if name in program:
+                program[name].value = value
+        n = len(normals)
         if control_variate:
             control = control_coefficient(cfg, params, normals, eyes)
             constant = control * self.irradiance(normals)
         else:
-            control, constant = np.zeros((len(normals), 3)), 0.0
+            control, constant = np.zeros((n, 3)), 0.0
+        albedo = None
+        if control_variate and uses_albedo(cfg, techniques):
+            mu = np.clip(np.sum(normals * eyes, axis=1), 0.0, 1.0)
+            # the integral of m(L) = material_direct - c (N.L)+ over the hemisphere: a(N.E) - c pi
+            albedo = albedo_table(cfg, params, float(mu.min()), techniques.powers())(mu) - np.pi * control
+        default = np.broadcast_to(np.array(techniques.weights()), (n, 4))
+        if albedo is None:
+            beta, weights = np.zeros((n, 3)), default
+        else:
+            args = (program, sampler, normals, eyes, control)
+            if beta is None:
+                beta = self._pilot(*args, default, np.zeros((n, 3)), per_batch, seed, 1)
+            if weights is None:
+                moments = self._pilot(*args, default, beta, per_batch, seed, 2)
+                weights = self.candidates(techniques)[np.argmin(moments, axis=1)]
+            constant = constant + beta * albedo
+        out = [data[:, :3] + constant for data in
+               self._passes(program, sampler, techniques, normals, eyes, control, beta, weights, batches, per_batch,
+                            seed, progress)]
+        stack = np.stack(out)
+        bright = len(sampler.bright)
+        text = techniques.describe() if albedo is None else _describe_mixtures(weights, techniques)
+        return MCResult(stack.mean(axis=0), stack, batches * per_batch, time.perf_counter() - t0,
+                        text + (f"; {bright} bright texels summed" if bright else "")
+                        + ("; albedo control variate" if albedo is not None else ""), beta=beta, weights=weights)
+
+    @staticmethod
+    def candidates(techniques: Techniques) -> np.ndarray:
+        """The four candidate mixtures (CANDIDATES; the lobe share to lobe A), normalised, (4, 4)."""
+        c = np.array([(e, k, lobe, 0.0) for e, k, lobe in CANDIDATES], np.float64)
+        return c / c.sum(axis=1, keepdims=True)
+
+    def _pilot(self, program, sampler, normals, eyes, control, weights, beta, per_batch, seed, mode) -> np.ndarray:
+        """A pilot pass of per_batch samples with a seed of its own, so that what it chooses is independent of
+        the estimate's samples and the estimate stays unbiased (shaders/report/montecarlo.frag).
+        mode 1: beta per point and channel, sum w L_env / sum w with w = (Y(m) / p)^2: the constant that fits
+        L_env best where the albedo variate's samples weigh most (it minimises the second moment of
+        m (L_env - beta) / p over the pilot's samples). mode 2: (P, 4) the second moment of the estimate under each
+        candidate mixture, estimated from the pilot's own samples (importance reweighting: g^2 / (p_k p))."""
+        cand = self.candidates(Techniques())
+        if "u_mc_candidates" in program:
+            program["u_mc_candidates"].write(np.ascontiguousarray(cand, np.float32).tobytes())  # a column each
+        data = self._passes(program, sampler, None, normals, eyes, control, beta, weights, 1, per_batch,
+                            seed ^ (0x5BD1E995 * mode & 0xFFFFFFFF), None, pilot=mode)[0]
+        if mode == 2:
+            return np.where(np.isfinite(data), data, np.inf)
+        weight = data[:, 3:4]
+        return np.where(weight > 0.0, data[:, :3] / np.where(weight > 0.0, weight, 1.0), 0.0)
+
+    def _passes(self, program, sampler, techniques, normals, eyes, control, beta, weights, batches, per_batch,
+                seed, progress, pilot: int = 0) -> list[np.ndarray]:
+        """`batches` draws of the fragment program over the packed points: (P, 4) float64 each."""
         n = len(normals)
         width = min(PACK_WIDTH, n)
         rows = -(-n // width)
 
         def pack(a):
-            out = np.zeros((rows * width, 3), np.float32)
+            a = np.asarray(a)
+            out = np.zeros((rows * width, a.shape[1]), np.float32)
             out[:n] = a
-            return out.reshape(rows, width, 3)
+            return out.reshape(rows, width, a.shape[1])
 
         ctx = self.ctx
-        inputs = [ctx.texture((width, rows), 3, pack(a).tobytes(), dtype="f4") for a in (normals, eyes, control)]
+        inputs = [ctx.texture((width, rows), np.shape(a)[1], pack(a).tobytes(), dtype="f4")
+                  for a in (normals, eyes, control, beta, weights)]
         target = ctx.texture((width, rows), 4, dtype="f4")
         fbo = ctx.framebuffer(color_attachments=[target])
         vao = ctx.vertex_array(program, [])
         out = []
         try:
             units = {"t_mc_normal": inputs[0], "t_mc_eye": inputs[1], "t_mc_control": inputs[2],
-                     **sampler.textures}
+                     "t_mc_beta": inputs[3], "t_mc_weights": inputs[4], **sampler.textures}
             for unit, (name, tex) in enumerate(units.items(), start=_UNIT0):
                 tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
                 tex.use(unit)
                 if name in program:
                     program[name].value = unit
             for name, value in (("u_mc_count", n), ("u_mc_width", width), ("u_mc_samples", per_batch),
-                                ("u_mc_weights", techniques.weights()),
-                                ("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s)),
-                                ("u_mc_sun_count", len(sampler.bright)),
-                                ("u_mc_lobe_alpha", techniques.lobe_alpha)):
+                                ("u_mc_sun_count", len(sampler.bright)), ("u_mc_pilot", int(pilot))):
                 if name in program:
                     program[name].value = value
             fbo.use()
@@ -432,7 +524,7 @@ class MonteCarlo:
                 program["u_mc_seed"].value = (seed * 7919 + b * 104729) & 0xFFFFFFFF
                 vao.render(moderngl.TRIANGLES, vertices=3)
                 data = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
-                out.append(data.reshape(-1, 4)[:n, :3].astype(np.float64) + constant)
+                out.append(data.reshape(-1, 4)[:n].astype(np.float64))
                 if progress is not None:
                     progress()
         finally:
@@ -441,10 +533,7 @@ class MonteCarlo:
             target.release()
             for t in inputs:
                 t.release()
-        stack = np.stack(out)
-        bright = len(sampler.bright)
-        return MCResult(stack.mean(axis=0), stack, batches * per_batch, time.perf_counter() - t0,
-                        techniques.describe() + (f"; {bright} bright texels summed" if bright else ""))
+        return out
 
     def integrate_converged(self, cfg, params, normals, eyes, target_noise: float, per_batch: int,
                             min_batches: int, max_batches: int, techniques: Techniques | None = None,
@@ -463,10 +552,12 @@ class MonteCarlo:
             if len(stack) >= cap:
                 break
             more = min(max(len(stack) // 2, 2), cap - len(stack), max(needed - len(stack), 1))
-            extra = self.integrate(cfg, params, normals, eyes, techniques, more, per_batch, seed + 1000 + len(stack))
+            extra = self.integrate(cfg, params, normals, eyes, techniques, more, per_batch, seed + 1000 + len(stack),
+                                   beta=result.beta, weights=result.weights)
             stack = np.concatenate([stack, extra.batches])
             spent += extra.seconds
-            result = MCResult(stack.mean(axis=0), stack, len(stack) * per_batch, spent, result.techniques)
+            result = MCResult(stack.mean(axis=0), stack, len(stack) * per_batch, spent, result.techniques,
+                              beta=result.beta, weights=result.weights)
             needed = _projected_batches(result.noise_rms_rel, target_noise, len(stack))
         result.projected_samples = int(min(needed, 2 ** 40)) * per_batch
         return result, result.noise_rms_rel <= target_noise

@@ -1,7 +1,12 @@
 #version 450 core
 // Monte Carlo IBL ground truth (lookdev/report/montecarlo.py): one-sample MIS over environment luminance,
 // cosine and Blinn-Phong (or GGX) lobes; estimator L_env(L) material_direct(N, L, E) / p(L), plus the extracted
-// bright texels (the sun) summed texel by texel, one jittered direction in each. latlong.glsl comes first:
+// bright texels (the sun) summed texel by texel, one jittered direction in each; two control variates: c (N.L) L_env
+// (exact irradiance) and beta m(L) (m = the BRDF residual, its integral the exact directional albedo, added on the
+// CPU: lookdev/report/mc_albedo.py); the mixture weights per point (t_mc_weights). Pilot passes write, instead of
+// the estimate, what the CPU chooses those from: u_mc_pilot = 1, beta's sums (sum w L_env, sum w) with
+// w = (Y(m) / p)^2; u_mc_pilot = 2, the second moment of the estimate under each of four candidate mixtures
+// (columns of u_mc_candidates), sum Y(g)^2 / (p_k p) for the samples g drawn from p. latlong.glsl comes first:
 // material.glsl includes it inside `#if HAS_ENV`, and every file is included once.
 #include "latlong.glsl"
 #include "material/material.glsl"
@@ -10,6 +15,10 @@
 uniform sampler2D t_mc_normal;       // packed points: N
 uniform sampler2D t_mc_eye;          // packed points: E
 uniform sampler2D t_mc_control;      // packed points: control-variate coefficient c (RGB)
+uniform sampler2D t_mc_beta;         // packed points: albedo control-variate coefficient beta (RGB; 0 = none)
+uniform sampler2D t_mc_weights;      // packed points: mixture weights (environment, cosine, lobe A, lobe B)
+uniform int u_mc_pilot;              // 1: beta's sums; 2: the candidates' second moments (instead of the estimate)
+uniform mat4 u_mc_candidates;        // u_mc_pilot = 2: four candidate mixtures, one per column
 uniform sampler2D t_mc_env;          // radiance less the bright texels, texel (i, j) = column i, row j (0 = top)
 uniform sampler2D t_mc_sun;          // 2 rows x count: (i, j, solid angle) of each bright texel; its radiance
 uniform sampler2D t_mc_env_pdf;      // solid-angle pdf of luminance sampling, per texel
@@ -19,7 +28,6 @@ uniform int u_mc_count;
 uniform int u_mc_width;
 uniform int u_mc_samples;
 uniform uint u_mc_seed;
-uniform vec4 u_mc_weights;           // mixture weights: environment, cosine, lobe A, lobe B
 uniform vec2 u_mc_lobe_s;            // Blinn-Phong powers of lobes A and B
 uniform int u_mc_sun_count;          // bright texels in t_mc_sun
 uniform float u_mc_lobe_alpha;       // > 0: lobe A is the GGX distribution of this alpha instead (specular = ggx)
@@ -87,7 +95,9 @@ void main() {
     vec3 N = normalize(texelFetch(t_mc_normal, p, 0).xyz);
     vec3 E = normalize(texelFetch(t_mc_eye, p, 0).xyz);
     vec3 c = texelFetch(t_mc_control, p, 0).rgb;
-    vec4 w = u_mc_weights;
+    vec3 beta = texelFetch(t_mc_beta, p, 0).rgb;
+    vec4 pilot = vec4(0.0);
+    vec4 w = texelFetch(t_mc_weights, p, 0);
     vec3 cw = vec3(w.x, w.x + w.y, w.x + w.y + w.z);
     vec3 sum = vec3(0.0);
     // randomised quasi-Monte Carlo: a 5-d Kronecker sequence (Roberts 2018, alpha_i = phi_5^-i) in 32-bit fixed
@@ -106,16 +116,28 @@ void main() {
                                                      : mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
         else L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.y);
         if (dot(N, L) <= 0.0) continue;
-        float pdf = w.y * max(dot(N, L), 0.0) / MC_PI;
-        if (w.x > 0.0) pdf += w.x * texelFetch(t_mc_env_pdf, mc_texel(L), 0).r;
-        if (w.z > 0.0) pdf += w.z * (u_mc_lobe_alpha > 0.0 ? mc_pdf_ggx(N, E, L, u_mc_lobe_alpha)
-                                                           : mc_pdf_lobe(N, E, L, u_mc_lobe_s.x));
-        if (w.w > 0.0) pdf += w.w * mc_pdf_lobe(N, E, L, u_mc_lobe_s.y);
+        // the techniques' pdfs (each where it can draw L; a lobe of weight 0 is not evaluated)
+        vec4 pt = vec4(0.0, max(dot(N, L), 0.0) / MC_PI, 0.0, 0.0);
+        if (w.x > 0.0) pt.x = texelFetch(t_mc_env_pdf, mc_texel(L), 0).r;
+        if (w.z > 0.0) pt.z = u_mc_lobe_alpha > 0.0 ? mc_pdf_ggx(N, E, L, u_mc_lobe_alpha)
+                                                    : mc_pdf_lobe(N, E, L, u_mc_lobe_s.x);
+        if (w.w > 0.0) pt.w = mc_pdf_lobe(N, E, L, u_mc_lobe_s.y);
+        float pdf = dot(w, pt);
         if (pdf <= 0.0) continue;
-        // control variate c (N.L)+ L_env, whose integral c E(N) is added on the CPU
+        // control variates c (N.L)+ L_env and beta m(L), whose integrals c E(N) and beta a_m(E) the CPU adds
         vec3 f = material_direct(N, L, E) - c * max(dot(N, L), 0.0);
-        sum += f * texelFetch(t_mc_env, mc_texel(L), 0).rgb / pdf;
+        vec3 env = texelFetch(t_mc_env, mc_texel(L), 0).rgb;
+        sum += f * (env - beta) / pdf;
+        const vec3 Y = vec3(0.2126, 0.7152, 0.0722);   // Rec. 709 luminance (environment.LUMINANCE)
+        if (u_mc_pilot == 1) {
+            float y = dot(f, Y) / pdf;
+            pilot += y * y * vec4(env, 1.0);
+        } else if (u_mc_pilot == 2) {
+            float g = dot(f * (env - beta), Y);
+            pilot += g * g / (pdf * (pt * u_mc_candidates));   // p_k = dot(candidate k, pt)
+        }
     }
+    if (u_mc_pilot != 0) { o_color = pilot; return; }
     sum /= float(u_mc_samples);
     // the bright texels: integral over texel t of [f - c (N.L)+] L_t, one direction uniform in its solid angle
     for (int t = 0; t < u_mc_sun_count; ++t) {
