@@ -8,7 +8,9 @@ Eq 10-25, FON, EON, the layered assembly with Eq 2-5), so the reference uses exa
 for a directional light; what it does *not* use is any IBL approximation (SH, Eq 26-29, AmbientBRDF,
 prefiltering, Eq 6-9).
 
-Estimator (unbiased):  c E(N) + mean over samples of [material_direct(N, L, E) - c (N.L)+] L_env(L) / p(L)
+Estimator (unbiased), with m(L) = material_direct(N, L, E) - c (N.L)+:
+
+    c E(N) + beta a_m(E) + mean over samples of m(L) [L_env(L) - beta] / p(L)
   * Control variate: c (N.L)+ L_env(w), c per point = the configuration's diffuse part at L = N (the numpy twin,
     `lookdev.shading.model.direct` in DEBUG_MODE diffuse), whose integral c E(N) is exact: E(N) is the
     clamped-cosine irradiance of the piecewise-constant environment, sum over texels of L_t max(N.V_t, 0) with
@@ -16,6 +18,15 @@ Estimator (unbiased):  c E(N) + mean over samples of [material_direct(N, L, E) -
     above or below the horizon of N; the few the horizon cuts contribute an error below 1e-4 of E. For Lambert
     the residual vanishes (zero variance); for the Oren-Nayar family and the layered bottom it is the small
     departure from c (N.L).
+  * Albedo control variate (where `uses_albedo`: a single-layer program whose specular lobe is sampled): beta m(L)
+    with beta per point and channel, whose integral beta a_m(E) is exact: a_m = a(N.E) - c pi, a the directional
+    albedo of material_direct (lookdev/report/mc_albedo.py: a deterministic quadrature to about 1e-6, tabulated
+    over N.E). What it removes is the variance of m / p itself (the lobe's mismatch with its sampler, the samples
+    lost below the horizon at grazing, the other techniques' samples far from the lobe), leaving that of
+    L_env - beta. beta comes from a pilot pass with seeds of its own (`MonteCarlo._pilot`), so it is independent
+    of the estimate's samples: the least-squares constant sum w L_env / sum w, w = (Y(m) / p)^2.
+    Measured (benchmarks/bench_mc_noise.py, courtyard, 2048 samples, with the per-point mixture below): noise
+    3.2% -> 3.0% at s = 5, 2.8% -> 2.4% at s = 16, 2.1% -> 1.6% at s = 64, 1.3% -> 0.84% at s = 512.
   * One-sample multiple importance sampling with the balance heuristic (Veach 1997, section 9.2.4): L is drawn
     from the mixture p = sum_t c_t p_t of the environment's luminance (latlong CDF: a texel with probability
     proportional to luminance x exact solid angle, then uniform in solid angle inside it, so
@@ -27,6 +38,9 @@ Estimator (unbiased):  c E(N) + mean over samples of [material_direct(N, L, E) -
     is Omega_t times that sample's value. The sampled techniques see the environment without them.
   * Mixture weights from the material (`techniques_for`): the lobe's share is the largest where the program has a
     specular lobe, at the power the lobe declares for its prefiltered lookup (`lobe_power`: ggx_bp_power for GGX).
+    Where the albedo variate is taken, the weights are chosen per point among four candidates (CANDIDATES): a
+    second pilot pass estimates each candidate's second moment from its own samples (g^2 / (p_k p) for a sample
+    g drawn from p) and the least wins; the estimate's samples never see the choice, so it stays unbiased.
   * Randomised quasi-Monte Carlo: Roberts' 5-d Kronecker sequence in 32-bit fixed point, Cranley-Patterson
     rotated by the pcg4d hash (Jarzynski and Olano 2020) of (point, batch seed). Each batch is an independent
     unbiased estimate; two configurations integrated with the same seeds see the same sample directions
@@ -48,130 +62,20 @@ import moderngl
 import numpy as np
 
 from ..config import ShaderConfig, used_param_decls
-from ..environment import LUMINANCE, Environment
-from ..latlong import texel_solid_angles
+from ..environment import Environment
 from ..shaderlib import ProgramCache, material_spec, shared_cache
 from ..uniforms import write_uniforms
 from .mc_albedo import albedo_table
+from .mc_environment import (DIFFUSE_SUN_TEXELS, SUN_CONTRAST, SUN_FRACTION, SUN_TEXELS,  # noqa: F401 (re-exported)
+                             EnvironmentSampler, _IrradianceBlocks, bright_texels, cell_vectors)
+from .mc_points import surface_points  # noqa: F401 (re-exported)
+from .mc_techniques import (CANDIDATES, MIX_DIFFUSE, MIX_WITH_LOBE, Techniques,  # noqa: F401 (re-exported)
+                            candidate_mixtures, describe_mixtures, lobe_power, techniques_for, uses_albedo)
 
 PACK_WIDTH = 512
-# bright texels summed one by one (bright_texels), at most: by default 64, a sun's few texels (sunset 7, city 6)
-# at a small cost per batch (the progressive reference render keeps short batches); `lookdev report` asks for 512,
-# which also takes in the studio's area lights (studio, s = 16, 1024 samples: image noise 4.6% with 64, 3.1% with
-# 256, 1.25% with 512; each texel costs one BRDF evaluation per point and batch, as one sample does)
-SUN_TEXELS = 64
-DIFFUSE_SUN_TEXELS = 64  # ... for a program without a specular lobe
-SUN_CONTRAST = 100.0     # ... each at least this many times the mean luminance
-SUN_FRACTION = 0.01      # ... and this fraction of the brightest
 _UNIT0 = 8  # texture units below this belong to the renderer
 
 MC_FRAG = "report/montecarlo.frag"  # under shaders/: includes, #line and hot reload like every program
-
-
-
-@dataclass(frozen=True)
-class Techniques:
-    """Mixture weights of the sampling techniques (normalised on use) and the two Blinn-Phong lobe powers."""
-
-    env: float = 0.5
-    cosine: float = 0.5
-    lobe: float = 0.0
-    coat: float = 0.0
-    lobe_s: float = 64.0
-    coat_s: float = 1000.0
-    lobe_alpha: float = 0.0   # > 0: lobe A samples the GGX distribution of this alpha (Walter et al. 2007 Eq 35)
-
-    def weights(self) -> tuple[float, float, float, float]:
-        w = np.array([self.env, self.cosine, self.lobe, self.coat], dtype=np.float64)
-        if w[1] <= 0.0:
-            raise ValueError("the cosine technique must have a positive weight (it keeps p > 0 where N.L > 0)")
-        w = w / w.sum()
-        return tuple(float(x) for x in w)
-
-    def powers(self) -> tuple[float, ...]:
-        """The Blinn-Phong powers of the sampled lobes (the albedo quadrature's panel edges follow their widths)."""
-        return tuple(s for s, w in ((self.lobe_s, self.lobe), (self.coat_s, self.coat)) if w > 0.0) or (1.0,)
-
-    def describe(self) -> str:
-        e, c, a, b = self.weights()
-        parts = [f"env luminance {e:.2f}", f"cosine {c:.2f}"]
-        if a:
-            parts.append(f"GGX alpha={self.lobe_alpha:.3g} {a:.2f}" if self.lobe_alpha > 0.0
-                         else f"Blinn-Phong s={self.lobe_s:g} {a:.2f}")
-        if b:
-            parts.append(f"Blinn-Phong s={self.coat_s:g} {b:.2f}")
-        return ", ".join(parts)
-
-
-def lobe_power(cfg: ShaderConfig, params: dict) -> float:
-    """The Blinn-Phong power of the configuration's specular lobe, as its prefiltered lookup asks for it: the
-    second argument of `env_specular` in the lobe's declared `env` operation (lookdev/models.py SPECULAR: the
-    shininess for Eq 1, ggx_bp_power(roughness) for GGX); the shininess for the layered bottom lobe."""
-    if cfg.layered or not cfg.has_specular:
-        return float(params.get("shininess", 64.0))
-    from ..config import twin_call
-    scope = {f"u_{k}": np.asarray(v, np.float64) for k, v in params.items()}
-    scope["env_specular"] = lambda R, s: s
-    return float(np.asarray(twin_call(cfg, "specular", "env", scope, R=None)))
-
-
-# Mixture weights: the balance heuristic is the best one-sample MIS weighting (Veach 1997, section 9.2.4: the
-# power heuristic helps only with several samples per technique), so what matters is the share of each technique.
-# The diffuse part is mostly carried by the control variate (exact for Lambert), so the residual is the specular
-# lobe's: most samples follow the lobe, environment luminance sampling catches bright regions the lobe misses, and
-# the cosine lobe keeps p > 0 wherever N.L > 0. Measured on the shader ball (1024 samples, bright texels summed):
-# lobe 0.3 -> 0.6 lowers the specular image noise by 0-15%; 0.8 or more raises it (up to 4x at lobe 0.9, where
-# the bright regions outside the lobe starve).
-MIX_WITH_LOBE = {"env": 0.3, "cosine": 0.1, "lobes": 0.6}
-MIX_DIFFUSE = {"env": 0.5, "cosine": 0.5}
-
-
-def techniques_for(cfg: ShaderConfig, params: dict) -> Techniques:
-    """Mixture for a configuration: environment + cosine always; the specular lobe(s) where the program has them,
-    at the lobe's own power (`lobe_power`), sharing MIX_WITH_LOBE["lobes"]."""
-    lobe = cfg.has_specular and cfg.debug_view != "diffuse" and not (cfg.layered and cfg.layer_solo == "top")
-    coat = cfg.layered and cfg.layer_solo != "bottom" and cfg.debug_view != "diffuse"
-    if not (lobe or coat):
-        return Techniques(env=MIX_DIFFUSE["env"], cosine=MIX_DIFFUSE["cosine"])
-    share = MIX_WITH_LOBE["lobes"] / (int(lobe) + int(coat))
-    return Techniques(env=MIX_WITH_LOBE["env"], cosine=MIX_WITH_LOBE["cosine"], lobe=share if lobe else 0.0,
-                      coat=share if coat else 0.0, lobe_s=lobe_power(cfg, params),
-                      coat_s=float(params.get("coat_shininess", 1000.0)),
-                      lobe_alpha=_ggx_alpha(cfg, params))
-
-
-# Candidate mixtures (environment, cosine, lobe) a pilot pass chooses from per point (`MonteCarlo.integrate`), where
-# the albedo control variate is taken: the fixed mixture's share of the lobe is right for no lobe everywhere. Measured
-# (benchmarks/bench_mc_noise.py, courtyard, 2048 samples): lobe 0.3 is best at s = 5 (noise 2.8% against 3.1% at
-# 0.6), lobe 0.93 at s = 64 and 512 (1.6% and 0.85% against 1.9% and 1.1%); the best per point beats the best fixed.
-CANDIDATES = ((0.3, 0.1, 0.6), (0.6, 0.1, 0.3), (0.1, 0.05, 0.85), (0.03, 0.02, 0.95))
-
-
-def _describe_mixtures(weights: np.ndarray, techniques: Techniques) -> str:
-    """The lobe and the share of the points each candidate mixture was chosen for."""
-    lobe = (f"GGX alpha={techniques.lobe_alpha:.3g}" if techniques.lobe_alpha > 0.0
-            else f"Blinn-Phong s={techniques.lobe_s:g}")
-    cand = MonteCarlo.candidates(techniques)
-    share = [float(np.mean(np.all(np.isclose(weights, c), axis=1))) for c in cand]
-    mix = ", ".join(f"{c[0]:.2f}/{c[1]:.2f}/{c[2]:.2f} at {100 * f:.0f}%" for c, f in zip(cand, share))
-    return f"env luminance/cosine/{lobe} per point from a pilot: {mix}"
-
-
-def uses_albedo(cfg: ShaderConfig, techniques: Techniques) -> bool:
-    """Whether the estimator takes the albedo control variate: where a specular lobe is sampled (the residual of
-    the diffuse control variate is then mostly the lobe's) and the BRDF is a single layer, whose albedo quadrature
-    (lookdev/report/mc_albedo.py) has its kinks (N.L = N.E, the horizon) on panel edges."""
-    return (techniques.lobe > 0.0 or techniques.coat > 0.0) and not cfg.layered
-
-
-def _ggx_alpha(cfg: ShaderConfig, params: dict) -> float:
-    """The GGX alpha of a single-layer GGX lobe (the sampler of lobe A), 0 for the Blinn-Phong lobes."""
-    if cfg.layered or not cfg.has_specular or cfg.canonical().specular != "ggx":
-        return 0.0
-    from ..shading.ggx import ggx_alpha
-    from ..shading.params import BY_NAME
-
-    return float(ggx_alpha(float(params.get("roughness", BY_NAME["roughness"].default))))
 
 
 STRETCH = 2.0            # integrate_converged: a reference projected to converge may take this many times the cap
@@ -215,153 +119,6 @@ def difference_noise(a: MCResult, b: MCResult) -> float:
     return float(np.sqrt(np.mean(se ** 2)) / max(np.sqrt(np.mean(b.mean ** 2)), 1e-30))
 
 
-def cell_vectors(h: int, w: int) -> np.ndarray:
-    """V_t = integral of w dw over each latlong texel (docs/conventions.md mapping), (h, w, 3) float64:
-    with theta in [t0, t1], phi in [p0, p1] and w = (sin t sin p, cos t, -sin t cos p), dw = sin t dt dp,
-    V = (S (cos p0 - cos p1), (sin^2 t1 - sin^2 t0)/2 (p1 - p0), -S (sin p1 - sin p0)),
-    S = (t1 - t0)/2 - (sin 2t1 - sin 2t0)/4."""
-    t = np.pi * np.arange(h + 1) / h
-    p = 2.0 * np.pi * (np.arange(w + 1) / w - 0.5)
-    s2 = (t[1:] - t[:-1]) / 2.0 - (np.sin(2 * t[1:]) - np.sin(2 * t[:-1])) / 4.0
-    sy = (np.sin(t[1:]) ** 2 - np.sin(t[:-1]) ** 2) / 2.0
-    cp, sp = np.cos(p), np.sin(p)
-    out = np.empty((h, w, 3))
-    out[..., 0] = s2[:, None] * (cp[:-1] - cp[1:])[None, :]
-    out[..., 1] = sy[:, None] * (p[1:] - p[:-1])[None, :]
-    out[..., 2] = -s2[:, None] * (sp[1:] - sp[:-1])[None, :]
-    return out
-
-
-class _IrradianceBlocks:
-    """E(N) = sum_t L_t max(N.V_t, 0) over every texel, by blocks of texels: a block wholly above the horizon of N
-    adds N.M_B with M_B = sum_t V_t L_t^T (3x3), one wholly below adds nothing, and only the blocks the horizon
-    crosses are summed texel by texel. A block is classified with a bounding cone (centre, half-angle from its
-    boundary points, plus a margin), so the result is the texel sum itself, not an approximation of it."""
-
-    def __init__(self, radiance: np.ndarray, block: int = 16):
-        h, w, _ = radiance.shape
-        vectors = cell_vectors(h, w)
-        rows = [(a, min(a + block, h)) for a in range(0, h, block)]
-        cols = [(a, min(a + block, w)) for a in range(0, w, block)]
-        self.v, self.l, self.m, centres, radii = [], [], [], [], []
-        for r0, r1 in rows:
-            t = np.linspace(np.pi * r0 / h, np.pi * r1 / h, 9)
-            for c0, c1 in cols:
-                v = vectors[r0:r1, c0:c1].reshape(-1, 3)
-                l = radiance[r0:r1, c0:c1].reshape(-1, 3).astype(np.float64)
-                p = 2.0 * np.pi * (np.linspace(c0 / w, c1 / w, 9) - 0.5)
-                tt, pp = np.meshgrid(t, p, indexing="ij")
-                edge = np.stack([np.sin(tt) * np.sin(pp), np.cos(tt), -np.sin(tt) * np.cos(pp)], -1).reshape(-1, 3)
-                centre = v.sum(axis=0)
-                centre = centre / max(np.linalg.norm(centre), 1e-30)
-                # boundary points sampled at 1/8 of the block side: the margin covers the arcs between them
-                radius = np.arccos(np.clip(edge @ centre, -1.0, 1.0)).max() + 2.0 * np.pi / min(h, 2 * w) + 1e-3
-                self.v.append(v.astype(np.float64))
-                self.l.append(l)
-                self.m.append(v.T @ l)
-                centres.append(centre)
-                radii.append(radius)
-        self.centres = np.array(centres)
-        self.sin_r = np.sin(np.minimum(np.array(radii), np.pi / 2))
-        self.m_all = np.stack(self.m)                   # (B, 3, 3)
-
-    def irradiance(self, normals: np.ndarray) -> np.ndarray:
-        n = np.asarray(normals, np.float64)
-        cos_c = n @ self.centres.T                      # (P, B)
-        above = cos_c >= self.sin_r[None, :]
-        cross = ~above & (cos_c > -self.sin_r[None, :])
-        out = np.einsum("pb,pbc->pc", above.astype(np.float64), np.einsum("pi,bic->pbc", n, self.m_all))
-        for b in np.flatnonzero(cross.any(axis=0)):
-            idx = np.flatnonzero(cross[:, b])
-            cos = n[idx] @ self.v[b].T
-            out[idx] += np.maximum(cos, 0.0) @ self.l[b]
-        return out
-
-
-def bright_texels(lum: np.ndarray, omega: np.ndarray, most: int | None = None) -> np.ndarray:
-    """The compact bright sources (a sun) the estimator sums texel by texel instead of sampling: the brightest
-    texels, at most `most` (default SUN_TEXELS; 0: none), of luminance at least SUN_CONTRAST times the
-    environment's mean and SUN_FRACTION of its maximum; (K, 2) int array of (row, column), brightest first.
-
-    Why: a sun of a few texels holds a small share of the luminance (sunset: 7 texels, 2.3%), so luminance
-    sampling seldom picks it, and a sharp specular lobe seldom reaches it; where the sun lies inside the lobe at
-    grazing, both techniques are poor and the sample variance is that of a rare large value (sunset, s = 512: 23%
-    image noise after 1024 samples, 94% of it in 80 pixels). Summed over its texels, the sun's term has only the
-    variance of the BRDF across one texel."""
-    if most is not None and (isinstance(most, bool) or not isinstance(most, (int, np.integer)) or most < 0):
-        raise ValueError(f"the number of bright texels to sum must be a whole number >= 0, got {most!r}")
-    mean = float((lum * omega).sum() / (4.0 * np.pi))
-    flat = lum.ravel()
-    order = np.argsort(flat)[::-1][:SUN_TEXELS if most is None else most]
-    keep = order[(flat[order] >= SUN_CONTRAST * mean) & (flat[order] >= SUN_FRACTION * flat.max())]
-    return np.stack(np.unravel_index(keep, lum.shape), axis=1) if len(keep) else np.zeros((0, 2), int)
-
-
-class EnvironmentSampler:
-    """GPU textures of one environment for `MonteCarlo`: the bright texels (`bright_texels`), the radiance without
-    them, its luminance pdf and the two CDFs; and the clamped-cosine irradiance E(N) of the control variate (of the
-    whole environment)."""
-
-    def __init__(self, ctx, env: Environment, bright: int | None = None, blocks: "_IrradianceBlocks | None" = None):
-        full = np.asarray(env.radiance, dtype=np.float64)
-        h, w, _ = full.shape
-        omega = texel_solid_angles(h, w)[:, None]          # (h, 1), exact (docs/conventions.md)
-        bright = bright_texels(np.maximum(full @ LUMINANCE, 0.0), omega, bright)
-        rad = full.copy()
-        rad[bright[:, 0], bright[:, 1]] = 0.0
-        self.bright = bright
-        lum = np.maximum(rad @ LUMINANCE, 0.0)
-        weight = lum * omega
-        total = weight.sum()
-        if total <= 0.0 and not len(bright):
-            raise ValueError(f"environment {env.name} has no light to sample")
-        if total <= 0.0:            # nothing but the bright texels: sample the rest uniformly (it adds 0)
-            weight = np.broadcast_to(omega, lum.shape).copy()
-            total = weight.sum()
-            lum = np.zeros_like(lum)
-        rows = weight.sum(axis=1)
-        marginal = np.concatenate([[0.0], np.cumsum(rows) / total])
-        marginal[-1] = 1.0
-        cond = np.zeros((h, w + 1))
-        cum = np.cumsum(weight, axis=1)
-        nz = rows > 0
-        cond[nz, 1:] = cum[nz] / rows[nz, None]
-        cond[~nz, 1:] = np.arange(1, w + 1) / w
-        cond[:, -1] = 1.0
-        self.pdf = weight / omega / total                    # per unit solid angle
-        self.size = (w, h)
-        self.name = env.name
-        self._blocks = blocks if blocks is not None else _IrradianceBlocks(full)
-        count = max(len(bright), 1)
-        sun = np.zeros((2, count, 3))
-        if len(bright):
-            sun[0, :, 0], sun[0, :, 1] = bright[:, 1], bright[:, 0]          # (column i, row j)
-            sun[0, :, 2] = omega[bright[:, 0], 0]
-            sun[1] = full[bright[:, 0], bright[:, 1]]
-
-        def tex(data, comps):
-            data = np.ascontiguousarray(data, np.float32)
-            t = ctx.texture((data.shape[1], data.shape[0]), comps, data.tobytes(), dtype="f4")
-            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            return t
-
-        self.textures = {
-            "t_mc_env": tex(rad, 3),
-            "t_mc_env_pdf": tex(self.pdf, 1),
-            "t_mc_marginal": tex(marginal[None, :], 1),
-            "t_mc_conditional": tex(cond, 1),
-            "t_mc_sun": tex(sun, 3),
-        }
-
-    def irradiance(self, normals: np.ndarray) -> np.ndarray:
-        """E(N) = sum over texels of L_t max(N.V_t, 0) (module docstring), (P, 3) float64."""
-        return self._blocks.irradiance(normals)
-
-    def release(self) -> None:
-        for t in self.textures.values():
-            t.release()
-
-
 def control_coefficient(cfg: ShaderConfig, params: dict, normals: np.ndarray, eyes: np.ndarray) -> np.ndarray:
     """c per point: the configuration's diffuse part at L = N, f_r(N, N, E) (N.L = 1), from the numpy twin;
     0 where the configuration shows only its specular."""
@@ -382,8 +139,8 @@ class MonteCarlo:
         self.env = env
         # bright: the most texels summed where the program has a specular lobe (default SUN_TEXELS); a diffuse-only
         # program sums at most DIFFUSE_SUN_TEXELS (its residual after the control variate is small)
-        self.sampler = EnvironmentSampler(ctx, env, bright)
         most = SUN_TEXELS if bright is None else bright
+        self.sampler = EnvironmentSampler(ctx, env, most)
         self._diffuse_sampler = self.sampler if most <= DIFFUSE_SUN_TEXELS else None
         self._diffuse_most = min(most, DIFFUSE_SUN_TEXELS)
         self.programs = programs if programs is not None else shared_cache(ctx)
@@ -448,23 +205,17 @@ class MonteCarlo:
                 beta = self._pilot(*args, default, np.zeros((n, 3)), per_batch, seed, 1)
             if weights is None:
                 moments = self._pilot(*args, default, beta, per_batch, seed, 2)
-                weights = self.candidates(techniques)[np.argmin(moments, axis=1)]
+                weights = candidate_mixtures()[np.argmin(moments, axis=1)]
             constant = constant + beta * albedo
         out = [data[:, :3] + constant for data in
                self._passes(program, sampler, techniques, normals, eyes, control, beta, weights, batches, per_batch,
                             seed, progress)]
         stack = np.stack(out)
         bright = len(sampler.bright)
-        text = techniques.describe() if albedo is None else _describe_mixtures(weights, techniques)
+        text = techniques.describe() if albedo is None else describe_mixtures(weights, techniques)
         return MCResult(stack.mean(axis=0), stack, batches * per_batch, time.perf_counter() - t0,
                         text + (f"; {bright} bright texels summed" if bright else "")
                         + ("; albedo control variate" if albedo is not None else ""), beta=beta, weights=weights)
-
-    @staticmethod
-    def candidates(techniques: Techniques) -> np.ndarray:
-        """The four candidate mixtures (CANDIDATES; the lobe share to lobe A), normalised, (4, 4)."""
-        c = np.array([(e, k, lobe, 0.0) for e, k, lobe in CANDIDATES], np.float64)
-        return c / c.sum(axis=1, keepdims=True)
 
     def _pilot(self, program, sampler, normals, eyes, control, weights, beta, per_batch, seed, mode) -> np.ndarray:
         """A pilot pass of per_batch samples with a seed of its own, so that what it chooses is independent of
@@ -473,7 +224,7 @@ class MonteCarlo:
         L_env best where the albedo variate's samples weigh most (it minimises the second moment of
         m (L_env - beta) / p over the pilot's samples). mode 2: (P, 4) the second moment of the estimate under each
         candidate mixture, estimated from the pilot's own samples (importance reweighting: g^2 / (p_k p))."""
-        cand = self.candidates(Techniques())
+        cand = candidate_mixtures()
         if "u_mc_candidates" in program:
             program["u_mc_candidates"].write(np.ascontiguousarray(cand, np.float32).tobytes())  # a column each
         data = self._passes(program, sampler, None, normals, eyes, control, beta, weights, 1, per_batch,
@@ -567,44 +318,3 @@ class MonteCarlo:
         if self._diffuse_sampler is not None and self._diffuse_sampler is not self.sampler:
             self._diffuse_sampler.release()
         self.sampler.release()
-
-
-# -- shading points of a rendered image -----------------------------------------------------------------------
-
-def surface_points(renderer, scene, size: tuple[int, int]):
-    """The shader ball's shading points as the renderer shades them: (mask (h, w), N (P, 3), E (P, 3)), top row
-    first.
-
-    Deferred renderer (`Renderer.gbuffer`): N and the position are read back from its float32 G-buffer after a
-    frame, and E = normalize(camera - position), exactly as shaders/surface.frag computes them; a pixel belongs
-    to the mesh where the G-buffer was written (alpha 1). Otherwise N is read back from the surface pass in
-    DEBUG_NORMAL mode and E = -(camera ray through the pixel centre). N is then the surface pass's visible normal
-    (bent towards E where N.E < 0.1), so the ground truth shades the normal the renderer shades."""
-    from ..oracle import camera_rays
-    from ..visible_normal import visible_normal
-
-    cfg = replace(scene.shader_config(), debug_view="normal")
-    renderer.render_hdr(scene, size, cfg)
-    w, h = size
-    if hasattr(renderer, "gbuffer"):
-        _, _, fbo = renderer.gbuffer(size)
-
-        def read(attachment):
-            data = np.frombuffer(fbo.read(components=4, attachment=attachment, dtype="f4"), np.float32)
-            return data.reshape(h, w, 4)[::-1].astype(np.float64)
-
-        normal, position = read(0), read(1)
-        mask = normal[..., 3] > 0.5
-        normals = normal[mask][:, :3]
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        eyes = scene.camera.eye()[None, :] - position[mask][:, :3]
-        eyes /= np.linalg.norm(eyes, axis=1, keepdims=True)
-        # the normal the surface pass shades with (shaders/visible_normal.glsl: bent towards E where N.E < 0.1)
-        return mask, visible_normal(normals, eyes), eyes
-    img = renderer.read_hdr(size).astype(np.float64)
-    n = 2.0 * img - 1.0
-    length = np.linalg.norm(n, axis=-1)
-    mask = np.abs(length - 1.0) < 1e-3
-    _, dirs = camera_rays(scene.camera, size)
-    normals = n[mask] / length[mask][:, None]
-    return mask, visible_normal(normals, -dirs[mask]), -dirs[mask]
