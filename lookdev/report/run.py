@@ -29,7 +29,9 @@ class Settings:
     grid: tuple = (32, 64)
     image_size: tuple = (224, 126)
     envs: tuple = ENVIRONMENTS
-    mc: dict = field(default_factory=lambda: {"per_batch": 128, "min_batches": 8, "max_batches": 24,
+    # the Monte Carlo references: batches of 256 samples, from 1024 up to 32768 samples per point, or twice that
+    # where the noise projects to reach its target within it (montecarlo.STRETCH)
+    mc: dict = field(default_factory=lambda: {"per_batch": 256, "min_batches": 4, "max_batches": 128,
                                               "target_noise": 0.005, "bright_texels": 512})
     leaveout_rounds: int = 10
     rows: tuple | None = None          # catalogue keys; None: all
@@ -269,7 +271,9 @@ def markdown(result: dict, plot_name: str) -> str:
               "The environment integrated with the reference configuration's full direct-light BRDF "
               "(`lookdev/report/montecarlo.py`: control variate c (N.L) L with exact irradiance, the bright texels "
               "of a sun summed texel by texel, balance-heuristic MIS of environment luminance / cosine / the "
-              "material's Blinn-Phong lobes at their own powers, randomised QMC, batch-means noise; batches are "
+              "material's Blinn-Phong lobes at their own powers, randomised QMC, batch-means noise; where a "
+              "single-layer lobe is sampled, a second control variate beta m(L) with its exact directional albedo "
+              "and the mixture chosen per point among four, both from pilot passes of their own; batches are "
               f"added to max_batches, or to {montecarlo.STRETCH:g} x max_batches where the noise projects to reach "
               "its target within that). Where a reference stops short of its target, the column says how many "
               "samples the noise projects to need and where its variance is: the share in the 1% noisiest pixels "
