@@ -156,7 +156,10 @@ def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
             "lookdev:reference_converged": "true" if converged else "false",
             "lookdev:reference_target": json.dumps({"spp": target.spp, "noise": target.noise}),
             "lookdev:reference_estimator": "RMS over mesh pixels of the batch-means standard error / RMS of the "
-                                           f"estimate; batches of {PER_BATCH} samples",
+                                           f"estimate; batches of {PER_BATCH} samples"
+                                           + (f", after two pilot passes of {PER_BATCH} (the albedo control "
+                                              "variate's beta, the mixture per pixel)"
+                                              if "albedo control variate" in result.techniques else ""),
             "lookdev:reference_techniques": result.techniques,
         })
         write_render(out, exposed, rgb, meta)

@@ -153,3 +153,23 @@ def test_albedo_variate_and_per_point_mixture_are_unbiased_and_cut_the_noise(gl_
     # the brute force reads each texel at its centre: a few tenths of a percent at these lobe widths
     assert err < 3.0 * cv.noise_rms_rel + 0.005, (err, cv.noise_rms_rel)
     assert cv.noise_rms_rel < gain * plain.noise_rms_rel, (cv.noise_rms_rel, plain.noise_rms_rel)
+
+
+@pytest.mark.gpu
+def test_a_plan_keeps_common_random_numbers_between_configurations(gl_ctx):
+    """A direct row integrated with its reference's beta and mixture (`plan=`) sees the same directions: their
+    difference is far less noisy than either (the report's direct rows rely on it)."""
+    from lookdev.report.montecarlo import MonteCarlo, difference_noise, techniques_for
+
+    N, E = _points(160)
+    ref_cfg, p = _cfg("bp-lambert:debug_view=specular"), full_params({"shininess": 30.0})
+    row_cfg = _cfg("bp-lambert:normalization=linear,debug_view=specular")
+    mc = MonteCarlo(gl_ctx, _sky())
+    try:
+        tech = techniques_for(ref_cfg, p)
+        ref, _ = mc.integrate_converged(ref_cfg, p, N, E, 0.0, 64, 4, 4, tech)
+        row, _ = mc.integrate_converged(row_cfg, p, N, E, 0.0, 64, 4, 4, tech, plan=ref)
+    finally:
+        mc.release()
+    assert row.weights is ref.weights and row.beta is ref.beta
+    assert difference_noise(row, ref) < 0.3 * min(row.noise_rms_rel, ref.noise_rms_rel)

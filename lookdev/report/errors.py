@@ -159,7 +159,7 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                         else:
                             a, _ = mc.integrate_converged(_direct_cfg(row.config), p, normals, eyes, 0.0,
                                                           mc_settings["per_batch"], mc_settings["min_batches"],
-                                                          batches, tech)
+                                                          batches, tech, plan=ref)
                             res = {**metrics(a.mean, ref.mean), "noise_rel": difference_noise(a, ref)}
                     else:
                         scene = make_scene(row.config, env, 0, dict(image_params + row.render_params))

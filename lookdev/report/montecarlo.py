@@ -288,12 +288,17 @@ class MonteCarlo:
 
     def integrate_converged(self, cfg, params, normals, eyes, target_noise: float, per_batch: int,
                             min_batches: int, max_batches: int, techniques: Techniques | None = None,
-                            seed: int = 1, stretch: float = STRETCH) -> tuple[MCResult, bool]:
+                            seed: int = 1, stretch: float = STRETCH, plan: MCResult | None = None
+                            ) -> tuple[MCResult, bool]:
         """Add batches of `per_batch` samples until noise_rms_rel <= target_noise (True) or the cap (False). The
         cap is max_batches, stretched to `stretch` x max_batches while the batches the noise projects to need
         (B (noise / target)^2, the noise falling as 1/sqrt(B)) fit in it: a reference about to converge gets
-        there, one that cannot stops at max_batches. `result.projected_samples` is that projection."""
-        result = self.integrate(cfg, params, normals, eyes, techniques, min_batches, per_batch, seed)
+        there, one that cannot stops at max_batches. `result.projected_samples` is that projection.
+        plan: an earlier result whose beta and mixture weights are taken instead of new pilot passes (common
+        random numbers with it: the same seeds then draw the same directions)."""
+        result = self.integrate(cfg, params, normals, eyes, techniques, min_batches, per_batch, seed,
+                                beta=plan.beta if plan is not None else None,
+                                weights=plan.weights if plan is not None else None)
         stack = result.batches
         spent = result.seconds
         longest = max(int(stretch * max_batches), max_batches)
