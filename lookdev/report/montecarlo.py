@@ -27,8 +27,9 @@ Estimator (unbiased), with m(L) = material_direct(N, L, E) - c (N.L)+:
     of the estimate's samples: the least-squares constant sum w L_env / sum w, w = (Y(m) / p)^2.
     Measured (benchmarks/bench_mc_noise.py, courtyard, 2048 samples, with the per-point mixture below): noise
     3.2% -> 3.0% at s = 5, 2.8% -> 2.4% at s = 16, 2.1% -> 1.6% at s = 64, 1.3% -> 0.84% at s = 512.
-  * One-sample multiple importance sampling with the balance heuristic (Veach 1997, section 9.2.4): L is drawn
-    from the mixture p = sum_t c_t p_t of the environment's luminance (latlong CDF: a texel with probability
+  * Multi-sample importance sampling with the balance heuristic (Veach 1997, section 9.2): technique t draws a
+    fixed n_t = c_t N of the N samples and every sample is weighed by f / sum_t n_t p_t, i.e. f / (N p) with the
+    mixture p = sum_t c_t p_t (c_t = n_t / N) of the environment's luminance (latlong CDF: a texel with probability
     proportional to luminance x exact solid angle, then uniform in solid angle inside it, so
     p_env(w) = Y(w) / sum(Y Omega)), the cosine lobe around N (always present: p > 0 wherever N.L > 0) and up
     to two normalised Blinn-Phong half-vector lobes (p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h)) for the
@@ -41,10 +42,15 @@ Estimator (unbiased), with m(L) = material_direct(N, L, E) - c (N.L)+:
     Where the albedo variate is taken, the weights are chosen per point among four candidates (CANDIDATES): a
     second pilot pass estimates each candidate's second moment from its own samples (g^2 / (p_k p) for a sample
     g drawn from p) and the least wins; the estimate's samples never see the choice, so it stays unbiased.
-  * Randomised quasi-Monte Carlo: Roberts' 5-d Kronecker sequence in 32-bit fixed point, Cranley-Patterson
-    rotated by the pcg4d hash (Jarzynski and Olano 2020) of (point, batch seed). Each batch is an independent
-    unbiased estimate; two configurations integrated with the same seeds see the same sample directions
-    (common random numbers: their difference has far less noise than either).
+  * Randomised quasi-Monte Carlo per technique: its j-th sample is the j-th point of a Kronecker sequence
+    (Roberts' R_2 for the cosine and lobe techniques, four dimensions of R_5 for the environment's texel and the
+    point inside it) in 32-bit fixed point, Cranley-Patterson rotated by the pcg4d hash (Jarzynski and Olano 2020)
+    of (point, batch seed, technique). Each technique's samples stay stratified, which a one-sample mixture (one
+    Kronecker dimension choosing the technique) broke: measured (benchmarks/bench_mc_noise.py, courtyard, 2048
+    samples, albedo variate on) noise 3.0% -> 2.2% at s = 5, 2.4% -> 1.7% at s = 16, 1.6% -> 1.0% at s = 64,
+    0.84% -> 0.50% at s = 512, GGX r = 0.5 2.2% -> 1.4%. Each batch is an independent unbiased estimate; two
+    configurations integrated with the same seeds (and `plan`) see the same sample directions (common random
+    numbers: their difference has far less noise than either).
 
 The environment is piecewise constant per texel (NEAREST lookup, float32, docs/conventions.md latlong mapping),
 the radiance the renderer's SH projection also integrates exactly.

@@ -1,6 +1,7 @@
 #version 450 core
-// Monte Carlo IBL ground truth (lookdev/report/montecarlo.py): one-sample MIS over environment luminance,
-// cosine and Blinn-Phong (or GGX) lobes; estimator L_env(L) material_direct(N, L, E) / p(L), plus the extracted
+// Monte Carlo IBL ground truth (lookdev/report/montecarlo.py): multi-sample MIS (balance heuristic) over
+// environment luminance, cosine and Blinn-Phong (or GGX) lobes, each technique a randomised Kronecker sequence;
+// estimator L_env(L) material_direct(N, L, E) / p(L), plus the extracted
 // bright texels (the sun) summed texel by texel, one jittered direction in each; two control variates: c (N.L) L_env
 // (exact irradiance) and beta m(L) (m = the BRDF residual, its integral the exact directional albedo, added on the
 // CPU: lookdev/report/mc_albedo.py); the mixture weights per point (t_mc_weights). Pilot passes write, instead of
@@ -33,9 +34,10 @@ uniform int u_mc_sun_count;          // bright texels in t_mc_sun
 uniform float u_mc_lobe_alpha;       // > 0: lobe A is the GGX distribution of this alpha instead (specular = ggx)
 out vec4 o_color;
 
-// frac(phi_5^-i) * 2^32, i = 1..5 (phi_5 = 1.1673039782614187, the real root of x^6 = x + 1): Roberts' R_5 sequence
+// frac(phi_5^-i) * 2^32, i = 1..4 (phi_5 = 1.1673039782614187, the real root of x^6 = x + 1): Roberts' R_5 sequence
 const uvec4 MC_ALPHA_A = uvec4(3679390609u, 3152041523u, 2700274805u, 2313257605u);
-const uint MC_ALPHA_B = 1981709690u;
+// frac(phi_2^-i) * 2^32, i = 1, 2 (phi_2 = 1.3247179572447460, the plastic number, x^3 = x + 1): R_2
+const uvec2 MC_ALPHA_2 = uvec2(3242174889u, 2447445414u);
 
 // pcg4d (Jarzynski and Olano 2020, "Hash Functions for GPU Rendering")
 uvec4 mc_pcg4d(uvec4 v) {
@@ -97,23 +99,36 @@ void main() {
     vec3 c = texelFetch(t_mc_control, p, 0).rgb;
     vec3 beta = texelFetch(t_mc_beta, p, 0).rgb;
     vec4 pilot = vec4(0.0);
-    vec4 w = texelFetch(t_mc_weights, p, 0);
-    vec3 cw = vec3(w.x, w.x + w.y, w.x + w.y + w.z);
+    // multi-sample MIS (Veach 1997, section 9.2): each technique draws a fixed count n_t of the u_mc_samples, and
+    // the balance heuristic weighs every sample by f / sum_t n_t p_t, i.e. f / (N p) with the mixture weights
+    // n_t / N; the counts follow the point's mixture (t_mc_weights), the cosine technique keeps at least one
+    vec4 wanted = texelFetch(t_mc_weights, p, 0);
+    int total = u_mc_samples;
+    int n_env = int(floor(wanted.x * float(total) + 0.5));
+    int n_cos = max(int(floor(wanted.y * float(total) + 0.5)), 1);
+    int n_b = wanted.w > 0.0 ? int(floor(wanted.w * float(total) + 0.5)) : 0;
+    n_env = min(n_env, total - n_cos);
+    n_b = min(n_b, total - n_cos - n_env);
+    int n_a = wanted.z > 0.0 ? total - n_env - n_cos - n_b : 0;
+    n_cos = total - n_env - n_a - n_b;
+    vec4 w = vec4(n_env, n_cos, n_a, n_b) / float(total);
+    ivec3 ends = ivec3(n_env, n_env + n_cos, n_env + n_cos + n_a);
     vec3 sum = vec3(0.0);
-    // randomised quasi-Monte Carlo: a 5-d Kronecker sequence (Roberts 2018, alpha_i = phi_5^-i) in 32-bit fixed
-    // point, Cranley-Patterson rotated by a hash of (point, batch seed); each batch is an independent estimate
-    uvec4 shift_a = mc_pcg4d(uvec4(uint(index), u_mc_seed, 0x9e3779b9u, 0x85ebca6bu));
-    uvec4 shift_b = mc_pcg4d(uvec4(uint(index), u_mc_seed, 0xc2b2ae35u, 0x27d4eb2fu));
-    for (int k = 0; k < u_mc_samples; ++k) {
-        uint kk = uint(k);
-        vec4 a = vec4((shift_a + kk * MC_ALPHA_A) >> 8u) * (1.0 / 16777216.0);
-        vec4 b = vec4(uvec4(shift_b.x + kk * MC_ALPHA_B, (shift_a.yzw + kk * MC_ALPHA_A.yzw)) >> 8u)
-               * (1.0 / 16777216.0);
+    // randomised quasi-Monte Carlo per technique: its j-th sample is the j-th point of a Kronecker sequence
+    // (Roberts 2018: R_2, alpha = phi_2^-1, phi_2^-2, for the 2-d techniques; the first four alphas of R_5 for the
+    // environment's 4-d draw) in 32-bit fixed point, Cranley-Patterson rotated by a hash of (point, batch seed,
+    // technique); each batch is an independent estimate
+    for (int k = 0; k < total; ++k) {
+        int t = k < ends.x ? 0 : (k < ends.y ? 1 : (k < ends.z ? 2 : 3));
+        uint j = uint(k - (t == 0 ? 0 : ends[t - 1]));
+        uvec4 shift = mc_pcg4d(uvec4(uint(index), u_mc_seed, uint(t), 0x85ebca6bu));
+        vec4 b = t == 0 ? vec4((shift + j * MC_ALPHA_A) >> 8u) * (1.0 / 16777216.0)
+                        : vec4(vec2((shift.xy + j * MC_ALPHA_2) >> 8u) * (1.0 / 16777216.0), 0.0, 0.0);
         vec3 L;
-        if (a.x < cw.x) L = mc_sample_env(b);
-        else if (a.x < cw.y) L = mc_sample_cos(N, b.xy);
-        else if (a.x < cw.z) L = u_mc_lobe_alpha > 0.0 ? mc_sample_ggx(N, E, b.xy, u_mc_lobe_alpha)
-                                                     : mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
+        if (t == 0) L = mc_sample_env(b);
+        else if (t == 1) L = mc_sample_cos(N, b.xy);
+        else if (t == 2) L = u_mc_lobe_alpha > 0.0 ? mc_sample_ggx(N, E, b.xy, u_mc_lobe_alpha)
+                                                  : mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
         else L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.y);
         if (dot(N, L) <= 0.0) continue;
         // the techniques' pdfs (each where it can draw L; a lobe of weight 0 is not evaluated)
@@ -138,7 +153,7 @@ void main() {
         }
     }
     if (u_mc_pilot != 0) { o_color = pilot; return; }
-    sum /= float(u_mc_samples);
+    sum /= float(total);
     // the bright texels: integral over texel t of [f - c (N.L)+] L_t, one direction uniform in its solid angle
     for (int t = 0; t < u_mc_sun_count; ++t) {
         vec3 texel = texelFetch(t_mc_sun, ivec2(t, 0), 0).xyz;
