@@ -83,9 +83,10 @@ def techniques_for(cfg: ShaderConfig, params: dict) -> Techniques:
 
 
 # Candidate mixtures (environment, cosine, lobe) a pilot pass chooses from per point (`MonteCarlo.integrate`), where
-# the albedo control variate is taken: the fixed mixture's share of the lobe is right for no lobe everywhere. Measured
-# (benchmarks/bench_mc_noise.py, courtyard, 2048 samples): lobe 0.3 is best at s = 5 (noise 2.8% against 3.1% at
-# 0.6), lobe 0.93 at s = 64 and 512 (1.6% and 0.85% against 1.9% and 1.1%); the best per point beats the best fixed.
+# the albedo control variate is taken: the fixed mixture's share of the lobe is right for no lobe everywhere.
+# Measured (one-sample MIS with the albedo variate, courtyard, 2048 samples): lobe 0.3 is best at s = 5 (noise 2.8%
+# against 3.1% at 0.6), lobe 0.93 at s = 64 and 512 (1.6% and 0.85% against 1.9% and 1.1%); the best per point
+# beats the best fixed.
 CANDIDATES = ((0.3, 0.1, 0.6), (0.6, 0.1, 0.3), (0.1, 0.05, 0.85), (0.03, 0.02, 0.95))
 
 

@@ -270,8 +270,9 @@ def markdown(result: dict, plot_name: str) -> str:
     lines += ["## Monte Carlo ground truth", "",
               "The environment integrated with the reference configuration's full direct-light BRDF "
               "(`lookdev/report/montecarlo.py`: control variate c (N.L) L with exact irradiance, the bright texels "
-              "of a sun summed texel by texel, balance-heuristic MIS of environment luminance / cosine / the "
-              "material's Blinn-Phong lobes at their own powers, randomised QMC, batch-means noise; where a "
+              "of a sun summed texel by texel, multi-sample balance-heuristic MIS of environment luminance / "
+              "cosine / the material's Blinn-Phong lobes at their own powers, randomised QMC per technique, "
+              "batch-means noise; where a "
               "single-layer lobe is sampled, a second control variate beta m(L) with its exact directional albedo "
               "and the mixture chosen per point among four, both from pilot passes of their own; batches are "
               f"added to max_batches, or to {montecarlo.STRETCH:g} x max_batches where the noise projects to reach "
