@@ -175,3 +175,25 @@ def test_a_plan_keeps_common_random_numbers_between_configurations(gl_ctx):
         mc.release()
     assert row.weights is ref.weights and row.beta is ref.beta
     assert difference_noise(row, ref) < 0.3 * min(row.noise_rms_rel, ref.noise_rms_rel)
+
+
+@pytest.mark.gpu
+def test_a_plan_of_the_wrong_shape_or_without_a_cosine_share_is_refused(gl_ctx):
+    from lookdev.environment import Environment
+    from lookdev.report.montecarlo import MonteCarlo
+
+    N, E = _points(40)
+    cfg, p = _cfg("bp-lambert:debug_view=specular"), full_params({"shininess": 30.0})
+    mc = MonteCarlo(gl_ctx, Environment.constant(1.0, 16, 32))
+    try:
+        with pytest.raises(ValueError, match="beta must be"):
+            mc.integrate(cfg, p, N, E, batches=2, per_batch=8, beta=np.zeros((len(N), 2)))
+        with pytest.raises(ValueError, match="beta must be"):
+            mc.integrate(cfg, p, N, E, batches=2, per_batch=8, beta=np.full((len(N), 3), np.nan))
+        no_cosine = np.tile([0.5, 0.0, 0.5, 0.0], (len(N), 1))
+        with pytest.raises(ValueError, match="positive cosine share"):
+            mc.integrate(cfg, p, N, E, batches=2, per_batch=8, weights=no_cosine)
+        ok = mc.integrate(cfg, p, N, E, batches=2, per_batch=8, weights=np.tile([0.2, 0.2, 0.6, 0.0], (len(N), 1)))
+        assert np.all(np.isfinite(ok.mean))
+    finally:
+        mc.release()

@@ -137,6 +137,21 @@ def control_coefficient(cfg: ShaderConfig, params: dict, normals: np.ndarray, ey
     return np.asarray(direct(diffuse_cfg, p, normals, normals, eyes), np.float64)
 
 
+def _check_plan(beta, weights, n: int) -> None:
+    """A given beta must be (P, 3) and finite; given weights (P, 4), finite, >= 0, summing to 1, with a positive
+    cosine share (it keeps p > 0 wherever N.L > 0)."""
+    if beta is not None:
+        beta = np.asarray(beta)
+        if beta.shape != (n, 3) or not np.all(np.isfinite(beta)):
+            raise ValueError(f"beta must be a finite ({n}, 3) array, got shape {beta.shape}")
+    if weights is not None:
+        w = np.asarray(weights)
+        if w.shape != (n, 4) or not np.all(np.isfinite(w)) or np.any(w < 0.0) \
+                or not np.allclose(w.sum(axis=1), 1.0) or np.any(w[:, 1] <= 0.0):
+            raise ValueError(f"mixture weights must be a ({n}, 4) array of shares >= 0 summing to 1 with a positive "
+                             f"cosine share, got shape {w.shape}")
+
+
 class MonteCarlo:
     """GPU Monte Carlo integrator of one environment (module docstring)."""
 
@@ -202,6 +217,7 @@ class MonteCarlo:
             mu = np.clip(np.sum(normals * eyes, axis=1), 0.0, 1.0)
             # the integral of m(L) = material_direct - c (N.L)+ over the hemisphere: a(N.E) - c pi
             albedo = albedo_table(cfg, params, float(mu.min()), techniques.powers())(mu) - np.pi * control
+        _check_plan(beta, weights, n)
         default = np.broadcast_to(np.array(techniques.weights()), (n, 4))
         if albedo is None:
             beta, weights = np.zeros((n, 3)), default
