@@ -298,6 +298,21 @@ def test_the_taps_coincide_head_on_and_spread_along_the_plane_at_grazing():
         assert grazing[TAPS] > head_on[TAPS] + 0.5           # across the plane: more than a level sharper
 
 
+
+@pytest.mark.parametrize("table", [bp_taps, ggx_taps], ids=["blinn_phong", "ggx"])
+def test_the_taps_tile_the_lobe_along_the_plane(table):
+    """No gap between neighbouring taps wider than TILE of the taps' own width 1/sqrt(p + 3): past the taps'
+    anisotropy each read widens (a sun between two sharp taps was missed, or caught by one tap at 3x the weight the
+    lobe gives it: 14x the true specular on the shader ball under sunset at s = 512). Without the bound the gaps
+    reach 180 (Blinn-Phong at grazing) and 120 (GGX at low roughness) widths."""
+    from lookdev.shading.lobe_taps import TILE
+
+    t = table()
+    gap = np.abs(np.diff(t[..., :TAPS], axis=-1)).max(-1)
+    width = 1.0 / np.sqrt(2.0 ** (2.0 * t[..., TAPS]) + 3.0)
+    assert np.max(gap / width) <= TILE * 1.001
+
+
 def brute_force_bp(radiance, N, E, s, f0):
     from lookdev import ibl_reference
 

@@ -44,6 +44,7 @@ from .lobe_fit import P_MIN, _grid
 from .specular import EPS
 
 TAPS = 3          # reads per Fresnel term (SPECULAR_IBL_TAPS in specular_ibl.glsl); one RGBA table per term
+TILE = 4.0        # the widest gap between neighbouring taps, in the taps' own width 1/sqrt(p + 3)
 
 
 def _taps(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: np.ndarray, taps: int) -> np.ndarray:
@@ -74,6 +75,9 @@ def _taps(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: np.n
         var_u = float(pw @ (L @ u) ** 2)                      # second moments about the mean, as sines: a Phong
         var_v = float(pw @ L[:, 1] ** 2)                      # lobe of power p has 1 / (p + 3) on either axis
         p = max(1.0 / max(var_v, 1e-12) - 3.0, P_MIN)
+        # the taps must tile the lobe along the plane: past TAPS : 1 anisotropy each tap widens to its part's own
+        # spread, var_u / taps^2 (as a GPU's anisotropic filter raises the level past its maximum ratio)
+        p = min(p, max(taps * taps / max(var_u, 1e-12) - 3.0, P_MIN))
         # equal-weight parts along the plane, in angle order; each part's mean direction's angle
         order = np.argsort(theta)
         pws = pw[order]
@@ -137,6 +141,11 @@ def ggx_taps(n_mu: int = 32, n_r: int = 32, n_quad: int = 96, taps: int = TAPS) 
     for i, r in enumerate(rs):
         core = 0.5 * np.log2(max(float(ggx_bp_power(r)) / 4.0, P_MIN))
         table[:, i, :, taps] += core - table[0, i, -1, taps]
+    # the sharper head-on level must still tile the taps along the plane (_taps): no tap narrower than a
+    # TILE-th of the widest gap between neighbours, the bound the Blinn-Phong tables reach through var_u / taps^2
+    gap = np.abs(np.diff(table[..., :taps], axis=-1)).max(-1)
+    widest = 0.5 * np.log2(np.maximum((TILE / np.maximum(gap, 1e-9)) ** 2 - 3.0, P_MIN))
+    table[..., taps] = np.minimum(table[..., taps], widest)
     table = table.astype(np.float32)
     table.setflags(write=False)
     return table
