@@ -13,7 +13,7 @@ import numpy as np
 from .config import ShaderConfig, used_param_decls
 from .errors import LookdevError
 from .gl import headless_context
-from .shaderlib import ProgramSpec, material_spec, shared_cache
+from .shaderlib import ProgramSpec, material_spec, shared_cache, uniform_declarations
 from .uniforms import write_uniforms
 
 _WIDTH = 1024
@@ -113,12 +113,14 @@ _SWIZZLE = {1: ".x", 2: ".xy", 3: ".xyz", 4: ""}
 
 def eval_glsl(includes: list[str], expr: str, inputs: dict[str, np.ndarray], defines: dict | None = None,
               out_components: int = 3, prelude: list[str] | None = None, uniforms: dict | None = None,
-              ctx=None, tables: bool = False) -> np.ndarray:
+              ctx=None, tables: bool = False, params: tuple | None = None) -> np.ndarray:
     """GPU: evaluate the GLSL expression `expr` once per element of `inputs`.
 
     inputs: name -> array of shape (n,) or (n, k), k <= 4; each is visible in `expr` as a local variable of type
     float/vec2/vec3/vec4. includes: files under shaders/ to include first. tables: bind the declared pre-integrated
-    tables the program samples (else the caller binds its own). Returns (n, out_components) float64.
+    tables the program samples (else the caller binds its own; units below 4 are the caller's). params: (decls,
+    values), declared parameters, declared as uniforms before the includes and written from values (their
+    defaults where absent) as the renderer writes them. Returns (n, out_components) float64.
     """
     ctx = ctx or headless_context()
     arrays = {k: np.asarray(v, np.float32) for k, v in inputs.items()}
@@ -139,8 +141,11 @@ def eval_glsl(includes: list[str], expr: str, inputs: dict[str, np.ndarray], def
     pad = {1: "vec4({}, 0.0, 0.0, 0.0)", 2: "vec4({}, 0.0, 0.0)", 3: "vec4({}, 0.0)", 4: "{}"}[out_components]
     lines += ["out vec4 o_color;", "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);", *fetch,
               f"    {out_type} r = {expr};", f"    o_color = {pad.format('r')};", "}"]
-    spec = ProgramSpec.of("fullscreen.vert", "<eval>", defines, prelude or (), generated={"<eval>": "\n".join(lines)})
+    decls, values = params if params is not None else ((), {})
+    spec = ProgramSpec.of("fullscreen.vert", "<eval>", defines, (*uniform_declarations(decls), *(prelude or ())),
+                          generated={"<eval>": "\n".join(lines)})
     program = shared_cache(ctx).get(spec)
+    write_uniforms(program, decls, values)
     for name, value in (uniforms or {}).items():
         if name in program:
             program[name].value = value

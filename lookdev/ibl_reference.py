@@ -133,15 +133,22 @@ def blinn_phong(radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray, s: 
     """(A, B), each (n, 3): the Eq 1 specular integral (Gotanda 2010) of the environment at each (N, E) is
     F0 A + B with Schlick's Fresnel. Normals and eyes unit (n, 3); N.E is clamped to >= 1e-4 (the renderer's
     back-facing policy, equations.md section 7). Each point is summed at the downsampling its N.E allows."""
-    h, w, _ = radiance.shape
     N = np.asarray(normals, np.float64)
     E = np.asarray(eyes, np.float64)
+    return _by_downsampling(radiance, N, E, s, lambda small, sel: _blinn_phong_at(small, N[sel], E[sel], s))
+
+
+def _by_downsampling(radiance: np.ndarray, N: np.ndarray, E: np.ndarray, s: float,
+                     sum_at) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) of every point, each summed at the downsampling its N.E allows for a lobe of Phong width s
+    (specular_downsample_factor): sum_at(small, sel) gives the (A, B) of the points sel on the environment small."""
+    w = radiance.shape[1]
     factors = np.array([specular_downsample_factor(w, s, ne) for ne in np.sum(N * E, axis=1)], np.int64)
     A = np.zeros((len(N), 3))
     B = np.zeros((len(N), 3))
     for factor in np.unique(factors):
-        sel = factors == factor
-        A[sel], B[sel] = _blinn_phong_at(downsample(radiance, int(factor)), N[sel], E[sel], s)
+        sel = np.nonzero(factors == factor)[0]
+        A[sel], B[sel] = sum_at(downsample(radiance, int(factor)), sel)
     return A, B
 
 
@@ -207,36 +214,37 @@ def ggx(radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray, roughness: 
     the height-correlated Smith G2 over 4 N.L N.E (Heitz 2014 Eq 99): sum_t L_t D V N.L ((1 - m^5), m^5) Omega_t,
     m = 1 - L.h. No culling (GGX's tails fall as angle^-4); each point summed at the downsampling of the Blinn-Phong
     power of its width, s = 2/alpha^2 - 2 (Walter et al. 2007 sec. 5.2), and its N.E. N.E clamped to >= 1e-4."""
-    h, w, _ = radiance.shape
     a = max(float(roughness) ** 2, 1e-3)
-    a2 = np.float32(a * a)
     s = max(2.0 / (a * a) - 2.0, 1e-6)
     N = np.asarray(normals, np.float64)
     E = np.asarray(eyes, np.float64)
-    factors = np.array([specular_downsample_factor(w, s, ne) for ne in np.sum(N * E, axis=1)], np.int64)
+    return _by_downsampling(radiance, N, E, s, lambda small, sel: _ggx_at(small, N[sel], E[sel], a, chunk))
+
+
+def _ggx_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, a: float, chunk: int) -> tuple[np.ndarray, np.ndarray]:
+    """`ggx` of the points (N, E) on one (downsampled) environment, chunk points at a time."""
+    a2 = np.float32(a * a)
+    dirs, flux = _texels(small)
+    d32 = np.ascontiguousarray(dirs.T, np.float32)
+    d64 = np.ascontiguousarray(dirs.T)
+    flux32 = flux.astype(np.float32)
     A = np.zeros((len(N), 3))
     B = np.zeros((len(N), 3))
-    for factor in np.unique(factors):
-        sel = np.nonzero(factors == factor)[0]
-        dirs, flux = _texels(downsample(radiance, int(factor)))
-        d32 = np.ascontiguousarray(dirs.T, np.float32)
-        d64 = np.ascontiguousarray(dirs.T)
-        flux32 = flux.astype(np.float32)
-        for i in range(0, len(sel), chunk):
-            idx = sel[i:i + chunk]
-            n32 = N[idx].astype(np.float32)
-            ne = np.maximum(np.sum(N[idx] * E[idx], axis=1), 1e-4).astype(np.float32)[:, None]
-            nl = _dots(n32, d32)
-            el = E[idx][:, 0:1] * d64[0][None, :] + E[idx][:, 1:2] * d64[1][None, :] + E[idx][:, 2:3] * d64[2][None, :]
-            length = np.sqrt(np.maximum(2.0 + 2.0 * el, 1e-30)).astype(np.float32)   # |L + E|, float64 (L ~ -E)
-            nh = np.clip((nl + ne) / length, 0.0, 1.0)
-            d = (1.0 - nh * nh) + nh * nh * a2           # D = a^2 / (pi d^2), |n x h|^2 = 1 - (n.h)^2
-            lobe = a2 / (np.float32(np.pi) * d * d)
-            nlp = np.maximum(nl, 0.0)
-            lobe *= np.float32(0.5) / (ne * np.sqrt(nlp * nlp * (1 - a2) + a2) + nlp * np.sqrt(ne * ne * (1 - a2) + a2))
-            lobe *= nlp
-            m = np.clip(1.0 - 0.5 * length, 0.0, 1.0)    # 1 - L.h, L.h = |L + E| / 2
-            fres = lobe * m ** 5
-            B[idx] = fres @ flux32
-            A[idx] = lobe @ flux32 - B[idx]
+    for i in range(0, len(N), chunk):
+        idx = np.arange(i, min(i + chunk, len(N)))
+        n32 = N[idx].astype(np.float32)
+        ne = np.maximum(np.sum(N[idx] * E[idx], axis=1), 1e-4).astype(np.float32)[:, None]
+        nl = _dots(n32, d32)
+        el = E[idx][:, 0:1] * d64[0][None, :] + E[idx][:, 1:2] * d64[1][None, :] + E[idx][:, 2:3] * d64[2][None, :]
+        length = np.sqrt(np.maximum(2.0 + 2.0 * el, 1e-30)).astype(np.float32)   # |L + E|, float64 (L ~ -E)
+        nh = np.clip((nl + ne) / length, 0.0, 1.0)
+        d = (1.0 - nh * nh) + nh * nh * a2           # D = a^2 / (pi d^2), |n x h|^2 = 1 - (n.h)^2
+        lobe = a2 / (np.float32(np.pi) * d * d)
+        nlp = np.maximum(nl, 0.0)
+        lobe *= np.float32(0.5) / (ne * np.sqrt(nlp * nlp * (1 - a2) + a2) + nlp * np.sqrt(ne * ne * (1 - a2) + a2))
+        lobe *= nlp
+        m = np.clip(1.0 - 0.5 * length, 0.0, 1.0)    # 1 - L.h, L.h = |L + E| / 2
+        fres = lobe * m ** 5
+        B[idx] = fres @ flux32
+        A[idx] = lobe @ flux32 - B[idx]
     return A, B

@@ -8,16 +8,15 @@ import moderngl
 import numpy as np
 import pytest
 
-from lookdev import SHADER_DIR, env_lights, latlong
+from lookdev import env_lights, latlong
 from lookdev.config import ShaderConfig, parse_config, used_param_decls
 from lookdev.environment import Environment
 from lookdev.errors import LookdevError
+from lookdev.gpu_eval import eval_glsl
 from lookdev.ibl_measure import Reference, Tier, measure, render, shading_points, sphere_renderer, sphere_scene
 from lookdev.params import ParamValues
-from lookdev.shaderlib import preprocess, uniform_declarations
 from lookdev.shading.env_lights import env_lights_specular
 from lookdev.shading.params import ALL as ALL_PARAMS
-from lookdev.uniforms import write_uniforms
 
 SUN = latlong.dir_from_uv(0.3, 0.42)
 
@@ -67,42 +66,17 @@ def test_many_bright_texels_gather_into_at_most_max_lights(most):
 
 
 def gpu_lights(ctx, cfg, lights, N, E, values):
-    entry = "\n".join(["#version 450 core", '#include "material/material.glsl"',
-                       "uniform sampler2D t_in_N;", "uniform sampler2D t_in_E;", "out vec4 o_color;",
-                       "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);",
-                       "    vec3 N = texelFetch(t_in_N, p, 0).xyz;", "    vec3 E = texelFetch(t_in_E, p, 0).xyz;",
-                       "    o_color = vec4(env_lights_specular(N, E), 1.0);", "}"])
-    virtual = (SHADER_DIR / "<test>").resolve()
-    decls = used_param_decls(cfg)
-    fs = preprocess("<test>", cfg.defines(), uniform_declarations(decls),
-                    reader=lambda path: entry if path == virtual else path.read_text(encoding="utf-8"))
-    program = ctx.program(vertex_shader=preprocess("fullscreen.vert").text, fragment_shader=fs.text)
-    write_uniforms(program, decls, values)
-    n = len(N)
+    """The GLSL env_lights_specular of cfg at each (N, E) under the lights' table (gpu_eval.eval_glsl)."""
     table = lights.table()
-    owned = [ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")]
-    owned[0].filter = (moderngl.NEAREST, moderngl.NEAREST)
-    owned[0].use(0)
-    program["t_env_lights"].value = 0
-    program["u_env_light_count"].value = lights.count
-    for unit, (name, data) in enumerate((("t_in_N", N), ("t_in_E", E)), start=1):
-        padded = np.zeros((n, 4), np.float32)
-        padded[:, :3] = data
-        tex = ctx.texture((n, 1), 4, padded.tobytes(), dtype="f4")
-        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        tex.use(unit)
-        program[name].value = unit
-        owned.append(tex)
-    target = ctx.texture((n, 1), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    fbo.use()
-    ctx.viewport = (0, 0, n, 1)
-    vao = ctx.vertex_array(program, [])
-    vao.render(moderngl.TRIANGLES, vertices=3)
-    out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(n, 4)[:, :3].astype(np.float64)
-    for item in owned + [vao, fbo, target, program]:
-        item.release()
-    return out
+    tex = ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")
+    tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    try:
+        tex.use(0)
+        return eval_glsl(["material/material.glsl"], "env_lights_specular(N, E)", {"N": N, "E": E}, cfg.defines(),
+                         uniforms={"t_env_lights": 0, "u_env_light_count": lights.count},
+                         params=(used_param_decls(cfg), values), ctx=ctx)
+    finally:
+        tex.release()
 
 
 @pytest.mark.parametrize("lobe,params", [("blinn_phong", {"shininess": 300.0}), ("ggx", {"roughness": 0.3})])

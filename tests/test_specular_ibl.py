@@ -4,27 +4,26 @@ tapped split sum against the brute force at grazing, and bad sample counts."""
 
 from dataclasses import replace
 
-import moderngl
 import numpy as np
 import pytest
 
-from lookdev import SHADER_DIR, latlong
+from lookdev import latlong
 from lookdev.config import ShaderConfig, used_param_decls
+from lookdev.gpu_eval import eval_glsl
 from lookdev.errors import LookdevError
 from lookdev.params import ParamValues
 from lookdev.prefilter import PrefilteredEnvironment
-from lookdev.shaderlib import ProgramCache, preprocess, uniform_declarations
+from lookdev.shaderlib import ProgramCache
 from lookdev.shading import ambient_brdf as ab
 from lookdev.shading.ambient_brdf import table_lookup
 from lookdev.shading.params import ALL as ALL_PARAMS
-from lookdev.shading.ggx import ggx_ambient, ggx_radiance, ggx_table
+from lookdev.shading.ggx import ggx_ambient, ggx_radiance
 from lookdev.shading.lobe_fit import bp_fit_table, ggx_fit_table
 from lookdev.shading.lobe_taps import TAPS, bp_taps, ggx_taps
 from lookdev.shading.specular_ibl import (hammersley, specular_ibl_importance, specular_ibl_importance_ggx,
                                           specular_ibl_split_sum, specular_ibl_split_sum_fitted,
                                           specular_ibl_split_sum_fitted_ggx, specular_ibl_split_sum_ggx,
                                           specular_ibl_split_sum_taps, specular_ibl_split_sum_taps_ggx)
-from lookdev.uniforms import write_uniforms
 
 CFG = ShaderConfig(specular_ibl="importance", has_env=True, light_count=0)
 
@@ -46,72 +45,23 @@ def directions(n=300, seed=2):
 
 
 def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
+    """The GLSL specular IBL of cfg at each (N, E) on radiance's prefiltered chain (gpu_eval.eval_glsl, the declared
+    tables bound from the registry); also the chain read back and its p0, for the numpy twins."""
     call = "specular_ibl_ggx(N, E, u_roughness, u_f0)" if cfg.specular == "ggx" else \
         "specular_ibl(N, E, u_shininess, u_f0)"
-    entry = "\n".join(["#version 450 core", '#include "material/material.glsl"',
-                       "uniform sampler2D t_in_N;", "uniform sampler2D t_in_E;", "out vec4 o_color;",
-                       "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);",
-                       "    vec3 N = texelFetch(t_in_N, p, 0).xyz;", "    vec3 E = texelFetch(t_in_E, p, 0).xyz;",
-                       f"    o_color = vec4({call}, 1.0);", "}"])
-    virtual = (SHADER_DIR / "<test>").resolve()
-    decls = used_param_decls(cfg)
-    fs = preprocess("<test>", cfg.defines(), uniform_declarations(decls),
-                    reader=lambda path: entry if path == virtual else path.read_text(encoding="utf-8"))
-    program = ctx.program(vertex_shader=preprocess("fullscreen.vert").text, fragment_shader=fs.text)
-    write_uniforms(program, decls, values)
     pre = PrefilteredEnvironment(ctx, ProgramCache(ctx), radiance)
-    textures = []
-    n = len(N)
     try:
         pre.chain.use(0)
-        program["t_env_prefiltered"].value = 0
-        program["u_env_p0"].value = pre.layout.p0
-        program["u_env_max_lod"].value = pre.layout.max_lod
-        sampler, table = ("t_ggx_brdf", ggx_table()) if cfg.specular == "ggx" else ("t_ambient_brdf", ab.table())
-        brdf = ctx.texture((table.shape[1], table.shape[0]), 2, np.ascontiguousarray(table, np.float32).tobytes(),
-                           dtype="f4")
-        brdf.use(1)
-        program[sampler].value = 1
-        textures.append(brdf)
-        if cfg.specular_ibl == "split_sum_fitted":
-            name, fit = ("t_lobe_fit_ggx", ggx_fit_table()) if cfg.specular == "ggx" else \
-                ("t_lobe_fit_bp", bp_fit_table())
-            tex = ctx.texture((fit.shape[1], fit.shape[0]), 4, np.ascontiguousarray(fit).tobytes(), dtype="f4")
-            tex.use(4)
-            program[name].value = 4
-            textures.append(tex)
-        if cfg.specular_ibl == "split_sum":
-            lobe, tabs = ("ggx", ggx_taps()) if cfg.specular == "ggx" else ("bp", bp_taps())
-            for unit, (term, tab) in enumerate(zip("ab", tabs), start=5):
-                tex = ctx.texture((tab.shape[1], tab.shape[0]), 4, np.ascontiguousarray(tab).tobytes(), dtype="f4")
-                tex.use(unit)
-                program[f"t_lobe_taps_{lobe}_{term}"].value = unit
-                textures.append(tex)
-        for unit, (name, data) in enumerate((("t_in_N", N), ("t_in_E", E)), start=2):
-            padded = np.zeros((n, 4), np.float32)
-            padded[:, :3] = data
-            tex = ctx.texture((n, 1), 4, padded.tobytes(), dtype="f4")
-            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            tex.use(unit)
-            program[name].value = unit
-            textures.append(tex)
-        target = ctx.texture((n, 1), 4, dtype="f4")
-        fbo = ctx.framebuffer(color_attachments=[target])
-        fbo.use()
-        ctx.viewport = (0, 0, n, 1)
-        vao = ctx.vertex_array(program, [])
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(n, 4)[:, :3].astype(np.float64)
+        out = eval_glsl(["material/material.glsl"], call, {"N": N, "E": E}, cfg.defines(),
+                        uniforms={"t_env_prefiltered": 0, "u_env_p0": pre.layout.p0,
+                                  "u_env_max_lod": pre.layout.max_lod},
+                        params=(used_param_decls(cfg), values), ctx=ctx, tables=True)
         chain = [np.frombuffer(pre.chain.read(level=k), np.float16)
                  .reshape(pre.layout.height >> k, pre.layout.width >> k, 4)[..., :3].astype(np.float64)
                  for k in range(pre.layout.levels)]
-        for item in (vao, fbo, target):
-            item.release()
         return out, chain, pre.layout.p0
     finally:
         pre.release()
-        for tex in textures:
-            tex.release()
 
 
 def test_hammersley_points():

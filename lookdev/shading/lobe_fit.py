@@ -39,8 +39,10 @@ from .specular import EPS
 P_MIN = 1.0e-3   # the power of a lobe wider than a Phong lobe can be (rho <= 1/2): the chain's widest level
 
 
-def _moments(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: np.ndarray) -> np.ndarray:
-    """(delta_A, q_A, delta_B, q_B) of the lobe at N.E = mu from half-vector nodes and their f N.L / pdf."""
+def lobe_samples(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: np.ndarray):
+    """(L, w, fc) of the lobe's half-vector nodes at N.E = mu (N = z, E in the xz plane): each node's reflected
+    direction L, its weight f N.L / pdf times the quadrature weight (0 below the horizon or behind E) and its
+    Schlick factor (1 - E.h)^5; the Fresnel terms A and B weigh the nodes w (1 - fc) and w fc."""
     sin_h = np.sqrt(np.maximum(1.0 - cos_h * cos_h, 0.0))
     h = np.stack([sin_h * np.cos(phi), sin_h * np.sin(phi), cos_h], -1)
     e = np.array([np.sqrt(max(1.0 - mu * mu, 0.0)), 0.0, mu])
@@ -50,6 +52,12 @@ def _moments(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: n
     ok = (nl > 0.0) & (eh > 0.0)
     w = np.where(ok, weight_fn(np.maximum(nl, 0.0), np.maximum(eh, 0.0), cos_h), 0.0) * quad_w
     fc = (1.0 - np.clip(eh, 0.0, 1.0)) ** 5
+    return L, w, fc
+
+
+def _moments(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: np.ndarray) -> np.ndarray:
+    """(delta_A, q_A, delta_B, q_B) of the lobe at N.E = mu from half-vector nodes and their f N.L / pdf."""
+    L, w, fc = lobe_samples(mu, cos_h, phi, weight_fn, quad_w)
     out = []
     for part in (w * (1.0 - fc), w * fc):
         total = part.sum()

@@ -40,7 +40,7 @@ import numpy as np
 
 from .ambient_brdf import t_to_s
 from .ggx import ggx_alpha, ggx_bp_power, ggx_visibility
-from .lobe_fit import P_MIN, _grid
+from .lobe_fit import P_MIN, _grid, lobe_samples
 from .specular import EPS
 
 TAPS = 3          # reads per Fresnel term (SPECULAR_IBL_TAPS in specular_ibl.glsl); one RGBA table per term
@@ -49,15 +49,7 @@ TILE = 4.0        # the widest gap between neighbouring taps, in the taps' own w
 
 def _taps(mu: float, cos_h: np.ndarray, phi: np.ndarray, weight_fn, quad_w: np.ndarray, taps: int) -> np.ndarray:
     """(2, taps + 1): per Fresnel term (A, B) the taps' delta_k and q (module docstring) at N.E = mu."""
-    sin_h = np.sqrt(np.maximum(1.0 - cos_h * cos_h, 0.0))
-    h = np.stack([sin_h * np.cos(phi), sin_h * np.sin(phi), cos_h], -1)
-    e = np.array([np.sqrt(max(1.0 - mu * mu, 0.0)), 0.0, mu])
-    eh = h @ e
-    L = 2.0 * eh[:, None] * h - e
-    nl = L[:, 2]
-    ok = (nl > 0.0) & (eh > 0.0)
-    w = np.where(ok, weight_fn(np.maximum(nl, 0.0), np.maximum(eh, 0.0), cos_h), 0.0) * quad_w
-    fc = (1.0 - np.clip(eh, 0.0, 1.0)) ** 5
+    L, w, fc = lobe_samples(mu, cos_h, phi, weight_fn, quad_w)
     theta_r = float(np.arccos(mu))
     # each L as its angle from N towards R in the plane of incidence (R = (-sin, 0, mu) lies at -x) and its
     # component across the plane (y)

@@ -176,16 +176,22 @@ def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, sa
     return ggx_ambient(ne, np.full(len(N), float(roughness)), f0) * mean
 
 
-def specular_ibl_fitted(N, E, fit, ab, f0, chain, p0: float) -> np.ndarray:
-    """The split sum per Fresnel term (specular_ibl_fitted, lookdev/shading/lobe_fit.py): F0 A chain(d_A, lod_A) +
-    B chain(d_B, lod_B), d = cos(theta) N + sin(theta) t with t the in-plane direction towards R and theta =
-    acos(N.E) - delta, lod = 0.5 log2(p0) - q. fit (n, 4), ab (n, 2) the lobe's (A, B)."""
+def _towards_r(N, E):
+    """(N, N.E, t) per point: t the unit direction in the plane of incidence, perpendicular to N, towards R (0 where
+    E is along N and the plane is undefined)."""
     N = np.asarray(N, np.float64)
     E = np.asarray(E, np.float64)
     ne = np.sum(N * E, axis=1)
     t = ne[:, None] * N - E
     length = np.linalg.norm(t, axis=1, keepdims=True)
-    t = np.where(length > 1e-6, t / np.maximum(length, 1e-300), 0.0)
+    return N, ne, np.where(length > 1e-6, t / np.maximum(length, 1e-300), 0.0)
+
+
+def specular_ibl_fitted(N, E, fit, ab, f0, chain, p0: float) -> np.ndarray:
+    """The split sum per Fresnel term (specular_ibl_fitted, lookdev/shading/lobe_fit.py): F0 A chain(d_A, lod_A) +
+    B chain(d_B, lod_B), d = cos(theta) N + sin(theta) t with t the in-plane direction towards R and theta =
+    acos(N.E) - delta, lod = 0.5 log2(p0) - q. fit (n, 4), ab (n, 2) the lobe's (A, B)."""
+    N, ne, t = _towards_r(N, E)
     max_lod = float(len(chain) - 1)
     lod0 = 0.5 * np.log2(p0)
     parts = []
@@ -224,12 +230,7 @@ def specular_ibl_taps(N, E, tap_a, tap_b, ab, f0, chain, p0: float) -> np.ndarra
     over k of the chain along d_k = cos(theta_k) N + sin(theta_k) t, theta_k = acos(N.E) - delta_k, t the in-plane
     direction towards R, at lod = 0.5 log2(p0) - q. tap_a, tap_b (n, TAPS + 1) rows (delta_1 .. delta_TAPS, q);
     ab (n, 2) the lobe's (A, B)."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    ne = np.sum(N * E, axis=1)
-    t = ne[:, None] * N - E
-    length = np.linalg.norm(t, axis=1, keepdims=True)
-    t = np.where(length > 1e-6, t / np.maximum(length, 1e-300), 0.0)
+    N, ne, t = _towards_r(N, E)
     theta_r = np.arccos(np.clip(ne, 0.0, 1.0))
     lod0 = 0.5 * np.log2(p0)
     parts = []

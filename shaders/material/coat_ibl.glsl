@@ -9,23 +9,16 @@ vec3 refracted_absorption(vec3 alpha, float mu, float n1) {
     return exp(-alpha / max(refracted_cos(mu, n1), BP_EPS));
 }
 
-// (<T a>, <T a mu>, <T a P2(mu)>), <f> = int_0^1 f(mu) 2 mu dmu, by the 8-point Gauss-Legendre rule (in
-// g = n1 cos theta_t for n1 < 1, as mean_top_transmittance).
+// (<T a>, <T a mu>, <T a P2(mu)>), <f> = int_0^1 f(mu) 2 mu dmu, by transmitted_node's rule
+// (layered.glsl).
 void transmitted_moments(vec3 alpha, float n1, out vec3 m0, out vec3 m1, out vec3 m2) {
-    const float X[8] = float[8](0.019855071751231912, 0.10166676129318664, 0.2372337950418355, 0.4082826787521751,
-                                0.5917173212478248, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681);
-    const float W[8] = float[8](0.05061426814518853, 0.11119051722668721, 0.15685332293894344, 0.18134189168918083,
-                                0.18134189168918083, 0.15685332293894344, 0.11119051722668721, 0.05061426814518853);
-    bool below = n1 < 1.0;
-    float scale = min(n1, 1.0);
     m0 = vec3(0.0);
     m1 = vec3(0.0);
     m2 = vec3(0.0);
     for (int i = 0; i < 8; ++i) {
-        float g = scale * X[i];
-        float mu = below ? sqrt(max(g * g + 1.0 - n1 * n1, 0.0)) : X[i];
-        float jacobian = below ? 2.0 * g * scale : 2.0 * X[i];
-        vec3 t = (W[i] * jacobian * top_transmittance(mu, n1)) * refracted_absorption(alpha, mu, n1);
+        float w;
+        float mu = transmitted_node(i, n1, w);
+        vec3 t = (w * top_transmittance(mu, n1)) * refracted_absorption(alpha, mu, n1);
         m0 += t;
         m1 += t * mu;
         m2 += t * (1.5 * mu * mu - 0.5);

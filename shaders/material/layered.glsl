@@ -107,21 +107,27 @@ float top_transmission(float n1, float n_dot_l, float n_dot_e) {
     return BOTTOM_FRESNEL_TRANSMISSION(n1, n_dot_l, n_dot_e);
 }
 
-// Cosine-weighted hemispherical mean of T, int_0^1 T(mu) 2 mu dmu, by the 8-point Gauss-Legendre rule: in mu for
-// n1 >= 1; in g = n1 cos theta_t (mu dmu = g dg) for n1 < 1, which removes the square-root edge at the critical angle.
-float mean_top_transmittance(float n1) {
+// Node i of the 8-point Gauss-Legendre rule for int_0^1 f(mu) 2 mu dmu: in mu for n1 >= 1; in g = n1 cos theta_t
+// (mu dmu = g dg) for n1 < 1, which removes the square-root edge at the critical angle. Returns mu, its weight in w.
+float transmitted_node(int i, float n1, out float w) {
     const float X[8] = float[8](0.019855071751231912, 0.10166676129318664, 0.2372337950418355, 0.4082826787521751,
                                 0.5917173212478248, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681);
     const float W[8] = float[8](0.05061426814518853, 0.11119051722668721, 0.15685332293894344, 0.18134189168918083,
                                 0.18134189168918083, 0.15685332293894344, 0.11119051722668721, 0.05061426814518853);
     bool below = n1 < 1.0;
     float scale = min(n1, 1.0);
+    float g = scale * X[i];
+    w = W[i] * (below ? 2.0 * g * scale : 2.0 * X[i]);
+    return below ? sqrt(max(g * g + 1.0 - n1 * n1, 0.0)) : X[i];
+}
+
+// Cosine-weighted hemispherical mean of T, int_0^1 T(mu) 2 mu dmu (transmitted_node's rule).
+float mean_top_transmittance(float n1) {
     float total = 0.0;
     for (int i = 0; i < 8; ++i) {
-        float g = scale * X[i];
-        float mu = below ? sqrt(max(g * g + 1.0 - n1 * n1, 0.0)) : X[i];
-        float jacobian = below ? 2.0 * g * scale : 2.0 * X[i];
-        total += W[i] * jacobian * top_transmittance(mu, n1);
+        float w;
+        float mu = transmitted_node(i, n1, w);
+        total += w * top_transmittance(mu, n1);
     }
     return total;
 }

@@ -40,6 +40,19 @@ vec2 specular_ibl_hammersley(uint i, uint n) {
     return vec2(float(i) / float(n), float(bitfieldReverse(i)) * 2.3283064365386963e-10);
 }
 
+// The tangent frame (T, B, N) the importance samples are drawn in.
+void specular_ibl_basis(vec3 N, out vec3 T, out vec3 B) {
+    vec3 up = abs(N.y) < 0.999 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    T = normalize(cross(up, N));
+    B = cross(N, T);
+}
+
+// The half vector at polar angle (cos_h, sin_h) from N and azimuth 2 pi u in the frame (T, B, N).
+vec3 specular_ibl_half(vec3 N, vec3 T, vec3 B, float cos_h, float sin_h, float u) {
+    float phi = 2.0 * SPECULAR_IBL_PI * u;
+    return cos(phi) * sin_h * T + sin(phi) * sin_h * B + cos_h * N;
+}
+
 // Chain level of a sample of solid angle omega: the Phong power whose lobe 2 pi / (p + 1) is omega, one level
 // wider (Colbert and Krivanek 2007 Eq 20-4 and its +1 bias, with the chain's own level <-> power mapping,
 // lookdev/prefilter.py). Without the bias, 64 samples of s = 512 under a sun were 87-290% off (bench_ibl).
@@ -50,18 +63,15 @@ float specular_ibl_lod(float omega) {
 // Colbert and Krivanek 2007: filtered importance sampling of the Eq 1 lobe (Gotanda 2010), see the file header.
 vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
     float ne = max(dot(N, E), BP_EPS);
-    vec3 up = abs(N.y) < 0.999 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
-    vec3 T = normalize(cross(up, N));
-    vec3 B = cross(N, T);
+    vec3 T, B;
+    specular_ibl_basis(N, T, B);
     int n = max(u_ibl_samples, 1);
     vec3 sum = vec3(0.0);
     vec3 weight = vec3(0.0);
     for (int i = 0; i < n; ++i) {
         vec2 xi = specular_ibl_hammersley(uint(i), uint(n));
         float cos_h = pow(1.0 - xi.y, 1.0 / (s + 1.0));   // inverse CDF of (s+1) (n.h)^s sin dtheta
-        float sin_h = sqrt(max(0.0, 1.0 - cos_h * cos_h));
-        float phi = 2.0 * SPECULAR_IBL_PI * xi.x;
-        vec3 h = cos(phi) * sin_h * T + sin(phi) * sin_h * B + cos_h * N;
+        vec3 h = specular_ibl_half(N, T, B, cos_h, sqrt(max(0.0, 1.0 - cos_h * cos_h)), xi.x);
         float eh = dot(E, h);
         vec3 L = 2.0 * eh * h - E;
         float nl = dot(N, L);
@@ -85,9 +95,8 @@ vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
 vec3 specular_ibl_importance_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
     float ne = max(dot(N, E), BP_EPS);
     float a = ggx_alpha(roughness);
-    vec3 up = abs(N.y) < 0.999 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
-    vec3 T = normalize(cross(up, N));
-    vec3 B = cross(N, T);
+    vec3 T, B;
+    specular_ibl_basis(N, T, B);
     int n = max(u_ibl_samples, 1);
     vec3 sum = vec3(0.0);
     vec3 weight = vec3(0.0);
@@ -96,9 +105,7 @@ vec3 specular_ibl_importance_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
         float cos2_h = (1.0 - xi.y) / (1.0 + (a * a - 1.0) * xi.y);
         float cos_h = sqrt(cos2_h);
         float sin2_h = max(0.0, 1.0 - cos2_h);
-        float sin_h = sqrt(sin2_h);
-        float phi = 2.0 * SPECULAR_IBL_PI * xi.x;
-        vec3 h = cos(phi) * sin_h * T + sin(phi) * sin_h * B + cos_h * N;
+        vec3 h = specular_ibl_half(N, T, B, cos_h, sqrt(sin2_h), xi.x);
         float eh = dot(E, h);
         vec3 L = 2.0 * eh * h - E;
         float nl = dot(N, L);
