@@ -209,6 +209,37 @@ def test_a_nan_shader_shows_the_count_and_the_magenta_debug_view(tmp_path):
         assert not magenta[:, 240:].any()            # only where the NaNs are
 
 
+
+@pytest.mark.window
+def test_a_bool_choice_is_a_checkbox_that_selects_its_program():
+    """Every structural choice that applies has its widget, derived from its declaration: env_lights (a bool) is a
+    checkbox in the configuration panel under an environment; a click turns it on in the lane's configuration."""
+    from imgui_bundle import imgui
+
+    from lookdev.viewer.app import ViewerApp
+    from lookdev.viewer.panels import ITEM_RECTS
+
+    scene = Scene(mesh=str(ASSET_DIR / "meshes" / "bunny.ply"), environment="studio", lights=[],
+                  width=480, height=270)
+    app = ViewerApp(scene, size=(480, 720), vsync=False, strict=True, warm_up=False)
+    try:
+        app.ui.show_timers = False
+        ITEM_RECTS.pop("env_lights", None)
+        frames(app, 3)
+        assert "env_lights" in ITEM_RECTS and not app.state.lanes[0].cfg.env_lights
+        x0, y0, x1, y1 = ITEM_RECTS["env_lights"]
+        io = imgui.get_io()
+        x, y = x0 + 0.5 * (y1 - y0), (y0 + y1) / 2            # the box, left of its label
+        app.window.glfw.set_cursor_pos(app.window.handle, x, y)
+        io.add_mouse_pos_event(x, y), app.frame()
+        io.add_mouse_button_event(0, True), app.frame()
+        io.add_mouse_button_event(0, False), app.frame()
+        frames(app, 2)
+        assert app.state.lanes[0].cfg.env_lights
+        assert "env_lights=true" in app.state.lanes[0].config_text
+    finally:
+        app.close()
+
 @pytest.mark.window
 def test_a_log_control_spans_its_range_in_one_drag_has_fine_control_and_resets(small_app):
     """Shininess from 1 to 10^5 in one drag of the widget's width (the report: 64 -> 6266 in 48 pixels), a

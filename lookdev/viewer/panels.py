@@ -21,7 +21,7 @@ from .lane_overlays import lane_overlays
 from .overlay import ErrorOverlay
 from .state import BACKGROUND_MODES, LANE_MODES, LAYOUTS, LIGHTING_LOCKS, MAX_LANES
 from .timers_window import timers_window
-from .widgets import ITEM_RECTS, combo, param_widget  # noqa: F401  (ITEM_RECTS: importable from here)
+from .widgets import ITEM_RECTS, combo, param_widget
 
 GROUP_ORDER = ("material", "coat", "light", "environment", "view")
 GROUP_TITLES = {"material": "Material", "coat": "Coat (top layer)", "light": "Lights",
@@ -240,11 +240,20 @@ class ViewerUI:
         changed, layered = imgui.checkbox("layered", cfg.layered)
         if changed:
             act.set_choice(i, "layered", layered)
-        for choice in USER_CHOICES:  # the combos of the choices that apply (lookdev/models.py)
-            if choice.kind == "enum" and choice.applies(cfg):
+        for choice in USER_CHOICES:  # the widgets of the choices that apply (lookdev/models.py)
+            if not choice.applies(cfg) or choice.name == "layered":
+                continue
+            if choice.kind == "enum":
                 changed, value = combo(imgui, choice.name, getattr(cfg, choice.name), choice.names, choice.doc)
-                if changed:
-                    act.set_choice(i, choice.name, value)
+            elif choice.kind == "bool":
+                changed, value = imgui.checkbox(choice.name, bool(getattr(cfg, choice.name)))
+                imgui.set_item_tooltip(choice.doc)
+            else:
+                continue
+            lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+            ITEM_RECTS[choice.name] = (lo.x, lo.y, hi.x, hi.y)
+            if changed:
+                act.set_choice(i, choice.name, value)
         if app.renderer.env is not None:
             changed, band = combo(imgui, "sh_bands", str(cfg.sh_bands), ("2", "3", "4", "5"),
                                    "spherical-harmonic bands of the diffuse environment lighting")
