@@ -10,6 +10,8 @@ configuration, the wipe line, its error: lookdev/viewer/lane_overlays.py) and th
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from .. import ASSET_DIR, HDRI_DIR
 from ..config import CONFIGS, USER_CHOICES, used_param_decls
 from ..reference_render import NOISE_RANGE
@@ -240,8 +242,9 @@ class ViewerUI:
         changed, layered = imgui.checkbox("layered", cfg.layered)
         if changed:
             act.set_choice(i, "layered", layered)
+        in_scene = replace(cfg, has_env=app.renderer.env is not None)   # no environment: no environment choices
         for choice in USER_CHOICES:  # the widgets of the choices that apply (lookdev/models.py)
-            if not choice.applies(cfg) or choice.name == "layered":
+            if not choice.applies(in_scene) or choice.name == "layered":
                 continue
             if choice.kind == "enum":
                 changed, value = combo(imgui, choice.name, getattr(cfg, choice.name), choice.names, choice.doc)
