@@ -116,8 +116,9 @@ def test_software_renderer_says_the_query_is_untrustworthy(gl_ctx, heavy_pass):
     entry = report["sections_ms"]["pass"]
     assert entry["fenced"]["min"] > 0.0
     assert isinstance(entry["gpu-query"], str) and "untrusted" in entry["gpu-query"]
-    # the trap itself, measured: the query misses most of the pass's real cost
-    assert np.mean(t.gpu["pass"].history()) < 0.5 * t.fenced["pass"].mean
+    # the trap itself, measured: the query misses most of the pass's real cost (medians: the first frame's query
+    # can catch a program's first flush)
+    assert np.median(t.gpu["pass"].history()) < 0.5 * np.median(t.fenced["pass"].history())
 
 
 @pytest.mark.gpu
