@@ -79,51 +79,79 @@ def _factor(value, default, n) -> np.ndarray:
     return v / 255.0 if np.asarray(value).dtype == np.uint8 else v
 
 
-def convert(material, key: str) -> PartMaterial:
-    """The PartMaterial of a trimesh material (PBRMaterial, SimpleMaterial or None); `key` names its images."""
+def convert(material, key: str, base_texture: Texture | None = None, use_trimesh_image: bool = True) -> PartMaterial:
+    """The PartMaterial of a trimesh material (PBRMaterial, SimpleMaterial or None); `key` names its images.
+    Without `use_trimesh_image` the base colour texture is `base_texture` (read by lookdev itself: an MTL's map_Kd
+    through OpenImageIO, lookdev.obj_material; None: untextured) instead of the image trimesh decoded."""
     out = PartMaterial()
     if material is None:
         return out
+    dielectric = False
     if not hasattr(material, "metallicFactor") and hasattr(material, "to_pbr"):
         material = material.to_pbr()              # OBJ/MTL SimpleMaterial: trimesh's own conversion
+        dielectric = True                         # an MTL's Kd is a diffuse colour, not a metal's (glTF's m = 1)
     c = _factor(getattr(material, "baseColorFactor", None), (1.0, 1.0, 1.0), 3)
-    m = float(_factor(getattr(material, "metallicFactor", None), [1.0], 1)[0])
+    m = float(_factor(getattr(material, "metallicFactor", None), [0.0 if dielectric else 1.0], 1)[0])
     r = float(_factor(getattr(material, "roughnessFactor", None), [1.0], 1)[0])
-    base_tex = getattr(material, "baseColorTexture", None)
+    textures: dict[str, Texture] = {}
+    base_tex = getattr(material, "baseColorTexture", None) if use_trimesh_image else None
+    if base_texture is not None:
+        textures["base_color"] = base_texture
+    elif base_tex is not None:
+        textures["base_color"] = _image(base_tex, True, f"{key}/baseColor")
     mr_tex = getattr(material, "metallicRoughnessTexture", None)
     if mr_tex is not None:
         mr = _image(mr_tex, False, f"{key}/metallicRoughness")
-        metal = float(mr.texels[..., 2].mean())
-        if np.ptp(mr.texels[..., 2]) > 1e-3:
+        textures["roughness"] = _grey(mr, 1)
+        textures["metallic"] = _grey(mr, 2)
+    normal_tex = getattr(material, "normalTexture", None)
+    if normal_tex is not None:
+        tex = _image(normal_tex, False, f"{key}/normal")
+        textures["normal"] = Texture(tex.texels, "normal", tex.path, False)
+    unshaded = [slot for slot in ("occlusionTexture", "emissiveTexture") if getattr(material, slot, None) is not None]
+    emissive = getattr(material, "emissiveFactor", None)
+    if emissive is not None and np.any(np.asarray(emissive) > 0):
+        unshaded.append("emissiveFactor")
+    return from_factors(c, m, r, textures, unshaded, key, out)
+
+
+def from_factors(c: np.ndarray, m: float, r: float, textures: dict[str, Texture], unshaded: list[str], key: str,
+                 out: PartMaterial) -> PartMaterial:
+    """The conversion of the module docstring from the factors and the decoded textures (slots base_color,
+    metallic and roughness (scalar), normal); `unshaded` lists the slots with no term in the models."""
+    if "metallic" in textures:
+        metal_texels = textures["metallic"].texels
+        metal = float(metal_texels.mean())
+        if np.ptp(metal_texels) > 1e-3:
             out.notes.append(f"{key}: metallic texture replaced by its mean {metal:.3g} (x factor {m:.3g})")
         m *= metal
-        rough = _grey(mr, 1)
-        out.images[str(rough.path) + "#G"] = rough
-        out.maps["shininess"] = MapSpec("shininess", Path(str(rough.path) + "#G"), scale=r, roughness=True)
-        out.maps["roughness"] = MapSpec("roughness", Path(str(rough.path) + "#G"), scale=r)
+    if "roughness" in textures:
+        rough = textures["roughness"]
+        name = str(rough.path) + "#G"
+        out.images[name] = rough
+        out.maps["shininess"] = MapSpec("shininess", Path(name), scale=r, roughness=True)
+        out.maps["roughness"] = MapSpec("roughness", Path(name), scale=r)
     out.values["shininess"] = shininess_of_roughness(r)
     out.values["roughness"] = r
     out.values["base_color"] = tuple(float(v) for v in np.clip(c * (1.0 - m), 0.0, 1.0))
     out.values["f0"] = tuple(float(v) for v in np.clip(DIELECTRIC_F0 * (1.0 - m) + c * m, 0.0, 1.0))
-    if base_tex is not None:
-        tex = _image(base_tex, True, f"{key}/baseColor")
+    if "base_color" in textures:
+        tex = textures["base_color"]
         out.images[str(tex.path)] = tex
         f = float(c.mean())
         if np.ptp(c) > 1e-3:
-            out.notes.append(f"{key}: baseColorFactor {tuple(np.round(c, 3))} with a texture: its mean {f:.3g} "
+            out.notes.append(f"{key}: baseColorFactor {tuple(round(float(v), 3) for v in c)} with a texture: its mean {f:.3g} "
                              "is used")
         out.maps["base_color"] = MapSpec("base_color", tex.path, gain=f * (1.0 - m))
         if m > 0.0:
             out.maps["f0"] = MapSpec("f0", tex.path, scale=m * f, bias=DIELECTRIC_F0 * (1.0 - m))
-    normal_tex = getattr(material, "normalTexture", None)
-    if normal_tex is not None:
-        tex = _image(normal_tex, False, f"{key}/normal")
-        out.images[str(tex.path)] = Texture(tex.texels, "normal", tex.path, False)
+    if "normal" in textures:
+        tex = textures["normal"]
+        out.images[str(tex.path)] = tex
         out.maps["normal"] = MapSpec("normal", tex.path)
-    for slot in ("occlusionTexture", "emissiveTexture"):
-        if getattr(material, slot, None) is not None:
-            out.notes.append(f"{key}: {slot} is not shaded (no such term in the models)")
-    emissive = getattr(material, "emissiveFactor", None)
-    if emissive is not None and np.any(np.asarray(emissive) > 0):
-        out.notes.append(f"{key}: emissiveFactor is not shaded")
+    for tex in textures.values():
+        out.notes.extend(tex.notes)
+    for slot in unshaded:
+        out.notes.append(f"{key}: {slot} is not shaded" + (" (no such term in the models)"
+                                                           if slot.endswith("Texture") else ""))
     return out

@@ -61,16 +61,22 @@ def write_png_atomic(path, rgb_uint8: np.ndarray, metadata: dict | None = None) 
     return _write_atomic(path, pixels, metadata, "uint8", ".png")
 
 
+_UNASSOCIATED = oiio.ImageSpec()
+_UNASSOCIATED.attribute("oiio:UnassociatedAlpha", 1)
+
+
 def read_pixels(path, check_spec: Callable[[oiio.ImageSpec], None] | None = None) -> tuple[np.ndarray, oiio.ImageSpec]:
     """Open and fully read an image: float32 pixels (h, w, channels) as stored and its ImageSpec.
 
     `check_spec(spec)` runs after the header is read and before the pixels are, so a caller can reject a file by
     its size or layout cheaply. A missing, unknown, truncated or corrupt file raises AssetError naming it.
+    Pixels are read unassociated (`oiio:UnassociatedAlpha`): a PNG or TIFF with alpha keeps its colour channels
+    as stored, never multiplied by alpha (EXR, which stores associated colour, is read as stored too).
     """
     path = Path(path)
     if not path.is_file():
         raise AssetError(f"{path}: no such file")
-    inp = oiio.ImageInput.open(str(path))
+    inp = oiio.ImageInput.open(str(path), _UNASSOCIATED)
     if inp is None:
         raise AssetError(f"{path}: cannot open image: {oiio.geterror() or 'unknown format'}")
     try:

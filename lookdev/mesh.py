@@ -1,8 +1,12 @@
 """Triangle meshes through trimesh: loading, validation, smooth normals and framing (vectorised throughout).
 
-Supported files: OBJ, PLY, STL, glTF and GLB. A glTF/GLB scene is flattened with its node transforms (positions by
-the node matrix, normals by its inverse transpose, winding flipped under a mirroring matrix). Meshes load with
-`process=False`, so the vertex order and the vertex splits of the file (UV seams) are kept.
+Supported files: OBJ, PLY, STL, glTF and GLB. A glTF/GLB file is read by lookdev.gltf_file (trimesh drops its
+sparse accessors, second UV set and texture transforms; a Draco or meshopt-compressed one still goes through
+trimesh): its scene is flattened with its node transforms (positions by the node matrix, normals by its inverse
+transpose, winding flipped under a mirroring matrix; a node with a singular matrix is skipped with a note). Other
+meshes load through trimesh with `process=False`, so the vertex order and the vertex splits of the file (UV seams)
+are kept. What the loader could not honour (a texture, a node) is a note in `MeshData.notes` or in a part's
+material notes; `lookdev.mesh_parts.mesh_notes` lists them all.
 
 Normals: the file's vertex normals when it has them; otherwise smooth area-weighted normals (the sum of the
 un-normalised face cross products, whose length is twice the face area) accumulated over vertices *at the same
@@ -39,6 +43,7 @@ class MeshData:
     fixed_normals: int = 0
     uvs: np.ndarray | None = None      # float32 (n, 2) texture coordinates, v = 0 at the bottom (mesh_parts.py)
     parts: tuple = ()                  # mesh_parts.Part per triangle mesh of the file, with its material
+    notes: tuple = ()                  # what the loader could not honour in the file (module docstring)
 
     @property
     def triangles(self) -> int:
@@ -153,6 +158,8 @@ def _parts(loaded, path: Path) -> list[tuple[np.ndarray, np.ndarray, np.ndarray 
         if normals is not None and np.shape(normals) != positions.shape:
             normals = None
         linear = transform[:3, :3]
+        if not (np.isfinite(linear).all() and abs(np.linalg.det(linear)) > 1e-300):
+            raise AssetError(f"{path}: a node's transform is singular or not finite (a scale of 0?)")
         if not np.allclose(transform, np.eye(4)):
             positions = positions @ linear.T + transform[:3, 3]
             if normals is not None:
@@ -232,8 +239,17 @@ def load_mesh(path) -> MeshData:
     if ext not in SUPPORTED:
         raise AssetError(f"{path}: unsupported mesh format '{ext or '(none)'}'; supported: {', '.join(SUPPORTED)}")
     kind = ext[1:].upper()
+    if ext in (".gltf", ".glb"):
+        mesh = _load_gltf(path)
+        if mesh is not None:
+            return mesh
+    resolver = None
+    if ext == ".obj":
+        from .obj_material import BlenderResolver
+
+        resolver = BlenderResolver(path)
     try:
-        loaded = trimesh.load(str(path), file_type=ext[1:], process=False)
+        loaded = trimesh.load(str(path), file_type=ext[1:], process=False, resolver=resolver)
     except ImportError:
         # trimesh reaches for an optional parser only when the file is not what its name says (a garbage binary
         # STL is retried as text) or uses an extension whose decoder is missing
@@ -245,7 +261,39 @@ def load_mesh(path) -> MeshData:
         raise AssetError(f"{path}: cannot parse as {kind}: {type(exc).__name__}: {exc}") from None
     from .mesh_parts import with_texcoords
 
-    return with_texcoords(_build(_parts(loaded, path), name=path.stem, path=path), loaded)
+    return with_texcoords(_build(_parts(loaded, path), name=path.stem, path=path), loaded, resolver)
+
+
+_GLTF_ERRORS = (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError, ZeroDivisionError)
+
+
+def _load_gltf(path: Path) -> MeshData | None:
+    """A glTF or GLB read by lookdev.gltf_file, or None for a compressed file (left to trimesh)."""
+    import struct
+
+    from .gltf_file import primitives, read_gltf, uses_compression
+    from .gltf_parts import with_gltf_parts
+
+    try:
+        gltf = read_gltf(path)
+        if uses_compression(gltf.header):
+            return None
+        prims, others = primitives(gltf)
+        if not prims:
+            if gltf.notes:
+                raise AssetError(f"{path}: no mesh is left to draw: " + "; ".join(n.removeprefix(f"{path}: ")
+                                                                              for n in gltf.notes))
+            if others:
+                raise AssetError(f"{path}: has {others} vertices but no faces (only points or lines); a mesh "
+                                 "needs triangles")
+            raise AssetError(f"{path}: contains no mesh data (an empty file, or not a valid {path.suffix.lower()} "
+                             "file)")
+        mesh = _build([(p.positions, p.faces, p.normals) for p in prims], name=path.stem, path=path)
+        return with_gltf_parts(mesh, gltf, prims)
+    except AssetError:
+        raise
+    except (*_GLTF_ERRORS, struct.error) as exc:
+        raise AssetError(f"{path}: not a valid glTF file: {type(exc).__name__}: {exc}") from None
 
 
 def check_regular_file(path: Path) -> None:

@@ -44,15 +44,26 @@ def _triangle_geometries(loaded) -> list[trimesh.Trimesh]:
 MATERIAL_FORMATS = (".gltf", ".glb", ".obj")   # files whose materials are read (OBJ: its MTL, through trimesh)
 
 
-def parts(loaded, source: str, with_materials: bool) -> tuple[Part, ...]:
+def parts(loaded, source: str, with_materials: bool, obj=None) -> tuple[Part, ...]:
     """The parts of a loaded file, with their materials converted when `with_materials`; `source` names them
-    in notes and keys. PLY vertex colours and STL have no material here: their parts take the scene's."""
+    in notes and keys. PLY vertex colours and STL have no material here: their parts take the scene's. `obj`
+    is the lookdev.obj_material.BlenderResolver an OBJ was read through: its MTL decides which materials the
+    file defines (trimesh's placeholder material is not one)."""
     from .gltf_material import convert
+    from .obj_material import obj_part_material
 
-    out, start = [], 0
+    out, start, done = [], 0, {}
     for name, geometry in _named_geometries(loaded):
         material = getattr(geometry.visual, "material", None) if with_materials else None
-        converted = convert(material, f"{source}#{name}") if material is not None else None
+        if material is None:
+            converted = None
+        elif obj is None:
+            converted = convert(material, f"{source}#{name}")
+        else:
+            label = getattr(material, "name", None)
+            if label not in done:
+                done[label] = obj_part_material(material, obj, f"{source}#{name}")
+            converted = done[label]
         out.append(Part(name, start, len(geometry.vertices), converted))
         start += len(geometry.vertices)
     return tuple(out)
@@ -72,25 +83,40 @@ def texcoords(loaded) -> np.ndarray | None:
     return out if np.isfinite(out).all() else None
 
 
-def with_texcoords(mesh, loaded):
-    """`mesh` (built from `loaded` by lookdev.mesh) with its UVs and its parts attached."""
+def with_texcoords(mesh, loaded, obj=None):
+    """`mesh` (built from `loaded` by lookdev.mesh) with its UVs, its parts and its notes attached; `obj`: the
+    resolver an OBJ was read through (lookdev.obj_material)."""
     suffix = Path(str(mesh.path or "")).suffix.lower()
-    found = parts(loaded, str(mesh.path or mesh.name), suffix in MATERIAL_FORMATS)
+    found = parts(loaded, str(mesh.path or mesh.name), suffix in MATERIAL_FORMATS, obj)
+    if obj is not None:
+        mesh = replace(mesh, notes=tuple(obj.file_notes()))
     if sum(p.count for p in found) == len(mesh.positions):
         mesh = replace(mesh, parts=found)
     uv = texcoords(loaded)
     if uv is None or len(uv) != len(mesh.positions):
-        return replace(mesh, parts=tuple(_without_maps(p) for p in mesh.parts))
+        return replace(mesh, parts=tuple(without_maps(p) for p in mesh.parts))
     return replace(mesh, uvs=np.ascontiguousarray(uv))
 
 
-def _without_maps(part: Part) -> Part:
+def without_maps(part: Part, why: str | None = None) -> Part:
     """A part of a mesh without texture coordinates keeps its material's values, not its textures."""
     m = part.material
     if m is None or not m.maps:
         return part
-    note = f"{part.name}: the mesh has no texture coordinates; {', '.join(sorted(m.maps))} textures ignored"
+    because = f" ({why})" if why else ""
+    note = (f"{part.name}: the mesh has no texture coordinates{because}; {', '.join(sorted(m.maps))} textures "
+            "ignored")
     return replace(part, material=replace(m, maps={}, images={}, notes=m.notes + [note]))
+
+
+def mesh_notes(mesh, with_materials: bool = True) -> list[str]:
+    """Every note of a loaded mesh, each once: the file's own (a texture or node it could not honour) and, when
+    its materials are used, those of its parts' materials."""
+    notes = list(getattr(mesh, "notes", ()))
+    if with_materials:
+        for part in getattr(mesh, "parts", ()):
+            notes.extend(part.material.notes if part.material is not None else ())
+    return list(dict.fromkeys(notes))
 
 
 def tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -7,7 +7,13 @@ A map file is read by `load_texture(path, kind, what)`; `kind` says how its texe
             HDR, float TIFF) are taken as linear.
 * "scalar": linear whatever the file type (a gloss or roughness map holds data, not colour). One channel, or one
             chosen channel of a multi-channel file (`channel`, 0-3; glTF packs roughness in G and metallic in B).
-* "normal": 3 or 4 channels, linear; the tangent-space vector is 2 t - 1 (decoded in the shader).
+* "normal": 3 or 4 channels, linear; the tangent-space vector is 2 t - 1 (decoded in the shader). A file with any
+            negative texel is a signed encoding (the vector itself, a -1..1 float EXR) and is read as one; a texel
+            whose vector is shorter than NORMAL_MIN_LENGTH (no direction: a 0.5 grey, a zero float) is the
+            unperturbed normal (0, 0, 1). Each correction is a note (`Texture.notes`).
+
+Alpha is dropped, never multiplied in: files are read unassociated (`oiio:UnassociatedAlpha`, lookdev.imageio),
+so an RGBA texel keeps its colour whatever its alpha.
 
 Every problem is an AssetError that names what the map is for (`what`, for example "map for 'shininess'") and
 the file: a missing or unreadable file, a 0x0 or volume image, a channel count that does not fit the kind, and a
@@ -17,7 +23,8 @@ On the GPU (`upload`) the texels go bottom row first (texture coordinate v = 0 i
 OpenGL and OBJ convention, which trimesh also gives glTF UVs), with a full mip chain built by glGenerateMipmap
 on the *linear* texels (so filtering never averages sRGB-encoded values), trilinear filtering, anisotropic
 filtering up to 16x where the driver offers it (1x on a software rasteriser: `default_anisotropy`), and repeat
-wrapping (UVs outside [0, 1] tile).
+wrapping (UVs outside [0, 1] tile). A map wider or taller than the driver's GL_MAX_TEXTURE_SIZE is reduced to it by
+an area average (`reduce_to_limit`) with a note, never uploaded black.
 
 `sample_bilinear` is the numpy twin of one texture() lookup at mip level 0, for tests at 1:1 texel-to-pixel
 scale where the GPU reads level 0 exactly.
@@ -25,7 +32,8 @@ scale where the GPU reads level 0 exactly.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +49,7 @@ _FLOAT_TYPES = (oiio.BASETYPE.HALF, oiio.BASETYPE.FLOAT, oiio.BASETYPE.DOUBLE)
 # the GPU texel type of each kind: half floats for colours and normals (relative precision 4.9e-4), float32 for
 # scalar data, which a log remap amplifies (shininess 1-10^4: 9.2 x the map's relative error)
 _GPU_DTYPE = {"color": "f2", "scalar": "f4", "normal": "f2"}
+NORMAL_MIN_LENGTH = 0.05     # a decoded normal-map vector shorter than this has no direction
 
 
 @dataclass(eq=False)
@@ -51,6 +60,7 @@ class Texture:
     kind: str
     path: Path
     srgb_decoded: bool
+    notes: list[str] = field(default_factory=list)   # what was corrected on reading or upload (module docstring)
 
     @property
     def size(self) -> tuple[int, int]:
@@ -110,13 +120,59 @@ def load_texture(path, kind: str, what: str = "map", channel: int | None = None)
     decode = kind == "color" and spec.format.basetype not in _FLOAT_TYPES
     if decode:
         pixels = srgb_to_linear(pixels)
-    return Texture(np.ascontiguousarray(pixels, np.float32), kind, path, decode)
+    notes: list[str] = []
+    if kind == "normal":
+        pixels = normal_encoding(pixels, f"{what}: {path}", notes)
+    return Texture(np.ascontiguousarray(pixels, np.float32), kind, path, decode, notes)
+
+
+def normal_encoding(texels: np.ndarray, where: str, notes: list[str]) -> np.ndarray:
+    """Normal-map texels in the 0-1 encoding the shader decodes (n = 2 t - 1): a signed file (any negative
+    texel) is re-encoded as t = (n + 1) / 2, and a texel without direction becomes (0, 0, 1); each is a note."""
+    signed = bool((texels < 0.0).any())
+    n = texels.astype(np.float64) if signed else 2.0 * texels.astype(np.float64) - 1.0
+    if signed:
+        notes.append(f"{where}: negative texels: read as a signed normal map (-1..1), not the 0-1 encoding")
+    short = np.sqrt((n * n).sum(axis=2)) < NORMAL_MIN_LENGTH
+    if short.any():
+        notes.append(f"{where}: {int(short.sum())} texels encode no direction (length < {NORMAL_MIN_LENGTH:g}): "
+                     "the unperturbed normal (0, 0, 1) is used there")
+        n[short] = (0.0, 0.0, 1.0)
+    if not (signed or short.any()):
+        return texels
+    return ((n + 1.0) / 2.0).astype(np.float32)
+
+
+def reduce_to_limit(texels: np.ndarray, limit: int) -> tuple[np.ndarray, int]:
+    """Texels reduced by the smallest integer factor k that fits `limit` in both sizes, each output texel the
+    mean of a k x k block (an edge block of a size not divisible by k averages the texels it holds)."""
+    h, w, _ = texels.shape
+    k = max(1, math.ceil(max(w, h) / limit))
+    if k == 1:
+        return texels, 1
+    col_starts = np.arange(0, w, k)
+    widths = np.diff(np.append(col_starts, w)).astype(np.float64)
+    step = k * max(1, 4096 // k)                            # whole blocks of rows at a time: bounded temporaries
+    bands = []
+    for start in range(0, h, step):
+        block = texels[start:start + step].astype(np.float64)
+        row_starts = np.arange(0, len(block), k)
+        heights = np.diff(np.append(row_starts, len(block))).astype(np.float64)
+        sums = np.add.reduceat(np.add.reduceat(block, col_starts, axis=1), row_starts, axis=0)
+        bands.append(sums / (heights[:, None, None] * widths[None, :, None]))
+    return np.concatenate(bands).astype(np.float32), k
 
 
 def upload(ctx, texture: Texture):
     """A moderngl texture of `texture` with a full mip chain (sampled through `samplers`)."""
-    h, w, n = texture.texels.shape
-    data = np.ascontiguousarray(texture.texels[::-1])          # bottom row first: v = 0 at the bottom
+    texels = texture.texels
+    limit = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 0) or 0)
+    if limit and max(texels.shape[:2]) > limit:
+        texels, k = reduce_to_limit(texels, limit)
+        texture.notes.append(f"{texture.path}: {texture.size[0]}x{texture.size[1]} is over the driver's texture "
+                             f"limit {limit}: reduced {k}x (area average) to {texels.shape[1]}x{texels.shape[0]}")
+    h, w, n = texels.shape
+    data = np.ascontiguousarray(texels[::-1])          # bottom row first: v = 0 at the bottom
     dtype = _GPU_DTYPE[texture.kind]
     tex = ctx.texture((w, h), n, data.astype("f2" if dtype == "f2" else "f4").tobytes(), dtype=dtype)
     tex.build_mipmaps()
