@@ -130,7 +130,7 @@ class MaterialReader:
         return from_factors(c, m, r, textures, unshaded, key, out), uv_set
 
     def _slot(self, slot: str, info: dict, name: str) -> dict[str, Texture]:
-        path = self._image_file(info.get("index"))
+        path, label = self._image_file(info.get("index"))
         what = f"{self.gltf.path}: {slot}"
         try:
             if slot == "baseColorTexture":
@@ -140,10 +140,11 @@ class MaterialReader:
             return {"roughness": _renamed(load_texture(path, "scalar", what, channel=1), name),
                     "metallic": _renamed(load_texture(path, "scalar", what, channel=2), name)}
         except AssetError as exc:
-            raise _Unusable(str(exc).removeprefix(what + ": ")) from None
+            raise _Unusable(str(exc).removeprefix(what + ": ").replace(str(path), label)) from None
 
-    def _image_file(self, texture_index) -> Path:
-        """A file OpenImageIO can open holding the texture's image (a temporary one for embedded images)."""
+    def _image_file(self, texture_index) -> tuple[Path, str]:
+        """A file OpenImageIO can open holding the texture's image (a temporary one for embedded images), and
+        the image's name in notes."""
         textures = self.gltf.header.get("textures")
         if isinstance(texture_index, bool) or not isinstance(texture_index, int) or not isinstance(textures, list) \
                 or not 0 <= texture_index < len(textures) or not isinstance(textures[texture_index], dict):
@@ -179,7 +180,7 @@ class MaterialReader:
                 path = self.gltf.path.parent / urllib.parse.unquote(uri)
                 if not path.is_file():
                     raise _Unusable(f"{label}: no such file ({path})")
-                return path
+                return path, str(path)
             else:
                 data = uri_bytes(self.gltf.path, uri, label)
         except AssetError as exc:
@@ -189,7 +190,7 @@ class MaterialReader:
         suffix = _MIME_SUFFIX.get(mime) or _sniff(data)
         path = Path(self._tmp.name) / f"image{source}{suffix}"
         path.write_bytes(data)
-        return path
+        return path, f"{label} (embedded)"
 
 
 def _sniff(data: bytes) -> str:

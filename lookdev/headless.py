@@ -54,10 +54,11 @@ def load_scene_assets(renderer: Renderer, scene: Scene, log=None) -> dict[str, f
     mesh = oriented(load_mesh(scene.mesh_path()), scene.up)
     times["mesh"] = (time.perf_counter() - t0) * 1e3
     renderer.set_mesh(mesh)
-    if log and scene.mesh_materials:
-        for part in mesh.parts:
-            for note in part.material.notes if part.material is not None else ():
-                log(f"note: {note}")
+    if log:
+        from .mesh_parts import mesh_notes
+
+        for note in mesh_notes(mesh, scene.mesh_materials):
+            log(f"note: {note}")
     env_path = scene.environment_path()
     if env_path is not None:
         t0 = time.perf_counter()
@@ -106,10 +107,26 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
         exposed = renderer.read_hdr(size) * np.float32(2.0 ** scene.params["exposure"])
         name = renderer_string(ctx)
         meta = metadata(scene, name, renderer.frame_config(cfg, scene).label())
+        notes, logged = render_notes(renderer, scene)
+        for note in notes[logged:]:                       # the mesh's were logged on loading
+            log(f"note: {note}")
+        if notes:
+            meta["lookdev:notes"] = "\n".join(notes)
         write_render(out, exposed, rgb, meta)
     finally:
         target.release()
     return RenderResult(out, size, name, scene.config.text, dict(renderer.last_times.ms), load_ms)
+
+
+def render_notes(renderer: Renderer, scene: Scene) -> tuple[list[str], int]:
+    """Every note of a render, each once: the mesh's (lookdev.mesh_parts.mesh_notes, logged when it loads), then
+    those of the textures the frame read (MapTextures.notes); and how many are the mesh's. The render's metadata
+    keeps them all as `lookdev:notes`."""
+    from .mesh_parts import mesh_notes
+
+    mesh = getattr(renderer.mesh, "mesh", None)
+    notes = mesh_notes(mesh, scene.mesh_materials) if mesh is not None else []
+    return notes + [n for n in dict.fromkeys(renderer.maps.notes) if n not in notes], len(notes)
 
 
 def write_render(out: Path, exposed: np.ndarray, rgb: np.ndarray, meta: dict[str, str]) -> None:

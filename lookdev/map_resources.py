@@ -43,6 +43,7 @@ class MapTextures:
         self._samplers = None
         self.anisotropy: float | None = None     # None: textures.default_anisotropy
         self._memory: dict[str, object] = {}     # decoded images of a mesh file (glTF), by key
+        self.notes: list[str] = []               # what reading or uploading a texture corrected (Texture.notes)
 
     def register(self, images: dict) -> None:
         """In-memory textures (lookdev.textures.Texture) served for maps whose path is their key."""
@@ -56,6 +57,7 @@ class MapTextures:
             texture = memory if memory is not None else load_texture(spec.path, spec.kind, spec.what, spec.channel)
             extremes = np.stack([texture.texels.min(axis=(0, 1)), texture.texels.max(axis=(0, 1))])
             entry = self._cache[key] = (upload(self.ctx, texture), extremes)
+            self.notes.extend(n for n in texture.notes if n not in self.notes)
         tex, extremes = entry
         if spec.param != NORMAL:
             check_range(spec, extremes)  # the remap is monotonic per channel: the extremes bound every texel

@@ -264,7 +264,8 @@ def load_mesh(path) -> MeshData:
     return with_texcoords(_build(_parts(loaded, path), name=path.stem, path=path), loaded, resolver)
 
 
-_GLTF_ERRORS = (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError, ZeroDivisionError)
+_GLTF_ERRORS = (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError, ZeroDivisionError,
+                FloatingPointError, OSError, RecursionError)
 
 
 def _load_gltf(path: Path) -> MeshData | None:
@@ -278,7 +279,8 @@ def _load_gltf(path: Path) -> MeshData | None:
         gltf = read_gltf(path)
         if uses_compression(gltf.header):
             return None
-        prims, others = primitives(gltf)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):    # checked below, not trapped
+            prims, others = primitives(gltf)
         if not prims:
             if gltf.notes:
                 raise AssetError(f"{path}: no mesh is left to draw: " + "; ".join(n.removeprefix(f"{path}: ")
@@ -289,7 +291,8 @@ def _load_gltf(path: Path) -> MeshData | None:
             raise AssetError(f"{path}: contains no mesh data (an empty file, or not a valid {path.suffix.lower()} "
                              "file)")
         mesh = _build([(p.positions, p.faces, p.normals) for p in prims], name=path.stem, path=path)
-        return with_gltf_parts(mesh, gltf, prims)
+        with np.errstate(over="ignore", invalid="ignore"):         # UVs not finite: checked, maps dropped
+            return with_gltf_parts(mesh, gltf, prims)
     except AssetError:
         raise
     except (*_GLTF_ERRORS, struct.error) as exc:

@@ -207,6 +207,10 @@ class ViewerActions:
         self.state.scene.mesh = str(resolved) if Path(str(path)).suffix else str(path)
         self.state.scene.base_dir = Path.cwd()
         self.state.notify(f"mesh {Path(str(resolved)).name}: {mesh.summary() if hasattr(mesh, 'summary') else ''}")
+        from ..mesh_parts import mesh_notes
+
+        for note in mesh_notes(mesh, self.state.scene.mesh_materials):
+            self.state.notify(f"note: {note}")
         return True
 
     def set_up(self, up: str) -> bool:
