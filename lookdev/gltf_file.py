@@ -67,8 +67,11 @@ class GltfFile:
     def view_bytes(self, index: int) -> tuple[bytes, int, int, int | None]:
         """(buffer, start, length, byteStride) of a bufferView, bounds checked."""
         view = _item(self.header, "bufferViews", index, self)
-        buffer = self.buffer(int(view["buffer"]))
-        start, length = int(view.get("byteOffset", 0)), int(view["byteLength"])
+        try:
+            buffer = self.buffer(int(view["buffer"]))
+            start, length = int(view.get("byteOffset", 0)), int(view["byteLength"])
+        except (KeyError, TypeError, ValueError, OverflowError) as exc:
+            raise self.fail(f"bufferView {index} is malformed ({type(exc).__name__}: {exc})") from None
         if start < 0 or length < 0 or start + length > len(buffer):
             raise self.fail(f"bufferView {index} spans bytes {start}..{start + length} of a {len(buffer)}-byte buffer")
         stride = view.get("byteStride")
@@ -95,9 +98,15 @@ class GltfFile:
 
     def accessor(self, index) -> np.ndarray:
         """The elements of an accessor: (count, width), float64 for floats and normalized integers."""
+        try:
+            return self._accessor(index)
+        except (KeyError, TypeError, ValueError, IndexError, OverflowError) as exc:
+            raise self.fail(f"accessor {index!r} is malformed ({type(exc).__name__}: {exc})") from None
+
+    def _accessor(self, index) -> np.ndarray:
         a = _item(self.header, "accessors", index, self)
-        dtype = _COMPONENTS.get(a.get("componentType"))
-        width = _WIDTH.get(a.get("type"))
+        dtype = _COMPONENTS.get(a.get("componentType")) if isinstance(a.get("componentType"), int) else None
+        width = _WIDTH.get(a.get("type")) if isinstance(a.get("type"), str) else None
         count = a.get("count")
         if dtype is None or width is None or not isinstance(count, int) or count < 0:
             raise self.fail(f"accessor {index}: componentType {a.get('componentType')!r}, type {a.get('type')!r} "
@@ -111,7 +120,7 @@ class GltfFile:
             data = data.copy()
             n = int(sparse["count"])
             ind = sparse["indices"]
-            itype = _COMPONENTS.get(ind.get("componentType"))
+            itype = _COMPONENTS.get(ind.get("componentType")) if isinstance(ind.get("componentType"), int) else None
             if itype not in (np.uint8, np.uint16, np.uint32):
                 raise self.fail(f"accessor {index}: sparse indices of componentType {ind.get('componentType')!r}")
             rows = self._strided(ind["bufferView"], int(ind.get("byteOffset", 0)), itype, 1, n, None)[:, 0]
@@ -199,7 +208,10 @@ def _buffer(gltf: GltfFile, index: int, buffer, binary: bytes | None) -> bytes |
             raise gltf.fail(f"buffers[{index}] has no uri and the file has no binary chunk")
         return binary
     data = uri_bytes(gltf.path, uri, f"buffers[{index}]")
-    if len(data) < int(buffer.get("byteLength", 0)):
+    declared = buffer.get("byteLength", 0)
+    if isinstance(declared, bool) or not isinstance(declared, int):
+        raise gltf.fail(f"buffers[{index}]: byteLength {declared!r} is not an integer")
+    if len(data) < declared:
         raise gltf.fail(f"buffers[{index}] ({uri[:60]}) holds {len(data)} bytes, byteLength says "
                         f"{buffer.get('byteLength')}")
     return data
@@ -248,9 +260,15 @@ def _roots(gltf: GltfFile) -> list:
     scenes = header.get("scenes")
     if isinstance(scenes, list) and scenes:
         scene = _item(header, "scenes", header.get("scene", 0), gltf)
-        return list(scene.get("nodes", []))
+        roots = scene.get("nodes", [])
+        if not isinstance(roots, list):
+            raise gltf.fail("the scene's nodes are not a list")
+        return roots
     nodes = header.get("nodes", [])
-    children = {c for n in nodes if isinstance(n, dict) for c in n.get("children", [])}
+    if not isinstance(nodes, list):
+        raise gltf.fail("'nodes' is not a list")
+    children = {c for n in nodes if isinstance(n, dict) and isinstance(n.get("children"), list)
+                for c in n["children"] if isinstance(c, int)}
     return [i for i in range(len(nodes)) if i not in children]
 
 
@@ -269,7 +287,10 @@ def primitives(gltf: GltfFile) -> tuple[list[Primitive], int]:
             world = parent @ _node_matrix(node)
         except (ValueError, TypeError):
             raise gltf.fail(f"node '{name}': its matrix, translation, rotation or scale is malformed") from None
-        stack.extend((child, world, path + (index,)) for child in reversed(node.get("children", [])))
+        children = node.get("children", [])
+        if not isinstance(children, list):
+            raise gltf.fail(f"node '{name}': children is not a list")
+        stack.extend((child, world, path + (index,)) for child in reversed(children))
         if "mesh" not in node:
             continue
         linear = world[:3, :3]
@@ -279,9 +300,11 @@ def primitives(gltf: GltfFile) -> tuple[list[Primitive], int]:
                               "0?): its mesh is not drawn")
             continue
         mesh = _item(gltf.header, "meshes", node["mesh"], gltf)
-        for p_index, prim in enumerate(mesh.get("primitives", [])):
-            drawn = _primitive(gltf, prim, f"{name}" if len(mesh["primitives"]) == 1 else f"{name}.{p_index}",
-                               world, det)
+        prims = mesh.get("primitives")
+        if not isinstance(prims, list):
+            raise gltf.fail(f"node '{name}': its mesh's primitives are not a list")
+        for p_index, prim in enumerate(prims):
+            drawn = _primitive(gltf, prim, name if len(prims) == 1 else f"{name}.{p_index}", world, det)
             if isinstance(drawn, int):
                 others += drawn
             elif drawn is not None:
@@ -339,5 +362,6 @@ def _primitive(gltf: GltfFile, prim: dict, name: str, world: np.ndarray, det: fl
 
 
 def uses_compression(header: dict) -> bool:
-    used = set(header.get("extensionsUsed", []) or []) | set(header.get("extensionsRequired", []) or [])
+    used = [e for key in ("extensionsUsed", "extensionsRequired")
+            for e in (header.get(key) if isinstance(header.get(key), list) else ())]
     return any(e in used for e in COMPRESSED)

@@ -72,11 +72,21 @@ def _grey(texture: Texture, channel: int) -> Texture:
     return Texture(np.ascontiguousarray(texture.texels[..., channel:channel + 1]), "scalar", texture.path, False)
 
 
-def _factor(value, default, n) -> np.ndarray:
+def _factor(value, default, n, notes: list[str], where: str) -> np.ndarray:
+    """A material factor as n float64 values; a value that is not n finite numbers is the default, with a note."""
+    default = np.asarray(default, np.float64)
     if value is None:
-        return np.asarray(default, np.float64)
-    v = np.asarray(value, np.float64).reshape(-1)[:n]
-    return v / 255.0 if np.asarray(value).dtype == np.uint8 else v
+        return default
+    try:
+        v = np.asarray(value, np.float64).reshape(-1)[:n]
+        if np.asarray(value).dtype == np.uint8:
+            v = v / 255.0
+    except (TypeError, ValueError):
+        v = np.zeros(0)
+    if v.shape != default.shape or not np.isfinite(v).all():
+        notes.append(f"{where} is {value!r}, not {n} finite number(s): {tuple(float(d) for d in default)} is used")
+        return default
+    return v
 
 
 def convert(material, key: str, base_texture: Texture | None = None, use_trimesh_image: bool = True) -> PartMaterial:
@@ -88,11 +98,18 @@ def convert(material, key: str, base_texture: Texture | None = None, use_trimesh
         return out
     dielectric = False
     if not hasattr(material, "metallicFactor") and hasattr(material, "to_pbr"):
+        gloss = getattr(material, "glossiness", None)
+        if gloss is not None and not (isinstance(gloss, (int, float)) and 0.0 <= gloss < 1e30):
+            out.notes.append(f"{key}: Ns {gloss!r} is not a specular exponent >= 0: Ns 0 is used")
+            material.glossiness = 0.0
         material = material.to_pbr()              # OBJ/MTL SimpleMaterial: trimesh's own conversion
         dielectric = True                         # an MTL's Kd is a diffuse colour, not a metal's (glTF's m = 1)
-    c = _factor(getattr(material, "baseColorFactor", None), (1.0, 1.0, 1.0), 3)
-    m = float(_factor(getattr(material, "metallicFactor", None), [0.0 if dielectric else 1.0], 1)[0])
-    r = float(_factor(getattr(material, "roughnessFactor", None), [1.0], 1)[0])
+    c = np.clip(_factor(getattr(material, "baseColorFactor", None), (1.0, 1.0, 1.0), 3, out.notes,
+                        f"{key}: the base colour"), 0.0, 1.0)
+    m = float(np.clip(_factor(getattr(material, "metallicFactor", None), [0.0 if dielectric else 1.0], 1, out.notes,
+                              f"{key}: metallicFactor")[0], 0.0, 1.0))
+    r = float(np.clip(_factor(getattr(material, "roughnessFactor", None), [1.0], 1, out.notes,
+                              f"{key}: roughnessFactor")[0], 0.0, 1.0))
     textures: dict[str, Texture] = {}
     base_tex = getattr(material, "baseColorTexture", None) if use_trimesh_image else None
     if base_texture is not None:

@@ -42,6 +42,13 @@ class _Unusable(Exception):
 
 def uv_transform(info: dict) -> tuple[int, np.ndarray]:
     """(texCoord, 3x3 matrix) of a textureInfo with its optional KHR_texture_transform."""
+    try:
+        return _uv_transform(info)
+    except (TypeError, ValueError, AttributeError, OverflowError) as exc:
+        raise _Unusable(f"its texCoord or KHR_texture_transform is malformed ({exc})") from None
+
+
+def _uv_transform(info: dict) -> tuple[int, np.ndarray]:
     tex_coord = info.get("texCoord", 0)
     matrix = np.eye(3)
     ext = (info.get("extensions") or {}).get("KHR_texture_transform")
@@ -93,13 +100,12 @@ class MaterialReader:
         key = f"{self.gltf.path}#material{index}"
         where = f"{self.gltf.path}: material '{label}'"
         pbr = mat.get("pbrMetallicRoughness") or {}
-        c = np.asarray(pbr.get("baseColorFactor", (1.0, 1.0, 1.0, 1.0)), np.float64).reshape(-1)[:3]
-        m = float(pbr.get("metallicFactor", 1.0))
-        r = float(pbr.get("roughnessFactor", 1.0))
-        if c.shape != (3,) or not (np.isfinite(c).all() and math.isfinite(m) and math.isfinite(r)):
-            raise self.gltf.fail(f"material '{label}': its factors are not finite numbers")
-        c, m, r = np.clip(c, 0.0, 1.0), min(max(m, 0.0), 1.0), min(max(r, 0.0), 1.0)
+        if not isinstance(pbr, dict):
+            raise self.gltf.fail(f"material '{label}': pbrMetallicRoughness is not an object")
         out = PartMaterial()
+        c = _number(pbr, "baseColorFactor", (1.0, 1.0, 1.0, 1.0), where, out.notes)[:3]
+        m = float(_number(pbr, "metallicFactor", (1.0,), where, out.notes)[0])
+        r = float(_number(pbr, "roughnessFactor", (1.0,), where, out.notes)[0])
         textures: dict[str, Texture] = {}
         unshaded, uv_set, first_slot = [], None, None
         for slot, in_pbr in _SLOTS:
@@ -118,13 +124,18 @@ class MaterialReader:
             except _Unusable as exc:
                 out.notes.append(f"{where}: {slot}: {exc}; {_INSTEAD[slot]}")
                 continue
+            except (TypeError, ValueError, KeyError, AttributeError) as exc:      # a malformed texture or image
+                out.notes.append(f"{where}: {slot}: its texture or image is malformed ({type(exc).__name__}: "
+                                 f"{exc}); {_INSTEAD[slot]}")
+                continue
             textures.update(decoded)
             if uv_set is None:
                 uv_set, first_slot = tex_uv, slot
-        emissive = np.asarray(mat.get("emissiveFactor", (0.0, 0.0, 0.0)), np.float64)
-        if emissive.size and np.any(emissive > 0):
+        emissive = _number(mat, "emissiveFactor", (0.0, 0.0, 0.0), where, out.notes)
+        if np.any(emissive > 0):
             unshaded.append("emissiveFactor")
-        for ext in sorted(mat.get("extensions") or {}):
+        extensions = mat.get("extensions") or {}
+        for ext in sorted(str(e) for e in (extensions if isinstance(extensions, dict) else {})):
             if ext not in _HANDLED_MATERIAL_EXTENSIONS:
                 out.notes.append(f"{where}: the extension {ext} is not shaded")
         return from_factors(c, m, r, textures, unshaded, key, out), uv_set
@@ -191,6 +202,20 @@ class MaterialReader:
         path = Path(self._tmp.name) / f"image{source}{suffix}"
         path.write_bytes(data)
         return path, f"{label} (embedded)"
+
+
+def _number(table: dict, key: str, default: tuple, where: str, notes: list[str]) -> np.ndarray:
+    """A factor of the material in [0, 1] (glTF 2.0 section 5.19); one that is not len(default) finite numbers is
+    the default, with a note."""
+    value = table.get(key, default)
+    try:
+        v = np.asarray(value, np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        v = np.zeros(0)
+    if v.shape != (len(default),) or not np.isfinite(v).all():
+        notes.append(f"{where}: {key} {value!r} is not {len(default)} finite number(s): {list(default)} is used")
+        v = np.asarray(default, np.float64)
+    return np.clip(v, 0.0, 1.0)
 
 
 def _sniff(data: bytes) -> str:

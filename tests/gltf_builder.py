@@ -122,3 +122,13 @@ def textured_quad(path: Path, image: bytes | None = None, *, info: dict | None =
     g.node(g.mesh(QUAD_POSITIONS, QUAD_FACES, normals=np.tile([0, 0, 1.0], (4, 1)), uv0=QUAD_UV, uv1=uv1,
                   material=material))
     return g.save(path)
+
+
+def struct_glb(gltf_path: Path) -> Path:
+    """The JSON of a .gltf in a GLB container of its own (a JSON chunk only: its buffers keep their URIs)."""
+    body = Path(gltf_path).read_bytes()
+    body += b" " * (-len(body) % 4)
+    chunk = struct.pack("<II", len(body), 0x4E4F534A) + body
+    out = Path(gltf_path).with_suffix(".glb")
+    out.write_bytes(b"glTF" + struct.pack("<II", 2, 12 + len(chunk)) + chunk)
+    return out
