@@ -25,8 +25,12 @@ occlusion and emissive are not shaded (the models have no ambient-occlusion or e
 The values keep the untextured conversion (the factors), so a part whose maps cannot apply (a mesh without UVs:
 lookdev.mesh_parts drops them with a note) still shades with its factors.
 
-Embedded glTF images arrive decoded by trimesh (as PIL images); they become `lookdev.textures.Texture`s under
-the key `FILE#part/slot`, which the renderer's `MapTextures` serves like a file.
+A glTF file's materials are read from its JSON by lookdev.gltf_parts (images decoded by OpenImageIO) and
+converted by `from_factors`; `convert` serves trimesh materials (an OBJ's MTL, as trimesh reads it, with its
+map_Kd read by lookdev.obj_material; an in-memory trimesh with PIL images). Decoded images become
+`lookdev.textures.Texture`s under a key `FILE#...`, which the renderer's `MapTextures` serves like a file. A
+factor that is not finite numbers is a note and its default is used; an MTL's Kd is a dielectric's (m = 0:
+trimesh's conversion leaves metallic unset, which glTF reads as 1, a metal).
 """
 
 from __future__ import annotations

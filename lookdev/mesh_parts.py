@@ -3,8 +3,9 @@
 `lookdev.mesh` flattens a file's triangle meshes in scene-graph order; `texcoords` walks the same geometries in the
 same order and concatenates their UVs, so row i of the UVs belongs to vertex i of `MeshData`.
 
-UV convention: v = 0 at the bottom of the image (OpenGL, OBJ). trimesh already converts glTF's top-left origin
-to it on load, so every format arrives the same way. A mesh has UVs only when every one of its parts has them
+UV convention: v = 0 at the bottom of the image (OpenGL, OBJ). trimesh converts glTF's top-left origin to it on
+load, and so does lookdev.gltf_parts for the glTF files lookdev reads itself, so every format arrives the same
+way. A mesh has UVs only when every one of its parts has them
 (a map on a mesh without UVs is an error naming the mesh, `lookdev.renderer`).
 """
 

@@ -370,3 +370,21 @@ def test_gltf_json_written_by_trimesh_still_loads(tmp_path):
     trimesh.Scene([box]).export(tmp_path / "box.gltf")
     header = json.loads((tmp_path / "box.gltf").read_text())
     assert "buffers" in header and load_mesh(tmp_path / "box.gltf").triangles == 12
+
+
+def test_a_map_wider_than_the_driver_limit_renders_reduced_on_the_real_driver(tmp_path, gl_ctx):
+    """A 1-texel-tall map wider than GL_MAX_TEXTURE_SIZE (16384 on llvmpipe): small in memory, black before."""
+    from lookdev.imageio import write_png_atomic
+
+    limit = gl_ctx.info["GL_MAX_TEXTURE_SIZE"]
+    write_png_atomic(tmp_path / "wide.png", np.full((2, limit + 8, 3), (255, 128, 0), np.uint8))
+    out = tmp_path / "out.exr"
+    run = subprocess.run([sys.executable, "-m", "lookdev", "render", "--map", f"base_color={tmp_path / 'wide.png'}",
+                          "--out", str(out), "--size", "64x48"], capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert f"over the driver's texture limit {limit}: reduced 2x" in run.stderr
+    from lookdev.imageio import read_image
+
+    img = read_image(out)[0]
+    lit = img[img[..., :3].sum(-1) > 0]
+    assert len(lit) > 100 and lit[:, 0].mean() > 2 * lit[:, 2].mean()          # the map's orange, not black
