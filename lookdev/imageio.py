@@ -34,6 +34,7 @@ def _write_atomic(path, pixels: np.ndarray, metadata: dict | None, oiio_format: 
         raise AssetError(f"{path}: cannot write: directory {path.parent} does not exist")
     h, w, channels = pixels.shape
     spec = oiio.ImageSpec(w, h, channels, oiio_format)
+    spec.attribute("oiio:UnassociatedAlpha", 1)     # pixels are written as given (a PNG's alpha is not divided out)
     for key, value in (metadata or {}).items():
         spec.attribute(str(key), str(value))
     with atomic_target(path, suffix) as tmp_path:

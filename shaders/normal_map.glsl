@@ -11,12 +11,15 @@ uniform vec4 u_map_normal;             // (green sign: +1 OpenGL / +Y, -1 Direct
 
 // The mapped normal, MikkTSpace convention (Mikkelsen 2008): n = 2 t - 1, n.y *= green sign, n.xy *= strength,
 // N' = normalize(n.x T + n.y B + n.z N) with B = w cross(N, T) (T, N interpolated, not re-orthogonalised).
+// A vector without direction (filtering between opposite texels, a texel in the plane at strength 0) is N.
 vec3 normal_map_normal(vec3 N, vec4 tangent, vec3 texel, float green_sign, float strength) {
     vec3 n = 2.0 * texel - 1.0;
     n.y *= green_sign;
     n.xy *= strength;
     vec3 B = tangent.w * cross(N, tangent.xyz);
-    return normalize(n.x * tangent.xyz + n.y * B + n.z * N);
+    vec3 m = n.x * tangent.xyz + n.y * B + n.z * N;
+    float len2 = dot(m, m);
+    return len2 > 1e-12 ? m * inversesqrt(len2) : N;
 }
 
 // A mapped normal can face away from the viewer (N.E < 0) on a visible surface; every model then sees

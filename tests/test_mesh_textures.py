@@ -388,3 +388,15 @@ def test_a_map_wider_than_the_driver_limit_renders_reduced_on_the_real_driver(tm
     img = read_image(out)[0]
     lit = img[img[..., :3].sum(-1) > 0]
     assert len(lit) > 100 and lit[:, 0].mean() > 2 * lit[:, 2].mean()          # the map's orange, not black
+
+
+def test_rgba_png_round_trips_unassociated(tmp_path):
+    """The PNG writer stores the pixels it is given (OpenImageIO would divide colour by alpha otherwise) and the
+    reader returns them (it would multiply alpha in)."""
+    from lookdev.imageio import read_pixels, write_png_atomic
+
+    rgba = np.zeros((2, 2, 4), np.uint8)
+    rgba[..., :3] = (200, 100, 50)
+    rgba[..., 3] = [[0, 64], [128, 255]]
+    write_png_atomic(tmp_path / "a.png", rgba)
+    np.testing.assert_array_equal(np.round(read_pixels(tmp_path / "a.png")[0] * 255).astype(np.uint8), rgba)

@@ -197,3 +197,25 @@ def test_debug_views_show_uv_tangent_and_mapped_normal(tmp_path, gl_ctx):
                                atol=2e-3)
     u = views["uv"][..., 0]
     assert np.all(np.diff(u, axis=1) > 0) and abs(u.mean() - 0.5) < 0.02 and np.all(views["uv"][..., 2] == 0)
+
+
+def test_a_mapped_vector_without_direction_is_the_mesh_normal(tmp_path, gl_ctx):
+    """A texel in the tangent plane at normal_strength 0 leaves n = 0: the mesh normal, not a NaN pixel (GLSL and
+    its numpy twin)."""
+    from lookdev.renderer import Renderer
+    from lookdev.shading.normal_map import mapped_normal
+
+    np.testing.assert_allclose(mapped_normal([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 1.0, [1.0, 0.5, 0.5], 1.0, 0.0),
+                               [0.0, 0.0, 1.0])
+    constant_normal_map(tmp_path / "n.exr", [1.0, 0.0, 0.0])
+    scene = far_scene(environment=None)
+    _, plain = render(gl_ctx, scene, square())
+    scene.maps = {"normal": MapSpec("normal", tmp_path / "n.exr")}
+    scene.params.set("normal_strength", 0.0)
+    r = Renderer(gl_ctx)
+    r.set_mesh(square())
+    r.set_environment(None)
+    r.render_hdr(scene, (48, 48))
+    img = r.read_hdr((48, 48))
+    assert np.isfinite(img).all()
+    np.testing.assert_allclose(img, plain, rtol=2e-3, atol=1e-5)

@@ -23,7 +23,10 @@ def mapped_normal(N, T, w, texel, green_sign: float = 1.0, strength: float = 1.0
     n = 2.0 * np.asarray(texel, np.float64) - 1.0
     n = n * np.array([strength, green_sign * strength, 1.0])
     B = np.asarray(w, np.float64)[..., None] * np.cross(N, T)
-    return _unit(n[..., 0:1] * T + n[..., 1:2] * B + n[..., 2:3] * N)
+    m = n[..., 0:1] * T + n[..., 1:2] * B + n[..., 2:3] * N
+    length2 = (m * m).sum(axis=-1, keepdims=True)
+    # a vector without direction (opposite texels filtered together, a texel in the plane at strength 0) is N
+    return np.where(length2 > 1e-12, m / np.sqrt(np.maximum(length2, 1e-300)), np.broadcast_to(N, m.shape))
 
 
 def face_viewer(N, E) -> np.ndarray:
