@@ -59,6 +59,7 @@ class GltfFile:
     header: dict
     buffers: list
     notes: list[str] = field(default_factory=list)
+    sources: list[Path] = field(default_factory=list)     # the files beside it that were read (buffers, images)
 
     def fail(self, message: str) -> AssetError:
         return AssetError(f"{self.path}: {message}")
@@ -207,7 +208,7 @@ def _buffer(gltf: GltfFile, index: int, buffer, binary: bytes | None) -> bytes |
         if binary is None:
             raise gltf.fail(f"buffers[{index}] has no uri and the file has no binary chunk")
         return binary
-    data = uri_bytes(gltf.path, uri, f"buffers[{index}]")
+    data = uri_bytes(gltf.path, uri, f"buffers[{index}]", gltf.sources)
     declared = buffer.get("byteLength", 0)
     if isinstance(declared, bool) or not isinstance(declared, int):
         raise gltf.fail(f"buffers[{index}]: byteLength {declared!r} is not an integer")
@@ -217,8 +218,9 @@ def _buffer(gltf: GltfFile, index: int, buffer, binary: bytes | None) -> bytes |
     return data
 
 
-def uri_bytes(path: Path, uri, what: str) -> bytes:
-    """The bytes of a data URI or of a file relative to the glTF (percent-decoded); an AssetError otherwise."""
+def uri_bytes(path: Path, uri, what: str, sources: list | None = None) -> bytes:
+    """The bytes of a data URI or of a file relative to the glTF (percent-decoded, added to `sources`); an
+    AssetError otherwise."""
     if not isinstance(uri, str):
         raise AssetError(f"{path}: {what}: uri is not a string")
     if uri.startswith("data:"):
@@ -233,7 +235,10 @@ def uri_bytes(path: Path, uri, what: str) -> bytes:
         raise AssetError(f"{path}: {what}: '{uri}' is not a local file (lookdev reads no URLs)")
     target = path.parent / urllib.parse.unquote(uri)
     try:
-        return target.read_bytes()
+        data = target.read_bytes()
+        if sources is not None:
+            sources.append(target)
+        return data
     except OSError as exc:
         raise AssetError(f"{path}: {what}: cannot read '{uri}': {exc.strerror or exc}") from None
 
@@ -294,8 +299,8 @@ def primitives(gltf: GltfFile) -> tuple[list[Primitive], int]:
         if "mesh" not in node:
             continue
         linear = world[:3, :3]
-        det = np.linalg.det(linear) if np.isfinite(world).all() else np.nan
-        if not (np.isfinite(det) and abs(det) > 1e-300):
+        det = orientation(linear) if np.isfinite(world).all() else 0.0
+        if det == 0.0:
             gltf.notes.append(f"{gltf.path}: node '{name}': its transform is singular or not finite (a scale of "
                               "0?): its mesh is not drawn")
             continue
@@ -310,6 +315,15 @@ def primitives(gltf: GltfFile) -> tuple[list[Primitive], int]:
             elif drawn is not None:
                 out.append(drawn)
     return out, others
+
+
+def orientation(linear: np.ndarray) -> float:
+    """+1 or -1 (a mirroring matrix) for an invertible 3x3 matrix, 0 for a singular one: its smallest singular
+    value under 1e-12 of its largest (relative, so a node at a tiny but valid scale is not singular)."""
+    sv = np.linalg.svd(linear, compute_uv=False)
+    if not (np.isfinite(sv).all() and sv[-1] > sv[0] * 1e-12):
+        return 0.0
+    return 1.0 if np.linalg.det(linear / sv[0]) > 0.0 else -1.0
 
 
 def _primitive(gltf: GltfFile, prim: dict, name: str, world: np.ndarray, det: float):

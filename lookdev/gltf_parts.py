@@ -191,6 +191,7 @@ class MaterialReader:
                 path = self.gltf.path.parent / urllib.parse.unquote(uri)
                 if not path.is_file():
                     raise _Unusable(f"{label}: no such file ({path})")
+                self.gltf.sources.append(path)
                 return path, str(path)
             else:
                 data = uri_bytes(self.gltf.path, uri, label)
@@ -259,7 +260,8 @@ def with_gltf_parts(mesh, gltf: GltfFile, prims: list[Primitive]):
         uvs.append(uv)
         parts.append(Part(prim.name, start, len(prim.positions), material))
         start += len(prim.positions)
-    mesh = replace(mesh, parts=tuple(parts), notes=tuple(gltf.notes))
+    mesh = replace(mesh, parts=tuple(parts), notes=tuple(gltf.notes),
+                   sources=tuple(dict.fromkeys([gltf.path, *gltf.sources])))
     joined = None if any(u is None for u in uvs) else np.concatenate(uvs).astype(np.float32)
     if joined is None or not np.isfinite(joined).all():
         why = "; ".join(missing) if missing else None

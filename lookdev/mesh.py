@@ -44,6 +44,8 @@ class MeshData:
     uvs: np.ndarray | None = None      # float32 (n, 2) texture coordinates, v = 0 at the bottom (mesh_parts.py)
     parts: tuple = ()                  # mesh_parts.Part per triangle mesh of the file, with its material
     notes: tuple = ()                  # what the loader could not honour in the file (module docstring)
+    sources: tuple = ()                # every file read: the mesh and what it references (OBJ: MTL, textures;
+                                       # glTF: buffers, images); () when only the mesh file itself was read
 
     @property
     def triangles(self) -> int:
@@ -158,7 +160,9 @@ def _parts(loaded, path: Path) -> list[tuple[np.ndarray, np.ndarray, np.ndarray 
         if normals is not None and np.shape(normals) != positions.shape:
             normals = None
         linear = transform[:3, :3]
-        if not (np.isfinite(linear).all() and abs(np.linalg.det(linear)) > 1e-300):
+        from .gltf_file import orientation
+
+        if not np.isfinite(linear).all() or orientation(linear) == 0.0:
             raise AssetError(f"{path}: a node's transform is singular or not finite (a scale of 0?)")
         if not np.allclose(transform, np.eye(4)):
             positions = positions @ linear.T + transform[:3, 3]

@@ -90,7 +90,7 @@ def with_texcoords(mesh, loaded, obj=None):
     suffix = Path(str(mesh.path or "")).suffix.lower()
     found = parts(loaded, str(mesh.path or mesh.name), suffix in MATERIAL_FORMATS, obj)
     if obj is not None:
-        mesh = replace(mesh, notes=tuple(obj.file_notes()))
+        mesh = replace(mesh, notes=tuple(obj.file_notes()), sources=tuple(obj.sources))
     if sum(p.count for p in found) == len(mesh.positions):
         mesh = replace(mesh, parts=found)
     uv = texcoords(loaded)

@@ -86,12 +86,16 @@ class BlenderResolver:
         self.libraries: dict[str, tuple[Path | None, dict]] = {}     # mtllib name -> (file or None, materials)
         self.tried: dict[str, list[Path]] = {}
         self.notes: list[str] = []                                   # notes on the file (not a material's)
+        self.sources: list[Path] = [self.obj]                        # the files read: OBJ, MTL, textures
         self.file_name = self.obj.name
 
     def find(self, name: str) -> Path | None:
         tried = candidates(strip_options(name), self.folders)
         self.tried[name] = tried
-        return next((p for p in tried if p.is_file()), None)
+        found = next((p for p in tried if p.is_file()), None)
+        if found is not None and found not in self.sources:
+            self.sources.append(found)
+        return found
 
     def get(self, name: str) -> bytes:
         path = self.find(name)

@@ -400,3 +400,25 @@ def test_rgba_png_round_trips_unassociated(tmp_path):
     rgba[..., 3] = [[0, 64], [128, 255]]
     write_png_atomic(tmp_path / "a.png", rgba)
     np.testing.assert_array_equal(np.round(read_pixels(tmp_path / "a.png")[0] * 255).astype(np.uint8), rgba)
+
+
+def test_a_node_at_a_tiny_scale_is_not_singular(tmp_path):
+    mesh = load_mesh(two_quads(tmp_path, [[1e-120, 1e-120, 1e-120]]))
+    assert mesh.triangles == 2 and not mesh_notes(mesh)
+    np.testing.assert_allclose(mesh.file_positions(), QUAD_POSITIONS.astype(np.float64) * 1e-120, rtol=1e-5)
+
+
+def test_a_mesh_lists_the_files_it_read(tmp_path):
+    """MeshData.sources: the mesh file and every file it references that was read (for the output rule)."""
+    obj = textured_obj(tmp_path, "map_Kd textures\\tex.png", "textures/tex.png")
+    assert set(load_mesh(obj).sources) == {obj, (tmp_path / "m.mtl").resolve(),
+                                            (tmp_path / "textures" / "tex.png").resolve()}
+    g = Gltf()
+    g.image(uri="albedo.png")
+    g.json["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]
+    g.node(g.mesh(QUAD_POSITIONS, QUAD_FACES, uv0=QUAD_UV, material=0))
+    (tmp_path / "albedo.png").write_bytes(png_bytes(RED))
+    (tmp_path / "quad.bin").write_bytes(bytes(g.blob))
+    path = tmp_path / "quad.gltf"
+    path.write_text(json.dumps({**g.json, "buffers": [{"byteLength": len(g.blob), "uri": "quad.bin"}]}))
+    assert set(load_mesh(path).sources) == {path, tmp_path / "quad.bin", tmp_path / "albedo.png"}
