@@ -6,7 +6,8 @@ The conversion (glTF 2.0 specification, Appendix B, "BRDF Implementation", for t
     diffuse albedo   base_color = c (1 - m)                       c: baseColorFactor x baseColorTexture (linear)
     specular F0      f0         = 0.04 (1 - m) + c m              m: metallicFactor (x texture, see below)
     shininess        s          = 2 / alpha^2 - 2, alpha = r^2    r: roughnessFactor x roughness (G channel)
-    normal map       normalTexture (trimesh does not keep its `scale`: the strength is normal_strength)
+    normal map       normalTexture; its `scale` is the part's normal_strength (n.xy *= scale, glTF 2.0 section
+                     5.20.3; files read through trimesh, which drops it, keep the scene's normal_strength)
     GGX roughness    roughness  = r                                (read when the configuration's specular = ggx)
 
 The shininess is the Blinn-Phong exponent whose normal distribution matches the Beckmann / GGX one of the same

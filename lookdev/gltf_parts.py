@@ -138,6 +138,12 @@ class MaterialReader:
         for ext in sorted(str(e) for e in (extensions if isinstance(extensions, dict) else {})):
             if ext not in _HANDLED_MATERIAL_EXTENSIONS:
                 out.notes.append(f"{where}: the extension {ext} is not shaded")
+        normal_info = mat.get("normalTexture")
+        if "normal" in textures and isinstance(normal_info, dict) and "scale" in normal_info:
+            from .shading.params import BY_NAME
+
+            scale = _number(normal_info, "scale", (1.0,), where, out.notes, BY_NAME["normal_strength"].hi)[0]
+            out.values["normal_strength"] = float(scale)          # n.xy *= scale (glTF 2.0 section 5.20.3)
         return from_factors(c, m, r, textures, unshaded, key, out), uv_set
 
     def _slot(self, slot: str, info: dict, name: str) -> dict[str, Texture]:
@@ -205,9 +211,9 @@ class MaterialReader:
         return path, f"{label} (embedded)"
 
 
-def _number(table: dict, key: str, default: tuple, where: str, notes: list[str]) -> np.ndarray:
-    """A factor of the material in [0, 1] (glTF 2.0 section 5.19); one that is not len(default) finite numbers is
-    the default, with a note."""
+def _number(table: dict, key: str, default: tuple, where: str, notes: list[str], hi: float = 1.0) -> np.ndarray:
+    """A factor of the material in [0, hi] (glTF 2.0 section 5.19: factors are in [0, 1]); one that is not
+    len(default) finite numbers is the default, with a note."""
     value = table.get(key, default)
     try:
         v = np.asarray(value, np.float64).reshape(-1)
@@ -216,7 +222,7 @@ def _number(table: dict, key: str, default: tuple, where: str, notes: list[str])
     if v.shape != (len(default),) or not np.isfinite(v).all():
         notes.append(f"{where}: {key} {value!r} is not {len(default)} finite number(s): {list(default)} is used")
         v = np.asarray(default, np.float64)
-    return np.clip(v, 0.0, 1.0)
+    return np.clip(v, 0.0, hi)
 
 
 def _sniff(data: bytes) -> str:

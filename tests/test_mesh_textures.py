@@ -422,3 +422,12 @@ def test_a_mesh_lists_the_files_it_read(tmp_path):
     path = tmp_path / "quad.gltf"
     path.write_text(json.dumps({**g.json, "buffers": [{"byteLength": len(g.blob), "uri": "quad.bin"}]}))
     assert set(load_mesh(path).sources) == {path, tmp_path / "quad.bin", tmp_path / "albedo.png"}
+
+
+def test_the_normal_texture_scale_is_the_parts_normal_strength(tmp_path):
+    g = Gltf()
+    texture = g.image(png_bytes(np.full((2, 2, 3), (128, 128, 255), np.uint8)))
+    g.material(normalTexture={"index": texture, "scale": 0.25}, metallicFactor=0.0)
+    g.node(g.mesh(QUAD_POSITIONS, QUAD_FACES, uv0=QUAD_UV, material=0))
+    material = load_mesh(g.save(tmp_path / "n.glb")).parts[0].material
+    assert material.values["normal_strength"] == 0.25 and "normal" in material.maps
