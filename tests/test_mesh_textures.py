@@ -79,7 +79,6 @@ def test_rgba_textures_do_not_multiply_alpha_in(tmp_path):
     mesh = load_mesh(textured_quad(tmp_path / "q.glb", png_bytes(rgba)))
     np.testing.assert_allclose(base_texels(mesh), np.broadcast_to(srgb_to_linear(
         np.array([200, 100, 50], np.float32) / 255), (2, 2, 3)), atol=1e-5)
-    from lookdev.imageio import write_png_atomic  # noqa: F401  (maps: the same reader, lookdev.imageio)
     (tmp_path / "m.png").write_bytes(png_bytes(rgba))
     from lookdev.textures import load_texture
 
