@@ -80,28 +80,25 @@ def parse_light(text: str):
 def cmd_render(args) -> int:
     from .headless import render_to_file
 
-    from .paths import refuse_overwriting_inputs, same_file, scene_inputs
+    from .paths import check_path_text, refuse_overwriting_inputs, scene_inputs
 
+    out = check_path_text(args.out, "--out")
+    timings = check_path_text(args.timings, "--timings") if args.timings and args.timings != "-" else None
     scene = _scene_from_args(args)
-    out = Path(args.out)
-    timings = Path(args.timings) if args.timings and args.timings != "-" else None
     if timings is not None:
         folder = timings.parent
         if not (folder if str(folder) else Path(".")).is_dir():
             raise LookdevError(f"--timings '{args.timings}': folder '{folder}' does not exist")
-        if timings.is_dir():
-            raise LookdevError(f"--timings '{args.timings}' is a folder, not a file")
-        if same_file(timings, out) or timings.resolve() == out.resolve():
-            raise LookdevError(f"--timings '{args.timings}' and --out '{args.out}' are the same file")
-    refuse_overwriting_inputs({"--out": out, "--timings": timings}, scene_inputs(args, scene))
+    refuse_overwriting_inputs([("--out", out), ("--timings", timings)], scene_inputs(scene, args))
     if args.reference or args.spp is not None or args.noise is not None:
         from .reference_render import cmd_reference
 
         return cmd_reference(args, scene, out)
     result = render_to_file(scene, out, measure=bool(args.timings))
     total = (time.perf_counter() - T_START) * 1e3
+    # with --timings - stdout carries the JSON alone (a pipe to a JSON reader); every message goes to stderr
     print(f"wrote {result.path} ({result.size[0]}x{result.size[1]}, {result.config}) on {result.renderer}; "
-          f"{total:.0f} ms from process start")
+          f"{total:.0f} ms from process start", file=sys.stderr if args.timings == "-" else sys.stdout)
     if args.timings:
         report = {"renderer": result.renderer, "method": "finish-fenced wall clock (glFinish around each pass)",
                   "frame_ms": result.timings_ms, "load_ms": result.load_ms, "process_ms": total}
@@ -129,16 +126,22 @@ def cmd_view(args) -> int:
         raise LookdevError(f"--frames must be >= 1, got {args.frames}")
     if args.shader_root is not None and not args.shader_root.is_dir():
         raise LookdevError(f"--shader-root '{args.shader_root}' is not a folder")
-    return run_viewer(scene, shader_root=args.shader_root, max_frames=args.frames)
+    layout = None
+    if args.preset:                     # the saved lanes, validated before the window opens
+        from .viewer.layout_preset import preset_layout
+
+        layout = preset_layout(args.preset, scene)
+    return run_viewer(scene, shader_root=args.shader_root, max_frames=args.frames, layout=layout)
 
 
 def cmd_sheet(args) -> int:
     from .sheet import config_axis, param_axis, render_sheet, sweep_axis
 
-    from .paths import refuse_overwriting_inputs, scene_inputs
+    from .paths import check_path_text, refuse_overwriting_inputs, scene_inputs
 
+    out = check_path_text(args.out, "--out")
     scene = _scene_from_args(args)
-    refuse_overwriting_inputs({"--out": Path(args.out)}, scene_inputs(args, scene))
+    refuse_overwriting_inputs([("--out", out)], scene_inputs(scene, args))
     axes = [param_axis(scene, v) for v in args.vary or []]
     if args.configs:
         axes.append(config_axis(args.configs))

@@ -188,8 +188,9 @@ def _to_linear_rgb(pixels: np.ndarray, spec: oiio.ImageSpec) -> np.ndarray:
 
 
 def _header(path: Path) -> oiio.ImageSpec:
-    if not path.is_file():
-        raise AssetError(f"{path}: no such file" if not path.exists() else f"{path}: not a regular file")
+    from .paths import check_input_file
+
+    path = check_input_file(path, "an environment image")
     inp = oiio.ImageInput.open(str(path))
     if inp is None:
         raise AssetError(f"{path}: cannot open image: {oiio.geterror() or 'unknown format'}")

@@ -67,9 +67,9 @@ def read_pixels(path, check_spec: Callable[[oiio.ImageSpec], None] | None = None
     `check_spec(spec)` runs after the header is read and before the pixels are, so a caller can reject a file by
     its size or layout cheaply. A missing, unknown, truncated or corrupt file raises AssetError naming it.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise AssetError(f"{path}: no such file")
+    from .paths import check_input_file
+
+    path = check_input_file(path, "an image file")
     inp = oiio.ImageInput.open(str(path))
     if inp is None:
         raise AssetError(f"{path}: cannot open image: {oiio.geterror() or 'unknown format'}")

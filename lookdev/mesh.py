@@ -249,14 +249,10 @@ def load_mesh(path) -> MeshData:
 
 
 def check_regular_file(path: Path) -> None:
-    """A missing path, a folder and a device or pipe each get their own message."""
-    if path.is_file():
-        return
-    if path.is_dir():
-        raise AssetError(f"{path}: is a folder, not a mesh file")
-    if path.exists():
-        raise AssetError(f"{path}: not a regular file (a device, pipe or socket), not a mesh file")
-    raise AssetError(f"{path}: no such file")
+    """A missing path, a folder, a device or pipe and a name too long each get their own message."""
+    from .paths import check_input_file
+
+    check_input_file(path, "a mesh file")
 
 
 def _gltf_extensions(path: Path) -> set[str]:

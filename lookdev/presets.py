@@ -27,7 +27,9 @@ def preset_path(name: str) -> Path:
 
 def load_preset(name: str, scene: Scene) -> Scene:
     path = preset_path(name)
-    return apply_table(scene, read_toml(path), path)
+    apply_table(scene, read_toml(path), path)
+    scene.source_files.append(("preset file", path))
+    return scene
 
 
 # -- saving ---------------------------------------------------------------------------------------------------

@@ -59,6 +59,8 @@ class Scene:
     maps: dict = field(default_factory=dict)   # parameter name -> lookdev.maps.MapSpec
     mesh_materials: bool = True  # parts shade with the materials of the mesh file (glTF, OBJ/MTL; part_passes.py)
     part_overrides: set = field(default_factory=set)   # part indices shaded with this scene's material instead
+    # (label, path) of the scene and preset files read into this scene (lookdev.paths: no output over them)
+    source_files: list = field(default_factory=list, init=False, compare=False, repr=False)
 
     def __setattr__(self, name: str, value: Any) -> None:
         # configuration text given to a scene (a constructor argument, an assignment) is parsed here, once
@@ -103,14 +105,23 @@ class Scene:
 
 
 def resolve_asset(name: str, bundled_dir: Path, ext: str, base_dir: Path, what: str) -> Path:
+    """A file named `name` (relative to `base_dir`), else the bundled asset of that name. Only a regular file
+    counts as the user's file: a folder named like a bundled asset (a `studio/` in the current folder) does not
+    hide the bundled one; a path that is neither gets the loader's message (folder, device, too long)."""
+    from .paths import check_path_text
+
+    check_path_text(name, what)
     candidate = Path(name).expanduser()
     if not candidate.is_absolute():
         candidate = base_dir / candidate
-    if candidate.exists():
+    check_path_text(candidate, what)
+    if candidate.is_file():
         return candidate
     bundled = bundled_dir / f"{name}{ext}"
-    if "/" not in name and bundled.exists():
+    if "/" not in name and bundled.is_file():
         return bundled
+    if candidate.exists():
+        return candidate        # a folder or a device: its loader says which
     known = sorted(p.stem for p in bundled_dir.glob(f"*{ext}"))
     raise LookdevError(f"{what} '{name}' not found (neither a file nor a bundled {what}: {', '.join(known)})")
 
@@ -230,7 +241,9 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
 
 def load_scene(path: str | Path, scene: Scene | None = None) -> Scene:
     path = Path(path)
-    return apply_table(scene or Scene(), read_toml(path), path)
+    scene = apply_table(scene or Scene(), read_toml(path), path)
+    scene.source_files.append(("scene file", path))
+    return scene
 
 
 def _string(value: Any, key: str, path: Path) -> str:

@@ -35,6 +35,19 @@ def check_output_file_folder(path: Path, what: str) -> None:
         raise LookdevError(f"{what} '{path}' is a folder")
 
 
+REPORT_FILES = ("report.md", "report.html")
+CASE_FILES = ("new.exr", "reference.png", "new.png", "flip.png")   # DIR/NAME/ of a failing case
+
+
+def report_outputs(folder: Path, names) -> list[tuple[str, Path]]:
+    """Every file `write_report` may write into `folder` for the cases `names` (any case may fail), labelled for
+    the output rule (lookdev.paths)."""
+    folder = Path(folder)
+    out = [("--report file", folder / name) for name in REPORT_FILES]
+    out += [(f"--report image of case '{name}'", folder / name / file) for name in names for file in CASE_FILES]
+    return out
+
+
 def _metric_rows(result) -> list[tuple[str, str, str]]:
     rows = []
     for key, value in result.metrics.items():
@@ -87,10 +100,11 @@ def write_report(folder: Path, suite, results, seconds: float, where: str) -> Pa
             page.append("<table border=1 cellpadding=4><tr><th>metric</th><th>value</th><th>tolerance</th></tr>"
                         + "".join(f"<tr><td>{k}</td><td>{v}</td><td>{html.escape(t)}</td></tr>"
                                   for k, v, t in _metric_rows(r)) + "</table>")
-    write_text_atomic(folder / "report.md", "\n".join(md) + "\n")
-    write_text_atomic(folder / "report.html", "<!doctype html><meta charset=utf-8><title>"
+    md_file, html_file = (folder / name for name in REPORT_FILES)
+    write_text_atomic(md_file, "\n".join(md) + "\n")
+    write_text_atomic(html_file, "<!doctype html><meta charset=utf-8><title>"
                       f"{html.escape(suite.path.name)}</title><body>" + "\n".join(page) + "</body>\n")
-    return folder / "report.md"
+    return md_file
 
 
 def write_junit(path: Path, suite, results, seconds: float) -> Path:

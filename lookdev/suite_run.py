@@ -140,6 +140,9 @@ def jobs_for(suite: Suite, cases: list[Case], update: bool) -> list[CaseJob]:
     jobs = []
     for case in cases:
         golden = suite.golden_path(case)
+        if golden.exists() and not golden.is_file():
+            raise LookdevError(f"{suite.path}: the golden of case '{case.name}' ({golden}) is a folder or "
+                               "device, not an EXR file")
         if not update and not golden.is_file():
             raise LookdevError(f"{suite.path}: case '{case.name}' has no golden ({golden}); run with --update")
         jobs.append(CaseJob(case, None if update else golden, suite.renderer_tolerance))

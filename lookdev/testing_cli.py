@@ -35,6 +35,10 @@ def cmd_compare(args) -> int:
     flip_threshold = check_flip_threshold(args.flip_threshold, "--flip-threshold")
     if args.strip and not args.heatmap:
         raise LookdevError("--strip needs --heatmap OUT.png")
+    from .paths import refuse_overwriting_inputs
+
+    refuse_overwriting_inputs([("--heatmap", args.heatmap)],
+                              [("reference image", args.reference), ("test image", args.test)])
     if args.heatmap:
         if Path(args.heatmap).suffix.lower() != ".png":
             raise LookdevError(f"--heatmap '{args.heatmap}' must end in .png")
@@ -85,6 +89,11 @@ def cmd_test(args) -> int:
     from .suite_report import check_output_file_folder, check_output_folder, write_junit, write_report
     from .suite_run import jobs_for, result_line, run_suite, write_goldens
 
+    from .paths import check_path_text, refuse_overwriting_inputs
+
+    for option in ("report", "junit"):
+        if getattr(args, option):
+            check_path_text(getattr(args, option), f"--{option}")
     suite = load_suite(args.suite)
     cases = suite.select(args.case)
     executor = executor_from_args(args)
@@ -98,6 +107,7 @@ def cmd_test(args) -> int:
             check_output_folder(Path(args.report), "--report folder")
         if args.junit:
             check_output_file_folder(Path(args.junit), "--junit file")
+    refuse_overwriting_inputs(suite_outputs(suite, cases, args), suite_inputs(suite, cases, args.update))
     t0 = time.perf_counter()
     progress = Progress(len(cases), "lookdev test")
     results = run_suite(suite, cases, executor, update=args.update, progress=progress)
@@ -118,3 +128,27 @@ def cmd_test(args) -> int:
     if args.junit:
         print(f"wrote {write_junit(Path(args.junit), suite, results, seconds)}")
     return 1 if failed else 0
+
+
+def suite_outputs(suite, cases, args) -> list[tuple[str, Path]]:
+    """Every file `lookdev test` writes: the goldens (--update), the JUnit file and the report's files."""
+    from .suite_report import report_outputs
+
+    if args.update:
+        return [(f"golden of case '{case.name}'", suite.golden_path(case)) for case in cases]
+    out = [("--junit", Path(args.junit))] if args.junit else []
+    if args.report:
+        out += report_outputs(Path(args.report), [c.name for c in cases])
+    return out
+
+
+def suite_inputs(suite, cases, update: bool) -> list[tuple[str, Path]]:
+    """Every file `lookdev test` reads: the suite, each case's scene inputs and (without --update) its golden."""
+    from .paths import scene_inputs
+
+    files = [("suite file", suite.path)]
+    for case in cases:
+        files += [(f"{label} of case '{case.name}'", path) for label, path in scene_inputs(case.scene)]
+        if not update:
+            files.append((f"golden of case '{case.name}'", suite.golden_path(case)))
+    return files

@@ -283,17 +283,14 @@ class ViewerActions:
     def load_preset(self, name_or_path: str, lane: int | None = None) -> bool:
         """Apply a preset to the focused lane (config and values; linked values reach every lane) and to the
         shared view; a preset that does not validate changes nothing."""
-        from ..presets import load_preset, preset_path
-        from ..scene import read_toml
-        from .layout_preset import apply_layout, parse_layout
+        from ..presets import load_preset
+        from .layout_preset import apply_layout, preset_layout
 
         index = self.state.focus if lane is None else lane
         trial = self.state.snapshot_scene(index)
         try:
             load_preset(str(name_or_path), trial)
-            path = preset_path(str(name_or_path))
-            table = read_toml(path).get("viewer")
-            plan = None if table is None else parse_layout(table, trial.params, path)
+            plan = preset_layout(str(name_or_path), trial)
         except LookdevError as exc:
             return self._fail(f"cannot load preset '{name_or_path}' (nothing changed)", exc)
         state = self.state

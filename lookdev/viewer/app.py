@@ -75,19 +75,19 @@ class ViewerApp:
     def __init__(self, scene: Scene | None = None, *, size: tuple[int, int] | None = None, title: str = "lookdev",
                  visible: bool = True, vsync: bool = True, ui: bool = True, shader_root: Path | None = None,
                  fence_every: int | None = None, load_assets: bool = True, warm_up: bool = True,
-                 strict: bool = False):
+                 strict: bool = False, layout=None):
         self.strict = strict
         scene = scene or Scene()
         size = size or (scene.width, scene.height)
         window_size = window_size_for(size, screen_size()) if ui else tuple(size)
         self.window = Window(window_size[0], window_size[1], title, visible=visible, vsync=vsync)
         try:
-            self._setup(scene, shader_root, fence_every, load_assets, ui, warm_up)
+            self._setup(scene, shader_root, fence_every, load_assets, ui, warm_up, layout)
         except BaseException:
             self.window.close()
             raise
 
-    def _setup(self, scene, shader_root, fence_every, load_assets, ui, warm_up) -> None:
+    def _setup(self, scene, shader_root, fence_every, load_assets, ui, warm_up, layout=None) -> None:
         self.ctx = self.window.ctx
         self.software = is_software(self.ctx)
         self.renderer_name = renderer_string(self.ctx)
@@ -99,6 +99,10 @@ class ViewerApp:
         self.renderer = Renderer(self.ctx, programs=programs, timer=self.timers)
         self.watcher = ShaderWatcher(self.shader_root)
         self.state = ViewerState.from_scene(scene)
+        if layout is not None:              # a preset's saved lanes (lookdev view --preset, layout_preset.py)
+            from .layout_preset import apply_layout
+
+            apply_layout(self.state, layout)
         self.compositor = LaneCompositor(self.ctx, self.renderer)
         self.actions = ViewerActions(self)
         self.home_camera = {k: getattr(scene.camera, k) for k in _CAMERA_KEYS}
@@ -128,6 +132,8 @@ class ViewerApp:
             from .panels import ViewerUI
 
             self.ui = ViewerUI(self)
+            if layout is not None and layout.panel_width is not None:
+                self.ui.panel_width = layout.panel_width
 
     # -- resources ---------------------------------------------------------------------------------------
     def _forget_program(self, program) -> None:
@@ -377,8 +383,8 @@ class ViewerApp:
 
 
 def run_viewer(scene: Scene, size: tuple[int, int] | None = None, shader_root: Path | None = None,
-               max_frames: int | None = None) -> int:
-    app = ViewerApp(scene, size=size, shader_root=shader_root)
+               max_frames: int | None = None, layout=None) -> int:
+    app = ViewerApp(scene, size=size, shader_root=shader_root, layout=layout)
     try:
         app.run(max_frames)
     finally:

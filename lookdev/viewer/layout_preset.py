@@ -153,6 +153,17 @@ def parse_layout(table, template: ParamValues, path: Path | str) -> LayoutPlan:
         raise LookdevError(f"{path}: {exc}") from None
 
 
+def preset_layout(name_or_path: str, scene) -> LayoutPlan | None:
+    """The validated [viewer] table of a preset already applied to `scene` (None when it has none): what
+    `lookdev view --preset FILE` restores, checked before the window opens (a bad table is an error, exit 2)."""
+    from ..presets import preset_path
+    from ..scene import read_toml
+
+    path = preset_path(str(name_or_path))
+    table = read_toml(path).get("viewer")
+    return None if table is None else parse_layout(table, scene.params, path)
+
+
 def apply_layout(state: ViewerState, plan: LayoutPlan) -> None:
     """Rebuild the lanes from `plan`: every lane starts from the shared values (lane 0's, which are the
     scene's) and takes its own on top; lane 0 keeps the scene's ParamValues object."""
