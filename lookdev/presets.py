@@ -14,7 +14,9 @@ PRESET_DIR = PACKAGE_DIR / "presets"
 
 
 def preset_path(name: str) -> Path:
-    path = Path(name)
+    from .paths import check_path_text
+
+    path = check_path_text(name, "preset")
     if path.suffix == ".toml" or path.exists():
         return path
     for folder in (user_preset_dir(), PRESET_DIR):     # presets saved by name first, then bundled ones

@@ -163,6 +163,9 @@ def _check_keys(table: dict, allowed: set[str], where: str, path: Path) -> None:
 
 
 def read_toml(path: Path) -> dict:
+    from .paths import check_path_text
+
+    check_path_text(path, "TOML file")
     try:
         with open(path, "rb") as f:
             return tomllib.load(f)

@@ -94,6 +94,9 @@ def _build_suite(path: Path, data: dict) -> Suite:
     golden_dir = data.get("golden_dir", "golden")
     if not isinstance(golden_dir, str) or not golden_dir:
         raise LookdevError("'golden_dir' must be a non-empty string (a folder, relative to the suite)")
+    from .paths import check_path_text
+
+    check_path_text(path.parent / golden_dir, "golden_dir")
     renderer_tolerance = None
     if "renderer_tolerance" in data:
         renderer_tolerance = check_tolerance(data["renderer_tolerance"], "renderer_tolerance")
