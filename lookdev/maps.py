@@ -155,9 +155,9 @@ def map_from_table(name: str, entry: Any, base_dir: Path) -> MapSpec:
     file = entry.get("file")
     if not isinstance(file, str) or not file:
         raise LookdevError(f"{what}: 'file' must be a non-empty string")
-    from .paths import check_path_text
+    from .paths import check_path_text, expand_user
 
-    path = check_path_text(file, what).expanduser()
+    path = expand_user(check_path_text(file, what))
     if not path.is_absolute():
         path = base_dir / path
     log, directx, rough = (entry.get(k, False) for k in ("log", "directx", "roughness"))

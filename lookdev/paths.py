@@ -53,6 +53,15 @@ def check_path_text(path, what: str) -> Path:
     return Path(text)
 
 
+def expand_user(path) -> Path:
+    """`~` and `~user` expanded where they name a home folder; otherwise the path as written (a file may be
+    called `~x`: Path.expanduser raises RuntimeError for an unknown user)."""
+    try:
+        return Path(path).expanduser()
+    except RuntimeError:
+        return Path(path)
+
+
 def check_input_file(path, what: str) -> Path:
     """An input that must be a regular file: a too-long name, a folder, a device and a missing file each get
     their own AssetError ('{path}: is a folder, not {what}')."""

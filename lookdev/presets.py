@@ -44,7 +44,9 @@ def user_preset_dir() -> Path:
 def save_path(name_or_path: str | Path) -> Path:
     """A name (no folder, no .toml) goes to `user_preset_dir()`; anything else is a file path."""
     text = str(name_or_path)
-    path = Path(text).expanduser()
+    from .paths import expand_user
+
+    path = expand_user(text)
     if path.suffix == ".toml" or len(path.parts) > 1:
         return path if path.suffix == ".toml" else path.with_suffix(".toml")
     if not text or not all(c.isalnum() or c in "-_." for c in text):

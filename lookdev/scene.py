@@ -108,10 +108,10 @@ def resolve_asset(name: str, bundled_dir: Path, ext: str, base_dir: Path, what: 
     """A file named `name` (relative to `base_dir`), else the bundled asset of that name. Only a regular file
     counts as the user's file: a folder named like a bundled asset (a `studio/` in the current folder) does not
     hide the bundled one; a path that is neither gets the loader's message (folder, device, too long)."""
-    from .paths import check_path_text
+    from .paths import check_path_text, expand_user
 
     check_path_text(name, what)
-    candidate = Path(name).expanduser()
+    candidate = expand_user(name)
     if not candidate.is_absolute():
         candidate = base_dir / candidate
     check_path_text(candidate, what)

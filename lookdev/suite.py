@@ -151,7 +151,9 @@ def build_case(table: dict, base: Path) -> Case:
         preset = table["preset"]
         if not isinstance(preset, str) or not preset:
             raise LookdevError("'preset' must be a non-empty string (a bundled name or a TOML file)")
-        local = base.parent / preset
+        from .paths import check_path_text
+
+        local = check_path_text(base.parent / preset, "preset")
         load_preset(str(local) if local.is_file() else preset, scene)
     scene_table = {k: table[k] for k in SCENE_KEYS if k in table}
     view = {k: table[k] for k in VIEW_KEYS if k in table}

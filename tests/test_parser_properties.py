@@ -21,10 +21,10 @@ SEEDED = settings(max_examples=150, deadline=None, database=None, derandomize=Tr
 LONG = "x" * 300
 
 # names a user might give: bundled ones, a folder named like a bundled one, files that exist, hostile text
-asset_names = st.one_of(
-    st.sampled_from(["studio", "sunset", "bunny", "shaderball", "none", "", "studio/", "env.exr", "quad.obj",
-                     "suite.toml", "golden", LONG, f"{LONG}.exr", "a\0b", "../..", "/", "~", ".", "skin"]),
-    st.text(max_size=8))
+HOSTILE_NAMES = ["studio", "sunset", "bunny", "shaderball", "none", "", "studio/", "env.exr", "quad.obj",
+                 "suite.toml", "golden", LONG, f"{LONG}.exr", f"{LONG}/a.exr", "a\0b", "../..", "/", "~", ".", "skin"]
+PATH_KEYS = ["mesh", "environment", "scene", "preset", "golden_dir", "maps"]
+asset_names = st.one_of(st.sampled_from(HOSTILE_NAMES), st.text(max_size=8))
 case_names = st.one_of(st.sampled_from(["ball", "report.md", "env", "a.b", "-x", "", "ball"]), st.text(max_size=6))
 scalars = st.one_of(st.integers(-3, 10 ** 4), st.floats(allow_nan=True), st.booleans(), asset_names)
 values = st.recursive(scalars, lambda inner: st.one_of(st.lists(inner, max_size=3),
@@ -95,11 +95,21 @@ def test_suite_tables(folder, data):
     check_suite(suite, folder)
 
 
-@SEEDED
-@given(st.sampled_from(["mesh", "environment", "scene", "preset", "golden_dir", "maps"]), asset_names,
-       st.sampled_from(["ball", "report.md", "env", "quad"]))
-def test_suite_path_values(folder, key, value, name):
+@pytest.mark.parametrize("key", PATH_KEYS)
+def test_suite_path_values(folder, key):
     """One path-bearing key at a time, in an otherwise valid suite: every hostile name meets its parser."""
+    for value in HOSTILE_NAMES:
+        for name in ("ball", "report.md", "env"):
+            suite_with_path(folder, key, value, name)
+
+
+@SEEDED
+@given(st.sampled_from(PATH_KEYS), st.text(max_size=12), st.sampled_from(["ball", "report.md", "env"]))
+def test_suite_path_texts(folder, key, value, name):
+    suite_with_path(folder, key, value, name)
+
+
+def suite_with_path(folder, key, value, name):
     case = {"name": name, "tolerance": {"flip_mean": 0.01}, "size": "32x18"}
     data = {"case": [case]}
     if key == "golden_dir":
