@@ -17,12 +17,14 @@ def preset_path(name: str) -> Path:
     from .paths import check_path_text
 
     path = check_path_text(name, "preset")
-    if path.suffix == ".toml" or path.exists():
+    if path.suffix == ".toml" or path.is_file():
         return path
     for folder in (user_preset_dir(), PRESET_DIR):     # presets saved by name first, then bundled ones
         candidate = folder / f"{name}.toml"
-        if candidate.exists():
+        if candidate.is_file():
             return candidate
+    if path.exists():
+        return path                  # a folder or device named like no preset: read_toml says which
     known = ", ".join(sorted({p.stem for d in (user_preset_dir(), PRESET_DIR) for p in d.glob("*.toml")}))
     raise LookdevError(f"preset '{name}' not found (neither a file nor a saved or bundled preset: {known})")
 

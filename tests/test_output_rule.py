@@ -218,6 +218,9 @@ def test_a_folder_named_like_a_bundled_environment_does_not_hide_it(tmp_path, ca
     monkeypatch.chdir(tmp_path)
     (tmp_path / "studio").mkdir()
     (tmp_path / "shaderball").mkdir()
+    (tmp_path / "skin").mkdir()
+    rc, err = run(capsys, "render", "--size", "32x18", "--preset", "skin", "--out", "skin.png")
+    assert rc == 0, err
     rc, err = run(capsys, "render", "--size", "32x18", "--out", "x.png")
     assert rc == 0, err
     assert (tmp_path / "x.png").is_file()
