@@ -124,6 +124,10 @@ def cmd_view(args) -> int:
     scene = _scene_from_args(args)
     if args.frames is not None and args.frames < 1:
         raise LookdevError(f"--frames must be >= 1, got {args.frames}")
+    if args.shader_root is not None:
+        from .paths import check_path_text
+
+        check_path_text(args.shader_root, "--shader-root")
     if args.shader_root is not None and not args.shader_root.is_dir():
         raise LookdevError(f"--shader-root '{args.shader_root}' is not a folder")
     layout = None

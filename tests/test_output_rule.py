@@ -237,6 +237,16 @@ def test_a_folder_named_like_a_bundled_environment_does_not_hide_it(tmp_path, ca
     ["compare", f"{{tmp}}/{LONG}.png", "{tmp}/a.png"],
     ["compare", "{tmp}/a.png", "{tmp}/a.png", "--heatmap", f"{{tmp}}/{LONG}.png"],
     ["test", "{tmp}/suite.toml", "--junit", f"{{tmp}}/{LONG}.xml"],
+    ["test", "{tmp}/suite.toml", "--report", f"{{tmp}}/{LONG}"],
+    ["test", f"{{tmp}}/{LONG}.toml"],
+    ["render", f"{{tmp}}/{LONG}.toml", "--out", "{tmp}/o.png"],
+    ["render", "--preset", f"{{tmp}}/{LONG}.toml", "--out", "{tmp}/o.png"],
+    ["render", "--preset", LONG, "--out", "{tmp}/o.png"],
+    ["sh", LONG],
+    ["eval", "bp-lambert", "--dirs", f"{{tmp}}/{LONG}.npy", "--out", "{tmp}/o.npy"],
+    ["view", "--shader-root", f"{{tmp}}/{LONG}"],
+    ["report", "--out", f"{{tmp}}/{LONG}"],
+    ["stress", "--out", f"{{tmp}}/{LONG}"],
 ])
 def test_path_components_too_long_get_a_clear_error(tmp_path, capsys, args):
     png(tmp_path / "a.png")

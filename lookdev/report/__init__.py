@@ -53,7 +53,9 @@ def _out_dir(text: str, writes: tuple[str, ...] = (), force: bool = False) -> Pa
 
     from ..errors import LookdevError
 
-    out = Path(text)
+    from ..paths import check_path_text
+
+    out = check_path_text(text, "--out")
     if out.exists() and not out.is_dir():
         raise LookdevError(f"--out '{out}' exists and is not a folder")
     existing = [name for name in writes if (out / name).exists()]
