@@ -74,9 +74,9 @@ def read_pixels(path, check_spec: Callable[[oiio.ImageSpec], None] | None = None
     Pixels are read unassociated (`oiio:UnassociatedAlpha`): a PNG or TIFF with alpha keeps its colour channels
     as stored, never multiplied by alpha (EXR, which stores associated colour, is read as stored too).
     """
-    path = Path(path)
-    if not path.is_file():
-        raise AssetError(f"{path}: no such file")
+    from .paths import check_input_file
+
+    path = check_input_file(path, "an image file")
     inp = oiio.ImageInput.open(str(path), _UNASSOCIATED)
     if inp is None:
         raise AssetError(f"{path}: cannot open image: {oiio.geterror() or 'unknown format'}")

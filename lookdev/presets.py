@@ -14,20 +14,26 @@ PRESET_DIR = PACKAGE_DIR / "presets"
 
 
 def preset_path(name: str) -> Path:
-    path = Path(name)
-    if path.suffix == ".toml" or path.exists():
+    from .paths import check_path_text
+
+    path = check_path_text(name, "preset")
+    if path.suffix == ".toml" or path.is_file():
         return path
     for folder in (user_preset_dir(), PRESET_DIR):     # presets saved by name first, then bundled ones
         candidate = folder / f"{name}.toml"
-        if candidate.exists():
+        if candidate.is_file():
             return candidate
+    if path.exists():
+        return path                  # a folder or device named like no preset: read_toml says which
     known = ", ".join(sorted({p.stem for d in (user_preset_dir(), PRESET_DIR) for p in d.glob("*.toml")}))
     raise LookdevError(f"preset '{name}' not found (neither a file nor a saved or bundled preset: {known})")
 
 
 def load_preset(name: str, scene: Scene) -> Scene:
     path = preset_path(name)
-    return apply_table(scene, read_toml(path), path)
+    apply_table(scene, read_toml(path), path)
+    scene.source_files.append(("preset file", path))
+    return scene
 
 
 # -- saving ---------------------------------------------------------------------------------------------------
@@ -40,7 +46,9 @@ def user_preset_dir() -> Path:
 def save_path(name_or_path: str | Path) -> Path:
     """A name (no folder, no .toml) goes to `user_preset_dir()`; anything else is a file path."""
     text = str(name_or_path)
-    path = Path(text).expanduser()
+    from .paths import expand_user
+
+    path = expand_user(text)
     if path.suffix == ".toml" or len(path.parts) > 1:
         return path if path.suffix == ".toml" else path.with_suffix(".toml")
     if not text or not all(c.isalnum() or c in "-_." for c in text):

@@ -94,6 +94,9 @@ def _build_suite(path: Path, data: dict) -> Suite:
     golden_dir = data.get("golden_dir", "golden")
     if not isinstance(golden_dir, str) or not golden_dir:
         raise LookdevError("'golden_dir' must be a non-empty string (a folder, relative to the suite)")
+    from .paths import check_path_text
+
+    check_path_text(path.parent / golden_dir, "golden_dir")
     renderer_tolerance = None
     if "renderer_tolerance" in data:
         renderer_tolerance = check_tolerance(data["renderer_tolerance"], "renderer_tolerance")
@@ -148,7 +151,9 @@ def build_case(table: dict, base: Path) -> Case:
         preset = table["preset"]
         if not isinstance(preset, str) or not preset:
             raise LookdevError("'preset' must be a non-empty string (a bundled name or a TOML file)")
-        local = base.parent / preset
+        from .paths import check_path_text
+
+        local = check_path_text(base.parent / preset, "preset")
         load_preset(str(local) if local.is_file() else preset, scene)
     scene_table = {k: table[k] for k in SCENE_KEYS if k in table}
     view = {k: table[k] for k in VIEW_KEYS if k in table}
