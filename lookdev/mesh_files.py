@@ -18,11 +18,10 @@ import struct
 from pathlib import Path
 from urllib.parse import unquote
 
+from .obj_material import candidates as _candidates, strip_options
+
 MAX_HEADER = 64 << 20            # a glTF JSON larger than this is not read here (the loader judges it)
 _MTL_FILE_KEYS = {"bump", "norm", "disp", "decal", "refl"}
-# MTL texture options and how many values each takes (the MTL specification, Wavefront 1995)
-_MTL_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1, "-imfchan": 1,
-                "-mm": 2, "-o": 3, "-s": 3, "-t": 3, "-texres": 1, "-type": 1}
 
 
 def referenced_files(mesh: Path) -> list[tuple[str, Path]]:
@@ -88,24 +87,6 @@ def _lines(path: Path) -> list[str]:
     return path.read_bytes().decode("utf-8", errors="replace").splitlines()
 
 
-def _candidates(name: str, folders: list[Path]) -> list[Path]:
-    name = name.strip().replace("\\", "/")
-    if not name:
-        return []
-    bare = name.rsplit("/", 1)[-1]
-    if Path(name).is_absolute():
-        return [Path(name)] + [folder / bare for folder in folders]
-    return [folder / n for folder in folders for n in dict.fromkeys((name, name.removeprefix("./"), bare)) if n]
-
-
-def _texture_name(tokens: list[str]) -> str:
-    """The file name of an MTL texture statement's arguments: the options skipped, the rest joined."""
-    i = 0
-    while i < len(tokens) and tokens[i].lower() in _MTL_OPTIONS:
-        i += 1 + _MTL_OPTIONS[tokens[i].lower()]
-    return " ".join(tokens[i:])
-
-
 def _obj(path: Path) -> list[tuple[str, Path]]:
     out = []
     for line in _lines(path):
@@ -134,7 +115,7 @@ def _mtl(mtl: Path, obj_folder: Path) -> list[tuple[str, Path]]:
             continue
         key = tokens[0].lower()
         if key.startswith("map_") or key in _MTL_FILE_KEYS:
-            name = _texture_name(tokens[1:])
+            name = strip_options(" ".join(tokens[1:]))
             for candidate in _candidates(name, folders) + _candidates(tokens[-1], folders):
                 out.append((f"MTL texture ({tokens[0]})", candidate))
     return out
