@@ -27,6 +27,10 @@ def _scene_from_args(args):
         from .presets import load_preset
 
         load_preset(args.preset, scene)
+    if getattr(args, "material", None):
+        from .interchange.readback import apply_material
+
+        apply_material(scene, Path(args.material))
     if args.mesh:
         scene.mesh, scene.base_dir = args.mesh, Path.cwd()
         scene.mesh_path()
@@ -299,6 +303,12 @@ def cmd_stress(args) -> int:
     return stress_command(args)
 
 
+def cmd_export(args) -> int:
+    from .interchange.export import cmd_export as export
+
+    return export(args, _scene_from_args)
+
+
 def _save_npy_atomic(path: Path, array: np.ndarray) -> None:
     from .atomic import atomic_target
 
@@ -324,6 +334,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--scene", help="scene TOML file; without it, the bundled default scene")
         p.add_argument("--preset", help="material preset: a bundled name or a TOML file")
         p.add_argument("--mesh", help="mesh file (OBJ, PLY, STL, glTF/GLB) or a bundled name")
+        p.add_argument("--material", metavar="FILE",
+                       help="the material of a MaterialX (.mtlx), USD (.usda/.usd) or glTF file (docs/export.md)")
         p.add_argument("--env", help="environment (.exr, .hdr, LDR image), a bundled name, or 'none'")
         p.add_argument("--config", help=f"shader configuration: {', '.join(CONFIGS)} "
                                         "(NAME:choice=value,... overrides structural choices)")
@@ -415,6 +427,14 @@ def build_parser() -> argparse.ArgumentParser:
                                       "white furnaces; exits 1 if a shipped configuration has a problem")
     add_stress_arguments(p)
     p.set_defaults(func=cmd_stress)
+
+    from .interchange.export import add_export_arguments
+
+    p = sub.add_parser("export", help="write the material to glTF, MaterialX (OpenPBR, Standard Surface) or USD; "
+                                      "notes on stderr say what is not carried (docs/export.md)")
+    scene_options(p)
+    add_export_arguments(p)
+    p.set_defaults(func=cmd_export)
 
     from .testing_cli import add_compare_arguments, add_test_arguments, cmd_compare, cmd_test
 

@@ -130,7 +130,7 @@ def check_size(w: int, h: int) -> None:
 
 
 _TOP_KEYS = {"mesh", "environment", "config", "params", "maps", "mesh_materials", "lights", "camera", "view",
-             "viewer"}
+             "viewer", "material"}
 # camera key -> (lowest, highest, whether the ends are allowed, what it is); yaw is any finite angle
 CAMERA_RANGES = {
     "yaw": (-1e6, 1e6, True, "degrees about +Y"),
@@ -182,6 +182,10 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
             env = _string(data["environment"], "environment", path)
             scene.environment = None if env.lower() == "none" else env
             scene.base_dir = base
+        if "material" in data:      # a MaterialX / USD / glTF material; config and params below refine it
+            from .interchange.readback import apply_material
+
+            apply_material(scene, base / _string(data["material"], "material", path))
         if "config" in data:
             scene.config = NamedConfig.parse(_string(data["config"], "config", path))
         params = _table(data.get("params", {}), "params")

@@ -15,6 +15,12 @@ fi
 [ -x .venv/bin/python ] || python3 -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q -e ".[test]"
+# the Khronos glTF-Validator for the glTF export tests (tests/test_interchange_export.py skips without it)
+if command -v npm >/dev/null 2>&1; then
+    [ -d .cache/gltf-validator/node_modules/gltf-validator ] || npm install --silent --no-audit --no-fund \
+        --prefix .cache/gltf-validator gltf-validator@2.0.0-dev.3.10 \
+        || echo "setup: gltf-validator could not be installed; the glTF validation test will skip" >&2
+fi
 if [ "${1:-}" != "--no-render" ]; then
     .venv/bin/lookdev info
     .venv/bin/lookdev render --out lookdev.png
