@@ -65,6 +65,9 @@ class Dialect:
         if s.diffuse_model != self.diffuse_model and s.base_diffuse_roughness > 0.0:
             notes.append(f"{self.node}: the diffuse model {s.diffuse_model} is carried with the same roughness "
                          f"under {self.node}'s {self.diffuse_model}")
+        if s.specular_weight != 1.0:
+            notes.append(f"{self.node}: specular_scale {s.specular_weight:g} is its specular weight, which scales "
+                         "the reflectance its own way towards grazing (glTF's specularFactor is exact)")
         if self is STANDARD and s.coat_weight > 0.0:
             out["specular_IOR"] = relative_ior(s.specular_ior, s.coat_ior, at_least_one=False)
         if self is OPENPBR:

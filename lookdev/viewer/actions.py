@@ -280,6 +280,29 @@ class ViewerActions:
         self.state.notify(f"saved preset {path}")
         return path
 
+    def export_material(self, path: str, lane: int | None = None) -> Path | None:
+        """Export the focused lane's material (lookdev/interchange/export.py): the format from the extension
+        (.gltf, .mtlx OpenPBR, .usda); notes go to the message log; an output that is an input writes nothing."""
+        from ..interchange.export import FORMATS, plan, write
+
+        target = Path(str(path)).expanduser()
+        fmt = {ext: name for name, ext in FORMATS.items()}.get(target.suffix.lower())
+        scene = self.state.snapshot_scene(lane)
+        try:
+            if fmt is None:
+                raise LookdevError(f"the file must end in {', '.join(FORMATS.values())}")
+            export = plan(scene, fmt, target)
+            inputs = {"mesh": scene.mesh_path(), "environment": scene.environment_path(),
+                      **{f"{name} map": Path(spec.path) for name, spec in scene.maps.items()}}
+            write(export, inputs)
+        except (LookdevError, OSError) as exc:
+            self._fail(f"cannot export '{path}' (nothing written)", exc)
+            return None
+        for note in export.notes:
+            self.state.notify(f"export note: {note}")
+        self.state.notify(f"exported {target}")
+        return target
+
     def load_preset(self, name_or_path: str, lane: int | None = None) -> bool:
         """Apply a preset to the focused lane (config and values; linked values reach every lane) and to the
         shared view; a preset that does not validate changes nothing."""

@@ -50,6 +50,7 @@ class ViewerUI:
         self.env_text = ""
         self.preset_text = "my-look"
         self.shot_text = ""
+        self.export_text = "look.mtlx"
         self.dragging_wipe = False
         self.pointer_moved = False         # the pointer or the wheel moved this frame (a drag held still: not)
         self.show_timers = True
@@ -374,6 +375,11 @@ class ViewerUI:
         imgui.same_line()
         if imgui.button("load preset"):
             act.load_preset(self.preset_text)
+        _, self.export_text = imgui.input_text("export", self.export_text)
+        imgui.set_item_tooltip("the focused lane's material as .gltf (with the mesh), .mtlx (OpenPBR) or .usda; "
+                               "textures beside it (docs/export.md)")
+        if imgui.button("export material") and self.export_text:
+            act.export_material(self.export_text)
         _, self.shot_text = imgui.input_text("screenshot", self.shot_text)
         imgui.set_item_tooltip("file name without extension (PNG + linear EXR); empty: lookdev-<time> here")
         if imgui.button("screenshot (F12)"):
