@@ -196,6 +196,10 @@ def test_a_scene_file_takes_material_and_refines_it(tmp_path):
     assert scene.config.cfg.layered
     assert scene.params["coat_ior"] == 1.6
     assert scene.params["base_color"] == pytest.approx((0.55, 0.06, 0.04), rel=1e-5)
+    # exporting that scene over the material file it reads is refused
+    before = (tmp_path / "lacquer.mtlx").read_bytes()
+    assert main(["export", str(tmp_path / "s.toml"), "--to", "mtlx", "--out", str(tmp_path / "lacquer.mtlx")]) == 2
+    assert (tmp_path / "lacquer.mtlx").read_bytes() == before
 
 
 BAD = {

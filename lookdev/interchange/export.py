@@ -153,6 +153,14 @@ def export_inputs(args, scene) -> dict:
         inputs[f"{name} map"] = Path(spec.path)
     if getattr(args, "material", None):
         inputs["material file"] = Path(args.material)
+    for label, key in (("scene file", "scene file"), ("preset file", "preset file")):
+        source = inputs.get(key)
+        if source is not None and Path(source).is_file():      # its `material = "FILE"`, read by apply_table
+            from ..scene import read_toml
+
+            material = read_toml(Path(source)).get("material")
+            if isinstance(material, str):
+                inputs[f"material file of the {label}"] = Path(source).parent / material
     return inputs
 
 

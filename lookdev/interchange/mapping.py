@@ -127,8 +127,8 @@ _SAME_MODEL = {"eon": "eon", "on_qualitative": "on_qualitative", "lambert": "lam
 
 def shader_config(scene):
     """The configuration the scene's material renders with (its terms that its values make no-ops compiled out)."""
-    return scene.shader_config().specialise(has_env=True, light_count=max(1, len(scene.lights)),
-                                            params=scene.params.values)
+    values = {k: v for k, v in scene.params.values.items() if k not in scene.maps}   # a mapped slider: no no-op
+    return scene.shader_config().specialise(has_env=True, light_count=max(1, len(scene.lights)), params=values)
 
 
 def to_surface(scene, log_mesh_parts: bool = True) -> Surface:
