@@ -107,6 +107,13 @@ def document(mesh, material: dict, images: list[str], bin_name: str, notes: list
         uv = mesh.uvs.astype(np.float32).copy()
         uv[:, 1] = 1.0 - uv[:, 1]            # lookdev's v = 0 at the bottom; glTF's at the top
         attributes["TEXCOORD_0"] = add(uv, 34962, 5126, "VEC2")
+        if material.get("normalTexture") is not None:
+            from ..mesh_parts import tangents
+
+            # MikkTSpace-style frames (lookdev/mesh_parts.py) in lookdev's v-up convention: their bitangent points
+            # up the image, glTF's +Y normal-map convention, so a viewer needs not generate its own
+            frame = tangents(positions, normals, mesh.uvs, mesh.indices)
+            attributes["TANGENT"] = add(frame, 34962, 5126, "VEC4")
     elif images:
         raise LookdevError(f"the mesh '{mesh.name}' has no texture coordinates: its maps cannot be exported")
     index = add(indices, 34963, 5125, "SCALAR")
