@@ -56,6 +56,8 @@ def validate_usd(path: Path) -> dict:
 
 def gltf_validator_status() -> str | None:
     """None when the Khronos validator can run here, else the reason it cannot."""
+    if not SCRIPT.is_file():
+        return f"{SCRIPT} is not here (an installed wheel: run the validator from a checkout)"
     if shutil.which("node") is None:
         return "node is not installed (the Khronos glTF-Validator runs on node)"
     if not (VALIDATOR_DIR / "node_modules" / "gltf-validator").is_dir():
