@@ -211,6 +211,14 @@ BAD = {
   </surfacematerial>
 </materialx>
 """, "is a 'disney_principled' node; supported"),
+    "made-up node type": ("x.mtlx", """<?xml version="1.0"?>
+<materialx version="1.39">
+  <my_studio_surface name="D" type="surfaceshader" />
+  <surfacematerial name="M" type="material">
+    <input name="surfaceshader" type="surfaceshader" nodename="D" />
+  </surfacematerial>
+</materialx>
+""", "is a 'my_studio_surface' node; supported"),
     "missing image": ("x.mtlx", """<?xml version="1.0"?>
 <materialx version="1.39">
   <image name="I" type="color3"><input name="file" type="filename" value="nowhere.png" /></image>

@@ -117,15 +117,15 @@ def read(path: Path) -> Surface:
         mx.readFromXmlFile(doc, str(path))
     except Exception as exc:          # MaterialX raises its own ExceptionParseError / ExceptionFileMissing
         raise LookdevError(f"material '{path}': not a readable MaterialX document: {exc}") from None
-    doc.importLibrary(library())
-    ok, message = doc.validate()
-    if not ok:
-        raise LookdevError(f"material '{path}': the MaterialX document does not validate: {message.strip()}")
     shader = _surface_shader(doc, path)
     dialect = DIALECTS.get(shader.getCategory())
     if dialect is None:
         raise LookdevError(f"material '{path}': surface shader '{shader.getName()}' is a "
                            f"'{shader.getCategory()}' node; supported: {', '.join(DIALECTS)}")
+    doc.importLibrary(library())
+    ok, message = doc.validate()
+    if not ok:
+        raise LookdevError(f"material '{path}': the MaterialX document does not validate: {message.strip()}")
     nodedef = shader.getNodeDef()
     notes: list = []
     textures: dict = {}
