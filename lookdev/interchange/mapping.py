@@ -168,7 +168,9 @@ def to_surface(scene, log_mesh_parts: bool = True) -> Surface:
         if name == "f0" and np.any(np.asarray(per_texel["specular_color"]) >= 1.0) and not cfg.layered:
             surface.note(f"the f0 map exceeds F0(specular_ior = {ior:.4g}) = max of the constant f0 in places: "
                          "those texels are clipped to specular_color 1")
-    if getattr(scene, "mesh_materials", False):
+    from ..mesh_parts import MATERIAL_FORMATS
+
+    if getattr(scene, "mesh_materials", False) and scene.mesh_path().suffix.lower() in MATERIAL_FORMATS:
         try:
             from ..mesh import load_mesh
 
