@@ -11,6 +11,26 @@ if str(ROOT) not in sys.path:
 
 SHARED_DATA = ROOT.parent / "shared" / "data"
 
+# The full tier: test files that cost tens of seconds each on a 2-core machine. The default `pytest` run (the fast
+# tier, what a developer runs after a change) leaves them out; `bash scripts/test.sh` (the README's test command,
+# CI) passes --full and runs everything. Naming a file on the command line runs it either way.
+FULL_TIER = {
+    "test_packaging.py": "builds and installs a wheel in a fresh virtual environment",
+    "test_sheet.py": "renders contact sheets in worker processes",
+    "test_mc_albedo.py": "refines the albedo quadrature by brute force",
+    "test_report.py": "runs lookdev report --quick",
+    "test_hostile_environments.py": "renders every hostile environment end to end",
+    "test_batches.py": "starts process pools and Dask clusters",
+    "test_pytest_plugin.py": "runs pytest sessions in subprocesses",
+    "test_reference_render.py": "Monte Carlo references to their noise targets",
+    "test_viewer_reference.py": "the viewer's reference lane under Xvfb",
+    "test_prefilter.py": "prefiltered chains against their brute-force lobe averages",
+    "test_docs_commands.py": "runs every command of README.md and docs/",
+    "test_hostile_meshes.py": "hypothesis-mutated glTF and MTL files, each rendered",
+    "test_interchange_export.py": "exports and validates every preset and configuration in three formats",
+    "test_interchange_readback.py": "round trips every preset through three formats, rendered",
+}
+
 
 @pytest.fixture(scope="session")
 def gl_ctx():
@@ -29,10 +49,49 @@ def _strict_numpy():
 def pytest_addoption(parser):
     parser.addoption("--regenerate-goldens", action="store_true",
                      help="rewrite the golden images from the current renderer (llvmpipe only)")
+    parser.addoption("--full", action="store_true",
+                     help="run the full tier too (tests/conftest.py FULL_TIER; scripts/test.sh passes it)")
+
+
+def _named_files(config) -> set[Path]:
+    """The test files named on the command line (a file or a node id in it)."""
+    out = set()
+    for arg in config.args:
+        path = Path(arg.split("::")[0])
+        path = path if path.is_absolute() else Path(config.invocation_params.dir) / path
+        if path.is_file():
+            out.add(path.resolve())
+    return out
+
+
+def _leave_out_full_tier(config, items):
+    missing = sorted(n for n in FULL_TIER if not any((ROOT / "tests").rglob(n)))
+    if missing:
+        raise pytest.UsageError(f"tests/conftest.py FULL_TIER names files that do not exist: {missing}")
+    if config.getoption("--full"):
+        return
+    named = _named_files(config)
+    kept, left = [], []
+    for item in items:
+        path = Path(str(item.path)).resolve()
+        (left if path.name in FULL_TIER and path not in named else kept).append(item)
+    if left:
+        config.hook.pytest_deselected(items=left)
+        items[:] = kept
+        config._lookdev_full_left = len(left)
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    left = getattr(config, "_lookdev_full_left", 0)
+    if left:
+        terminalreporter.write_line(f"fast tier: {left} tests of the full tier left out "
+                                    "(bash scripts/test.sh, or pytest --full, runs them)")
 
 
 def pytest_collection_modifyitems(config, items):
-    """Window tests (marker `window`) need a display: without one they are skipped, saying how to get one."""
+    """The full tier is left out unless asked for; window tests (marker `window`) need a display: without one
+    they are skipped, saying how to get one."""
+    _leave_out_full_tier(config, items)
     if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
         return
     skip = pytest.mark.skip(reason="needs a display (run under xvfb-run, as scripts/test.sh does)")
