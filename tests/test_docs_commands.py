@@ -2,7 +2,7 @@
 
 Each fenced shell block is a session: its commands run in order in one folder (a later command may read what an
 earlier one wrote, as `lookdev test --report` reads the goldens `--update` wrote). The files a command names as
-the user's own (`asset.glb`, `albedo.png`, `dirs.npy`, the README's suite...) are made by USER_FILES below; any
+the user's own (`asset.glb`, `albedo.png`, `dirs.npy`, the suite of docs/testing.md...) are made by USER_FILES below; any
 other name must be bundled or written by an earlier command, so a doc naming an environment, preset, mesh or
 flag that does not exist fails here. `[...]` marks an optional part: the command runs without it and with it.
 
@@ -80,9 +80,9 @@ def _dirs(path: Path) -> None:
 
 
 def _suite(path: Path) -> None:
-    blocks = [body for lang, body in FENCE_RE.findall((ROOT / "README.md").read_text())
+    blocks = [body for lang, body in FENCE_RE.findall((ROOT / "docs" / "testing.md").read_text())
               if lang == "toml" and "[[case]]" in body]
-    assert len(blocks) == 1, "README.md should show one suite ([[case]]) in a ```toml block"
+    assert len(blocks) == 1, "docs/testing.md should show one suite ([[case]]) in a ```toml block"
     path.write_text(blocks[0])
 
 

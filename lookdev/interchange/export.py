@@ -118,17 +118,13 @@ def _gltf(scene, surface: Surface, names: dict, normal_name, strength: float, re
     return json.dumps(doc, indent=1)
 
 
-def write(export: Export, inputs: dict) -> list[Path]:
+def write(export: Export, inputs) -> list[Path]:
     """Refuse outputs that are inputs, then write every planned file atomically; on failure remove them."""
     from ..atomic import write_bytes_atomic
     from ..imageio import write_png_atomic
     from ..paths import refuse_overwriting_inputs
 
-    refuse_overwriting_inputs({f"output '{p.path.name}'": p.path for p in export.files}, inputs)
-    for p in export.files:
-        for label, source in inputs.items():
-            if source is not None and Path(source).resolve() == p.path.resolve():
-                raise LookdevError(f"output '{p.path}' is the {label}: refusing to overwrite an input")
+    refuse_overwriting_inputs([(f"output '{p.path.name}'", p.path) for p in export.files], inputs)
     written = []
     try:
         for p in export.files:
@@ -144,24 +140,12 @@ def write(export: Export, inputs: dict) -> list[Path]:
     return written
 
 
-def export_inputs(args, scene) -> dict:
-    """The files an export reads: the scene's (scene file, preset, mesh, environment) and its map files."""
+def export_inputs(args, scene) -> list:
+    """The files an export reads: every file of the scene (scene file, preset, material file, mesh and what it
+    references, environment, maps), as the one rule for outputs collects them."""
     from ..paths import scene_inputs
 
-    inputs = dict(scene_inputs(args, scene))
-    for name, spec in scene.maps.items():
-        inputs[f"{name} map"] = Path(spec.path)
-    if getattr(args, "material", None):
-        inputs["material file"] = Path(args.material)
-    for label, key in (("scene file", "scene file"), ("preset file", "preset file")):
-        source = inputs.get(key)
-        if source is not None and Path(source).is_file():      # its `material = "FILE"`, read by apply_table
-            from ..scene import read_toml
-
-            material = read_toml(Path(source)).get("material")
-            if isinstance(material, str):
-                inputs[f"material file of the {label}"] = Path(source).parent / material
-    return inputs
+    return scene_inputs(scene, args)
 
 
 def cmd_export(args, scene_from_args) -> int:

@@ -46,6 +46,8 @@ def apply_material(scene, path: Path, log=None) -> list:
     from ..shading.params import BY_NAME
 
     text, values, maps, notes = material_of_file(path)
+    if hasattr(scene, "source_files"):          # the one rule for outputs reads it (lookdev.paths.scene_inputs)
+        scene.source_files.append(("material file", Path(path)))
     config = NamedConfig.parse(text)
     for name, decl in BY_NAME.items():
         if decl.group in ("material", "coat") and name != "normal_strength":

@@ -288,6 +288,7 @@ class ViewerActions:
         """Export the focused lane's material (lookdev/interchange/export.py): the format from the extension
         (.gltf, .mtlx OpenPBR, .usda); notes go to the message log; an output that is an input writes nothing."""
         from ..interchange.export import FORMATS, plan, write
+        from ..paths import scene_inputs
 
         target = Path(str(path)).expanduser()
         fmt = {ext: name for name, ext in FORMATS.items()}.get(target.suffix.lower())
@@ -296,9 +297,7 @@ class ViewerActions:
             if fmt is None:
                 raise LookdevError(f"the file must end in {', '.join(FORMATS.values())}")
             export = plan(scene, fmt, target)
-            inputs = {"mesh": scene.mesh_path(), "environment": scene.environment_path(),
-                      **{f"{name} map": Path(spec.path) for name, spec in scene.maps.items()}}
-            write(export, inputs)
+            write(export, scene_inputs(scene))
         except (LookdevError, OSError) as exc:
             self._fail(f"cannot export '{path}' (nothing written)", exc)
             return None
