@@ -48,6 +48,10 @@ def _scene_from_args(args):
         scene.width, scene.height = parse_size(size)
     if args.tonemap:
         scene.tonemap = args.tonemap
+    if getattr(args, "samples", None) is not None:
+        from .supersample import SAMPLES
+
+        scene.samples = SAMPLES.parse(args.samples, "--samples")
     if args.no_background:
         scene.background = False
     if args.two_sided:
@@ -97,6 +101,9 @@ def cmd_render(args) -> int:
     if args.reference or args.spp is not None or args.noise is not None:
         from .reference_render import cmd_reference
 
+        if args.samples is not None:
+            raise LookdevError("--samples supersamples the rasterised render; --reference integrates its own "
+                               "samples per pixel (--spp, --noise): give one of them")
         return cmd_reference(args, scene, out)
     result = render_to_file(scene, out, measure=bool(args.timings))
     total = (time.perf_counter() - T_START) * 1e3
@@ -334,6 +341,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="shade every part with the scene's material, not the mesh file's (glTF, OBJ/MTL)")
         p.add_argument("--size", metavar="WxH", help="image size, for example 1280x720")
         p.add_argument("--tonemap", choices=TONEMAPPERS)
+        p.add_argument("--samples", metavar="N", help="jittered samples per pixel averaged in linear HDR (box "
+                                                       "filter, one pixel wide; docs/antialiasing.md); default 1")
         p.add_argument("--no-background", action="store_true", help="hide the environment behind the mesh")
         p.add_argument("--light", action="append", metavar="X,Y,Z[,WEIGHT]",
                        help="a directional light towards X,Y,Z (world, +Y up), repeatable, replacing the scene's; "

@@ -82,6 +82,7 @@ def metadata(scene: Scene, renderer_name: str, cfg_label: str) -> dict[str, str]
         "lookdev:environment": str(scene.environment_path() or "none"),
         "lookdev:mesh": str(scene.mesh_path()),
         "lookdev:settings": json.dumps(scene.settings(), sort_keys=True),
+        "lookdev:samples": str(scene.samples),
         "Software": f"lookdev {__version__}",
     }
 

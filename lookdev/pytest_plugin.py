@@ -80,12 +80,13 @@ class Snapshot:
         from .compare import check_tolerance, strip
         from .executor import render_frame
         from .imageio import write_exr_atomic, write_png_atomic
-        from .suite_run import CaseResult, check_frame
+        from .suite_run import CaseResult, check_frame, use_golden_samples
 
         case = self.case(scene_or_kwargs, name, tolerance, flip_threshold)
         if renderer_tolerance is not None:
             renderer_tolerance = check_tolerance(renderer_tolerance, "renderer_tolerance")
         golden = self.golden_dir / f"{name}.exr"
+        use_golden_samples(case, golden)
         frame = render_frame(case.scene)
         if self.update:
             self.golden_dir.mkdir(exist_ok=True)

@@ -27,6 +27,7 @@ from .maps import glsl_declarations
 from .render_resources import EnvironmentResources, MeshBuffers
 from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from .shading.params import BY_NAME as PARAMS
+from .supersample import jitter_matrix, r2_offsets
 from .tonemap import tonemap_defines
 from .uniforms import write_uniforms
 
@@ -77,6 +78,7 @@ class Renderer:
         self.timer = timer
         # debug view: the display pass paints non-finite (NaN, Inf) HDR pixels magenta (a uniform: no recompile)
         self.mark_nonfinite = False
+        self._accumulation = None     # the headless sum of jittered samples (lookdev/accumulation.py)
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
@@ -205,11 +207,12 @@ class Renderer:
 
     # -- drawing -----------------------------------------------------------------------------------------
     def render_hdr(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None,
-                   measure: bool = False, scissor: tuple[int, int, int, int] | None = None):
+                   measure: bool = False, scissor: tuple[int, int, int, int] | None = None, jitter=None):
         """Draw background and surface into the linear HDR target of `size`; return the colour texture.
 
         `scissor` (x, y, w, h), in pixels of the image, limits the pixels drawn (and cleared); the rest of the
-        target is left as it was (the viewer's wipe draws each lane on its side of the line only)."""
+        target is left as it was (the viewer's wipe draws each lane on its side of the line only). `jitter`: a
+        sub-pixel offset (x, y) of the image (lookdev/supersample.py), None for the pixel centres."""
         base_cfg = cfg or scene.shader_config()
         cfg = self.frame_config(base_cfg, scene)
         passes = self.surface_passes(base_cfg, scene)
@@ -228,6 +231,8 @@ class Renderer:
         t0 = self._fence(measure)
         aspect = size[0] / size[1]
         view_proj = scene.camera.view_proj(aspect)
+        if jitter is not None and (jitter[0] or jitter[1]):
+            view_proj = jitter_matrix(jitter, size) @ view_proj
         values = scene.params.values
         # the surface goes first and the background after it, depth-tested at the far plane, so the environment
         # lookup runs only for the pixels the mesh leaves uncovered
@@ -439,18 +444,86 @@ class Renderer:
         if scissor is not None:
             self.ctx.scissor = None
 
+    def render_samples(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None, samples: int = 1,
+                       measure: bool = False, scissor: tuple[int, int, int, int] | None = None):
+        """`samples` jittered frames (lookdev/supersample.py) averaged in linear HDR into the HDR target of
+        `size`; return its colour texture. One sample is `render_hdr` itself (the pixel centres, no sum)."""
+        if samples == 1:
+            return self.render_hdr(scene, size, cfg, measure, scissor)
+        acc = self._accumulation
+        if acc is None or acc.size != tuple(size):
+            from .accumulation import Accumulation
+
+            if acc is not None:
+                acc.release()
+            acc = self._accumulation = Accumulation(self.ctx, size)
+        acc.reset(self.ctx, scissor)
+        times: dict[str, float] = {}
+        for offset in r2_offsets(samples):
+            self.add_sample(scene, size, cfg, acc, measure, scissor, offset)
+            for name, ms in (self.last_times.ms.items() if measure else ()):
+                times[name] = times.get(name, 0.0) + ms
+        if measure:
+            self.last_times = PassTimes(times)
+        return self.resolve(acc, size, scissor)
+
+    def add_sample(self, scene, size, cfg, acc, measure: bool = False, scissor=None, offset=None) -> None:
+        """Render one jittered frame (the offset of sample `acc.count` of the sequence unless `offset` is given)
+        and add it into the sum `acc` (lookdev/accumulation.py); the viewer's lanes call it once a frame."""
+        if offset is None:
+            offset = r2_offsets(acc.count + 1)[-1]
+        hdr = self.render_hdr(scene, size, cfg, measure, scissor, jitter=offset)
+        t0 = self._fence(measure)
+        program = self._fullscreen_program("accumulate.frag", {}, [])
+        acc.fbo.use()
+        self.ctx.viewport = (0, 0) + tuple(size)
+        self.ctx.scissor = scissor
+        hdr.use(_UNIT_HDR)
+        program["t_hdr"].value = _UNIT_HDR
+        program["u_weight"].value = 1.0
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.ONE, moderngl.ONE
+        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+        self.ctx.disable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.DEFAULT_BLENDING
+        self.ctx.scissor = None
+        acc.count += 1
+        if measure:
+            self.last_times.ms["accumulate"] = (self._fence(measure) - t0) * 1e3
+
+    def resolve(self, acc, size, scissor=None):
+        """The mean of the sum `acc` written into the HDR target of `size` (what `display` and `read_hdr`
+        read); return its colour texture."""
+        color, fbo, _ = self.hdr_target(size)
+        program = self._fullscreen_program("accumulate.frag", {}, [])
+        fbo.use()
+        self.ctx.viewport = (0, 0) + tuple(size)
+        self.ctx.scissor = scissor
+        acc.texture.use(_UNIT_HDR)
+        program["t_hdr"].value = _UNIT_HDR
+        program["u_weight"].value = 1.0 / max(acc.count, 1)
+        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+        self.ctx.scissor = None
+        return color
+
     def draw(self, scene, fbo, size, cfg: ShaderConfig | None = None, measure: bool = False,
-             scissor: tuple[int, int, int, int] | None = None) -> None:
+             scissor: tuple[int, int, int, int] | None = None, samples: int | None = None) -> None:
         """The whole frame into `fbo`: the one entry point both front doors call. The viewer may pass
-        `scissor` (the part of the image to draw: one side of a wipe); headless does not."""
-        hdr = self.render_hdr(scene, size, cfg, measure, scissor)
+        `scissor` (the part of the image to draw: one side of a wipe); headless does not. `samples`: jittered
+        samples per pixel (default: the scene's)."""
+        samples = getattr(scene, "samples", 1) if samples is None else samples
+        hdr = self.render_samples(scene, size, cfg, samples, measure, scissor)
+        self.show(hdr, scene, fbo, size, measure, scissor)
+
+    def show(self, hdr, scene, fbo, size, measure: bool = False, scissor=None) -> None:
+        """The display pass of a rendered (or resolved) HDR frame, timed with the frame's passes."""
         t0 = self._fence(measure)
         with self._section("display"):
             self.display(hdr, fbo, size, scene.params["exposure"], scene.tonemap, scissor)
         t1 = self._fence(measure)
         if measure:
             self.last_times.ms["display"] = (t1 - t0) * 1e3
-            self.last_times.ms["frame"] = sum(self.last_times.ms.values())
+            self.last_times.ms["frame"] = sum(v for k, v in self.last_times.ms.items() if k != "frame")
 
     def read_hdr(self, size) -> np.ndarray:
         """The linear HDR image of the last frame (before exposure), float32 (h, w, 3), top row first."""

@@ -55,6 +55,7 @@ class Scene:
     up: str = "y"                # the mesh's up axis, turned to the world's +Y on load (lookdev/upaxis.py)
     width: int = 1280
     height: int = 720
+    samples: int = 1             # jittered samples per pixel, averaged in linear HDR (lookdev/supersample.py)
     base_dir: Path = field(default_factory=Path.cwd)
     maps: dict = field(default_factory=dict)   # parameter name -> lookdev.maps.MapSpec
     mesh_materials: bool = True  # parts shade with the materials of the mesh file (glTF, OBJ/MTL; part_passes.py)
@@ -98,6 +99,7 @@ class Scene:
             "up": self.up,
             "mesh_materials": self.mesh_materials,
             "size": [self.width, self.height],
+            "samples": self.samples,
             **({"maps": {name: spec.settings() for name, spec in sorted(self.maps.items())}} if self.maps else {}),
         }
 
@@ -141,7 +143,7 @@ CAMERA_RANGES = {
 _CAMERA_KEYS = set(CAMERA_RANGES)
 LIGHT_WEIGHT_MAX = 1.0e4
 LIGHT_COMPONENT_MAX = 1.0e30
-_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height", "up"}
+_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height", "up", "samples"}
 
 
 def _check_keys(table: dict, allowed: set[str], where: str, path: Path) -> None:
@@ -221,6 +223,10 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
                     raise LookdevError(f"view.{key} must be an integer")
                 setattr(scene, key, value)
         check_size(scene.width, scene.height)
+        if "samples" in view:
+            from .supersample import SAMPLES
+
+            scene.samples = SAMPLES.check(view["samples"], "view.samples")
     except LookdevError as exc:
         if str(exc).startswith(str(path)):
             raise

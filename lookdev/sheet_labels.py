@@ -52,7 +52,9 @@ def scene_title(scene, varied: set[str] = frozenset()) -> str:
     mesh = Path(str(scene.mesh)).stem if scene.mesh else "none"
     env = Path(str(env)).stem if env != "none" else env
     parts = [f"{mesh} under {env}"] + ([] if "config" in varied else [scene.config.text])
-    return "  |  ".join(parts + [scene.tonemap, f"tiles {scene.width}x{scene.height}"])
+    samples = getattr(scene, "samples", 1)
+    size = f"tiles {scene.width}x{scene.height}" + (f", {samples} samples" if samples > 1 else "")
+    return "  |  ".join(parts + [scene.tonemap, size])
 
 
 def _fit(draw, text: str, font, width: int) -> str:

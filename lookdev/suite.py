@@ -15,7 +15,8 @@
     params = { base_color = [0.8, 0.3, 0.2] }
 
 A case takes `scene` (a scene TOML file), `mesh`, `environment`, `config`, `preset`, `params`, `lights`,
-`camera`, `size`, `tonemap`, `background`, `two_sided`, and `tolerance` (metric = bound, see
+`camera`, `size`, `tonemap`, `background`, `two_sided`, `samples` (jittered samples per pixel; without it, the
+count the golden was made with, lookdev/supersample.py), and `tolerance` (metric = bound, see
 `lookdev.compare.METRICS`) and `flip_threshold` (the FLIP level `fraction` counts). The scene file applies first,
 then the preset, then the case's own keys. Relative paths resolve against the suite's folder.
 
@@ -35,7 +36,7 @@ from .scene import Scene, apply_table, load_scene, parse_size, read_toml
 
 SUITE_KEYS = {"golden_dir", "renderer_tolerance", "defaults", "case"}
 SCENE_KEYS = ("mesh", "environment", "config", "params", "lights", "camera")
-VIEW_KEYS = ("tonemap", "background", "two_sided")
+VIEW_KEYS = ("tonemap", "background", "two_sided", "samples")
 CASE_KEYS = {"name", "scene", "preset", "size", "tolerance", "flip_threshold", *SCENE_KEYS, *VIEW_KEYS}
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
@@ -46,6 +47,8 @@ class Case:
     scene: Scene
     tolerance: dict[str, float]
     flip_threshold: float = DEFAULT_FLIP_THRESHOLD
+    # no `samples` in the case (nor its scene file): it renders with the sample count its golden records
+    samples_from_golden: bool = False
 
 
 @dataclass
@@ -136,12 +139,15 @@ def build_case(table: dict, base: Path) -> Case:
     from .presets import load_preset
 
     name = table["name"]
+    scene_samples = False
     if "scene" in table:
         scene_file = table["scene"]
         if not isinstance(scene_file, str) or not scene_file:
             raise LookdevError("'scene' must be a non-empty string (a scene TOML file)")
         scene_path = Path(scene_file)
-        scene = load_scene(scene_path if scene_path.is_absolute() else base.parent / scene_path)
+        scene_path = scene_path if scene_path.is_absolute() else base.parent / scene_path
+        scene = load_scene(scene_path)
+        scene_samples = "samples" in read_toml(scene_path).get("view", {})
     else:
         scene = Scene(base_dir=base.parent)
     if "preset" in table:
@@ -164,7 +170,7 @@ def build_case(table: dict, base: Path) -> Case:
     if not tolerance:
         raise LookdevError("'tolerance' is empty: name at least one metric")
     threshold = check_flip_threshold(table.get("flip_threshold", DEFAULT_FLIP_THRESHOLD), "flip_threshold")
-    return Case(name, scene, tolerance, threshold)
+    return Case(name, scene, tolerance, threshold, samples_from_golden=not (scene_samples or "samples" in table))
 
 
 def case_size(value) -> tuple[int, int]:

@@ -125,6 +125,9 @@ def settings_changes(golden_json: str | None, new_json: str | None) -> list[str]
         old, new = json.loads(golden_json or "{}"), json.loads(new_json or "{}")
     except json.JSONDecodeError:
         return []
+    for settings in (old, new):
+        if isinstance(settings, dict) and "size" in settings:
+            settings.setdefault("samples", 1)    # settings written before supersampling: one sample
     changed = []
     for key in sorted(set(old) | set(new)):
         if key == "params" and isinstance(old.get(key), dict) and isinstance(new.get(key), dict):
@@ -135,13 +138,38 @@ def settings_changes(golden_json: str | None, new_json: str | None) -> list[str]
     return changed
 
 
+def golden_samples(path: Path) -> int:
+    """The samples per pixel a golden was rendered with (its `lookdev:samples` attribute; a golden made before
+    lookdev supersampled has none and was one sample)."""
+    import OpenImageIO as oiio
+
+    from .supersample import SAMPLES
+
+    image = oiio.ImageInput.open(str(path))
+    if image is None:
+        raise LookdevError(f"{path}: cannot read the golden: {oiio.geterror()}")
+    try:
+        text = image.spec().get_string_attribute("lookdev:samples", "1")
+    finally:
+        image.close()
+    return SAMPLES.parse(text, f"{path}: lookdev:samples")
+
+
+def use_golden_samples(case: Case, golden: Path) -> None:
+    """A case that names no sample count renders with its golden's."""
+    if case.samples_from_golden and golden.is_file():
+        case.scene.samples = golden_samples(golden)
+
+
 def jobs_for(suite: Suite, cases: list[Case], update: bool) -> list[CaseJob]:
-    """One job per case; a normal run needs every golden (else the suite is broken: run with --update)."""
+    """One job per case; a normal run needs every golden (else the suite is broken: run with --update). A case
+    without `samples` renders with its golden's sample count (an --update keeps it)."""
     jobs = []
     for case in cases:
         golden = suite.golden_path(case)
         if not update and not golden.is_file():
             raise LookdevError(f"{suite.path}: case '{case.name}' has no golden ({golden}); run with --update")
+        use_golden_samples(case, golden)
         jobs.append(CaseJob(case, None if update else golden, suite.renderer_tolerance))
     return jobs
 

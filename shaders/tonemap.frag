@@ -23,8 +23,10 @@ void main() {
     vec3 ldr = tonemap_reinhard(hdr);
 #elif TONEMAP_MODE == TONEMAP_ACES
     vec3 ldr = tonemap_aces(hdr);
-#else
+#elif TONEMAP_MODE == TONEMAP_NEUTRAL
     vec3 ldr = tonemap_neutral(hdr);
+#else
+    vec3 ldr = tonemap_agx(hdr);
 #endif
     o_color = vec4(srgb_encode(ldr), 1.0);
 }

@@ -28,4 +28,27 @@ def test_gpu_matches_numpy(name, gl_ctx):
     from lookdev.gpu_eval import eval_glsl
 
     gpu = eval_glsl(["tonemap.glsl"], f"srgb_encode(tonemap_{name}(max(x, vec3(0.0))))", {"x": RGB})
-    np.testing.assert_allclose(gpu, tonemap.display(RGB, 0.0, name), atol=2e-6)
+    # AgX's contrast polynomial has coefficients up to 40 that cancel to values under 1: float32 rounding of its
+    # terms leaves a few 1e-6 (measured 5.5e-6 at most on llvmpipe)
+    np.testing.assert_allclose(gpu, tonemap.display(RGB, 0.0, name), atol=2e-5 if name == "agx" else 2e-6)
+
+
+def test_agx_formulation():
+    """AgX as Wrensch 2023 formulates it (lookdev/tonemap.py): the outset matrix is the inset's inverse, the log
+    range is [2^-10, 2^6.5] around middle grey 0.18 as its printed constants say, the contrast fit runs from 0
+    to 1 and rises, middle grey lands at half the display range and bright light at white."""
+    np.testing.assert_allclose(tonemap.AGX_OUTSET @ tonemap.AGX_INSET, np.eye(3), atol=1e-12)
+    grey = tonemap.AGX_MIDDLE_GREY
+    assert np.log2(2.0 ** tonemap.AGX_LOG2_MIN * grey) == pytest.approx(tonemap.AGX_MIN_EV, abs=1e-5)
+    assert np.log2(2.0 ** tonemap.AGX_LOG2_MAX * grey) == pytest.approx(tonemap.AGX_MAX_EV, abs=1e-5)
+    x = np.linspace(0.0, 1.0, 1001)
+    curve = tonemap.agx_contrast(x)
+    assert curve[0] == pytest.approx(0.0, abs=3e-3) and curve[-1] == pytest.approx(1.0, abs=3e-3)
+    assert np.all(np.diff(curve) > 0)
+    out = tonemap.display(np.array([[grey] * 3, [1e3] * 3, [0.0] * 3]), 0.0, "agx")
+    np.testing.assert_allclose(out[0], 0.5, atol=2e-3)       # middle grey: half the encoded display range
+    np.testing.assert_allclose(out[1], 1.0, atol=2e-3)       # past 2^6.5 x middle grey: white
+    assert out[2].max() == 0.0
+    # a saturated primary stays inside the display range and keeps its hue ordering (no channel goes negative)
+    red = tonemap.display(np.array([[50.0, 0.0, 0.0]]), 0.0, "agx")[0]
+    assert red[0] > red[1] >= 0.0 and red[0] > red[2] >= 0.0 and red.max() <= 1.0
