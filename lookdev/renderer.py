@@ -445,10 +445,11 @@ class Renderer:
             self.ctx.scissor = None
 
     def render_samples(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None, samples: int = 1,
-                       measure: bool = False, scissor: tuple[int, int, int, int] | None = None):
+                       measure: bool = False, scissor: tuple[int, int, int, int] | None = None, offsets=None):
         """`samples` jittered frames (lookdev/supersample.py) averaged in linear HDR into the HDR target of
-        `size`; return its colour texture. One sample is `render_hdr` itself (the pixel centres, no sum)."""
-        if samples == 1:
+        `size`; return its colour texture. One sample is `render_hdr` itself (the pixel centres, no sum).
+        `offsets`: other sub-pixel offsets than the R2 sequence's (a benchmark's independent reference grid)."""
+        if offsets is None and samples == 1:
             return self.render_hdr(scene, size, cfg, measure, scissor)
         acc = self._accumulation
         if acc is None or acc.size != tuple(size):
@@ -459,7 +460,7 @@ class Renderer:
             acc = self._accumulation = Accumulation(self.ctx, size)
         acc.reset(self.ctx, scissor)
         times: dict[str, float] = {}
-        for offset in r2_offsets(samples):
+        for offset in r2_offsets(samples) if offsets is None else offsets:
             self.add_sample(scene, size, cfg, acc, measure, scissor, offset)
             for name, ms in (self.last_times.ms.items() if measure else ()):
                 times[name] = times.get(name, 0.0) + ms

@@ -65,6 +65,13 @@ def r2_offsets(count: int) -> np.ndarray:
     return np.mod(0.5 + n * alpha, 1.0) - 0.5
 
 
+def grid_offsets(side: int) -> np.ndarray:
+    """(side^2, 2) offsets of a regular side x side grid of sub-pixel cells' centres: an independent reference
+    for the R2 sequence's box filter (benchmarks/bench_aa.py)."""
+    c = (np.arange(side) + 0.5) / side - 0.5
+    return np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1).reshape(-1, 2)
+
+
 def jitter_matrix(offset, size: tuple[int, int]) -> np.ndarray:
     """The clip-space translation that moves the image by `offset` pixels (x right, y up): applied after the
     projection, it shifts normalised device coordinates by 2 offset / size."""
