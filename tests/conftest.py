@@ -39,3 +39,11 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "window" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(autouse=True)
+def _viewers_start_at_one_sample(request, monkeypatch):
+    """Viewers made by tests accumulate one sample when still (their frames go idle at once, as the tests of
+    idling, redraws and keys expect); a test marked `accumulation` gets the shipped default."""
+    if request.node.get_closest_marker("accumulation") is None:
+        monkeypatch.setattr("lookdev.supersample.VIEWER_SAMPLES", 1)

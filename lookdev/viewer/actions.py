@@ -184,6 +184,12 @@ class ViewerActions:
         value = (self.state.lanes[lane].params["env_rotation"] + d_degrees + 180.0) % 360.0 - 180.0
         return self.set_param(lane, "env_rotation", value)
 
+    def set_still_samples(self, samples: int) -> None:
+        """The jittered samples per pixel a still view accumulates (1: none); a lane beyond it stops."""
+        from ..supersample import SAMPLES
+
+        self.state.still_samples = SAMPLES.check(samples, "still samples")
+
     def set_interactive_scale(self, scale: float | None) -> None:
         """The render scale while interacting: a fraction of full resolution, or None for adaptive."""
         self.state.interactive_scale = None if scale is None else min(max(float(scale), 0.125), 1.0)

@@ -1,5 +1,5 @@
 """What the viewer draws over each lane of the 3D view (clipped to it): the lane's name and configuration, a
-reference lane's sample count and noise, the wipe line and the lane's draw error."""
+reference lane's sample count and noise, a real-time lane's accumulated samples per pixel (bottom right), the wipe line and the lane's draw error."""
 
 from __future__ import annotations
 
@@ -34,6 +34,12 @@ def lane_overlays(imgui, app, view) -> None:
             dy = 22 + 16 * label.count("\n")
             draw.add_text((tx + 1, y + ch - dy + 1), shadow, label)
             draw.add_text((tx, y + ch - dy), white, label)
+        shown = app.compositor.shown.get(i, 0)
+        if reference is None and state.still_samples > 1 and shown > 0:
+            text = f"{shown}/{state.still_samples} samples"
+            w = imgui.calc_text_size(text).x
+            draw.add_text((x + cw - w - 7, y + ch - 21), shadow, text)
+            draw.add_text((x + cw - w - 8, y + ch - 22), white, text)
         err = state.lanes[i].error
         if err:
             draw.add_text((x + 8, y + 8), red, _wrap(f"{chr(65 + i)}: {err}", max(20, int(cw / 7.5))))

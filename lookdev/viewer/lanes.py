@@ -9,6 +9,12 @@ Layouts (over the 3D view: the window less the docked panel and timers, lookdev/
 * ``difference``: the grid, every lane but the reference shown as a heat map of its difference to the
   reference (shaders/viewer/heatmap.frag).
 
+When the view is still (no interaction, no turntable), each real-time lane goes on adding jittered samples, one
+a frame, to its own float32 sum (lookdev/accumulation.py, the headless supersampling's code path) up to the
+panel's count (`ViewerState.still_samples`), then stops drawing and the loop sleeps. A change of any lane's
+render key restarts the sums of every lane when lanes are compared (grid, difference), so a heat map and a metric
+always compare images of the same sample count; reference lanes integrate their own Monte Carlo samples.
+
 Each lane draws into its own persistent RGBA8 target exactly as the headless job draws into its framebuffer
 (same call, same size, offset 0), so a lane's pixels are the headless render's pixels wherever the lane sits;
 the targets are then blitted to the window. A lane is redrawn only when what it shows changed (its render
@@ -169,6 +175,8 @@ class LaneCompositor:
         self.scale = 1.0
         self.nonfinite = NonFiniteCounter(ctx, renderer.programs)   # lane -> NaN / Inf pixels of its last draw
         self.references = ReferenceLanes(ctx, renderer)   # lane -> its Monte Carlo state (reference mode)
+        self.sums: dict = {}                      # lane -> its Accumulation of jittered samples (still view)
+        self.shown: dict[int, int] = {}           # lane -> the samples per pixel its target shows
 
     def invalidate(self) -> None:
         self.keys.clear()
@@ -186,14 +194,21 @@ class LaneCompositor:
                 id(self.renderer.env), id(self.renderer.geometry()),
                 getattr(programs, "generation", 0), getattr(programs, "reloads", 0), self.renderer.mark_nonfinite)
 
-    def draw_lane(self, state: ViewerState, p: Placement, target: Target, timers=None):
-        """One lane into `target` through `Renderer.draw`: the headless call. Returns the lane's scene."""
+    def draw_lane(self, state: ViewerState, p: Placement, target: Target, timers=None, samples: int = 1,
+                  accumulate: bool = False):
+        """One lane into `target` through `Renderer.draw`: the headless call (`samples` per pixel). With
+        `accumulate`, one more jittered sample into the lane's sum and its mean shown instead. Returns the lane's
+        scene."""
         scene = state.lane_scene(p.lane, p.size)
         lane = state.lanes[p.lane]
         section = timers.section(f"lane{p.lane}") if timers is not None else _null()
         try:
             with section:
-                self.renderer.draw(scene, target.fbo, p.size, lane.cfg, scissor=p.scissor)
+                if accumulate:
+                    self._add_sample(p, scene, lane.cfg, target)
+                else:
+                    self.renderer.draw(scene, target.fbo, p.size, lane.cfg, scissor=p.scissor, samples=samples)
+                    self.shown[p.lane] = samples
             lane.error = None
             unmet = lane.cfg.environment_choices() if self.renderer.env is None else ()
             if unmet:         # drawn without them (as `specialise` drops them); `lookdev render` refuses them
@@ -201,8 +216,27 @@ class LaneCompositor:
             self._count_nonfinite(p)
         except LookdevError as exc:        # a shader that does not compile: the lane keeps its last image
             lane.error = str(exc)
+            self.shown[p.lane] = -1        # not drawn again until its render key changes
             self.ctx.scissor = None
         return scene
+
+    def _add_sample(self, p: Placement, scene, cfg, target: Target) -> None:
+        """The next jittered sample of the lane into its sum (restarted when the lane's key moved on), the mean
+        shown in its target."""
+        from ..accumulation import Accumulation
+
+        acc = self.sums.get(p.lane)
+        if acc is None or acc.size != tuple(p.size):
+            if acc is not None:
+                acc.release()
+            acc = self.sums[p.lane] = Accumulation(self.ctx, p.size)
+        key = self.keys.get(p.lane)
+        if acc.key != key or acc.count == 0:
+            acc.reset(self.ctx, p.scissor, key)
+        self.renderer.add_sample(scene, p.size, cfg, acc, scissor=p.scissor)
+        hdr = self.renderer.resolve(acc, p.size, p.scissor)
+        self.renderer.show(hdr, scene, target.fbo, p.size, scissor=p.scissor)
+        self.shown[p.lane] = acc.count
 
     def _count_nonfinite(self, p: Placement) -> None:
         """Queue the count of the lane's NaN / Inf pixels (read a frame later); a lane whose count cannot be
@@ -230,7 +264,8 @@ class LaneCompositor:
         self.lanes.keep_only({p.lane for p in places})
         self.nonfinite.collect()
         self.nonfinite.forget({p.lane for p in places})
-        drawn, references = [], []
+        drawn, references, still = [], [], []
+        restart = False
         for p in places:
             rp = p.scaled(scale)
             target, fresh = self.lanes.get(p.lane, rp.size)
@@ -239,11 +274,26 @@ class LaneCompositor:
                 continue
             scene = state.lane_scene(p.lane, rp.size)
             key = self.render_key(state, rp, scene)
-            if not fresh and self.keys.get(p.lane) == key:
-                continue
-            self.draw_lane(state, rp, target, timers)
-            self.keys[p.lane] = key
-            drawn.append(p.lane)
+            if fresh or self.keys.get(p.lane) != key:
+                self.keys[p.lane] = key
+                self.shown[p.lane] = 0               # to draw afresh
+                restart = True
+            still.append((rp, target))
+        target_samples = 1 if interacting else state.still_samples
+        if restart and len(still) > 1 and state.layout in ("grid", "difference"):
+            for lane in self.sums.values():          # compared lanes accumulate in step: like with like
+                lane.count = 0
+        for rp, target in still:
+            shown = self.shown.get(rp.lane, 0)
+            acc = self.sums.get(rp.lane)
+            summed = acc.count if acc is not None and acc.key == self.keys[rp.lane] else 0
+            if shown < 0 or (target_samples == 1 and shown >= 1) or \
+                    (target_samples > 1 and summed >= target_samples and shown == summed):
+                continue                             # up to date, converged, or failed until its key changes
+            self.draw_lane(state, rp, target, timers, accumulate=target_samples > 1)
+            drawn.append(rp.lane)
+        for lane in [lane for lane in self.sums if lane not in self.lanes.targets]:
+            self.sums.pop(lane).release()
         self.references.keep_only({r[0] for r in references})
         if references:
             self.ctx.finish()               # the real-time lanes' cost is spent: what is left is the budget
@@ -278,6 +328,14 @@ class LaneCompositor:
         an estimate and nothing refused it."""
         return self.references.comparable(state, lane)
 
+    def same_samples(self, state: ViewerState, lane: int) -> bool:
+        """Like with like: two real-time lanes compare only at the same number of accumulated samples (a
+        reference lane's Monte Carlo estimate compares whenever it is comparable)."""
+        pair = (lane, state.reference)
+        if any(state.lanes[i].mode == "reference" for i in pair if i < len(state.lanes)):
+            return True
+        return self.shown.get(lane) == self.shown.get(state.reference)
+
     def shown_target(self, state: ViewerState, lane: int) -> Target:
         if state.layout == "difference" and lane != state.reference and lane in self.heat.targets:
             return self.heat.targets[lane]
@@ -308,14 +366,15 @@ class LaneCompositor:
             vao.release()
 
     def _pair_key(self, state, lane: int) -> tuple:
-        return (self.keys.get(lane), self.keys.get(state.reference))
+        return (self.keys.get(lane), self.shown.get(lane), self.keys.get(state.reference),
+                self.shown.get(state.reference))
 
     def _heat_maps(self, state: ViewerState, timers=None) -> None:
         ref = self.lanes.targets.get(state.reference)
         if ref is None:
             return
         wanted = [p.lane for p in self.placements if p.lane != state.reference and self.comparable(state, p.lane)
-                  and self.comparable(state, state.reference)]
+                  and self.comparable(state, state.reference) and self.same_samples(state, p.lane)]
         self.heat.keep_only(set(wanted))
         section = timers.section("difference") if timers is not None else _null()
         with section:
@@ -369,7 +428,8 @@ class LaneCompositor:
         todo = []
         for p in self.placements:
             key = self._pair_key(state, p.lane)
-            if p.lane != state.reference and self.comparable(state, p.lane) and self._metric_keys.get(p.lane) != key:
+            if p.lane != state.reference and self.comparable(state, p.lane) and self.same_samples(state, p.lane) \
+                    and self._metric_keys.get(p.lane) != key:
                 todo.append((p.lane, key))
         if not todo:
             return
@@ -434,7 +494,8 @@ class LaneCompositor:
                 target = images[p.lane] = Target(self.ctx, p.size)
                 image = self.references.captured(state, p.lane, p.size, target, self.lanes.targets.get(p.lane))
                 if image is None:
-                    scene = self.draw_lane(state, p, target)
+                    # the samples per pixel the lane shows (its accumulation so far), drawn headlessly at once
+                    scene = self.draw_lane(state, p, target, samples=max(1, self.shown.get(p.lane, 1)))
                     image = self.renderer.read_hdr(p.size) * np.float32(2.0 ** scene.params["exposure"])
                 _paste(hdr, image, p, h)
                 _paste(ldr, target.read_rgb(), p, h)
@@ -454,6 +515,9 @@ class LaneCompositor:
         return ldr, hdr
 
     def release(self) -> None:
+        for acc in self.sums.values():
+            acc.release()
+        self.sums.clear()
         self.references.release()
         self.nonfinite.release()
         for vao in self._vaos.values():

@@ -16,6 +16,8 @@ from .. import ASSET_DIR, HDRI_DIR
 from ..config import CONFIGS, USER_CHOICES, used_param_decls
 from ..reference_render import NOISE_RANGE
 from ..tonemap import TONEMAPPERS
+
+STILL_SAMPLES_MAX = 256       # the panel's slider; a scene file or --samples may ask for up to SAMPLES.hi
 from ..upaxis import UP_AXES
 from .dock import PANEL_WIDTH, TIMERS_HEIGHT, DockLayout, clamp_panel_width, dock_layout
 from .lane_overlays import lane_cells  # noqa: F401  (importable from here)
@@ -329,6 +331,11 @@ class ViewerUI:
                                 "moves; adaptive: as high as holds 30 fps (full resolution the frame after)")
         if changed:
             act.set_interactive_scale(scales[label])
+        changed, samples = imgui.slider_int("still samples", state.still_samples, 1, STILL_SAMPLES_MAX)
+        imgui.set_item_tooltip("jittered samples per pixel the view accumulates once nothing moves (box filter "
+                               "one pixel wide; 1: none); any change restarts it")
+        if changed:
+            act.set_still_samples(samples)
         imgui.separator()
         imgui.text(f"mesh: {scene.mesh}")
         changed, up = combo(imgui, "up axis", scene.up, UP_AXES,

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 from ..config import CONFIGS, USER_CHOICES, ShaderConfig
+from .. import supersample
 from ..errors import LookdevError
 from ..named_config import NamedConfig
 from ..params import ParamValues
@@ -122,12 +123,18 @@ class ViewerState:
     lighting: str = "world"        # lighting (environment and lights) locked to the world or the camera
     interactive_scale: float | None = None  # resolution of lane renders while interacting; None: adaptive
     reference_noise: float = REFERENCE_NOISE  # a reference lane stops at this relative noise (or MAX_SPP)
+    # jittered samples a still view accumulates per lane (lookdev/supersample.py); read at construction from the
+    # module so a test session can start its viewers at one sample
+    still_samples: int = field(default_factory=lambda: supersample.VIEWER_SAMPLES)
     messages: list[Message] = field(default_factory=list)
 
     @classmethod
     def from_scene(cls, scene: Scene) -> "ViewerState":
         lane = Lane.from_config(scene.config, scene.params)
-        return cls(scene=scene, lanes=[lane], linked=set(scene.params.decls))
+        state = cls(scene=scene, lanes=[lane], linked=set(scene.params.decls))
+        if scene.samples > 1:                   # a scene's own count (--samples, [view] samples) wins
+            state.still_samples = scene.samples
+        return state
 
     # -- messages ---------------------------------------------------------------------------------------
     def notify(self, text: str, level: str = "info") -> None:
