@@ -79,6 +79,7 @@ class Renderer:
         # debug view: the display pass paints non-finite (NaN, Inf) HDR pixels magenta (a uniform: no recompile)
         self.mark_nonfinite = False
         self._accumulation = None     # the headless sum of jittered samples (lookdev/accumulation.py)
+        self._ldr = None              # the encoded image FXAA reads (display(fxaa=True))
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
@@ -427,11 +428,13 @@ class Renderer:
         return vao
 
     def display(self, hdr_texture, fbo, size, exposure: float, tonemap: str,
-                scissor: tuple[int, int, int, int] | None = None) -> None:
+                scissor: tuple[int, int, int, int] | None = None, fxaa: bool = False) -> None:
         """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one),
-        limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given."""
+        limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given. With `fxaa`, through an
+        encoded intermediate image and FXAA 3.11 (shaders/fxaa.frag) into `fbo`."""
         program = self._fullscreen_program("tonemap.frag", tonemap_defines(tonemap), [])
-        fbo.use()
+        out = self._ldr_target(size)[1] if fxaa else fbo
+        out.use()
         self.ctx.viewport = (0, 0) + tuple(size)
         if scissor is not None:
             self.ctx.scissor = scissor
@@ -441,8 +444,33 @@ class Renderer:
         if "u_mark_nonfinite" in program:
             program["u_mark_nonfinite"].value = int(self.mark_nonfinite)
         self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+        if fxaa:
+            self.fxaa(self._ldr_target(size)[0], fbo, size)
         if scissor is not None:
             self.ctx.scissor = None
+
+    def fxaa(self, ldr_texture, fbo, size) -> None:
+        """FXAA 3.11 (shaders/fxaa.frag) of an encoded image into `fbo` (the current scissor applies)."""
+        program = self._fullscreen_program("fxaa.frag", {}, [])
+        fbo.use()
+        self.ctx.viewport = (0, 0) + tuple(size)
+        ldr_texture.use(_UNIT_HDR)
+        program["t_ldr"].value = _UNIT_HDR
+        program["u_rcp_frame"].value = (1.0 / size[0], 1.0 / size[1])
+        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+
+    def _ldr_target(self, size):
+        """(texture, framebuffer): the encoded intermediate image FXAA reads, bilinear, clamped; one size."""
+        size = tuple(size)
+        if self._ldr is None or self._ldr[0].size != size:
+            if self._ldr is not None:
+                for item in self._ldr[::-1]:
+                    item.release()
+            tex = self.ctx.texture(size, 4)
+            tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            tex.repeat_x = tex.repeat_y = False
+            self._ldr = (tex, self.ctx.framebuffer(color_attachments=[tex]))
+        return self._ldr
 
     def render_samples(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None, samples: int = 1,
                        measure: bool = False, scissor: tuple[int, int, int, int] | None = None, offsets=None):
@@ -514,13 +542,15 @@ class Renderer:
         samples per pixel (default: the scene's)."""
         samples = getattr(scene, "samples", 1) if samples is None else samples
         hdr = self.render_samples(scene, size, cfg, samples, measure, scissor)
-        self.show(hdr, scene, fbo, size, measure, scissor)
+        self.show(hdr, scene, fbo, size, measure, scissor, samples)
 
-    def show(self, hdr, scene, fbo, size, measure: bool = False, scissor=None) -> None:
-        """The display pass of a rendered (or resolved) HDR frame, timed with the frame's passes."""
+    def show(self, hdr, scene, fbo, size, measure: bool = False, scissor=None, samples: int = 1) -> None:
+        """The display pass of a rendered (or resolved) HDR frame of `samples` per pixel, timed with the
+        frame's passes; FXAA (the scene's aa_motion) applies to a one-sample frame only."""
+        fxaa = samples == 1 and getattr(scene, "aa_motion", "none") == "fxaa"
         t0 = self._fence(measure)
         with self._section("display"):
-            self.display(hdr, fbo, size, scene.params["exposure"], scene.tonemap, scissor)
+            self.display(hdr, fbo, size, scene.params["exposure"], scene.tonemap, scissor, fxaa)
         t1 = self._fence(measure)
         if measure:
             self.last_times.ms["display"] = (t1 - t0) * 1e3

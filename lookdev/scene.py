@@ -56,6 +56,7 @@ class Scene:
     width: int = 1280
     height: int = 720
     samples: int = 1             # jittered samples per pixel, averaged in linear HDR (lookdev/supersample.py)
+    aa_motion: str = "none"      # FXAA on a one-sample image: none | fxaa (shaders/fxaa.frag)
     base_dir: Path = field(default_factory=Path.cwd)
     maps: dict = field(default_factory=dict)   # parameter name -> lookdev.maps.MapSpec
     mesh_materials: bool = True  # parts shade with the materials of the mesh file (glTF, OBJ/MTL; part_passes.py)
@@ -100,6 +101,7 @@ class Scene:
             "mesh_materials": self.mesh_materials,
             "size": [self.width, self.height],
             "samples": self.samples,
+            **({"aa_motion": self.aa_motion} if self.aa_motion != "none" else {}),
             **({"maps": {name: spec.settings() for name, spec in sorted(self.maps.items())}} if self.maps else {}),
         }
 
@@ -143,7 +145,7 @@ CAMERA_RANGES = {
 _CAMERA_KEYS = set(CAMERA_RANGES)
 LIGHT_WEIGHT_MAX = 1.0e4
 LIGHT_COMPONENT_MAX = 1.0e30
-_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height", "up", "samples"}
+_VIEW_KEYS = {"tonemap", "background", "two_sided", "width", "height", "up", "samples", "aa_motion"}
 
 
 def _check_keys(table: dict, allowed: set[str], where: str, path: Path) -> None:
@@ -227,6 +229,10 @@ def apply_table(scene: Scene, data: dict, path: Path) -> Scene:
             from .supersample import SAMPLES
 
             scene.samples = SAMPLES.check(view["samples"], "view.samples")
+        if "aa_motion" in view:
+            from .supersample import AA_MOTION
+
+            scene.aa_motion = _choice(view["aa_motion"], AA_MOTION, "view.aa_motion")
     except LookdevError as exc:
         if str(exc).startswith(str(path)):
             raise

@@ -53,6 +53,9 @@ class CountSetting:
         return self.check(value, where)
 
 
+# the display pass's filter while the view moves or the image has one sample (shaders/fxaa.frag)
+AA_MOTION = ("none", "fxaa")
+
 SAMPLES = CountSetting("samples", 1, 1, 1024, "jittered samples per pixel, averaged in linear HDR")
 VIEWER_SAMPLES = 16          # the viewer's default accumulation target when the view is still
 

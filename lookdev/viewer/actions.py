@@ -184,6 +184,14 @@ class ViewerActions:
         value = (self.state.lanes[lane].params["env_rotation"] + d_degrees + 180.0) % 360.0 - 180.0
         return self.set_param(lane, "env_rotation", value)
 
+    def set_aa_motion(self, mode: str) -> None:
+        """The filter of a one-sample image (while moving, before accumulation): none | fxaa."""
+        from ..supersample import AA_MOTION
+
+        if mode not in AA_MOTION:
+            raise LookdevError(f"aa_motion must be one of {', '.join(AA_MOTION)}, got {mode!r}")
+        self.state.scene.aa_motion = mode
+
     def set_still_samples(self, samples: int) -> None:
         """The jittered samples per pixel a still view accumulates (1: none); a lane beyond it stops."""
         from ..supersample import SAMPLES

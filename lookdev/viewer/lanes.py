@@ -191,6 +191,7 @@ class LaneCompositor:
         return (p.size, p.scissor, lane.cfg, tuple(sorted(scene.params.values.items())),
                 (cam.yaw, cam.pitch, cam.distance, cam.fov_y),
                 tuple((l.direction, l.weight) for l in scene.lights), scene.tonemap, scene.background,
+                scene.aa_motion,
                 id(self.renderer.env), id(self.renderer.geometry()),
                 getattr(programs, "generation", 0), getattr(programs, "reloads", 0), self.renderer.mark_nonfinite)
 
@@ -235,7 +236,7 @@ class LaneCompositor:
             acc.reset(self.ctx, p.scissor, key)
         self.renderer.add_sample(scene, p.size, cfg, acc, scissor=p.scissor)
         hdr = self.renderer.resolve(acc, p.size, p.scissor)
-        self.renderer.show(hdr, scene, target.fbo, p.size, scissor=p.scissor)
+        self.renderer.show(hdr, scene, target.fbo, p.size, scissor=p.scissor, samples=acc.count)
         self.shown[p.lane] = acc.count
 
     def _count_nonfinite(self, p: Placement) -> None:

@@ -15,6 +15,7 @@ from dataclasses import replace
 from .. import ASSET_DIR, HDRI_DIR
 from ..config import CONFIGS, USER_CHOICES, used_param_decls
 from ..reference_render import NOISE_RANGE
+from ..supersample import AA_MOTION
 from ..tonemap import TONEMAPPERS
 
 STILL_SAMPLES_MAX = 256       # the panel's slider; a scene file or --samples may ask for up to SAMPLES.hi
@@ -336,6 +337,11 @@ class ViewerUI:
                                "one pixel wide; 1: none); any change restarts it")
         if changed:
             act.set_still_samples(samples)
+        changed, mode = combo(imgui, "aa in motion", state.scene.aa_motion, AA_MOTION,
+                               "the filter of a one-sample image (while moving, before accumulation): FXAA 3.11 "
+                               "(Lottes 2009) on the display, or none")
+        if changed:
+            act.set_aa_motion(mode)
         imgui.separator()
         imgui.text(f"mesh: {scene.mesh}")
         changed, up = combo(imgui, "up axis", scene.up, UP_AXES,

@@ -1,0 +1,184 @@
+"""Anti-aliasing figures, measured in one run on this machine (docs/antialiasing.md):
+
+1. error of the shader ball under the bundled environment at 1280x720 against a 64-sample supersampled image of
+   the same view, at 1, 4 and 16 jittered samples per pixel: RMSE of the display-referred sRGB values in [0, 1]
+   over all pixels and the three channels. Two references: the first 64 samples of the R2 sequence itself
+   (what the viewer converges to with a count of 64), and an independent 8x8 grid of sub-pixel cells' centres
+   (both are box filters one pixel wide); also their RMSE to each other (the references' own disagreement);
+2. the warm frame cost (finish-fenced wall clock, median) of 1 and of 16 samples, and their ratio;
+3. FXAA 3.11 on the one-sample frame: its RMSE to the 8x8 grid reference over the edge pixels (those where the
+   one-sample image differs from the reference by more than 2/255 in some channel) and over all pixels, against
+   the one-sample frame's; and its cost: the warm one-sample frame with and without it (median), the increase
+   as a fraction of the frame;
+4. `lookdev render --samples N` from process start to a written PNG for N = 1 and 16 (fresh processes,
+   median): the set-up (process, loading, compiling) is the 1-sample run less its frame; the claim is
+   T(16) <= 16 x frame(1) + set-up.
+
+Run: .venv/bin/python benchmarks/bench_aa.py [--repeat N] [--size WxH] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def rmse(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.sqrt(np.mean((a - b) ** 2)))
+
+
+def setup(size):
+    from lookdev.gl import headless_context, renderer_string
+    from lookdev.headless import load_scene_assets
+    from lookdev.renderer import Renderer
+    from lookdev.scene import Scene
+
+    ctx = headless_context()
+    scene = Scene(width=size[0], height=size[1])
+    renderer = Renderer(ctx)
+    load_scene_assets(renderer, scene)
+    return ctx, scene, renderer, renderer_string(ctx)
+
+
+def displayed(renderer, scene, size, **kw) -> np.ndarray:
+    from lookdev.tonemap import display
+
+    renderer.render_samples(scene, size, **kw)
+    return display(renderer.read_hdr(size), scene.params["exposure"], scene.tonemap)
+
+
+def bench_error(ctx, scene, renderer, size) -> dict:
+    from lookdev.supersample import grid_offsets
+
+    refs = {"r2_64": displayed(renderer, scene, size, samples=64),
+            "grid_8x8": displayed(renderer, scene, size, samples=64, offsets=grid_offsets(8))}
+    out = {"references_rmse_to_each_other": rmse(refs["r2_64"], refs["grid_8x8"])}
+    for n in (1, 4, 16):
+        image = displayed(renderer, scene, size, samples=n)
+        out[f"samples_{n}"] = {name: rmse(image, ref) for name, ref in refs.items()}
+    for name in refs:
+        out[f"ratio_16_to_1_{name}"] = out["samples_16"][name] / out["samples_1"][name]
+    return out
+
+
+def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
+    from dataclasses import replace
+
+    from lookdev.offscreen import Offscreen
+    from lookdev.supersample import grid_offsets
+
+    target = Offscreen(ctx, size)
+    images, times = {}, {}
+    try:
+        renderer.draw(scene, target.fbo, size, samples=64)   # warm
+        reference = None
+        for mode in ("none", "fxaa"):
+            s = replace(scene, aa_motion=mode)
+            def frame():
+                renderer.draw(s, target.fbo, size, samples=1)
+                ctx.finish()
+            frame()
+            images[mode] = target.read_rgb().astype(np.float64) / 255.0
+            ts = []
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                frame()
+                ts.append((time.perf_counter() - t0) * 1e3)
+            times[mode] = statistics.median(ts)
+        renderer.render_samples(scene, size, samples=64, offsets=grid_offsets(8))
+        renderer.show(renderer.hdr_target(size)[0], scene, target.fbo, size, samples=64)
+        reference = target.read_rgb().astype(np.float64) / 255.0
+    finally:
+        target.release()
+    edge = np.abs(images["none"] - reference).max(axis=2) > 2.0 / 255.0
+    out = {"edge_pixels": int(edge.sum())}
+    for mode, image in images.items():
+        out[f"{mode}_edge_rmse"] = rmse(image[edge], reference[edge])
+        out[f"{mode}_all_rmse"] = rmse(image, reference)
+    out["edge_error_ratio"] = out["fxaa_edge_rmse"] / out["none_edge_rmse"]
+    out["frame_none_ms"], out["frame_fxaa_ms"] = times["none"], times["fxaa"]
+    out["cost_fraction"] = (times["fxaa"] - times["none"]) / times["none"]
+    return out
+
+
+def bench_cost(ctx, scene, renderer, size, repeat: int) -> dict:
+    from lookdev.offscreen import Offscreen
+
+    target = Offscreen(ctx, size)
+    out = {}
+    try:
+        for n in (1, 16):
+            def frame():
+                renderer.draw(scene, target.fbo, size, samples=n)
+                ctx.finish()
+            frame()                                       # programs compiled, targets made
+            times = []
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                frame()
+                times.append((time.perf_counter() - t0) * 1e3)
+            out[f"frame_{n}_ms"] = statistics.median(times)
+    finally:
+        target.release()
+    out["ratio_16_to_1"] = out["frame_16_ms"] / out["frame_1_ms"]
+    return out
+
+
+def bench_process(repeat: int, size: str, frame_1_ms: float) -> dict:
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in (1, 16):
+            times = []
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                subprocess.run([sys.executable, "-m", "lookdev", "render", "--samples", str(n), "--size", size,
+                                "--out", str(Path(tmp) / f"s{n}.png")], check=True, capture_output=True,
+                               cwd=ROOT, env={"PYTHONPATH": str(ROOT), **_env()})
+                times.append((time.perf_counter() - t0) * 1e3)
+            out[f"render_{n}_ms"] = statistics.median(times)
+    out["setup_ms"] = out["render_1_ms"] - frame_1_ms
+    out["bound_16_ms"] = 16 * frame_1_ms + out["setup_ms"]
+    out["within_bound"] = out["render_16_ms"] <= out["bound_16_ms"]
+    return out
+
+
+def _env() -> dict:
+    import os
+
+    return {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--size", default="1280x720")
+    parser.add_argument("--json", help="also write the figures to this file")
+    args = parser.parse_args()
+    size = tuple(int(v) for v in args.size.split("x"))
+    ctx, scene, renderer, name = setup(size)
+    result = {"renderer": name, "size": list(size), "scene": "shaderball under studio, bp-lambert, aces",
+              "filter": "box, one pixel wide (R2 jitter)"}
+    result["error"] = bench_error(ctx, scene, renderer, size)
+    result["cost"] = bench_cost(ctx, scene, renderer, size, args.repeat)
+    result["fxaa"] = bench_fxaa(ctx, scene, renderer, size, args.repeat)
+    result["process"] = bench_process(max(1, args.repeat // 2), args.size, result["cost"]["frame_1_ms"])
+    text = json.dumps(result, indent=2)
+    print(text)
+    if args.json:
+        Path(args.json).write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
