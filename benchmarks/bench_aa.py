@@ -5,11 +5,12 @@
    over all pixels and the three channels. Two references: the first 64 samples of the R2 sequence itself
    (what the viewer converges to with a count of 64), and an independent 8x8 grid of sub-pixel cells' centres
    (both are box filters one pixel wide); also their RMSE to each other (the references' own disagreement);
-2. the warm frame cost (finish-fenced wall clock, median) of 1 and of 16 samples, and their ratio;
+2. the warm frame cost of a new view (finish-fenced wall clock, median, the G-buffer redrawn as `lookdev render`
+   draws it) of 1 and of 16 samples, alternated, and their ratio; the passes of one 16-sample frame;
 3. FXAA 3.11 on the one-sample frame: its RMSE to the 8x8 grid reference over the edge pixels (those where the
    one-sample image differs from the reference by more than 2/255 in some channel) and over all pixels, against
-   the one-sample frame's; and its cost: the warm one-sample frame with and without it (median), the increase
-   as a fraction of the frame;
+   the one-sample frame's; and its cost: the warm one-sample frame with and without it (median, alternated; the
+   viewer's still camera: the G-buffer reused), the increase as a fraction of the frame;
 4. `lookdev render --samples N` from process start to a written PNG for N = 1 and 16 (fresh processes,
    median): the set-up (process, loading, compiling) is the 1-sample run less its frame; the claim is
    T(16) <= 16 x frame(1) + set-up.
@@ -82,20 +83,21 @@ def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
     images, times = {}, {}
     try:
         renderer.draw(scene, target.fbo, size, samples=64)   # warm
-        reference = None
-        for mode in ("none", "fxaa"):
-            s = replace(scene, aa_motion=mode)
-            def frame():
-                renderer.draw(s, target.fbo, size, samples=1)
-                ctx.finish()
-            frame()
+        frames = {mode: replace(scene, aa_motion=mode) for mode in ("none", "fxaa")}
+        ts = {mode: [] for mode in frames}
+
+        def frame(mode):
+            renderer.draw(frames[mode], target.fbo, size, samples=1)
+            ctx.finish()
+        for mode in frames:
+            frame(mode)
             images[mode] = target.read_rgb().astype(np.float64) / 255.0
-            ts = []
-            for _ in range(repeat):
+        for _ in range(repeat):                       # alternated: a change of load falls on both
+            for mode in frames:
                 t0 = time.perf_counter()
-                frame()
-                ts.append((time.perf_counter() - t0) * 1e3)
-            times[mode] = statistics.median(ts)
+                frame(mode)
+                ts[mode].append((time.perf_counter() - t0) * 1e3)
+        times = {mode: statistics.median(t) for mode, t in ts.items()}
         renderer.render_samples(scene, size, samples=64, offsets=grid_offsets(8))
         renderer.show(renderer.hdr_target(size)[0], scene, target.fbo, size, samples=64)
         reference = target.read_rgb().astype(np.float64) / 255.0
@@ -113,25 +115,31 @@ def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
 
 
 def bench_cost(ctx, scene, renderer, size, repeat: int) -> dict:
+    """Warm frames of a new view (the G-buffer redrawn, as `lookdev render` draws it once): 1 and 16 samples
+    alternated, so a change in the machine's load falls on both; then one fenced 16-sample frame per pass."""
     from lookdev.offscreen import Offscreen
 
     target = Offscreen(ctx, size)
-    out = {}
+    times = {1: [], 16: []}
     try:
-        for n in (1, 16):
-            def frame():
-                renderer.draw(scene, target.fbo, size, samples=n)
-                ctx.finish()
-            frame()                                       # programs compiled, targets made
-            times = []
-            for _ in range(repeat):
+        def frame(n):
+            renderer._gbuffer_key = None              # a new view: the geometry pass runs
+            renderer.draw(scene, target.fbo, size, samples=n)
+            ctx.finish()
+        frame(1), frame(16)                           # programs compiled, targets made
+        for _ in range(repeat):
+            for n in (1, 16):
                 t0 = time.perf_counter()
-                frame()
-                times.append((time.perf_counter() - t0) * 1e3)
-            out[f"frame_{n}_ms"] = statistics.median(times)
+                frame(n)
+                times[n].append((time.perf_counter() - t0) * 1e3)
+        renderer._gbuffer_key = None
+        renderer.draw(scene, target.fbo, size, samples=16, measure=True)
+        passes = dict(renderer.last_times.ms)
     finally:
         target.release()
+    out = {f"frame_{n}_ms": statistics.median(t) for n, t in times.items()}
     out["ratio_16_to_1"] = out["frame_16_ms"] / out["frame_1_ms"]
+    out["passes_16_ms"] = passes
     return out
 
 

@@ -432,7 +432,7 @@ class Renderer:
         """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one),
         limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given. With `fxaa`, through an
         encoded intermediate image and FXAA 3.11 (shaders/fxaa.frag) into `fbo`."""
-        program = self._fullscreen_program("tonemap.frag", tonemap_defines(tonemap), [])
+        program = self._fullscreen_program("tonemap.frag", {**tonemap_defines(tonemap), "LUMA_ALPHA": int(fxaa)}, [])
         out = self._ldr_target(size)[1] if fxaa else fbo
         out.use()
         self.ctx.viewport = (0, 0) + tuple(size)
@@ -445,12 +445,15 @@ class Renderer:
             program["u_mark_nonfinite"].value = int(self.mark_nonfinite)
         self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
         if fxaa:
-            self.fxaa(self._ldr_target(size)[0], fbo, size)
+            self.fxaa(*self._ldr_target(size), fbo, size)
         if scissor is not None:
             self.ctx.scissor = None
 
-    def fxaa(self, ldr_texture, fbo, size) -> None:
-        """FXAA 3.11 (shaders/fxaa.frag) of an encoded image into `fbo` (the current scissor applies)."""
+    def fxaa(self, ldr_texture, ldr_fbo, fbo, size) -> None:
+        """FXAA 3.11 (shaders/fxaa.frag) of an encoded image (luma in alpha) into `fbo` (the current scissor
+        applies): the image copied, then the pixels on an edge rewritten (the others are discarded, which a
+        software rasteriser skips by blocks)."""
+        self.ctx.copy_framebuffer(fbo, ldr_fbo)
         program = self._fullscreen_program("fxaa.frag", {}, [])
         fbo.use()
         self.ctx.viewport = (0, 0) + tuple(size)

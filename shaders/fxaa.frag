@@ -3,9 +3,10 @@
 // display-referred image (after tone mapping and the sRGB encoding, as the algorithm expects): a pixel whose
 // 3x3 neighbourhood has local luma contrast above the edge thresholds is resampled across its edge, by the
 // distance to the edge's ends found along it in 5 steps (1, 1.5, 2, 4, 12 texels), blended with the sub-pixel
-// term (3x3 low pass) for sub-pixel features. Luma is Rec. 601 of the encoded colour. The same shader serves
+// term (3x3 low pass) for sub-pixel features. Luma is Rec. 601 of the encoded colour, written into alpha by
+// the display pass. The same shader serves
 // the viewer while moving and a one-sample headless render (lookdev/renderer.py, aa_motion = fxaa).
-uniform sampler2D t_ldr;        // encoded colour, bilinear, clamped at the edges
+uniform sampler2D t_ldr;        // encoded colour with its luma in alpha (tonemap.frag, LUMA_ALPHA), bilinear, clamped
 uniform vec2 u_rcp_frame;       // 1 / image size
 out vec4 o_color;
 
@@ -15,25 +16,26 @@ const float EDGE_THRESHOLD_MIN = 0.0833;  // least local contrast, absolute (dar
 const int STEPS = 5;
 const float STEP[5] = float[5](1.0, 1.5, 2.0, 4.0, 12.0);
 
-float luma(vec3 c) { return dot(c, vec3(0.299, 0.587, 0.114)); }
-float luma_at(vec2 uv) { return luma(textureLod(t_ldr, uv, 0.0).rgb); }
-float luma_off(vec2 uv, vec2 o) { return luma_at(uv + o * u_rcp_frame); }
+ivec2 g_last;
+float luma_at(vec2 uv) { return textureLod(t_ldr, uv, 0.0).a; }       // the edge search: between texels
+float luma_px(ivec2 p, ivec2 o) { return texelFetch(t_ldr, clamp(p + o, ivec2(0), g_last), 0).a; }
 
 void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    g_last = textureSize(t_ldr, 0) - 1;
     vec2 pos = gl_FragCoord.xy * u_rcp_frame;
-    vec4 rgb_m = textureLod(t_ldr, pos, 0.0);
-    float m = luma(rgb_m.rgb);
-    float n = luma_off(pos, vec2(0.0, -1.0)), s = luma_off(pos, vec2(0.0, 1.0));
-    float w = luma_off(pos, vec2(-1.0, 0.0)), e = luma_off(pos, vec2(1.0, 0.0));
+    vec4 rgb_m = texelFetch(t_ldr, px, 0);
+    float m = rgb_m.a;
+    float n = luma_px(px, ivec2(0, -1)), s = luma_px(px, ivec2(0, 1));
+    float w = luma_px(px, ivec2(-1, 0)), e = luma_px(px, ivec2(1, 0));
     float range_max = max(max(max(n, s), max(w, e)), m);
     float range_min = min(min(min(n, s), min(w, e)), m);
     float range = range_max - range_min;
     if (range < max(EDGE_THRESHOLD_MIN, range_max * EDGE_THRESHOLD)) {
-        o_color = rgb_m;                 // no edge: the pixel as it is
-        return;
+        discard;     // no edge: the renderer's copy of the pixel stays (a block of such pixels skips the rest)
     }
-    float nw = luma_off(pos, vec2(-1.0, -1.0)), se = luma_off(pos, vec2(1.0, 1.0));
-    float ne = luma_off(pos, vec2(1.0, -1.0)), sw = luma_off(pos, vec2(-1.0, 1.0));
+    float nw = luma_px(px, ivec2(-1, -1)), se = luma_px(px, ivec2(1, 1));
+    float ne = luma_px(px, ivec2(1, -1)), sw = luma_px(px, ivec2(-1, 1));
     // the edge's orientation: second differences across rows against across columns (weighted 1-2-1)
     float edge_horz = abs(nw + sw - 2.0 * w) + 2.0 * abs(n + s - 2.0 * m) + abs(ne + se - 2.0 * e);
     float edge_vert = abs(nw + ne - 2.0 * n) + 2.0 * abs(w + e - 2.0 * m) + abs(sw + se - 2.0 * s);

@@ -13,7 +13,7 @@ void main() {
     // the HDR image has the output's size: fetch the pixel itself (a filtered read would spread a NaN)
     vec3 raw = texelFetch(t_hdr, ivec2(gl_FragCoord.xy), 0).rgb;
     if (u_mark_nonfinite != 0 && (any(isnan(raw)) || any(isinf(raw)))) {
-        o_color = vec4(1.0, 0.0, 1.0, 1.0);
+        o_color = vec4(1.0, 0.0, 1.0, LUMA_ALPHA != 0 ? 0.413 : 1.0);   // (magenta's luma for FXAA)
         return;
     }
     vec3 hdr = max(raw, vec3(0.0)) * exp2(u_exposure);
@@ -28,5 +28,10 @@ void main() {
 #else
     vec3 ldr = tonemap_agx(hdr);
 #endif
-    o_color = vec4(srgb_encode(ldr), 1.0);
+    vec3 encoded = srgb_encode(ldr);
+#if LUMA_ALPHA
+    o_color = vec4(encoded, dot(encoded, vec3(0.299, 0.587, 0.114)));   // FXAA's luma (fxaa.frag)
+#else
+    o_color = vec4(encoded, 1.0);
+#endif
 }

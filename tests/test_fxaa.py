@@ -18,16 +18,19 @@ def _fxaa(gl_ctx, image: np.ndarray) -> np.ndarray:
 
     renderer = Renderer(gl_ctx)
     h, w, _ = image.shape
-    rgba = np.concatenate([image, np.full((h, w, 1), 255, np.uint8)], axis=2)[::-1].copy()   # bottom row first
+    luma = np.round(image.astype(np.float64) @ [0.299, 0.587, 0.114]).astype(np.uint8)[..., None]  # as tonemap.frag
+    rgba = np.concatenate([image, luma], axis=2)[::-1].copy()     # bottom row first
     tex = gl_ctx.texture((w, h), 4, rgba.tobytes())
     tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
     tex.repeat_x = tex.repeat_y = False
+    fbo = gl_ctx.framebuffer(color_attachments=[tex])
     target = Offscreen(gl_ctx, (w, h))
     try:
-        renderer.fxaa(tex, target.fbo, (w, h))
+        renderer.fxaa(tex, fbo, target.fbo, (w, h))
         return target.read_rgb()
     finally:
         target.release()
+        fbo.release()
         tex.release()
 
 
