@@ -81,3 +81,14 @@ def test_compared_lanes_accumulate_in_step(app):
         app.frame()
         assert comp.shown[0] == comp.shown[1]
     assert comp.same_samples(state, 1)
+    # while a lane's value is dragged, the other lane is drawn again once at one sample, then left alone
+    for _ in range(3):
+        app.frame()
+    app.actions.set_interactive_scale(1.0)          # full resolution while interacting: no rescale
+    app.force_interactive = True
+    assert app.actions.set_param(1, "shininess", 600.0)
+    app.frame()
+    assert comp.shown[0] == comp.shown[1] == 1 and sorted(app.last_frame_drew) == [0, 1]
+    assert app.actions.set_param(1, "shininess", 700.0)
+    app.frame()
+    assert app.last_frame_drew == [1] and comp.same_samples(state, 1)

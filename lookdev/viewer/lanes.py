@@ -282,8 +282,13 @@ class LaneCompositor:
             still.append((rp, target))
         target_samples = 1 if interacting else state.still_samples
         if restart and len(still) > 1 and state.layout in ("grid", "difference"):
-            for lane in self.sums.values():          # compared lanes accumulate in step: like with like
-                lane.count = 0
+            # compared lanes accumulate in step (like with like): every sum starts again, and a lane showing
+            # more than one sample is drawn again once (then, while a drag lasts, all show one sample)
+            for acc in self.sums.values():
+                acc.count = 0
+            for rp, _ in still:
+                if self.shown.get(rp.lane, 0) > 1:
+                    self.shown[rp.lane] = 0
         for rp, target in still:
             shown = self.shown.get(rp.lane, 0)
             acc = self.sums.get(rp.lane)
