@@ -70,6 +70,7 @@ def test_compared_lanes_accumulate_in_step(app):
     state, comp = app.state, app.compositor
     app.actions.set_still_samples(4)
     app.actions.add_lane()
+    assert app.actions.link("shininess", False, 1)      # lane B's shininess its own
     assert app.actions.set_layout("difference")
     for _ in range(5):
         app.frame()
