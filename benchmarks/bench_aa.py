@@ -15,7 +15,11 @@
    median): the set-up (process, loading, compiling) is the 1-sample run less its frame; the claim is
    T(16) <= 16 x frame(1) + set-up.
 
-Run: .venv/bin/python benchmarks/bench_aa.py [--repeat N] [--size WxH] [--json out.json]
+5. with --viewer (needs a display: xvfb-run): the viewer (interface shown, 1280x720 view) converging to its 16
+   still samples, the frames it took, and then its idle CPU (process CPU time over wall time, every thread) over
+   a few seconds of its event loop (bench_viewer.idle_cpu).
+
+Run: .venv/bin/python benchmarks/bench_aa.py [--repeat N] [--size WxH] [--json out.json] [--viewer]
 """
 
 from __future__ import annotations
@@ -161,6 +165,26 @@ def bench_process(repeat: int, size: str, frame_1_ms: float) -> dict:
     return out
 
 
+def bench_viewer_idle(size, seconds: float = 4.0) -> dict:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_viewer import idle_cpu
+
+    from lookdev.scene import Scene
+    from lookdev.viewer.app import ViewerApp
+
+    with ViewerApp(Scene(width=size[0], height=size[1]), size=size, vsync=False, strict=True) as app:
+        t0, frames = time.perf_counter(), 0
+        app.frame()
+        while app.last_frame_drew or frames < 3:
+            app.frame()
+            frames += 1
+        out = {"still_samples": app.state.still_samples, "frames_to_converge": frames,
+               "seconds_to_converge": round(time.perf_counter() - t0, 2),
+               "samples_shown": app.compositor.shown.get(0)}
+        out["idle"] = idle_cpu(app, seconds)
+    return out
+
+
 def _env() -> dict:
     import os
 
@@ -172,15 +196,20 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--size", default="1280x720")
     parser.add_argument("--json", help="also write the figures to this file")
+    parser.add_argument("--viewer", action="store_true", help="also the viewer's convergence and idle CPU")
+    parser.add_argument("--only-viewer", action="store_true", help="the viewer's figures alone")
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
     ctx, scene, renderer, name = setup(size)
     result = {"renderer": name, "size": list(size), "scene": "shaderball under studio, bp-lambert, aces",
               "filter": "box, one pixel wide (R2 jitter)"}
-    result["error"] = bench_error(ctx, scene, renderer, size)
-    result["cost"] = bench_cost(ctx, scene, renderer, size, args.repeat)
-    result["fxaa"] = bench_fxaa(ctx, scene, renderer, size, args.repeat)
-    result["process"] = bench_process(max(1, args.repeat // 2), args.size, result["cost"]["frame_1_ms"])
+    if not args.only_viewer:
+        result["error"] = bench_error(ctx, scene, renderer, size)
+        result["cost"] = bench_cost(ctx, scene, renderer, size, args.repeat)
+        result["fxaa"] = bench_fxaa(ctx, scene, renderer, size, args.repeat)
+        result["process"] = bench_process(max(1, args.repeat // 2), args.size, result["cost"]["frame_1_ms"])
+    if args.viewer or args.only_viewer:
+        result["viewer"] = bench_viewer_idle(size)
     text = json.dumps(result, indent=2)
     print(text)
     if args.json:

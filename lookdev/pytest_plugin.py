@@ -4,7 +4,8 @@
         lookdev_snapshot({"mesh": "shaderball", "params": {"base_color": [0.8, 0.1, 0.1]}, "size": "320x180"},
                          "red_ball", tolerance={"flip_mean": 0.01})
 
-The first argument is a `Scene`, a scene TOML file, or a table of the keys a `lookdev test` case takes. Goldens
+The first argument is a `Scene`, a scene TOML file, or a table of the keys a `lookdev test` case takes
+(`samples` among them: jittered samples per pixel; a table without it renders with its golden's count). Goldens
 are EXRs in `golden/` beside the test file; `pytest --lookdev-update` (re)writes them. A mismatch fails with the
 metrics and the paths of reference | new | FLIP images written in the test's tmp_path. Every process renders in
 its own headless context, so `pytest -n auto` (pytest-xdist) works.
