@@ -15,7 +15,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lookdev.interchange.bp_ggx_fit import roughness_of_shininess, walter_roughness  # noqa: E402
-from lookdev.interchange.export_error import compare_scenes  # noqa: E402
+from lookdev.report.export_error import compare_scenes  # noqa: E402
 from lookdev.scene import Light, Scene, parse_size  # noqa: E402
 
 

@@ -318,9 +318,32 @@ def cmd_stress(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from .interchange.export import cmd_export as export
+    """`lookdev export`: the scene's material in the target format (lookdev/interchange/export.py), checked
+    against every input first; --measure renders the file read back beside the original."""
+    from .interchange.export import MODELS, plan, write
+    from .paths import scene_inputs
 
-    return export(args, _scene_from_args)
+    if args.scene and not Path(args.scene).exists() and "/" not in args.scene and not args.preset:
+        args.preset, args.scene = args.scene, None       # a bundled or saved preset's name
+    scene = _scene_from_args(args)
+    out = Path(args.out)
+    model = args.model or ("usd_preview_surface" if args.to == "usda" else "openpbr")
+    export = plan(scene, args.to, out, model)
+    write(export, scene_inputs(scene, args))
+    for note in export.notes:
+        print(f"note: {note}", file=sys.stderr)
+    beside = [p.path.name for p in export.files[:-1]]
+    kind = {"gltf": "glTF 2.0", "mtlx": f"MaterialX {MODELS[model]}", "usda": "USD UsdPreviewSurface"}[args.to]
+    print(f"wrote {out} ({kind})" + (f" and {', '.join(beside)}" if beside else ""))
+    if args.measure:
+        from .report.export_error import measure_file, metrics_text
+
+        comparison, notes = measure_file(scene, out)
+        for note in notes:
+            print(f"note: read back: {note}", file=sys.stderr)
+        print(f"export error (the file read back and rendered by lookdev beside the original, "
+              f"{scene.width}x{scene.height}): {metrics_text(comparison)}")
+    return 0
 
 
 def _save_npy_atomic(path: Path, array: np.ndarray) -> None:

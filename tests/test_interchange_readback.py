@@ -12,7 +12,7 @@ from lookdev.cli import main
 from lookdev.config import CONFIGS
 from lookdev.errors import LookdevError
 from lookdev.interchange.export import plan, write
-from lookdev.interchange.export_error import compare_scenes, read_back_scene
+from lookdev.report.export_error import compare_scenes, read_back_scene
 from lookdev.interchange.mapping import to_surface
 from lookdev.interchange.readback import material_of_file
 from lookdev.presets import PRESET_DIR, load_preset

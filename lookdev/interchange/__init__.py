@@ -1,15 +1,15 @@
 """Materials in and out: lookdev's material exported to glTF 2.0 (KHR_materials_*), MaterialX (OpenPBR Surface,
 Autodesk Standard Surface) and USD (UsdPreviewSurface), and such files read back as a lookdev material.
 
-Modules (docs/export.md tells the whole story):
+Modules (docs/export.md tells the whole story; the export's measured error, the material rendered back beside
+the original, is lookdev/report/export_error.py):
 
     surface.py      the neutral record: an OpenPBR Surface's inputs (constants and texture images), with notes
     mapping.py      THE mapping between lookdev's models and that record, both ways, with its citations
     bp_ggx_fit.py   the Eq 1 Blinn-Phong lobe as a GGX roughness (a tabulated fit, bp_ggx_fit.json)
     gltf.py, mtlx.py, usd.py   each format's own names and semantics for the record, writer and reader
-    export.py       `lookdev export`: the command, its checks and its atomic writes
+    export.py       what `lookdev export` writes (plan) and its atomic writes (the command is in lookdev/cli.py)
     readback.py     `--material FILE` / `material = "FILE"`: a file's material applied to a scene
-    export_error.py the export's error: the material rendered back beside the original (RMSE, PSNR, FLIP)
     validate.py     the formats' own validators (MaterialX validate(), the Khronos glTF-Validator, usd-core)
 
 The MaterialX and USD libraries are optional (`pip install lookdev[interchange]`): `require` imports them only

@@ -13,7 +13,6 @@ the OpenGL-convention (+Y green) texels they were read as.
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -138,39 +137,6 @@ def write(export: Export, inputs) -> list[Path]:
             path.unlink(missing_ok=True)
         raise
     return written
-
-
-def export_inputs(args, scene) -> list:
-    """The files an export reads: every file of the scene (scene file, preset, material file, mesh and what it
-    references, environment, maps), as the one rule for outputs collects them."""
-    from ..paths import scene_inputs
-
-    return scene_inputs(scene, args)
-
-
-def cmd_export(args, scene_from_args) -> int:
-    if args.scene and not Path(args.scene).exists() and "/" not in args.scene and not args.preset:
-        args.preset, args.scene = args.scene, None       # a bundled or saved preset's name
-    scene = scene_from_args(args)
-    out = Path(args.out)
-    model = args.model or ("usd_preview_surface" if args.to == "usda" else "openpbr")
-    export = plan(scene, args.to, out, model)
-    write(export, export_inputs(args, scene))
-    for note in export.notes:
-        print(f"note: {note}", file=sys.stderr)
-    beside = [p.path.name for p in export.files[:-1]]
-    kind = {"gltf": "glTF 2.0", "mtlx": f"MaterialX {MODELS[model]}", "usda": "USD UsdPreviewSurface"}[args.to]
-    print(f"wrote {out} ({kind})"
-          + (f" and {', '.join(beside)}" if beside else ""))
-    if args.measure:
-        from .export_error import measure_file, metrics_text
-
-        comparison, notes = measure_file(scene, out)
-        for note in notes:
-            print(f"note: read back: {note}", file=sys.stderr)
-        print(f"export error (the file read back and rendered by lookdev beside the original, "
-              f"{scene.width}x{scene.height}): {metrics_text(comparison)}")
-    return 0
 
 
 def add_export_arguments(p) -> None:

@@ -12,7 +12,7 @@ its only coat), so the error measures what the format loses of the material *as 
   inverted on the way back (lookdev has no GGX coat), so it is not in this number: the single-layer rows show
   that fit's size.
 
-`lookdev export --measure` prints the numbers for one export; `python -m lookdev.interchange.export_error`
+`lookdev export --measure` prints the numbers for one export; `python -m lookdev.report.export_error`
 writes the table of every bundled preset and every configuration against every target (docs/export.md).
 """
 
@@ -35,7 +35,7 @@ def _quiet(_msg: str) -> None:
 
 def read_back_scene(scene, material: Path):
     """The scene with its material replaced by the one read from `material` (notes returned, not printed)."""
-    from .readback import apply_material
+    from ..interchange.readback import apply_material
 
     back = replace(scene, params=scene.params.copy(), maps=dict(scene.maps))
     back.config = scene.config.text
@@ -105,7 +105,7 @@ def measure_file(scene, material: Path):
 def measure(scene, fmt: str, model: str, folder: Path, reference=None):
     """Export the scene's material into `folder`, read it back, render both: (Comparison, export notes);
     `reference`: the original's image when already rendered."""
-    from .export import FORMATS, plan, write
+    from ..interchange.export import FORMATS, plan, write
 
     out = Path(folder) / f"material{FORMATS[fmt]}"
     export = plan(scene, fmt, out, model)
@@ -154,7 +154,7 @@ def table(size=(256, 192), progress=None) -> list[dict]:
 def markdown(rows: list[dict], size, seconds: float, renderer: str) -> str:
     labels = [TARGET_LABELS[t] for t in TARGETS]
     lines = [f"Export error, {size[0]}x{size[1]} PNG renders of the bundled default scene (shaderball, studio "
-             f"environment), {renderer}; `python -m lookdev.interchange.export_error` ({seconds:.0f} s). Each "
+             f"environment), {renderer}; `python -m lookdev.report.export_error` ({seconds:.0f} s). Each "
              "cell: RMSE / PSNR dB / mean FLIP of the read-back render against the original.", "",
              "| case | " + " | ".join(labels) + " |", "|---|" + "---|" * len(labels)]
     for row in rows:
@@ -172,7 +172,7 @@ def main(argv: list[str]) -> int:
 
     from ..gl import headless_context, renderer_string
 
-    p = argparse.ArgumentParser(prog="python -m lookdev.interchange.export_error", description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog="python -m lookdev.report.export_error", description=__doc__.split("\n")[0])
     p.add_argument("--size", default="256x192")
     p.add_argument("--out", help="write the Markdown table to this file (else stdout)")
     args = p.parse_args(argv)
