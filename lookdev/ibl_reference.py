@@ -23,6 +23,13 @@ Cost control, each to a stated bound:
     N.E allows. A box of a sixth of the lobe adds a variance of 1/432 of the lobe's: measured on the sunny city
     environment against the full resolution, 0.06% (irradiance, factor 4). A factor from the in-plane width
     alone (2/sqrt(s)) was 5.3% (f0 = 0.04) and 2.9% (f0 = 1) off at N.E < 0.6 on sunset at s = 512.
+  * sub-cells: where even the full resolution has fewer than TEXELS_PER_LOBE texels across the lobe's narrow
+    axis (a sharp lobe at grazing, GGX at low roughness), each texel near the lobe's peak is summed as k x k
+    sub-cells of its own radiance (the piecewise-constant environment), k the power of two up to MAX_SUBCELLS
+    that restores TEXELS_PER_LOBE cells across: a point per texel would weigh a texel by the lobe at its centre
+    where the lobe varies across the texel. Near the peak: Blinn-Phong's culling cone (below); GGX the cone where
+    D falls below GGX_NEAR_RATIO of its peak; beyond it the lobe is smooth over a texel and the texel's centre
+    stands for it. tests/test_ibl_reference.py checks the quadrature against one twice as fine.
   * culling: for a group of points whose reflection vectors lie within delta of their mean R, a texel w with
     angle(w, R) > delta + 2 theta_c is skipped, where (cos theta_c)^s = CULL_RATIO. Exact: reflecting E about two
     half vectors h1, h2 gives directions at most 2 angle(h1, h2) apart (the two reflections compose to a rotation
@@ -41,6 +48,8 @@ CULL_RATIO = 1e-8        # (n.h)^s below this is left out of the specular sum
 TEXELS_PER_LOBE = 6      # environment texels per reflected-lobe width (2/sqrt(s) radians) in the specular sum
 DIFFUSE_FACTOR = 4       # downsampling of the irradiance sum (40 texels across the cosine lobe at 1024 wide)
 GROUP = 64               # shading points per culling group
+MAX_SUBCELLS = 8         # sub-cells per texel side at most (module docstring)
+GGX_NEAR_RATIO = 1e-4    # GGX: texels where D(h) > this fraction of D's peak are summed as sub-cells
 
 
 def downsample(radiance: np.ndarray, factor: int) -> np.ndarray:
@@ -113,6 +122,33 @@ def specular_downsample_factor(width: int, s: float, n_dot_e: float = 1.0) -> in
     return factor
 
 
+def specular_subcells(width: int, s: float, n_dot_e: float = 1.0) -> int:
+    """Sub-cells per texel side at full resolution: the smallest power of two (at most MAX_SUBCELLS) with
+    TEXELS_PER_LOBE cells across the reflected lobe's narrow axis 2 N.E / sqrt(s) (module docstring)."""
+    lobe = 2.0 * min(max(n_dot_e, 1e-4), 1.0) / math.sqrt(max(s, 1e-6))
+    k = 1
+    while k < MAX_SUBCELLS and 2.0 * math.pi / (width * k) > lobe / TEXELS_PER_LOBE:
+        k *= 2
+    return k
+
+
+def subcells(radiance: np.ndarray, index: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(directions (m, 3), radiance x solid angle (m, 3)) of the k x k sub-cells of the texels at flat indices
+    `index` of a latlong image: each cell at its own centre with its exact solid angle (2 pi / (w k))
+    (cos theta_top - cos theta_bottom), the texel's radiance throughout (piecewise constant). k = 1: the texels."""
+    h, w, _ = radiance.shape
+    j, i = np.divmod(np.asarray(index, np.int64), w)
+    frac = (np.arange(k) + 0.5) / k
+    u = (i[:, None, None] + frac[None, None, :]) / w                              # (n, 1, k)
+    v = (j[:, None, None] + frac[None, :, None]) / h                              # (n, k, 1)
+    edges = np.cos(np.pi * (j[:, None] + np.arange(k + 1)[None, :] / k) / h)      # (n, k + 1)
+    omega = (2.0 * np.pi / (w * k)) * (edges[:, :-1] - edges[:, 1:])              # (n, k) per cell row
+    dirs = latlong.dir_from_uv(u, v).reshape(-1, 3)
+    flux = (np.asarray(radiance, np.float64).reshape(-1, 3)[index][:, None, None, :]
+            * omega[:, :, None, None] * np.ones((1, 1, k, 1))).reshape(-1, 3)
+    return dirs, flux
+
+
 def cull_angle(s: float) -> float:
     """theta_c with (cos theta_c)^s = CULL_RATIO: beyond it the Blinn-Phong power is negligible."""
     return math.acos(min(1.0, math.exp(math.log(CULL_RATIO) / max(s, 1e-6))))
@@ -135,25 +171,30 @@ def blinn_phong(radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray, s: 
     back-facing policy, equations.md section 7). Each point is summed at the downsampling its N.E allows."""
     N = np.asarray(normals, np.float64)
     E = np.asarray(eyes, np.float64)
-    return _by_downsampling(radiance, N, E, s, lambda small, sel: _blinn_phong_at(small, N[sel], E[sel], s))
+    return _by_downsampling(radiance, N, E, s, lambda small, sel, k: _blinn_phong_at(small, N[sel], E[sel], s, k))
 
 
 def _by_downsampling(radiance: np.ndarray, N: np.ndarray, E: np.ndarray, s: float,
                      sum_at) -> tuple[np.ndarray, np.ndarray]:
     """(A, B) of every point, each summed at the downsampling its N.E allows for a lobe of Phong width s
-    (specular_downsample_factor): sum_at(small, sel) gives the (A, B) of the points sel on the environment small."""
+    (specular_downsample_factor), or at full resolution with the sub-cells it needs (specular_subcells):
+    sum_at(small, sel, k) gives the (A, B) of the points sel on the environment small with k x k sub-cells."""
     w = radiance.shape[1]
-    factors = np.array([specular_downsample_factor(w, s, ne) for ne in np.sum(N * E, axis=1)], np.int64)
+    ne = np.sum(N * E, axis=1)
+    factors = np.array([specular_downsample_factor(w, s, x) for x in ne], np.int64)
+    cells = np.array([specular_subcells(w, s, x) if f == 1 else 1 for f, x in zip(factors, ne)], np.int64)
     A = np.zeros((len(N), 3))
     B = np.zeros((len(N), 3))
-    for factor in np.unique(factors):
-        sel = np.nonzero(factors == factor)[0]
-        A[sel], B[sel] = sum_at(downsample(radiance, int(factor)), sel)
+    for factor, k in sorted(set(zip(factors.tolist(), cells.tolist()))):
+        sel = np.nonzero((factors == factor) & (cells == k))[0]
+        A[sel], B[sel] = sum_at(downsample(radiance, int(factor)), sel, int(k))
     return A, B
 
 
-def _blinn_phong_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
-    """`blinn_phong` of the points (N, E) on one (downsampled) environment."""
+def _blinn_phong_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, s: float,
+                    cells: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """`blinn_phong` of the points (N, E) on one (downsampled) environment, the texels in each group's cone as
+    cells x cells sub-cells."""
     dirs, flux = _texels(small)
     dirs32, flux32 = dirs.astype(np.float32), flux.astype(np.float32)
     n_dot_e = np.sum(N * E, axis=1)
@@ -169,9 +210,13 @@ def _blinn_phong_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, s: float) -
         mean /= max(np.linalg.norm(mean), 1e-12)
         spread = float(np.arccos(np.clip(R[idx] @ mean, -1.0, 1.0)).max())
         cone = spread + 2.0 * theta_c
-        keep = slice(None) if cone >= math.pi else np.nonzero(dirs @ mean > math.cos(cone))[0]
-        d, f = np.ascontiguousarray(dirs32[keep].T), flux32[keep]
-        d64 = np.ascontiguousarray(dirs[keep].T)
+        keep = np.arange(len(dirs)) if cone >= math.pi else np.nonzero(dirs @ mean > math.cos(cone))[0]
+        if cells > 1:
+            cd, cf = subcells(small, keep, cells)
+            d, f, d64 = np.ascontiguousarray(cd.T, np.float32), cf.astype(np.float32), np.ascontiguousarray(cd.T)
+        else:
+            d, f = np.ascontiguousarray(dirs32[keep].T), flux32[keep]
+            d64 = np.ascontiguousarray(dirs[keep].T)
         n32, e32 = N[idx].astype(np.float32), E[idx].astype(np.float32)
         ne = ne_all[idx].astype(np.float32)[:, None]
         nl = _dots(n32, d)
@@ -218,20 +263,47 @@ def ggx(radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray, roughness: 
     s = max(2.0 / (a * a) - 2.0, 1e-6)
     N = np.asarray(normals, np.float64)
     E = np.asarray(eyes, np.float64)
-    return _by_downsampling(radiance, N, E, s, lambda small, sel: _ggx_at(small, N[sel], E[sel], a, chunk))
+    return _by_downsampling(radiance, N, E, s, lambda small, sel, k: _ggx_at(small, N[sel], E[sel], a, chunk, k))
 
 
-def _ggx_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, a: float, chunk: int) -> tuple[np.ndarray, np.ndarray]:
-    """`ggx` of the points (N, E) on one (downsampled) environment, chunk points at a time."""
+def ggx_near_angle(a: float) -> float:
+    """The half-vector angle from N beyond which D(h) < GGX_NEAR_RATIO D(N): D / D(N) = a^4 / (c^2 (a^2 - 1) + 1)^2,
+    c = cos theta (Walter et al. 2007 Eq 33)."""
+    q = a * a / math.sqrt(GGX_NEAR_RATIO)          # c^2 (a^2 - 1) + 1 at the ratio
+    if a >= 1.0 or q >= 1.0:
+        return math.pi
+    c2 = (q - 1.0) / (a * a - 1.0)
+    return math.acos(math.sqrt(min(max(c2, 0.0), 1.0)))
+
+
+def _ggx_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, a: float, chunk: int,
+            k: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """`ggx` of the points (N, E) on one (downsampled) environment, chunk points at a time; with k > 1 the texels
+    near the chunk's reflection vectors (within their spread + 2 ggx_near_angle) as k x k sub-cells."""
     a2 = np.float32(a * a)
     dirs, flux = _texels(small)
-    d32 = np.ascontiguousarray(dirs.T, np.float32)
-    d64 = np.ascontiguousarray(dirs.T)
-    flux32 = flux.astype(np.float32)
+    d32_all = np.ascontiguousarray(dirs.T, np.float32)
+    d64_all = np.ascontiguousarray(dirs.T)
+    flux32_all = flux.astype(np.float32)
+    near_angle = ggx_near_angle(a)
+    if k > 1:
+        chunk = max(1, chunk // 2)
     A = np.zeros((len(N), 3))
     B = np.zeros((len(N), 3))
     for i in range(0, len(N), chunk):
         idx = np.arange(i, min(i + chunk, len(N)))
+        d32, d64, flux32 = d32_all, d64_all, flux32_all
+        if k > 1:
+            R = 2.0 * np.sum(N[idx] * E[idx], axis=1)[:, None] * N[idx] - E[idx]
+            R /= np.maximum(np.linalg.norm(R, axis=1, keepdims=True), 1e-12)
+            mean = R.mean(axis=0)
+            mean /= max(np.linalg.norm(mean), 1e-12)
+            cone = float(np.arccos(np.clip(R @ mean, -1.0, 1.0)).max()) + 2.0 * near_angle
+            near = (dirs @ mean > math.cos(cone)) if cone < math.pi else np.ones(len(dirs), bool)
+            cd, cf = subcells(small, np.nonzero(near)[0], k)
+            d64 = np.ascontiguousarray(np.concatenate([dirs[~near], cd]).T)
+            d32 = d64.astype(np.float32)
+            flux32 = np.concatenate([flux[~near], cf]).astype(np.float32)
         n32 = N[idx].astype(np.float32)
         ne = np.maximum(np.sum(N[idx] * E[idx], axis=1), 1e-4).astype(np.float32)[:, None]
         nl = _dots(n32, d32)

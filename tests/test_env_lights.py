@@ -39,14 +39,43 @@ def test_the_split_is_exact():
     flux = lights.remainder.astype(np.float64) * omega
     total = flux.reshape(-1, 3).sum(0) + lights.irradiance.sum(0)
     np.testing.assert_allclose(total, (rad * omega).reshape(-1, 3).sum(0), rtol=1e-5)
-    assert (lights.remainder @ env_lights.LUMINANCE).max() <= lights.threshold * (1 + 1e-5)
     np.testing.assert_allclose(lights.directions @ SUN, 1.0, atol=1 - np.cos(0.06))   # the sun's texels
+    # the light texels are brought down to the lobe average, the others kept bit for bit
+    mask = lights.mask
+    assert np.array_equal(lights.remainder[~mask], rad[~mask])
+    _, mean, _ = env_lights.light_texels(rad)
+    np.testing.assert_allclose(lights.remainder[mask] @ env_lights.LUMINANCE, mean[mask], rtol=1e-4)
     # a few texels: one light each, no gathering
-    assert lights.count == np.sum(rad @ env_lights.LUMINANCE > lights.threshold)
-    # a smooth sky has nothing above the threshold; the remainder is the environment
+    assert lights.count == mask.sum()
+    # a smooth sky has nothing that carries SHARE of the lobe; the remainder is the environment
     smooth = env_lights.split(sunny(sun=0.0))
     assert smooth.count == 0 and np.array_equal(smooth.remainder, sunny(sun=0.0))
     assert smooth.table().shape == (2, 1, 4)
+
+
+def test_a_lamp_is_a_light_by_its_share_not_its_brightness():
+    """A lamp of 3% of the environment's energy in 0.01% of its solid angle, beside a window band so bright that
+    the lamp is below 16x the 99th-percentile luminance (the former rule): it carries most of the lobe centred
+    on it, so its texels are lights; the dim sky's are not."""
+    h, w = 128, 256
+    d = latlong.texel_directions(h, w)
+    omega = latlong.texel_solid_angles(h, w)[:, None]
+    sky = np.full((h, w), 1.0)
+    band = np.abs(d[..., 1]) < 0.06
+    sky[band] = 80.0
+    lamp_dir = latlong.dir_from_uv(0.3, 0.25)
+    cap = d @ lamp_dir > np.cos(np.sqrt(1.0e-4 * 4.0 / 1.0))    # 0.01% of the sphere: 2 pi (1 - cos r) = 4 pi 1e-4
+    energy = float((sky * omega).sum())
+    sky[cap] = 0.03 * energy / float(omega.repeat(w, axis=1)[cap].sum())
+    rad = np.repeat(sky[..., None], 3, axis=-1).astype(np.float32)
+    lum = rad @ env_lights.LUMINANCE
+    assert sky[cap].max() < 16.0 * np.quantile(lum, 0.99)      # the former rule would not have split it
+    lights = env_lights.split(rad)
+    assert lights.mask[cap].all()
+    assert not lights.mask[~(band | cap)].any()
+    omega3 = np.repeat(omega, w, axis=1)[..., None]
+    np.testing.assert_allclose(lights.remainder.astype(np.float64).__mul__(omega3).sum((0, 1))
+                               + lights.irradiance.sum(0), (rad * omega3).sum((0, 1)), rtol=1e-5)
 
 
 @pytest.mark.parametrize("most", [10, 3])
@@ -61,8 +90,8 @@ def test_many_bright_texels_gather_into_at_most_max_lights(most):
     np.testing.assert_allclose(total, (rad * omega).reshape(-1, 3).sum(0), rtol=1e-5)   # still exact in flux
     np.testing.assert_allclose(np.linalg.norm(lights.directions, axis=1), 1.0, rtol=1e-12)
     # gathered into 8x8 blocks, still more than `most`: the brightest blocks are lights, the rest stays whole
-    lum = lights.remainder @ env_lights.LUMINANCE
-    assert 0 < np.sum(lum > 2 * lights.threshold) < 15
+    left = np.sum(lights.remainder @ env_lights.LUMINANCE >= 1e3)
+    assert 0 < left < 15
 
 
 def gpu_lights(ctx, cfg, lights, N, E, values):
@@ -123,6 +152,21 @@ def sunny_sphere(gl_ctx):
     render(r, sphere_scene("bp-lambert", {}), SIZE)
     points = shading_points(r, sphere_scene("bp-lambert", {}), SIZE)
     return r, Reference(env.radiance, points)
+
+
+def test_with_nothing_split_the_tier_is_the_image_without_it(gl_ctx):
+    """A smooth sky has no light texel: env_lights = true renders the same image as without it, for importance
+    sampling and the split sum (the chain is the environment's, the lights' loop runs zero times)."""
+    rad = sunny(sun=0.0)
+    assert env_lights.split(rad).count == 0
+    r = sphere_renderer(Environment.from_array(rad, "smooth"), gl_ctx, subdivisions=3)
+    for tier in ("bp-lambert:specular_ibl=importance", "bp-lambert:specular_ibl=split_sum",
+                 "bp-lambert:specular=ggx,specular_ibl=importance"):
+        params = {"shininess": 200.0, "ibl_samples": 32}
+        off = render(r, sphere_scene(tier + ",debug_view=specular", params), SIZE)
+        on = render(r, sphere_scene(tier + ",env_lights=true,debug_view=specular", params), SIZE)
+        assert off.max() > 0.0
+        np.testing.assert_array_equal(on, off)
 
 
 @pytest.mark.parametrize("s,f0", [(16.0, 0.04), (512.0, 0.04), (64.0, 1.0)])

@@ -86,27 +86,24 @@ def test_importance_matches_numpy(gl_ctx, s, samples, f0):
 
 
 @pytest.mark.parametrize("lobe", ["blinn_phong", "ggx"])
-def test_importance_reads_half_a_level_sharper_with_env_lights(gl_ctx, lobe):
-    """With the bright texels split off (env_lights) the samples read lod_bias(True) = 0.5 levels above their own,
-    not Colbert and Krivanek's +1: the GPU matches its twin at that bias and not at the other."""
-    from lookdev.shading.specular_ibl import lod_bias
-
-    assert lod_bias(True) == 0.5 and lod_bias(False) == 1.0
+def test_importance_reads_the_same_chain_with_and_without_env_lights(gl_ctx, lobe):
+    """The importance read does not depend on env_lights (it once read half a level sharper with it, so the tier
+    changed where nothing was split off): the same chain gives the same values, at a sample count where the
+    sharpest samples read level 0's texels (specular_ibl_read's nearest path), and the twin agrees."""
     N, E = directions()
     values = ParamValues.defaults(ALL_PARAMS)
-    values.update({"shininess": 200.0, "roughness": 0.3, "ibl_samples": 32, "f0": (1.0, 1.0, 1.0)})
-    cfg = replace(CFG, specular=lobe, env_lights=True)
-    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
+    values.update({"shininess": 200.0, "roughness": 0.3, "ibl_samples": 256, "f0": (1.0, 1.0, 1.0)})
+    cfg = replace(CFG, specular=lobe)
+    off, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
+    on, _, _ = gpu_specular_ibl(gl_ctx, replace(cfg, env_lights=True), environment(), N, E, values.values)
+    np.testing.assert_array_equal(on, off)
     f0 = np.ones(3)
     if lobe == "ggx":
-        ref = specular_ibl_importance_ggx(N, E, 0.3, f0, chain, p0, 32, env_lights=True)
-        other = specular_ibl_importance_ggx(N, E, 0.3, f0, chain, p0, 32, env_lights=False)
+        ref = specular_ibl_importance_ggx(N, E, 0.3, f0, chain, p0, 256)
     else:
-        ref = specular_ibl_importance(cfg, N, E, 200.0, f0, chain, p0, 32)
-        other = specular_ibl_importance(replace(cfg, env_lights=False), N, E, 200.0, f0, chain, p0, 32)
-    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+        ref = specular_ibl_importance(cfg, N, E, 200.0, f0, chain, p0, 256)
+    err = np.sqrt(np.mean((on - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
-    assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
 @pytest.mark.parametrize("mode", ["split_sum_classic", "split_sum_dominant"])

@@ -13,14 +13,7 @@ from .ambient_brdf import ambient_specular
 from .ggx import ggx_alpha, ggx_ambient, ggx_bp_power, ggx_d, ggx_visibility
 from .specular import EPS, bp_power, schlick
 
-LOD_BIAS = 1.0          # SPECULAR_IBL_LOD_BIAS: levels above the sample's own (Colbert and Krivanek 2007's +1)
-LOD_BIAS_LIGHTS = 0.5   # the same with env_lights: the remainder is bounded by the split's threshold
-
-
-def lod_bias(env_lights: bool) -> float:
-    """SPECULAR_IBL_LOD_BIAS: +1 level (Colbert and Krivanek 2007) against a sun few samples see; with env_lights
-    the remainder holds no sun and half a level keeps sharp lobes sharp."""
-    return LOD_BIAS_LIGHTS if env_lights else LOD_BIAS
+LOD_BIAS = 1.0   # SPECULAR_IBL_LOD_BIAS: levels above the sample's own footprint (Colbert and Krivanek 2007's +1)
 
 
 def hammersley(n: int) -> np.ndarray:
@@ -51,6 +44,39 @@ def chain_sample(chain: list[np.ndarray], d: np.ndarray, lod: np.ndarray) -> np.
         value = latlong.sample_bilinear(chain[level], d)
         out += np.where((lo == level)[:, None], (1.0 - f) * value, 0.0)
         out += np.where((hi == level)[:, None], f * value, 0.0)
+    return out
+
+
+def importance_lod(omega, p0: float, max_lod: float):
+    """specular_ibl_lod: the chain level of an importance sample of solid angle omega = 1/(n p_L) (Krivanek and
+    Colbert 2008, Eq 20-4: 0.5 log2(Omega_s / Omega_p) + 1), with Omega_p the lobe 2 pi / (p0 + 1) of level 0's
+    Phong power, LOD_BIAS levels wider, clamped to the chain after the bias: the footprint, and so the filter,
+    goes to 0 as n grows, so the estimate is consistent (no level survives n -> infinity)."""
+    p = np.maximum(2.0 * np.pi / np.asarray(omega, np.float64) - 1.0, 1e-6)
+    return np.clip(0.5 * np.log2(p0 / p) + LOD_BIAS, 0.0, max_lod)
+
+
+def nearest_texel(img: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """texelFetch of the latlong texel that holds each direction d (n, 3): the piecewise-constant environment
+    (u wraps, v clamps), as specular_ibl_read's level-0 read."""
+    h, w = img.shape[:2]
+    u, v = latlong.uv_from_dir(d)
+    i = np.floor(u * w).astype(np.int64) % w
+    j = np.clip(np.floor(v * h).astype(np.int64), 0, h - 1)
+    return img[j, i]
+
+
+def importance_read(chain: list[np.ndarray], d: np.ndarray, lod: np.ndarray) -> np.ndarray:
+    """specular_ibl_read: the chain at lod for importance samples, where below level 1 level 0 is read as the
+    texel itself (nearest, the piecewise-constant environment the brute force integrates) blended linearly with
+    level 1: as lod -> 0 the read tends to the environment, not to its bilinear reconstruction."""
+    lod = np.asarray(lod, np.float64)
+    out = chain_sample(chain, d, np.maximum(lod, 1.0)) if len(chain) > 1 else nearest_texel(chain[0], d)
+    low = lod < 1.0
+    if np.any(low):
+        f = lod[low][:, None]
+        upper = out[low] if len(chain) > 1 else nearest_texel(chain[0], d[low])
+        out[low] = (1.0 - f) * nearest_texel(chain[0], d[low]) + f * upper
     return out
 
 
@@ -89,14 +115,14 @@ def _tangent_frame(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: int) -> np.ndarray:
     """Filtered importance sampling of the Eq 1 lobe (Colbert and Krivanek 2007; Gotanda 2010), see the GLSL file
     header: AmbientBRDF(N.E, s, F0) x the Fresnel- and N.L-weighted mean of the chain over `samples` half vectors
-    from the normalised Blinn-Phong distribution, each read at the level of its solid angle. N, E unit (n, 3)."""
+    from the normalised Blinn-Phong distribution, each read (importance_read) at the level of its solid angle
+    (importance_lod). N, E unit (n, 3)."""
     N = np.asarray(N, np.float64)
     E = np.asarray(E, np.float64)
     f0 = np.asarray(f0, np.float64)
     ne = np.maximum(np.sum(N * E, axis=1), EPS)
     T, B = _tangent_frame(N)
     max_lod = float(len(chain) - 1)
-    bias = lod_bias(bool(getattr(cfg, "env_lights", False)))
     total = np.zeros((len(N), 3))
     weight = np.zeros((len(N), 3))
     for xi in hammersley(samples):
@@ -109,11 +135,10 @@ def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: 
         nl = np.sum(N * L, axis=1)
         ok = (nl > 0.0) & (eh > 0.0)
         p_l = (s + 1.0) / (2.0 * np.pi) * bp_power(cos_h, s) / (4.0 * np.where(ok, eh, 1.0))
-        omega = 1.0 / (samples * np.maximum(p_l, 1e-30))
-        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + bias
+        lod = importance_lod(1.0 / (samples * np.maximum(p_l, 1e-30)), p0, max_lod)
         w = schlick(f0, eh) * (nl / np.maximum(nl, ne) * eh)[:, None]
         w = np.where(ok[:, None], w, 0.0)
-        total += w * chain_sample(chain, L, lod)
+        total += w * importance_read(chain, L, lod)
         weight += w
     R = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
     split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
@@ -135,12 +160,11 @@ def specular_ibl_split_sum_ggx(N, E, roughness: float, f0, chain, p0: float, dom
     return ggx_ambient(np.maximum(n_dot_e, EPS), np.full(len(N), float(roughness)), f0) * chain_sample(chain, R, lod)
 
 
-def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int,
-                                env_lights: bool = False) -> np.ndarray:
+def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int) -> np.ndarray:
     """Filtered importance sampling of the GGX lobe (Colbert and Krivanek 2007; half vectors from D(h) n.h, Walter
     et al. 2007 Eq 35, Karis 2013), the twin of specular_ibl_importance_ggx: ggx_ambient x the Fresnel-, V- and
-    N.L-weighted mean of the chain, each sample read at the level of its solid angle 4 E.h / (n D n.h), plus
-    lod_bias(env_lights) levels."""
+    N.L-weighted mean of the chain, each sample read (importance_read) at the level of its solid angle
+    4 E.h / (n D n.h) (importance_lod)."""
     N = np.asarray(N, np.float64)
     E = np.asarray(E, np.float64)
     f0 = np.asarray(f0, np.float64)
@@ -148,7 +172,6 @@ def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, sa
     a = float(ggx_alpha(roughness))
     T, B = _tangent_frame(N)
     max_lod = float(len(chain) - 1)
-    bias = lod_bias(env_lights)
     total = np.zeros((len(N), 3))
     weight = np.zeros((len(N), 3))
     for xi in hammersley(samples):
@@ -162,12 +185,11 @@ def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, sa
         nl = np.sum(N * L, axis=1)
         ok = (nl > 0.0) & (eh > 0.0)
         p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * np.where(ok, eh, 1.0))
-        omega = 1.0 / (samples * np.maximum(p_l, 1e-30))
-        lod = lod_for_phong(np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + bias
+        lod = importance_lod(1.0 / (samples * np.maximum(p_l, 1e-30)), p0, max_lod)
         vis = ggx_visibility(np.maximum(nl, 0.0), ne, a)
         w = schlick(f0, eh) * (vis * np.maximum(nl, 0.0) * eh / max(cos_h, 1e-30))[:, None]
         w = np.where(ok[:, None], w, 0.0)
-        total += w * chain_sample(chain, L, lod)
+        total += w * importance_read(chain, L, lod)
         weight += w
     R = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
     s = float(ggx_bp_power(roughness))

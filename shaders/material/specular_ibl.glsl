@@ -25,14 +25,8 @@
 
 #include "constants.glsl"
 const float SPECULAR_IBL_PI = LOOKDEV_PI;
-// levels above the sample's own (lookdev.shading.specular_ibl.lod_bias): Colbert and Krivanek's +1 guards against
-// a sun that few samples see; with env_lights the remainder is bounded by the split's threshold and half a level
-// keeps the sharp lobes sharp (forest, s = 512, f0 0.04, 128 samples: 5.7% -> 3.1%, bench_ibl)
-#if ENV_LIGHTS
-const float SPECULAR_IBL_LOD_BIAS = 0.5;
-#else
+// levels above the sample's own footprint (lookdev.shading.specular_ibl.LOD_BIAS): Colbert and Krivanek's +1
 const float SPECULAR_IBL_LOD_BIAS = 1.0;
-#endif
 
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
 // Hammersley point i of n (Colbert and Krivanek 2007 sec. 20.4: a deterministic low-discrepancy set).
@@ -53,11 +47,28 @@ vec3 specular_ibl_half(vec3 N, vec3 T, vec3 B, float cos_h, float sin_h, float u
     return cos(phi) * sin_h * T + sin(phi) * sin_h * B + cos_h * N;
 }
 
-// Chain level of a sample of solid angle omega: the Phong power whose lobe 2 pi / (p + 1) is omega, one level
-// wider (Colbert and Krivanek 2007 Eq 20-4 and its +1 bias, with the chain's own level <-> power mapping,
-// lookdev/prefilter.py). Without the bias, 64 samples of s = 512 under a sun were 87-290% off (bench_ibl).
+// Chain level of a sample of solid angle omega = 1/(n p_L): the Phong power whose lobe 2 pi / (p + 1) is omega,
+// one level wider (Colbert and Krivanek 2007 Eq 20-4 and its +1 bias, with the chain's own level <-> power
+// mapping, lookdev/prefilter.py), clamped to the chain after the bias: the footprint shrinks as 1/n and the level
+// reaches 0, so no filter survives a growing sample count (consistent; importance_lod in the numpy twin).
 float specular_ibl_lod(float omega) {
-    return env_lod_for_phong(max(2.0 * SPECULAR_IBL_PI / omega - 1.0, 1e-6)) + SPECULAR_IBL_LOD_BIAS;
+    float p = max(2.0 * SPECULAR_IBL_PI / omega - 1.0, 1e-6);
+    return clamp(0.5 * log2(u_env_p0 / p) + SPECULAR_IBL_LOD_BIAS, 0.0, u_env_max_lod);
+}
+
+// The chain at lod for an importance sample: from level 1 up the trilinear read; below it level 0 is the texel
+// itself (texelFetch, the piecewise-constant environment the brute force integrates) blended with level 1, so
+// that as lod -> 0 the read tends to the environment rather than to its bilinear reconstruction
+// (importance_read in the numpy twin).
+vec3 specular_ibl_read(vec3 L, float lod) {
+    if (lod >= 1.0) return env_sample_lod(L, lod);
+    vec2 uv = latlong_uv(env_unrotate(L));
+    ivec2 size = textureSize(t_env_prefiltered, 0);
+    ivec2 t = ivec2(floor(uv * vec2(size)));
+    t.x = ((t.x % size.x) + size.x) % size.x;   // u wraps
+    t.y = clamp(t.y, 0, size.y - 1);            // v clamps
+    vec3 sharp = texelFetch(t_env_prefiltered, t, 0).rgb * u_env_intensity;
+    return lod <= 0.0 ? sharp : mix(sharp, env_sample_lod(L, 1.0), lod);
 }
 
 // Colbert and Krivanek 2007: filtered importance sampling of the Eq 1 lobe (Gotanda 2010), see the file header.
@@ -79,7 +90,7 @@ vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
         // p_L = (s+1)/(2 pi) (n.h)^s / (4 E.h); f N.L / p_L = K F N.L / max(N.L, N.E) 8 pi E.h / (s+1)
         float p_l = (s + 1.0) / (2.0 * SPECULAR_IBL_PI) * bp_power(cos_h, s) / (4.0 * eh);
         vec3 w = schlick(f0, eh) * (nl / max(nl, ne) * eh);
-        sum += w * env_sample_lod(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
+        sum += w * specular_ibl_read(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
         weight += w;
     }
     // every sample below the horizon (few samples at grazing): the split sum's lookup along R, never black
@@ -112,7 +123,7 @@ vec3 specular_ibl_importance_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
         if (nl <= 0.0 || eh <= 0.0) continue;
         float p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * eh);
         vec3 w = schlick(f0, eh) * (ggx_visibility(nl, ne, a) * nl * eh / max(cos_h, 1e-30));
-        sum += w * env_sample_lod(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
+        sum += w * specular_ibl_read(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
         weight += w;
     }
     vec3 R = 2.0 * dot(N, E) * N - E;
