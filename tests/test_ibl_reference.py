@@ -50,8 +50,10 @@ def test_specular_under_constant_radiance_is_the_ambient_brdf(s):
     np.testing.assert_allclose(b[:, 0], expected[:, 1], rtol=3e-2, atol=2e-4)
 
 
-def test_specular_of_one_bright_texel_is_eq1():
-    """One lit texel: the sum is that texel's flux times the Eq 1 specular of lookdev/shading/specular.py."""
+def test_specular_of_one_bright_texel_is_eq1(monkeypatch):
+    """One lit texel summed as one point (no sub-cells, tested below): the sum is that texel's flux times the Eq 1
+    specular of lookdev/shading/specular.py."""
+    monkeypatch.setattr(ibl_reference, "MAX_SUBCELLS", 1)
     h, w = 128, 256
     rad = np.zeros((h, w, 3))
     j, i = 40, 100
@@ -82,11 +84,12 @@ def test_culling_changes_nothing(monkeypatch):
         np.testing.assert_allclose(c, f, rtol=1e-5, atol=1e-7 * np.abs(f).max())
 
 
-def test_ggx_is_the_lobe_summed_over_every_texel():
-    """One lit texel: the GGX sum is its flux times ggx_radiance (lookdev/shading/ggx.py, written separately);
+def test_ggx_is_the_lobe_summed_over_every_texel(monkeypatch):
+    """One lit texel summed as one point (no sub-cells): the GGX sum is its flux times ggx_radiance (lookdev/shading/ggx.py, written separately);
     under constant radiance it is the GGX table (Karis 2013's pre-integration)."""
     from lookdev.shading.ggx import ggx_ambient, ggx_radiance
 
+    monkeypatch.setattr(ibl_reference, "MAX_SUBCELLS", 1)
     h, w = 128, 256
     rad = np.zeros((h, w, 3))
     j, i = 40, 100
@@ -104,3 +107,51 @@ def test_ggx_is_the_lobe_summed_over_every_texel():
     e = np.stack([np.sqrt(1 - mus ** 2), mus, np.zeros(3)], axis=1)
     a, b = ibl_reference.ggx(np.ones((128, 256, 3)), n, e, 0.5)
     np.testing.assert_allclose(a[:, 0] + b[:, 0], ggx_ambient(mus, np.full(3, 0.5), np.ones(3))[:, 0], rtol=1e-2)
+
+
+def test_sub_cells_agree_with_a_quadrature_twice_as_fine(monkeypatch):
+    """Where the lobe is narrower than TEXELS_PER_LOBE texels (s = 512 on a 64-wide environment, grazing and
+    head-on), texels near the peak are summed as sub-cells: the sum agrees with one on cells twice as fine to
+    1%, where one point per texel is several times further off."""
+    from lookdev import envgen
+
+    rad = envgen.generate("sun", 7, (64, 32))
+    rng = np.random.default_rng(5)
+    n = unit(rng.normal(size=(200, 3)))
+    e = unit(n + rng.normal(size=(200, 3)) * 0.9)
+    keep = np.sum(n * e, axis=1) > 0.1
+    n, e = n[keep][:60], e[keep][:60]
+    assert ibl_reference.specular_subcells(64, 512.0, 0.2) > 1
+    got = ibl_reference.blinn_phong(rad, n, e, 512.0)
+    with monkeypatch.context() as m:
+        m.setattr(ibl_reference, "TEXELS_PER_LOBE", 2 * ibl_reference.TEXELS_PER_LOBE)
+        m.setattr(ibl_reference, "MAX_SUBCELLS", 2 * ibl_reference.MAX_SUBCELLS)
+        fine = ibl_reference.blinn_phong(rad, n, e, 512.0)
+    with monkeypatch.context() as m:
+        m.setattr(ibl_reference, "MAX_SUBCELLS", 1)
+        points = ibl_reference.blinn_phong(rad, n, e, 512.0)
+
+    def rel(x, y):
+        return float(np.sqrt(np.sum((x[0] + x[1] - y[0] - y[1]) ** 2) / np.sum((y[0] + y[1]) ** 2)))
+
+    assert rel(got, fine) < 0.01, rel(got, fine)
+    assert rel(points, fine) > 3 * rel(got, fine), (rel(points, fine), rel(got, fine))
+
+
+def test_ggx_sub_cells_agree_with_a_quadrature_twice_as_fine(monkeypatch):
+    """The same for GGX at roughness 0.2 (alpha 0.04) on a 64-wide environment."""
+    from lookdev import envgen
+
+    rad = envgen.generate("lamps", 2, (64, 32))
+    rng = np.random.default_rng(6)
+    n = unit(rng.normal(size=(120, 3)))
+    e = unit(n + rng.normal(size=(120, 3)) * 0.9)
+    keep = np.sum(n * e, axis=1) > 0.1
+    n, e = n[keep][:40], e[keep][:40]
+    got = ibl_reference.ggx(rad, n, e, 0.2)
+    with monkeypatch.context() as m:
+        m.setattr(ibl_reference, "TEXELS_PER_LOBE", 2 * ibl_reference.TEXELS_PER_LOBE)
+        m.setattr(ibl_reference, "MAX_SUBCELLS", 2 * ibl_reference.MAX_SUBCELLS)
+        fine = ibl_reference.ggx(rad, n, e, 0.2)
+    err = float(np.sqrt(np.sum((got[0] + got[1] - fine[0] - fine[1]) ** 2) / np.sum((fine[0] + fine[1]) ** 2)))
+    assert err < 0.01, err
