@@ -170,7 +170,7 @@ def main() -> None:
 
         lights = split(env.radiance)
         print(f"\n== {path.stem} ({env.width}x{env.height}, max {env.max:.0f}, {len(points.normals)} points; "
-              f"env_lights: {lights.count} lights above {lights.threshold:.3g})")
+              f"env_lights: {lights.count} lights, {int(lights.mask.sum())} texels)")
         if args.kind in ("diffuse", "both"):
             print(f"{'diffuse tier':<38} {header}    dark")
             for tier in DIFFUSE_TIERS:
