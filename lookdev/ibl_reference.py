@@ -49,6 +49,7 @@ TEXELS_PER_LOBE = 6      # environment texels per reflected-lobe width (2/sqrt(s
 DIFFUSE_FACTOR = 4       # downsampling of the irradiance sum (40 texels across the cosine lobe at 1024 wide)
 GROUP = 64               # shading points per culling group
 MAX_SUBCELLS = 8         # sub-cells per texel side at most (module docstring)
+MAX_PAIRS = 4_000_000    # points x texels (or cells) per array: 16 MB in float32
 GGX_NEAR_RATIO = 1e-4    # GGX: texels where D(h) > this fraction of D's peak are summed as sub-cells
 
 
@@ -149,6 +150,11 @@ def subcells(radiance: np.ndarray, index: np.ndarray, k: int) -> tuple[np.ndarra
     return dirs, flux
 
 
+def _parts(idx: np.ndarray, texels: int) -> list[np.ndarray]:
+    """idx split into parts of at most MAX_PAIRS / texels points (the arrays are points x texels)."""
+    return np.array_split(idx, max(1, math.ceil(len(idx) * texels / MAX_PAIRS)))
+
+
 def cull_angle(s: float) -> float:
     """theta_c with (cos theta_c)^s = CULL_RATIO: beyond it the Blinn-Phong power is negligible."""
     return math.acos(min(1.0, math.exp(math.log(CULL_RATIO) / max(s, 1e-6))))
@@ -217,38 +223,39 @@ def _blinn_phong_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, s: float,
         else:
             d, f = np.ascontiguousarray(dirs32[keep].T), flux32[keep]
             d64 = np.ascontiguousarray(dirs[keep].T)
-        n32, e32 = N[idx].astype(np.float32), E[idx].astype(np.float32)
-        ne = ne_all[idx].astype(np.float32)[:, None]
-        nl = _dots(n32, d)
-        # |L + E| = sqrt(2 + 2 L.E); n.h = (N.L + N.E) / |L + E|; L.h = |L + E| / 2. In place: the arrays are
-        # points x texels
-        # 2 + 2 L.E in float64: it cancels where L ~ -E, the mirror direction of a grazing eye
-        el = E[idx][:, 0:1] * d64[0][None, :]
-        el += E[idx][:, 1:2] * d64[1][None, :]
-        el += E[idx][:, 2:3] * d64[2][None, :]
-        el *= 2.0
-        el += 2.0
-        np.maximum(el, 1e-30, out=el)
-        length = np.sqrt(el).astype(np.float32)
-        del el
-        lobe = nl + np.sum(n32 * e32, axis=1)[:, None]
-        lobe /= length
-        np.clip(lobe, 1e-30, 1.0, out=lobe)       # n.h (L = -E: N, section 7; n.h = 1 there, N.L <= 0 zeroes it)
-        np.log(lobe, out=lobe)
-        lobe *= np.float32(s)
-        np.exp(lobe, out=lobe)
-        lobe *= k
-        lobe *= np.maximum(nl, 0.0) / np.maximum(nl, ne)
-        m = length                                # m = 1 - L.h, then m^5
-        m *= -0.5
-        m += 1.0
-        np.clip(m, 0.0, 1.0, out=m)
-        m5 = m * m
-        m5 *= m5
-        m5 *= m
-        fres = lobe * m5
-        B[idx] = fres @ f
-        A[idx] = lobe @ f - B[idx]
+        for sub in _parts(idx, d.shape[1]):
+            n32, e32 = N[sub].astype(np.float32), E[sub].astype(np.float32)
+            ne = ne_all[sub].astype(np.float32)[:, None]
+            nl = _dots(n32, d)
+            # |L + E| = sqrt(2 + 2 L.E); n.h = (N.L + N.E) / |L + E|; L.h = |L + E| / 2. In place: the arrays are
+            # points x texels
+            # 2 + 2 L.E in float64: it cancels where L ~ -E, the mirror direction of a grazing eye
+            el = E[sub][:, 0:1] * d64[0][None, :]
+            el += E[sub][:, 1:2] * d64[1][None, :]
+            el += E[sub][:, 2:3] * d64[2][None, :]
+            el *= 2.0
+            el += 2.0
+            np.maximum(el, 1e-30, out=el)
+            length = np.sqrt(el).astype(np.float32)
+            del el
+            lobe = nl + np.sum(n32 * e32, axis=1)[:, None]
+            lobe /= length
+            np.clip(lobe, 1e-30, 1.0, out=lobe)       # n.h (L = -E: N, section 7; n.h = 1 there, N.L <= 0 zeroes it)
+            np.log(lobe, out=lobe)
+            lobe *= np.float32(s)
+            np.exp(lobe, out=lobe)
+            lobe *= k
+            lobe *= np.maximum(nl, 0.0) / np.maximum(nl, ne)
+            m = length                                # m = 1 - L.h, then m^5
+            m *= -0.5
+            m += 1.0
+            np.clip(m, 0.0, 1.0, out=m)
+            m5 = m * m
+            m5 *= m5
+            m5 *= m
+            fres = lobe * m5
+            B[sub] = fres @ f
+            A[sub] = lobe @ f - B[sub]
     return A, B
 
 
@@ -304,19 +311,26 @@ def _ggx_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, a: float, chunk: in
             d64 = np.ascontiguousarray(np.concatenate([dirs[~near], cd]).T)
             d32 = d64.astype(np.float32)
             flux32 = np.concatenate([flux[~near], cf]).astype(np.float32)
-        n32 = N[idx].astype(np.float32)
-        ne = np.maximum(np.sum(N[idx] * E[idx], axis=1), 1e-4).astype(np.float32)[:, None]
-        nl = _dots(n32, d32)
-        el = E[idx][:, 0:1] * d64[0][None, :] + E[idx][:, 1:2] * d64[1][None, :] + E[idx][:, 2:3] * d64[2][None, :]
-        length = np.sqrt(np.maximum(2.0 + 2.0 * el, 1e-30)).astype(np.float32)   # |L + E|, float64 (L ~ -E)
-        nh = np.clip((nl + ne) / length, 0.0, 1.0)
-        d = (1.0 - nh * nh) + nh * nh * a2           # D = a^2 / (pi d^2), |n x h|^2 = 1 - (n.h)^2
-        lobe = a2 / (np.float32(np.pi) * d * d)
-        nlp = np.maximum(nl, 0.0)
-        lobe *= np.float32(0.5) / (ne * np.sqrt(nlp * nlp * (1 - a2) + a2) + nlp * np.sqrt(ne * ne * (1 - a2) + a2))
-        lobe *= nlp
-        m = np.clip(1.0 - 0.5 * length, 0.0, 1.0)    # 1 - L.h, L.h = |L + E| / 2
-        fres = lobe * m ** 5
-        B[idx] = fres @ flux32
-        A[idx] = lobe @ flux32 - B[idx]
+        for sub in _parts(idx, d32.shape[1]):
+            A[sub], B[sub] = _ggx_points(N[sub], E[sub], a2, d32, d64, flux32)
     return A, B
+
+
+def _ggx_points(N: np.ndarray, E: np.ndarray, a2, d32: np.ndarray, d64: np.ndarray,
+                flux32: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) of the points (N, E) over the texels or cells (directions d32, d64 as rows (3, m), flux32)."""
+    n32 = N.astype(np.float32)
+    ne = np.maximum(np.sum(N * E, axis=1), 1e-4).astype(np.float32)[:, None]
+    nl = _dots(n32, d32)
+    el = E[:, 0:1] * d64[0][None, :] + E[:, 1:2] * d64[1][None, :] + E[:, 2:3] * d64[2][None, :]
+    length = np.sqrt(np.maximum(2.0 + 2.0 * el, 1e-30)).astype(np.float32)   # |L + E|, float64 (L ~ -E)
+    nh = np.clip((nl + ne) / length, 0.0, 1.0)
+    d = (1.0 - nh * nh) + nh * nh * a2           # D = a^2 / (pi d^2), |n x h|^2 = 1 - (n.h)^2
+    lobe = a2 / (np.float32(np.pi) * d * d)
+    nlp = np.maximum(nl, 0.0)
+    lobe *= np.float32(0.5) / (ne * np.sqrt(nlp * nlp * (1 - a2) + a2) + nlp * np.sqrt(ne * ne * (1 - a2) + a2))
+    lobe *= nlp
+    m = np.clip(1.0 - 0.5 * length, 0.0, 1.0)    # 1 - L.h, L.h = |L + E| / 2
+    fres = lobe * m ** 5
+    b = (fres @ flux32).astype(np.float64)
+    return (lobe @ flux32).astype(np.float64) - b, b
