@@ -320,8 +320,8 @@ SPECULAR_IBL = Choice(
 
 ENV_LIGHTS = Choice(
     "env_lights", "bool", False,
-    "the environment's brightest texels (a sun) as exact lights with the full BRDF, the specular IBL of the rest "
-    "(lookdev/env_lights.py)", "ENV_LIGHTS",
+    "the environment's texels that carry a large share of the sharpest lobe in use (a sun, lamps) as exact lights "
+    "with the full BRDF, the specular IBL of the rest (lookdev/env_lights.py)", "ENV_LIGHTS",
     applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
     when="the configuration is single-layer with an environment and a specular term")
 
