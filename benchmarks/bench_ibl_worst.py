@@ -101,7 +101,6 @@ def run(args) -> tuple[str, dict]:
                     for band in BANDS:
                         errors.setdefault((tier.name, lobe, value), {}).setdefault(band, []).append(
                             (errs[band], f"{name} f0 {f0[0]:g}"))
-        renderer.release() if hasattr(renderer, "release") else None
         print(f"{group} {name}: done at {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
     sets = {g: sum(1 for e in envs if e[0] == g) for g in ("bundled", "shared", "generated")}
     head = (f"`.venv/bin/python benchmarks/bench_ibl_worst.py --size {args.size} --seeds {args.seeds} --gen-size "
