@@ -139,6 +139,8 @@ def main() -> None:
     if args.size < 8 or args.seeds < 0 or args.gen_size < 16 or args.gen_size % 2:
         ap.error("--size >= 8, --seeds >= 0, --gen-size even and >= 16")
     if args.doc is not None:
+        if not args.doc.is_file():
+            ap.error(f"--doc {args.doc}: no such file")
         text = args.doc.read_text()
         if BEGIN not in text or END not in text:
             ap.error(f"{args.doc} has no {BEGIN} ... {END} block")
