@@ -5,7 +5,14 @@ LDR images (PNG and other 8/16-bit formats) are compared as sRGB-encoded values 
 images (EXR, HDR) as linear radiance with HDR-FLIP, exactly as flip-evaluator defines the two (Andersson et al.
 2020, "FLIP: A Difference Evaluator for Alternating Images"; Andersson et al. 2021, "Visualizing Errors in
 Rendered High Dynamic Range Images"). The pixel metrics are computed on the same values FLIP sees (RGB; alpha
-is ignored). PSNR uses a peak of 1 for LDR and the reference's largest value for HDR.
+is dropped: files are read unassociated, so a colour under alpha 0 is compared as the colour it is). PSNR uses a
+peak of 1 for LDR and the reference's largest value for HDR.
+
+Every comparison runs in bands (lookdev/flip_bands.py: the map equals the whole image's exactly), files are
+streamed band by band, and the metrics are summed in float64 (flip_mean is the mean of the FLIP map, not
+flip-evaluator's float32 sum). HDR-FLIP's exposure range is computed here from the whole reference; a black or
+near-black reference, on which flip-evaluator would exit the process, is seen at the exposure of its luminance
+floor (flip_bands.py docstring).
 """
 
 from __future__ import annotations
@@ -95,18 +102,83 @@ def check_flip_threshold(value, where: str) -> float:
 
 
 def load_rgb(path) -> np.ndarray:
-    """An image file as float32 RGB (h, w, 3): grey is repeated, alpha dropped; an unreadable file is an error."""
-    from .imageio import read_pixels
+    """An image file as float32 RGB (h, w, 3): grey is repeated, alpha dropped (read unassociated: the colour as
+    stored, not multiplied by alpha); an unreadable file is an error."""
+    with ImageRows(path) as rows:
+        return as_rgb(rows.read(0, rows.height), str(path))
 
-    pixels, _ = read_pixels(path)
-    return as_rgb(pixels, str(path))
+
+class ImageRows:
+    """An image file read row band by row band, in order, each row decoded once (a PNG decoder restarts from the
+    top for a row behind it): `read(a0, a1)` gives rows [a0, a1) as float32 RGB, alpha dropped unassociated."""
+
+    def __init__(self, path):
+        import OpenImageIO as oiio
+
+        from .errors import AssetError
+
+        self.path = Path(path)
+        if self.path.is_dir():
+            raise AssetError(f"{self.path}: is a folder, not an image file")
+        if not self.path.is_file():
+            raise AssetError(f"{self.path}: no such file")
+        config = oiio.ImageSpec()
+        config.attribute("oiio:UnassociatedAlpha", 1)
+        self._input = oiio.ImageInput.open(str(self.path), config)
+        if self._input is None:
+            raise AssetError(f"{self.path}: cannot open image: {oiio.geterror() or 'unknown format'}")
+        spec = self._input.spec()
+        self.width, self.height, self.channels = spec.width, spec.height, spec.nchannels
+        if self.width < 1 or self.height < 1 or self.channels < 1:
+            self.close()
+            raise LookdevError(f"{self.path}: not an image ({self.width}x{self.height}, {self.channels} channels)")
+        self._y0 = spec.y
+        self._buffer = np.zeros((0, self.width, 3), np.float32)
+        self._start = 0            # the image row of the buffer's first row
+
+    def read(self, a0: int, a1: int) -> np.ndarray:
+        end = self._start + len(self._buffer)
+        if a0 < self._start:
+            raise ValueError(f"rows are read in order: {a0} is behind {self._start}")
+        keep = self._buffer[max(0, a0 - self._start):]
+        parts = [keep]
+        if a1 > end:
+            parts.append(self._rows(max(end, a0), a1))
+        self._buffer = np.concatenate(parts) if len(parts) > 1 else keep
+        self._start = max(a0, self._start)
+        return self._buffer[:a1 - a0]
+
+    def _rows(self, r0: int, r1: int) -> np.ndarray:
+        from .errors import AssetError
+
+        chend = min(self.channels, 3)
+        pixels = self._input.read_scanlines(0, 0, self._y0 + r0, self._y0 + r1, 0, 0, chend, "float")
+        if pixels is None:
+            raise AssetError(f"{self.path}: cannot read pixels (truncated or corrupt file?): {self._input.geterror()}")
+        pixels = np.asarray(pixels, np.float32).reshape(r1 - r0, self.width, chend)
+        if chend < 3:
+            pixels = np.repeat(pixels[..., :1], 3, axis=2)
+        if not np.isfinite(pixels).all():
+            raise LookdevError(f"{self.path}: has non-finite (NaN or Inf) pixels")
+        return pixels
+
+    def close(self) -> None:
+        if self._input is not None:
+            self._input.close()
+            self._input = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def as_rgb(pixels: np.ndarray, what: str) -> np.ndarray:
     pixels = np.asarray(pixels, np.float32)
     if pixels.ndim == 2:
         pixels = pixels[..., None]
-    if pixels.ndim != 3 or pixels.shape[2] < 1:
+    if pixels.ndim != 3 or pixels.shape[2] < 1 or pixels.shape[0] < 1 or pixels.shape[1] < 1:
         raise LookdevError(f"{what}: not an image (shape {pixels.shape})")
     if pixels.shape[2] < 3:
         pixels = np.repeat(pixels[..., :1], 3, axis=2)
@@ -116,50 +188,103 @@ def as_rgb(pixels: np.ndarray, what: str) -> np.ndarray:
     return rgb
 
 
+class _Metrics:
+    """The pixel and FLIP metrics summed band by band, in float64 (flip-evaluator's own mean is a float32 sum:
+    -1.7% off at 2048x2048, +20% at 4096x4096)."""
+
+    def __init__(self, hdr: bool, flip_threshold: float):
+        self.hdr, self.flip_threshold = hdr, flip_threshold
+        self.pixels = 0
+        self.sq = self.flip_sum = 0.0
+        self.max_abs = self.flip_max = self.peak = 0.0
+        self.over = 0
+
+    def add(self, reference: np.ndarray, test: np.ndarray, flip_map: np.ndarray) -> None:
+        diff = test.astype(np.float64) - reference
+        self.sq += float(np.vdot(diff, diff))
+        self.max_abs = max(self.max_abs, float(np.abs(diff).max()))
+        self.peak = max(self.peak, float(reference.max()))
+        self.pixels += flip_map.size
+        self.flip_sum += float(flip_map.sum(dtype=np.float64))
+        self.flip_max = max(self.flip_max, float(flip_map.max()))
+        self.over += int(np.count_nonzero(flip_map > self.flip_threshold))
+
+    def result(self) -> dict[str, float]:
+        mse = self.sq / (3 * self.pixels)
+        peak = 1.0 if not self.hdr else self.peak
+        psnr = math.inf if mse == 0.0 else (10.0 * math.log10(peak * peak / mse) if peak > 0 else -math.inf)
+        return {"flip_mean": self.flip_sum / self.pixels, "flip_max": self.flip_max,
+                "fraction": self.over / self.pixels, "rmse": math.sqrt(mse), "psnr": psnr, "max_abs": self.max_abs}
+
+
+def _clamp(rgb: np.ndarray, hdr: bool) -> np.ndarray:
+    return np.maximum(rgb, 0.0) if hdr else np.clip(rgb, 0.0, 1.0)
+
+
+def _compare_bands(size: tuple[int, int], read_reference, read_test, hdr: bool, flip_threshold: float,
+                   parameters: dict | None, rows: int | None = None) -> Comparison:
+    """The comparison of two images given as band readers (a0, a1) -> rows, evaluated band by band
+    (lookdev/flip_bands.py): its memory is that of a band, the FLIP map's and, for HDR, the reference's
+    luminance."""
+    from .flip_bands import band_rows, bands, flip_band
+
+    w, h = size
+    metrics = _Metrics(hdr, flip_threshold)
+    out = np.empty((h, w), np.float32)
+    for y0, y1, a0, a1 in bands(h, rows or band_rows(w)):
+        ref, test = _clamp(read_reference(a0, a1), hdr), _clamp(read_test(a0, a1), hdr)
+        if np.array_equal(ref, test):     # FLIP of identical images (band and halo) is 0 everywhere: skip its cost
+            out[y0:y1] = 0.0
+        else:
+            out[y0:y1] = flip_band(ref, test, hdr, parameters)[y0 - a0:y1 - a0]
+        metrics.add(ref[y0 - a0:y1 - a0], test[y0 - a0:y1 - a0], out[y0:y1])
+    return Comparison(metrics.result(), out, "HDR" if hdr else "LDR", flip_threshold)
+
+
 def compare_arrays(reference: np.ndarray, test: np.ndarray, hdr: bool,
-                   flip_threshold: float = DEFAULT_FLIP_THRESHOLD) -> Comparison:
-    """FLIP and pixel metrics of two RGB float images of one size (LDR: sRGB values in [0, 1]; HDR: linear)."""
-    import flip_evaluator
+                   flip_threshold: float = DEFAULT_FLIP_THRESHOLD, rows: int | None = None) -> Comparison:
+    """FLIP and pixel metrics of two RGB float images of one size (LDR: sRGB values in [0, 1]; HDR: linear), in
+    bands of `rows` rows (default: lookdev/flip_bands.py band_rows)."""
+    from .flip_bands import hdr_parameters
 
     reference = as_rgb(reference, "reference")
     test = as_rgb(test, "test")
     if reference.shape != test.shape:
         raise LookdevError(f"the images differ in size: reference {reference.shape[1]}x{reference.shape[0]}, "
                            f"test {test.shape[1]}x{test.shape[0]}")
-    if hdr:
-        reference, test = np.maximum(reference, 0.0), np.maximum(test, 0.0)
-    else:
-        reference, test = np.clip(reference, 0.0, 1.0), np.clip(test, 0.0, 1.0)
-    if np.array_equal(reference, test):      # FLIP of identical images is 0 everywhere: skip its cost
-        flip_map, flip_mean = np.zeros(reference.shape[:2], np.float32), 0.0
-    else:
-        flip_map, flip_mean, _ = flip_evaluator.evaluate(reference, test, "HDR" if hdr else "LDR",
-                                                         applyMagma=False)
-    flip_map = np.asarray(flip_map, np.float32).reshape(reference.shape[:2])
-    diff = test.astype(np.float64) - reference.astype(np.float64)
-    mse = float(np.mean(diff * diff))
-    peak = 1.0 if not hdr else float(reference.max())
-    psnr = math.inf if mse == 0.0 else (10.0 * math.log10(peak * peak / mse) if peak > 0 else -math.inf)
-    metrics = {
-        "flip_mean": float(flip_mean),
-        "flip_max": float(flip_map.max()),
-        "fraction": float((flip_map > flip_threshold).mean()),
-        "rmse": math.sqrt(mse),
-        "psnr": psnr,
-        "max_abs": float(np.abs(diff).max()),
-    }
-    return Comparison(metrics, flip_map, "HDR" if hdr else "LDR", flip_threshold)
+    parameters = hdr_parameters(_clamp(reference, True)) if hdr else None
+    h, w = reference.shape[:2]
+    return _compare_bands((w, h), lambda a0, a1: reference[a0:a1], lambda a0, a1: test[a0:a1], hdr,
+                          flip_threshold, parameters, rows)
 
 
-def compare_files(reference, test, flip_threshold: float = DEFAULT_FLIP_THRESHOLD) -> tuple[Comparison, np.ndarray,
-                                                                                            np.ndarray]:
-    """Compare two image files (both LDR or both HDR); returns the comparison and the two RGB images."""
+def compare_files(reference, test, flip_threshold: float = DEFAULT_FLIP_THRESHOLD,
+                  rows: int | None = None) -> Comparison:
+    """Compare two image files (both LDR or both HDR), streamed band by band: neither image is held whole
+    (an HDR reference's luminance is, for HDR-FLIP's exposure range)."""
+    from .flip_bands import exposure_range, luminance, upper_median
+
     reference, test = Path(reference), Path(test)
     if is_hdr_path(reference) != is_hdr_path(test):
         raise LookdevError(f"cannot compare an HDR and an LDR image ('{reference.name}', '{test.name}'): "
                            "give two PNGs or two EXRs")
-    ref_rgb, test_rgb = load_rgb(reference), load_rgb(test)
-    return compare_arrays(ref_rgb, test_rgb, is_hdr_path(reference), flip_threshold), ref_rgb, test_rgb
+    hdr = is_hdr_path(reference)
+    with ImageRows(reference) as ref_rows, ImageRows(test) as test_rows:
+        size = (ref_rows.width, ref_rows.height)
+        if size != (test_rows.width, test_rows.height):
+            raise LookdevError(f"the images differ in size: reference {size[0]}x{size[1]}, "
+                               f"test {test_rows.width}x{test_rows.height}")
+        parameters = None
+        if hdr:
+            y = np.empty(size[::-1], np.float32)
+            with ImageRows(reference) as first_pass:
+                step = max(1, (1 << 20) // size[0])
+                for r0 in range(0, size[1], step):
+                    r1 = min(r0 + step, size[1])
+                    y[r0:r1] = luminance(np.maximum(first_pass.read(r0, r1), 0.0))
+            parameters = dict(zip(("startExposure", "stopExposure"), exposure_range(float(y.max()), upper_median(y))))
+            del y
+        return _compare_bands(size, ref_rows.read, test_rows.read, hdr, flip_threshold, parameters, rows)
 
 
 # -- pictures -------------------------------------------------------------------------------------------------
@@ -168,7 +293,7 @@ def magma(flip_map: np.ndarray) -> np.ndarray:
     from matplotlib import colormaps
 
     lut = np.round(colormaps["magma"].resampled(256)(np.arange(256))[:, :3] * 255).astype(np.uint8)
-    index = np.clip(np.round(np.asarray(flip_map, np.float64) * 255.0), 0, 255).astype(np.intp)
+    index = np.clip(np.round(np.asarray(flip_map, np.float32) * np.float32(255.0)), 0, 255).astype(np.uint8)
     return lut[index]
 
 

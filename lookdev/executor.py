@@ -237,9 +237,13 @@ class Executor:
         return "in-process" if self.jobs == 1 else f"{self.jobs} processes"
 
     def map(self, fn: Callable, items: Sequence, progress: Progress | None = None,
-            names: Iterable[str] | None = None, keys: Sequence[tuple] | None = None) -> list:
+            names: Iterable[str] | None = None, keys: Sequence[tuple] | None = None,
+            lost: Callable[[object, str], object] | None = None) -> list:
         """`keys`: each item's affinity key, most significant part first (a suite's environment, mesh,
-        configuration): local processes keep a worker on items that share what it has loaded (AffinityQueue)."""
+        configuration): local processes keep a worker on items that share what it has loaded (AffinityQueue).
+        `lost(item, why)`: the result of an item whose worker process died under it (a library that exits the
+        process, a crash); the worker is replaced and the run goes on. Without it such an item is an error naming
+        it."""
         items = list(items)
         names = list(names) if names is not None else [str(i) for i in range(len(items))]
         progress = progress or Progress(len(items), "", enabled=False)
@@ -252,9 +256,9 @@ class Executor:
                 progress.step(name)
             return out
         keys = [tuple(k) for k in keys] if keys is not None else [()] * len(items)
-        return self._map_processes(fn, items, names, progress, keys)
+        return self._map_processes(fn, items, names, progress, keys, lost)
 
-    def _map_processes(self, fn, items, names, progress, keys) -> list:
+    def _map_processes(self, fn, items, names, progress, keys, lost=None) -> list:
         """One single-process pool per worker, started once for the run and fed one item at a time: a worker
         that finishes is handed the next item by affinity (AffinityQueue), so the work stays balanced while each
         worker loads few environments and meshes. Workers share each environment's prefiltered chain through a
@@ -263,6 +267,7 @@ class Executor:
         import multiprocessing
         import tempfile
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+        from concurrent.futures.process import BrokenProcessPool
 
         results = [None] * len(items)
         # spawn, not fork: a forked child would inherit the parent's GL state; each process makes its own context
@@ -271,8 +276,11 @@ class Executor:
         queue = AffinityQueue(keys, count)
         with tempfile.TemporaryDirectory(prefix="lookdev-run-") as run_cache:
             env = worker_environment(self.jobs, run_cache)
-            pools = [ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=start_worker,
-                                         initargs=(env,)) for _ in range(count)]
+            def pool():
+                return ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=start_worker,
+                                           initargs=(env,))
+
+            pools = [pool() for _ in range(count)]
             running = {}
 
             def feed(worker: int) -> None:
@@ -287,7 +295,16 @@ class Executor:
                     done, _ = wait(running, return_when=FIRST_COMPLETED)
                     for future in done:
                         worker, i = running.pop(future)
-                        results[i] = future.result()
+                        try:
+                            results[i] = future.result()
+                        except BrokenProcessPool:
+                            why = f"the worker process died while running '{names[i]}' (exit status " \
+                                  f"{_exit_status(pools[worker])})"
+                            if lost is None:
+                                raise LookdevError(why) from None
+                            results[i] = lost(items[i], why)
+                            pools[worker].shutdown(cancel_futures=True)
+                            pools[worker] = pool()
                         progress.step(names[i])
                         feed(worker)
             finally:
@@ -328,6 +345,12 @@ class Executor:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _exit_status(pool) -> str:
+    """The exit code of a broken single-process pool's process, as text ('unknown' where it is gone)."""
+    codes = [p.exitcode for p in (getattr(pool, "_processes", None) or {}).values()]
+    return ", ".join(str(c) for c in codes if c is not None) or "unknown"
 
 
 def _import_distributed() -> None:

@@ -152,11 +152,17 @@ def run_suite(suite: Suite, cases: list[Case], executor, update: bool = False, p
     jobs = jobs_for(suite, cases, update)
     order = sorted(range(len(jobs)), key=lambda i: locality_key(jobs[i].case))
     results = executor.map(run_case, [jobs[i] for i in order], progress=progress,
-                           names=[cases[i].name for i in order], keys=[locality_key(jobs[i].case) for i in order])
+                           names=[cases[i].name for i in order], keys=[locality_key(jobs[i].case) for i in order],
+                           lost=lost_case)
     out = [None] * len(jobs)
     for i, result in zip(order, results):
         out[i] = result
     return out
+
+
+def lost_case(job: CaseJob, why: str) -> CaseResult:
+    """The result of a case whose worker process died under it: a failure saying so (the run goes on)."""
+    return CaseResult(job.case.name, "fail", "unknown renderer", 0.0, failures=[why])
 
 
 def locality_key(case: Case) -> tuple[str, str, str]:

@@ -27,7 +27,7 @@ def add_compare_arguments(p) -> None:
 
 
 def cmd_compare(args) -> int:
-    from .compare import (check_flip_threshold, compare_files, display_uint8, format_value, magma,
+    from .compare import (check_flip_threshold, compare_files, display_uint8, format_value, load_rgb, magma,
                           parse_threshold, strip)
     from .suite_report import check_output_file_folder
 
@@ -39,19 +39,20 @@ def cmd_compare(args) -> int:
         if Path(args.heatmap).suffix.lower() != ".png":
             raise LookdevError(f"--heatmap '{args.heatmap}' must end in .png")
         check_output_file_folder(Path(args.heatmap), "--heatmap file")
-    comparison, ref, test = compare_files(args.reference, args.test, flip_threshold)
+    comparison = compare_files(args.reference, args.test, flip_threshold)
     failures = comparison.failures(thresholds)
+    height, width = comparison.flip_map.shape
     if args.heatmap:
         from .imageio import write_png_atomic
 
         hdr = comparison.dynamic_range == "HDR"
-        picture = strip(display_uint8(ref, hdr), display_uint8(test, hdr), comparison.flip_map) if args.strip \
-            else magma(comparison.flip_map)
+        picture = strip(display_uint8(load_rgb(args.reference), hdr), display_uint8(load_rgb(args.test), hdr),
+                        comparison.flip_map) if args.strip else magma(comparison.flip_map)
         write_png_atomic(Path(args.heatmap), picture, {"Software": "lookdev compare"})
     m = comparison.metrics
     if args.json:
         out = {"reference": args.reference, "test": args.test, "dynamic_range": comparison.dynamic_range,
-               "size": [ref.shape[1], ref.shape[0]], "flip_threshold": flip_threshold,
+               "size": [width, height], "flip_threshold": flip_threshold,
                **{k: (None if math.isinf(v) else v) for k, v in m.items()},
                "identical": m["max_abs"] == 0.0, "thresholds": thresholds, "failures": failures,
                "pass": not failures}

@@ -160,3 +160,33 @@ def test_a_chain_shared_through_the_run_folder_is_the_chain_built(tmp_path, gl_c
         prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance)
     for pre in (built, first, shared):
         pre.release()
+
+
+def _exit_on_negative(value):
+    """A task that ends its process (as a library calling exit() would) for a negative item."""
+    import os
+
+    if value < 0:
+        os._exit(7)
+    return value * 2
+
+
+def test_a_worker_process_that_dies_gives_its_item_a_result_and_the_run_goes_on():
+    from lookdev.executor import Executor
+
+    results = Executor(jobs=2).map(_exit_on_negative, [1, -1, 2, 3, -2, 4],
+                                   lost=lambda item, why: f"lost {item}: {why}")
+    assert [results[i] for i in (0, 2, 3, 5)] == [2, 4, 6, 8]
+    lost = [r for r in results if isinstance(r, str)]
+    assert len(lost) == 2 and all("worker process died" in r for r in lost)
+    assert results[1].startswith("lost -1") and results[4].startswith("lost -2")
+
+
+def test_without_a_lost_rule_a_dead_worker_is_an_error_naming_the_item():
+    import pytest
+
+    from lookdev.errors import LookdevError
+    from lookdev.executor import Executor
+
+    with pytest.raises(LookdevError, match="died while running 'b'"):
+        Executor(jobs=2).map(_exit_on_negative, [1, -1], names=["a", "b"])

@@ -75,3 +75,36 @@ def test_bad_snapshot_input_fails_the_test_with_lookdevs_message(tmp_path):
     for message in ("unknown key(s) colour", "unknown metric 'ssim'", "name must be letters"):
         assert message in result.stdout, result.stdout
     assert "Traceback" not in result.stdout and not (project / "golden").exists()
+
+
+BLACK_GOLDEN_TEST = '''
+def test_black_golden(lookdev_snapshot):
+    lookdev_snapshot({"mesh": "teapot", "environment": "studio", "size": "32x18"}, "black")
+
+
+def test_after():
+    pass
+'''
+
+
+@pytest.mark.gpu
+def test_a_black_golden_fails_its_test_and_the_session_goes_on(tmp_path):
+    """flip-evaluator exits the process on a black HDR reference: the session died with no output. Now the case
+    fails with its metrics and the next test runs."""
+    import numpy as np
+
+    from lookdev.imageio import write_exr_atomic
+
+    project = tmp_path / "project"
+    (project / "golden").mkdir(parents=True)
+    (project / "test_black.py").write_text(BLACK_GOLDEN_TEST)
+    update = pytest_run(project, "--lookdev-update")
+    assert update.returncode == 0, update.stdout + update.stderr
+    golden = project / "golden" / "black.exr"
+    from lookdev.imageio import read_image
+
+    pixels, attributes = read_image(golden)
+    write_exr_atomic(golden, np.zeros_like(pixels[..., :3]), attributes)
+    run = pytest_run(project)
+    assert run.returncode == 1 and "1 failed, 1 passed" in run.stdout, run.stdout + run.stderr
+    assert "lookdev_snapshot 'black' differs" in run.stdout and "flip_mean" in run.stdout
