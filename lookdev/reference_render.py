@@ -8,6 +8,9 @@ or Eq 6-9 term enters. The environment rotation is applied by turning N and E in
 (the BRDF is invariant under a common rotation), `env_intensity` scales the integral. Background pixels are the
 real-time frame's (the environment lookup itself, not an approximation).
 
+The pixels are integrated in tiles with running statistics per pixel (lookdev/report/mc_tiles.py): memory grows
+with the tile, not the image, and the image does not depend on the tiling.
+
 Accumulation is progressive, in batches of `PER_BATCH` samples per pixel: `--spp N` runs ceil(N / PER_BATCH)
 batches (at least two, so the noise can be estimated); `--noise X` adds batches until the estimated relative
 noise is at most X or MAX_SPP samples are spent (then it says so and records `converged: false`).
@@ -110,16 +113,21 @@ def env_frame(vectors: np.ndarray, rotation_deg: float) -> np.ndarray:
     return np.stack([c * x - s * z, y, s * x + c * z], axis=1)
 
 
-def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
-    """Render `scene` by Monte Carlo and write it to `out` (PNG tone-mapped, EXR linear, atomically)."""
+def render_reference(scene, out: Path, target: ReferenceTarget, log=None, tile: int | None = None):
+    """Render `scene` by Monte Carlo and write it to `out` (PNG tone-mapped, EXR linear, atomically), its pixels
+    in tiles of `tile` points (default lookdev/report/mc_tiles.py TILE_POINTS; the image is the same for any)."""
     from .gl import headless_context, renderer_string
     from .headless import RenderResult, check_output_path, load_scene_assets, metadata, write_render
     from .offscreen import Offscreen
     from .renderer import Renderer
+    from .report.mc_tiles import TiledIntegration
     from .report.montecarlo import MonteCarlo, surface_points, techniques_for
     from .tonemap import display
 
+    from .report.mc_tiles import TILE_POINTS
+
     log = log or (lambda msg: print(msg, file=sys.stderr))
+    tile = TILE_POINTS if tile is None else tile
     out = Path(out)
     check_output_path(out)
     check_reference_scene(scene)
@@ -143,12 +151,11 @@ def render_reference(scene, out: Path, target: ReferenceTarget, log=None):
         mc = MonteCarlo(ctx, integration_environment(renderer.env.env))
         try:
             tech = techniques_for(mc_cfg, params)
+            tiles = TiledIntegration(mc, mc_cfg, params, normals, eyes, tech, PER_BATCH, tile=tile)
             if target.spp is not None:
-                result = mc.integrate(mc_cfg, params, normals, eyes, tech, target.batches(), PER_BATCH)
-                converged = True
+                result, converged = tiles.fixed(target.batches()), True
             else:
-                result, converged = mc.integrate_converged(mc_cfg, params, normals, eyes, target.noise, PER_BATCH,
-                                                           4, MAX_SPP // PER_BATCH, tech)
+                result, converged = tiles.converged(target.noise, 4, MAX_SPP // PER_BATCH)
                 if not converged:
                     log(f"note: --reference stopped at {result.samples} samples per pixel with relative noise "
                         f"{result.noise_rms_rel:.4f}, above the target {target.noise:g}")

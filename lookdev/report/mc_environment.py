@@ -17,6 +17,7 @@ SUN_TEXELS = 64
 DIFFUSE_SUN_TEXELS = 64  # ... for a program without a specular lobe
 SUN_CONTRAST = 100.0     # ... each at least this many times the mean luminance
 SUN_FRACTION = 0.01      # ... and this fraction of the brightest
+CHUNK_BYTES = 32 << 20   # the irradiance blocks' work per chunk of points (each point: 3 float64 per block)
 
 
 def cell_vectors(h: int, w: int) -> np.ndarray:
@@ -70,11 +71,22 @@ class _IrradianceBlocks:
         self.m_all = np.stack(self.m)                   # (B, 3, 3)
 
     def irradiance(self, normals: np.ndarray) -> np.ndarray:
+        """E(N) for unit normals (P, 3), CHUNK_BYTES of per-block work at a time (its memory does not grow with
+        P: a points x blocks x 3 array grew to 84 KB per point)."""
         n = np.asarray(normals, np.float64)
+        out = np.empty((len(n), 3))
+        step = max(1, CHUNK_BYTES // (24 * len(self.centres)))
+        for i in range(0, len(n), step):
+            out[i:i + step] = self._irradiance(n[i:i + step])
+        return out
+
+    def _irradiance(self, n: np.ndarray) -> np.ndarray:
         cos_c = n @ self.centres.T                      # (P, B)
         above = cos_c >= self.sin_r[None, :]
         cross = ~above & (cos_c > -self.sin_r[None, :])
-        out = np.einsum("pb,pbc->pc", above.astype(np.float64), np.einsum("pi,bic->pbc", n, self.m_all))
+        # sum over the blocks above of N.M_B = sum_i N_i (above @ M[:, i, :]): no (P, B, 3) array
+        above_f = above.astype(np.float64)
+        out = sum(n[:, i:i + 1] * (above_f @ self.m_all[:, i, :]) for i in range(3))
         for b in np.flatnonzero(cross.any(axis=0)):
             idx = np.flatnonzero(cross[:, b])
             cos = n[idx] @ self.v[b].T

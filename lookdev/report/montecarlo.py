@@ -152,6 +152,31 @@ def _check_plan(beta, weights, n: int) -> None:
                              f"cosine share, got shape {w.shape}")
 
 
+@dataclass
+class Plan:
+    """What the batches over one point set share (`MonteCarlo.prepare`)."""
+    program: object
+    sampler: object
+    techniques: Techniques
+    normals: np.ndarray
+    eyes: np.ndarray
+    control: np.ndarray
+    constant: np.ndarray          # c E(N) (+ beta a_m(E)): the estimate's exact part, (P, 3)
+    beta: np.ndarray | None
+    weights: np.ndarray | None
+    index0: int = 0
+    text: str = ""
+    albedo: bool = False          # the albedo control variate is taken (mixture weights chosen per point)
+
+
+def describe_plan(weights: np.ndarray, plan: Plan) -> str:
+    """The techniques text of a result: the mixtures over `weights` (of one plan, or of every tile's plan)."""
+    bright = len(plan.sampler.bright)
+    text = describe_mixtures(weights, plan.techniques) if plan.albedo else plan.techniques.describe()
+    return text + (f"; {bright} bright texels summed" if bright else "") \
+        + ("; albedo control variate" if plan.albedo else "")
+
+
 class MonteCarlo:
     """GPU Monte Carlo integrator of one environment (module docstring)."""
 
@@ -197,6 +222,23 @@ class MonteCarlo:
         weights: the mixture weights per point (P, 4) (`result.weights`); None: where `uses_albedo` says so, the
         candidate (CANDIDATES) a second pilot pass finds of least variance at each point, else the techniques'."""
         t0 = time.perf_counter()
+        plan = self.prepare(cfg, params, normals, eyes, techniques, per_batch, seed, control_variate, beta, weights)
+        out = [data[:, :3] + plan.constant for data in self.run(plan, batches, per_batch, seed, progress)]
+        stack = np.stack(out)
+        return MCResult(stack.mean(axis=0), stack, batches * per_batch, time.perf_counter() - t0, plan.text,
+                        beta=plan.beta, weights=plan.weights)
+
+    def prepare(self, cfg: ShaderConfig, params: dict, normals: np.ndarray, eyes: np.ndarray,
+                techniques: Techniques | None, per_batch: int, seed: int = 1, control_variate: bool = True,
+                beta: np.ndarray | None = None, weights: np.ndarray | None = None, mu_lo: float | None = None,
+                index0: int = 0, control: np.ndarray | None = None, irradiance: np.ndarray | None = None
+                ) -> "Plan":
+        """What the batches of `integrate` share (its docstring): the program, the control variates' coefficients
+        and exact integrals, beta and the mixture weights (from the pilot passes where not given). mu_lo: the
+        least N.E the albedo table must cover (default: these points'; a tile of a larger point set passes the
+        whole set's, so that every tile reads one table). index0: these points' offset in the whole set (the
+        samples' hash is seeded by the point's index in it, so a tile draws what the whole set draws there).
+        control, irradiance: c and E(N) of these points where the caller has them (control_variate only)."""
         program, cfg = self.program(cfg)
         techniques = techniques or techniques_for(cfg, params)
         sampler = self.sampler_for(techniques)
@@ -208,38 +250,44 @@ class MonteCarlo:
                 program[name].value = value
         n = len(normals)
         if control_variate:
-            control = control_coefficient(cfg, params, normals, eyes)
-            constant = control * self.irradiance(normals)
+            if control is None:
+                control = control_coefficient(cfg, params, normals, eyes)
+            constant = control * (self.irradiance(normals) if irradiance is None else irradiance)
         else:
-            control, constant = np.zeros((n, 3)), 0.0
+            control, constant = np.zeros((n, 3)), np.zeros((n, 3))
         albedo = None
         if control_variate and uses_albedo(cfg, techniques):
             mu = np.clip(np.sum(normals * eyes, axis=1), 0.0, 1.0)
+            lo = float(mu.min()) if mu_lo is None else float(mu_lo)
             # the integral of m(L) = material_direct - c (N.L)+ over the hemisphere: a(N.E) - c pi
-            albedo = albedo_table(cfg, params, float(mu.min()), techniques.powers())(mu) - np.pi * control
+            albedo = albedo_table(cfg, params, lo, techniques.powers())(mu) - np.pi * control
         _check_plan(beta, weights, n)
         default = np.broadcast_to(np.array(techniques.weights()), (n, 4))
+        plan = Plan(program, sampler, techniques, normals, eyes, control, constant, None, None, index0)
         if albedo is None:
-            beta, weights = np.zeros((n, 3)), default
+            plan.beta, plan.weights = np.zeros((n, 3)), default
         else:
-            args = (program, sampler, normals, eyes, control)
+            plan.beta, plan.weights = (np.zeros((n, 3)) if beta is None else beta), default
             if beta is None:
-                beta = self._pilot(*args, default, np.zeros((n, 3)), per_batch, seed, 1)
+                plan.beta = self._pilot(plan, per_batch, seed, 1)
             if weights is None:
-                moments = self._pilot(*args, default, beta, per_batch, seed, 2)
-                weights = candidate_mixtures()[np.argmin(moments, axis=1)]
-            constant = constant + beta * albedo
-        out = [data[:, :3] + constant for data in
-               self._passes(program, sampler, techniques, normals, eyes, control, beta, weights, batches, per_batch,
-                            seed, progress)]
-        stack = np.stack(out)
-        bright = len(sampler.bright)
-        text = techniques.describe() if albedo is None else describe_mixtures(weights, techniques)
-        return MCResult(stack.mean(axis=0), stack, batches * per_batch, time.perf_counter() - t0,
-                        text + (f"; {bright} bright texels summed" if bright else "")
-                        + ("; albedo control variate" if albedo is not None else ""), beta=beta, weights=weights)
+                moments = self._pilot(plan, per_batch, seed, 2)
+                plan.weights = candidate_mixtures()[np.argmin(moments, axis=1)]
+            else:
+                plan.weights = weights
+            plan.constant = constant + plan.beta * albedo
+        plan.albedo = albedo is not None
+        plan.text = describe_plan(plan.weights, plan)
+        return plan
 
-    def _pilot(self, program, sampler, normals, eyes, control, weights, beta, per_batch, seed, mode) -> np.ndarray:
+    def run(self, plan: "Plan", batches: int, per_batch: int, seed: int, progress=None, consume=None):
+        """`batches` draws of the plan's points: a list of (P, 4) float64 arrays, or, with consume(b, data),
+        each handed over as it is read (nothing kept)."""
+        return self._passes(plan.program, plan.sampler, plan.techniques, plan.normals, plan.eyes, plan.control,
+                            plan.beta, plan.weights, batches, per_batch, seed, progress, index0=plan.index0,
+                            consume=consume)
+
+    def _pilot(self, plan: "Plan", per_batch: int, seed: int, mode: int) -> np.ndarray:
         """A pilot pass of per_batch samples with a seed of its own, so that what it chooses is independent of
         the estimate's samples and the estimate stays unbiased (shaders/report/montecarlo.frag).
         mode 1: beta per point and channel, sum w L_env / sum w with w = (Y(m) / p)^2: the constant that fits
@@ -247,18 +295,21 @@ class MonteCarlo:
         m (L_env - beta) / p over the pilot's samples). mode 2: (P, 4) the second moment of the estimate under each
         candidate mixture, estimated from the pilot's own samples (importance reweighting: g^2 / (p_k p))."""
         cand = candidate_mixtures()
+        program = plan.program
         if "u_mc_candidates" in program:
             program["u_mc_candidates"].write(np.ascontiguousarray(cand, np.float32).tobytes())  # a column each
-        data = self._passes(program, sampler, None, normals, eyes, control, beta, weights, 1, per_batch,
-                            seed ^ (0x5BD1E995 * mode & 0xFFFFFFFF), None, pilot=mode)[0]
+        data = self._passes(program, plan.sampler, None, plan.normals, plan.eyes, plan.control, plan.beta,
+                            plan.weights, 1, per_batch, seed ^ (0x5BD1E995 * mode & 0xFFFFFFFF), None, pilot=mode,
+                            index0=plan.index0)[0]
         if mode == 2:
             return np.where(np.isfinite(data), data, np.inf)
         weight = data[:, 3:4]
         return np.where(weight > 0.0, data[:, :3] / np.where(weight > 0.0, weight, 1.0), 0.0)
 
     def _passes(self, program, sampler, techniques, normals, eyes, control, beta, weights, batches, per_batch,
-                seed, progress, pilot: int = 0) -> list[np.ndarray]:
-        """`batches` draws of the fragment program over the packed points: (P, 4) float64 each."""
+                seed, progress, pilot: int = 0, index0: int = 0, consume=None) -> list[np.ndarray]:
+        """`batches` draws of the fragment program over the packed points: (P, 4) float64 each (or each handed
+        to consume(b, data), none kept)."""
         n = len(normals)
         width = min(PACK_WIDTH, n)
         rows = -(-n // width)
@@ -284,7 +335,8 @@ class MonteCarlo:
                 tex.use(unit)
                 if name in program:
                     program[name].value = unit
-            for name, value in (("u_mc_count", n), ("u_mc_width", width), ("u_mc_samples", per_batch),
+            for name, value in (("u_mc_count", n), ("u_mc_index0", int(index0)), ("u_mc_width", width),
+                                ("u_mc_samples", per_batch),
                                 ("u_mc_sun_count", len(sampler.bright)), ("u_mc_pilot", int(pilot))):
                 if name in program:
                     program[name].value = value
@@ -297,7 +349,11 @@ class MonteCarlo:
                 program["u_mc_seed"].value = (seed * 7919 + b * 104729) & 0xFFFFFFFF
                 vao.render(moderngl.TRIANGLES, vertices=3)
                 data = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
-                out.append(data.reshape(-1, 4)[:n].astype(np.float64))
+                data = data.reshape(-1, 4)[:n].astype(np.float64)
+                if consume is None:
+                    out.append(data)
+                else:
+                    consume(b, data)
                 if progress is not None:
                     progress()
         finally:

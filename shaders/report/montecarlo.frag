@@ -26,6 +26,7 @@ uniform sampler2D t_mc_env_pdf;      // solid-angle pdf of luminance sampling, p
 uniform sampler2D t_mc_marginal;     // (H + 1) x 1 CDF over rows
 uniform sampler2D t_mc_conditional;  // (W + 1) x H CDF over columns, per row
 uniform int u_mc_count;
+uniform int u_mc_index0;             // the first point's index in the whole point set (a tile's offset): seeds the hash
 uniform int u_mc_width;
 uniform int u_mc_samples;
 uniform uint u_mc_seed;
@@ -121,7 +122,7 @@ void main() {
     for (int k = 0; k < total; ++k) {
         int t = k < ends.x ? 0 : (k < ends.y ? 1 : (k < ends.z ? 2 : 3));
         uint j = uint(k - (t == 0 ? 0 : ends[t - 1]));
-        uvec4 shift = mc_pcg4d(uvec4(uint(index), u_mc_seed, uint(t), 0x85ebca6bu));
+        uvec4 shift = mc_pcg4d(uvec4(uint(index + u_mc_index0), u_mc_seed, uint(t), 0x85ebca6bu));
         vec4 b = t == 0 ? vec4((shift + j * MC_ALPHA_A) >> 8u) * (1.0 / 16777216.0)
                         : vec4(vec2((shift.xy + j * MC_ALPHA_2) >> 8u) * (1.0 / 16777216.0), 0.0, 0.0);
         vec3 L;
@@ -157,7 +158,7 @@ void main() {
     // the bright texels: integral over texel t of [f - c (N.L)+] L_t, one direction uniform in its solid angle
     for (int t = 0; t < u_mc_sun_count; ++t) {
         vec3 texel = texelFetch(t_mc_sun, ivec2(t, 0), 0).xyz;
-        vec2 u = mc_uniform4(uvec4(uint(index), u_mc_seed, uint(t), 0x165667b1u)).xy;
+        vec2 u = mc_uniform4(uvec4(uint(index + u_mc_index0), u_mc_seed, uint(t), 0x165667b1u)).xy;
         vec3 L = mc_texel_direction(int(texel.x), int(texel.y), u);
         if (dot(N, L) <= 0.0) continue;
         vec3 f = material_direct(N, L, E) - c * dot(N, L);
