@@ -312,6 +312,11 @@ def _write_text_atomic(path: Path, text: str) -> None:
     write_text_atomic(path, text)
 
 
+def add_no_cache_argument(p) -> None:
+    p.add_argument("--no-cache", action="store_true",
+                   help="neither read nor write the cache of environment-derived data (lookdev/env_cache.py)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .tonemap import TONEMAPPERS
 
@@ -342,6 +347,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="shade back faces too (open meshes) instead of culling them")
         p.add_argument("--up", choices=("y", "z"),
                        help="the mesh's up axis (default y; z for Blender / 3ds Max exports; glTF is y)")
+        add_no_cache_argument(p)
 
     p = sub.add_parser("render", help="render a scene headlessly to PNG (sRGB) or EXR (linear)")
     scene_options(p)
@@ -436,6 +442,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.scene:
             parser.error("give the scene either as a positional argument or with --scene, not both")
         args.scene = args.scene_file
+    if getattr(args, "no_cache", False):
+        from .env_cache import NO_CACHE_VARIABLE
+
+        os.environ[NO_CACHE_VARIABLE] = "1"          # this process and the workers it starts
     try:
         return args.func(args)
     except LookdevError as exc:

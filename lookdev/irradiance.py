@@ -71,28 +71,39 @@ class IrradianceMap:
     """The GPU table of one environment."""
 
     def __init__(self, ctx, programs, radiance: np.ndarray):
+        from .env_cache import array_digest, cached, code_key, program_key
+        from .gl import renderer_string
         from .shaderlib import ProgramSpec
 
         source = table_source(radiance)
         sh_, sw, _ = source.shape
-        src = ctx.texture((sw, sh_), 3, np.ascontiguousarray(source).tobytes(), dtype="f4")
-        src.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.texture = ctx.texture((TABLE_W, TABLE_H), 4, dtype="f4")
         self.texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         self.texture.repeat_x, self.texture.repeat_y = True, False
-        fbo = ctx.framebuffer(color_attachments=[self.texture])
-        program = programs.get(ProgramSpec.of("fullscreen.vert", "irradiance.frag", {}, []))
-        vao = ctx.vertex_array(program, [])
-        try:
-            fbo.use()
-            ctx.viewport = (0, 0, TABLE_W, TABLE_H)
-            src.use(0)
-            program["t_source"].value = 0
-            vao.render(moderngl.TRIANGLES, vertices=3)
-        finally:
-            vao.release()
-            fbo.release()
-            src.release()
+        spec = ProgramSpec.of("fullscreen.vert", "irradiance.frag", {}, [])
+
+        def build() -> list[bytes]:
+            src = ctx.texture((sw, sh_), 3, np.ascontiguousarray(source).tobytes(), dtype="f4")
+            src.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            fbo = ctx.framebuffer(color_attachments=[self.texture])
+            program = programs.get(spec)
+            vao = ctx.vertex_array(program, [])
+            try:
+                fbo.use()
+                ctx.viewport = (0, 0, TABLE_W, TABLE_H)
+                src.use(0)
+                program["t_source"].value = 0
+                vao.render(moderngl.TRIANGLES, vertices=3)
+                return [self.texture.read()]
+            finally:
+                vao.release()
+                fbo.release()
+                src.release()
+
+        # kept in the user's cache between runs (lookdev/env_cache.py)
+        key = [array_digest(source), repr((TABLE_W, TABLE_H)), code_key(["irradiance.py"]) + program_key(programs, spec),
+               renderer_string(ctx)]
+        self.texture.write(cached("irradiance", key, [TABLE_W * TABLE_H * 16], build)[0])
 
     def read(self) -> np.ndarray:
         """The table, (TABLE_H, TABLE_W, 3) float32, top row first (row 0 = +Y)."""

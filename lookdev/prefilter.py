@@ -19,6 +19,7 @@ from . import latlong, run_cache
 from .shaderlib import ProgramSpec
 
 HALF_MAX = 65504.0
+PREFILTER_PROGRAM = ProgramSpec.of("fullscreen.vert", "prefilter.frag")
 
 
 @dataclass(frozen=True)
@@ -87,24 +88,38 @@ class PrefilteredEnvironment:
         # format a software rasteriser filters fastest (RGB float32 costs about twice as much per fetch here)
         rgba = np.concatenate([radiance, np.ones(radiance.shape[:2] + (1,), radiance.dtype)], axis=-1)
         half = np.ascontiguousarray(np.minimum(rgba, HALF_MAX), np.float16)
-        self.source = ctx.texture((w, h), 4, half.tobytes(), dtype="f2")
-        self.source.repeat_x, self.source.repeat_y = True, False
-        self.source.build_mipmaps()
-        self.source.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        self.source = None
         self.chain = ctx.texture((w, h), 4, half.tobytes(), dtype="f2")
         self.chain.build_mipmaps(0, self.layout.levels - 1)
         self.chain.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         self.chain.repeat_x, self.chain.repeat_y = True, False
-        # in a batch run, built by one worker and read by the others (lookdev/run_cache.py)
-        entry = run_cache.entry_path("chain", half.tobytes(), repr((half.shape, self.layout, self.MAX_SAMPLES,
-                                                                   self.RECURSIVE_MIN_POWER, self.RECURSIVE_SAMPLES)))
+        settings = repr((half.shape, self.layout, self.MAX_SAMPLES, self.RECURSIVE_MIN_POWER, self.RECURSIVE_SAMPLES))
         sizes = [w * h * 8 for w, h in level_sizes(self.layout)]        # RGBA half floats
-        levels = run_cache.shared(entry, sizes, lambda: self._build(programs))
+
+        def build() -> list[bytes]:
+            # the box-filtered source only feeds the build; the chain's level 0 holds the same radiance
+            self.source = ctx.texture((w, h), 4, half.tobytes(), dtype="f2")
+            self.source.repeat_x, self.source.repeat_y = True, False
+            self.source.build_mipmaps()
+            self.source.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+            try:
+                return self._build(programs)
+            finally:
+                self.source.release()
+                self.source = None
+
+        # kept in the user's cache between runs (lookdev/env_cache.py); in a batch run, built by one worker and
+        # read by the others (lookdev/run_cache.py)
+        from .env_cache import array_digest, cached, code_key, program_key
+        from .gl import renderer_string
+
+        digest = array_digest(half)
+        entry = run_cache.entry_path("chain", digest, settings)
+        code = code_key(["prefilter.py"]) + program_key(programs, PREFILTER_PROGRAM)
+        levels = cached("chain", [digest, settings, code, renderer_string(ctx)], sizes,
+                        lambda: run_cache.shared(entry, sizes, build))
         for level, data in enumerate(levels, start=1):
             self.chain.write(data, level=level)
-        # the box-filtered source only feeds the build; the chain's level 0 holds the same radiance
-        self.source.release()
-        self.source = None
 
     def _build(self, programs) -> list[bytes]:
         """Render each level k >= 1 into a scratch target and return the levels' texels (RGBA half floats) for
@@ -114,7 +129,7 @@ class PrefilteredEnvironment:
         kilobytes in all); level 0 is the source radiance itself.
         """
         ctx = self.ctx
-        program = programs.get(ProgramSpec.of("fullscreen.vert", "prefilter.frag"))
+        program = programs.get(PREFILTER_PROGRAM)
         vao = ctx.vertex_array(program, [])
         levels = []
         self.source.use(0)

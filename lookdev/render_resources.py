@@ -34,7 +34,7 @@ class EnvironmentResources:
         key = (bands, float(rotation_deg))
         if key not in self._rotated:
             if bands not in self._coeffs:
-                self._coeffs[bands] = self.env.sh_coefficients(bands)   # full resolution if reduced
+                self._coeffs[bands] = cached_sh(self.env, bands)   # full resolution if reduced
                 self.sh_projections += 1
             self._rotated = {k: v for k, v in self._rotated.items() if k[0] != bands}  # keep one rotation
             self._rotated[key] = sh.rotate_y(self._coeffs[bands], rotation_deg)
@@ -59,9 +59,7 @@ class EnvironmentResources:
     def lights(self):
         """(EnvLights, the remainder's prefiltered chain, the lights' texture) of env_lights, built on first use."""
         if self._lights is None:
-            from .env_lights import split
-
-            lights = split(self.env.radiance)
+            lights = cached_lights(self.env.radiance)
             table = lights.table()
             texture = self.ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
@@ -80,6 +78,32 @@ class EnvironmentResources:
         if self._lights is not None:
             self._lights[1].release()
             self._lights[2].release()
+
+
+def cached_sh(env, bands: int) -> np.ndarray:
+    """env.sh_coefficients(bands), kept in the user's cache between runs (lookdev/env_cache.py); an environment
+    reduced on load has its full-resolution coefficients already."""
+    from .env_cache import array_digest, cached_arrays, code_key
+
+    if env.full_sh is not None:
+        return env.sh_coefficients(bands)
+    key = [array_digest(env.radiance), str(int(bands)), code_key(["sh.py"])]
+    return cached_arrays("sh", key, lambda: {"coefficients": env.sh_coefficients(bands)})["coefficients"]
+
+
+def cached_lights(radiance: np.ndarray):
+    """env_lights.split(radiance), kept in the user's cache between runs (lookdev/env_cache.py)."""
+    from .env_cache import array_digest, cached_arrays, code_key
+    from .env_lights import MAX_LIGHTS, RATIO, EnvLights, split
+
+    def build() -> dict[str, np.ndarray]:
+        lights = split(radiance)
+        return {"directions": lights.directions, "irradiance": lights.irradiance,
+                "threshold": np.array(lights.threshold), "remainder": lights.remainder}
+
+    key = [array_digest(radiance), repr((RATIO, MAX_LIGHTS)), code_key(["env_lights.py"])]
+    a = cached_arrays("lights", key, build)
+    return EnvLights(a["directions"], a["irradiance"], float(a["threshold"]), a["remainder"])
 
 
 class MeshBuffers:

@@ -1,4 +1,7 @@
+import atexit
 import os
+import shutil
+import tempfile
 import sys
 from pathlib import Path
 
@@ -10,6 +13,12 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 SHARED_DATA = ROOT.parent / "shared" / "data"
+
+# the user cache of environment-derived data (lookdev/env_cache.py) goes to a folder of this session, removed at its
+# end: the suite never reads or fills the user's own; set here, so the commands the tests start inherit it
+_CACHE = tempfile.mkdtemp(prefix="lookdev-test-cache-")
+os.environ["XDG_CACHE_HOME"] = _CACHE
+atexit.register(shutil.rmtree, _CACHE, True)
 
 
 @pytest.fixture(scope="session")
