@@ -274,6 +274,9 @@ def compare_files(reference, test, flip_threshold: float = DEFAULT_FLIP_THRESHOL
         if size != (test_rows.width, test_rows.height):
             raise LookdevError(f"the images differ in size: reference {size[0]}x{size[1]}, "
                                f"test {test_rows.width}x{test_rows.height}")
+        from .memory_budget import check_compare
+
+        check_compare(*size)
         parameters = None
         if hdr:
             y = np.empty(size[::-1], np.float32)

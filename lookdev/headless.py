@@ -92,6 +92,9 @@ def render_to_file(scene: Scene, out: Path, log=None, measure: bool = False) -> 
     check_output_path(out)
     cfg = scene.shader_config()
     check_environment_choices(cfg, scene.environment_path() is not None)
+    from .memory_budget import check_render
+
+    check_render(scene.width, scene.height, maps=bool(scene.maps))
     ctx = headless_context()
     renderer = Renderer(ctx)
     load_ms = load_scene_assets(renderer, scene, log)

@@ -54,6 +54,10 @@ class MapTextures:
         entry = self._cache.get(key)
         if entry is None:
             texture = memory if memory is not None else load_texture(spec.path, spec.kind, spec.what, spec.channel)
+            if getattr(texture, "reduced_from", None) is not None:
+                import sys
+
+                print(f"note: {spec.what}: {texture.summary()}", file=sys.stderr)
             extremes = np.stack([texture.texels.min(axis=(0, 1)), texture.texels.max(axis=(0, 1))])
             entry = self._cache[key] = (upload(self.ctx, texture), extremes)
         tex, extremes = entry

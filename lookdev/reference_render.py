@@ -131,6 +131,9 @@ def render_reference(scene, out: Path, target: ReferenceTarget, log=None, tile: 
     out = Path(out)
     check_output_path(out)
     check_reference_scene(scene)
+    from .memory_budget import check_render
+
+    check_render(scene.width, scene.height, reference=True)
     ctx = headless_context()
     renderer = Renderer(ctx)
     load_ms = load_scene_assets(renderer, scene, log)

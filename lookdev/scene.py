@@ -124,9 +124,17 @@ def parse_size(text: str) -> tuple[int, int]:
     return w, h
 
 
+MAX_SIDE = 8192
+MAX_PIXELS = 4096 * 4096     # the largest image: a render's peak memory grows with its pixels (memory_budget.py);
+                             # 8192x8192 peaked at 5 GB, 4096x4096 at 1.5 GB (benchmarks/bench_memory.py)
+
+
 def check_size(w: int, h: int) -> None:
-    if not (1 <= w <= 8192 and 1 <= h <= 8192):
-        raise LookdevError(f"image size {w}x{h} is out of range: each side must be in [1, 8192]")
+    if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
+        raise LookdevError(f"image size {w}x{h} is out of range: each side must be in [1, {MAX_SIDE}]")
+    if w * h > MAX_PIXELS:
+        raise LookdevError(f"image size {w}x{h} is out of range: at most {MAX_PIXELS} pixels (4096x4096, "
+                           "8192x2048), as a render's memory grows with its pixels")
 
 
 _TOP_KEYS = {"mesh", "environment", "config", "params", "maps", "mesh_materials", "lights", "camera", "view",

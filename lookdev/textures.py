@@ -51,6 +51,7 @@ class Texture:
     kind: str
     path: Path
     srgb_decoded: bool
+    reduced_from: tuple[int, int] | None = None     # the file's size, where it was reduced on load (mapreduce.py)
 
     @property
     def size(self) -> tuple[int, int]:
@@ -59,7 +60,9 @@ class Texture:
     def summary(self) -> str:
         w, h = self.size
         decode = "sRGB decoded" if self.srgb_decoded else "linear"
-        return f"{self.path.name}: {w}x{h} {self.kind} map, {decode}"
+        reduced = "" if self.reduced_from is None else \
+            f", reduced on load from {self.reduced_from[0]}x{self.reduced_from[1]} (area average, lookdev/mapreduce.py)"
+        return f"{self.path.name}: {w}x{h} {self.kind} map, {decode}{reduced}"
 
 
 def _check_spec(path: Path, what: str):
@@ -98,6 +101,9 @@ def load_texture(path, kind: str, what: str = "map", channel: int | None = None)
     if kind not in KINDS:
         raise ValueError(f"unknown texture kind {kind!r}")
     path = Path(path)
+    reduced = _load_reduced(path, kind, what, channel)
+    if reduced is not None:
+        return reduced
     try:
         pixels, spec = read_pixels(path, _check_spec(path, what))
     except AssetError as exc:
@@ -111,6 +117,49 @@ def load_texture(path, kind: str, what: str = "map", channel: int | None = None)
     if decode:
         pixels = srgb_to_linear(pixels)
     return Texture(np.ascontiguousarray(pixels, np.float32), kind, path, decode)
+
+
+def _load_reduced(path: Path, kind: str, what: str, channel: int | None) -> Texture | None:
+    """A map longer than the working size read in bands and reduced (lookdev/mapreduce.py); None when it fits
+    (or cannot be opened: the whole-file read then says why)."""
+    from .mapreduce import reduce_rows, reduced_map_size
+
+    if not path.is_file():
+        return None
+    config = oiio.ImageSpec()
+    config.attribute("oiio:UnassociatedAlpha", 1)      # alpha is dropped, never multiplied in
+    inp = oiio.ImageInput.open(str(path), config)
+    if inp is None:
+        return None
+    try:
+        spec = inp.spec()
+        _check_spec(path, what)(spec)
+        size = reduced_map_size(spec.width, spec.height)
+        if size is None:
+            return None
+        decode = kind == "color" and spec.format.basetype not in _FLOAT_TYPES
+        bad = 0
+
+        def rows(y0: int, y1: int) -> np.ndarray:
+            nonlocal bad
+            data = inp.read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, spec.nchannels, "float")
+            if data is None:
+                raise AssetError(f"{what}: {path}: cannot read pixels (truncated or corrupt file?): {inp.geterror()}")
+            band = _channels(np.asarray(data, np.float32).reshape(y1 - y0, spec.width, spec.nchannels), kind,
+                             channel, path, what)
+            finite = np.isfinite(band).all(axis=2)
+            if not finite.all():
+                bad += int((~finite).sum())
+                band = np.where(finite[..., None], band, 0.0)
+            return srgb_to_linear(band) if decode else band
+
+        out_w, out_h = size
+        texels = reduce_rows(rows, spec.width, spec.height, out_w, out_h, 1 if kind == "scalar" else 3)
+        if bad:
+            raise AssetError(f"{what}: {path}: {bad} texels are NaN or Inf")
+    finally:
+        inp.close()
+    return Texture(np.ascontiguousarray(texels, np.float32), kind, path, decode, (spec.width, spec.height))
 
 
 def upload(ctx, texture: Texture):
