@@ -313,3 +313,16 @@ def strip(reference_u8: np.ndarray, test_u8: np.ndarray, flip_map: np.ndarray) -
     h = reference_u8.shape[0]
     gap = np.full((h, 2, 3), 128, np.uint8)
     return np.ascontiguousarray(np.hstack([reference_u8, gap, test_u8, gap, magma(flip_map)]))
+
+
+def strip_files(reference, test, flip_map: np.ndarray, hdr: bool, rows: int = 512) -> np.ndarray:
+    """`strip` of two image files, read and displayed band by band (never a float copy of a whole image)."""
+    h, w = flip_map.shape
+    out = np.full((h, 3 * w + 4, 3), 128, np.uint8)
+    with ImageRows(reference) as ref_rows, ImageRows(test) as test_rows:
+        for y0 in range(0, h, rows):
+            y1 = min(y0 + rows, h)
+            out[y0:y1, :w] = display_uint8(_clamp(ref_rows.read(y0, y1), hdr), hdr)
+            out[y0:y1, w + 2:2 * w + 2] = display_uint8(_clamp(test_rows.read(y0, y1), hdr), hdr)
+            out[y0:y1, 2 * w + 4:] = magma(flip_map[y0:y1])
+    return out

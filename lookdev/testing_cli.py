@@ -27,8 +27,8 @@ def add_compare_arguments(p) -> None:
 
 
 def cmd_compare(args) -> int:
-    from .compare import (check_flip_threshold, compare_files, display_uint8, format_value, load_rgb, magma,
-                          parse_threshold, strip)
+    from .compare import (check_flip_threshold, compare_files, format_value, magma, parse_threshold,
+                          strip_files)
     from .suite_report import check_output_file_folder
 
     thresholds = dict(parse_threshold(t) for t in args.threshold or [])
@@ -46,8 +46,8 @@ def cmd_compare(args) -> int:
         from .imageio import write_png_atomic
 
         hdr = comparison.dynamic_range == "HDR"
-        picture = strip(display_uint8(load_rgb(args.reference), hdr), display_uint8(load_rgb(args.test), hdr),
-                        comparison.flip_map) if args.strip else magma(comparison.flip_map)
+        picture = strip_files(args.reference, args.test, comparison.flip_map, hdr) if args.strip \
+            else magma(comparison.flip_map)
         write_png_atomic(Path(args.heatmap), picture, {"Software": "lookdev compare"})
     m = comparison.metrics
     if args.json:

@@ -135,3 +135,21 @@ def test_rgba_drops_alpha_instead_of_multiplying_it(tmp_path):
     result = compare_files(tmp_path / "red.png", tmp_path / "blue.png")
     assert result.metrics["max_abs"] == pytest.approx(1.0)
     assert result.metrics["flip_mean"] > 0.5
+
+
+@pytest.mark.parametrize("hdr", [False, True])
+def test_strip_of_files_in_bands_equals_the_whole_images_strip(tmp_path, hdr):
+    from lookdev.compare import display_uint8, load_rgb, strip, strip_files
+    from lookdev.imageio import write_png_atomic
+
+    ref, test = pair(hdr)
+    suffix = ".exr" if hdr else ".png"
+    for name, img in (("a", ref), ("b", test)):
+        if hdr:
+            write_exr_atomic(tmp_path / f"{name}{suffix}", img)
+        else:
+            write_png_atomic(tmp_path / f"{name}{suffix}", np.round(img * 255).astype(np.uint8))
+    a, b = tmp_path / f"a{suffix}", tmp_path / f"b{suffix}"
+    flip_map = compare_files(a, b).flip_map
+    whole = strip(display_uint8(load_rgb(a), hdr), display_uint8(load_rgb(b), hdr), flip_map)
+    assert np.array_equal(strip_files(a, b, flip_map, hdr, rows=17), whole)
