@@ -51,7 +51,7 @@ def test_chunked_irradiance_equals_the_one_pass_sum(monkeypatch):
     blocks = mc_environment._IrradianceBlocks(env.radiance.astype(np.float64))
     N, _ = _points()
     whole = blocks._irradiance(N)
-    monkeypatch.setattr(mc_environment, "CHUNK_BYTES", 24 * len(blocks.centres) * 7)   # 7 points a chunk
+    monkeypatch.setattr(mc_environment, "CHUNK_BYTES", 20 * len(blocks.centres) * 7)   # 7 points a chunk
     np.testing.assert_allclose(blocks.irradiance(N), whole, rtol=1e-12, atol=1e-14)
     # and the sum is the texel sum itself
     v = mc_environment.cell_vectors(*env.radiance.shape[:2]).reshape(-1, 3)

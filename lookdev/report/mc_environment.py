@@ -17,7 +17,7 @@ SUN_TEXELS = 64
 DIFFUSE_SUN_TEXELS = 64  # ... for a program without a specular lobe
 SUN_CONTRAST = 100.0     # ... each at least this many times the mean luminance
 SUN_FRACTION = 0.01      # ... and this fraction of the brightest
-CHUNK_BYTES = 32 << 20   # the irradiance blocks' work per chunk of points (each point: 3 float64 per block)
+CHUNK_BYTES = 200 << 20  # the irradiance blocks' work per chunk of points (about 20 bytes per point and block)
 
 
 def cell_vectors(h: int, w: int) -> np.ndarray:
@@ -75,7 +75,7 @@ class _IrradianceBlocks:
         P: a points x blocks x 3 array grew to 84 KB per point)."""
         n = np.asarray(normals, np.float64)
         out = np.empty((len(n), 3))
-        step = max(1, CHUNK_BYTES // (24 * len(self.centres)))
+        step = max(1, CHUNK_BYTES // (20 * len(self.centres)))
         for i in range(0, len(n), step):
             out[i:i + step] = self._irradiance(n[i:i + step])
         return out
