@@ -4,8 +4,9 @@ naming the estimate, the limit and what to change, instead of growing until the 
 The limit is LIMIT_VARIABLE where it is set ("2G", "1500M", or bytes), else the memory the system reports
 available (MemAvailable of /proc/meminfo); where neither is known, nothing is refused.
 
-The estimates are linear in the pixels a job holds, with the coefficients measured by benchmarks/bench_memory.py
-(peak RSS of each job in its own process, docs/performance.md), rounded up:
+The estimates are linear in the pixels a job holds, with coefficients from the peaks benchmarks/bench_memory.py
+measured (each job in its own process, docs/performance.md) and a margin: a render grew by about 73 bytes a pixel
+(2048x2048 to 4096x4096), --reference by about 100 in all (480x270 to 1920x1080), compare by about 8:
   * a render: the GPU's targets of the frame (HDR colour, depth, the float32 G-buffer; with texture maps the
     G-buffer's texture coordinates and derivatives), the read-back and the written image;
   * `--reference`: a render's, plus the per-pixel state of the tiled Monte Carlo integration (the estimate and
@@ -25,7 +26,7 @@ LIMIT_VARIABLE = "LOOKDEV_MEMORY_LIMIT"
 BASE_BYTES = 450 << 20
 RENDER_BYTES_PER_PIXEL = 80
 MAPS_BYTES_PER_PIXEL = 50            # ... added where the frame reads texture maps
-REFERENCE_BYTES_PER_PIXEL = 300      # ... added to a render's for --reference
+REFERENCE_BYTES_PER_PIXEL = 120      # ... added to a render's for --reference
 COMPARE_BYTES_PER_PIXEL = 16
 _UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
 
