@@ -138,6 +138,9 @@ def test_a_chain_shared_through_the_run_folder_is_the_chain_built(tmp_path, gl_c
     def texels(pre):
         return [pre.chain.read(level=k) for k in range(pre.layout.levels)]
 
+    from lookdev.env_cache import NO_CACHE_VARIABLE
+
+    monkeypatch.setenv(NO_CACHE_VARIABLE, "1")      # the run folder alone (not the user cache, env_cache.py)
     radiance = load_environment(HDRI_DIR / "courtyard.exr").radiance[::4, ::4].copy()
     programs = ProgramCache(gl_ctx)
     built = prefilter.PrefilteredEnvironment(gl_ctx, programs, radiance)
