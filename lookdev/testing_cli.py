@@ -27,8 +27,8 @@ def add_compare_arguments(p) -> None:
 
 
 def cmd_compare(args) -> int:
-    from .compare import (check_flip_threshold, compare_files, display_uint8, format_value, magma,
-                          parse_threshold, strip)
+    from .compare import (check_flip_threshold, compare_files, format_value, magma, parse_threshold,
+                          strip_files)
     from .suite_report import check_output_file_folder
 
     thresholds = dict(parse_threshold(t) for t in args.threshold or [])
@@ -43,19 +43,20 @@ def cmd_compare(args) -> int:
         if Path(args.heatmap).suffix.lower() != ".png":
             raise LookdevError(f"--heatmap '{args.heatmap}' must end in .png")
         check_output_file_folder(Path(args.heatmap), "--heatmap file")
-    comparison, ref, test = compare_files(args.reference, args.test, flip_threshold)
+    comparison = compare_files(args.reference, args.test, flip_threshold)
     failures = comparison.failures(thresholds)
+    height, width = comparison.flip_map.shape
     if args.heatmap:
         from .imageio import write_png_atomic
 
         hdr = comparison.dynamic_range == "HDR"
-        picture = strip(display_uint8(ref, hdr), display_uint8(test, hdr), comparison.flip_map) if args.strip \
+        picture = strip_files(args.reference, args.test, comparison.flip_map, hdr) if args.strip \
             else magma(comparison.flip_map)
         write_png_atomic(Path(args.heatmap), picture, {"Software": "lookdev compare"})
     m = comparison.metrics
     if args.json:
         out = {"reference": args.reference, "test": args.test, "dynamic_range": comparison.dynamic_range,
-               "size": [ref.shape[1], ref.shape[0]], "flip_threshold": flip_threshold,
+               "size": [width, height], "flip_threshold": flip_threshold,
                **{k: (None if math.isinf(v) else v) for k, v in m.items()},
                "identical": m["max_abs"] == 0.0, "thresholds": thresholds, "failures": failures,
                "pass": not failures}
@@ -81,6 +82,9 @@ def add_test_arguments(p) -> None:
     p.add_argument("--report", metavar="DIR", help="write report.md and report.html (images of failing cases)")
     p.add_argument("--junit", metavar="FILE", help="write JUnit XML, one testcase per case")
     add_executor_arguments(p)
+    from .cli import add_no_cache_argument
+
+    add_no_cache_argument(p)
 
 
 def cmd_test(args) -> int:

@@ -1,4 +1,7 @@
+import atexit
 import os
+import shutil
+import tempfile
 import sys
 from pathlib import Path
 
@@ -30,6 +33,12 @@ FULL_TIER = {
     "test_interchange_export.py": "exports and validates every preset and configuration in three formats",
     "test_interchange_readback.py": "round trips every preset through three formats, rendered",
 }
+
+# the user cache of environment-derived data (lookdev/env_cache.py) goes to a folder of this session, removed at its
+# end: the suite never reads or fills the user's own; set here, so the commands the tests start inherit it
+_CACHE = tempfile.mkdtemp(prefix="lookdev-test-cache-")
+os.environ["XDG_CACHE_HOME"] = _CACHE
+atexit.register(shutil.rmtree, _CACHE, True)
 
 
 @pytest.fixture(scope="session")
