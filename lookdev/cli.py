@@ -359,11 +359,6 @@ def _write_text_atomic(path: Path, text: str) -> None:
     write_text_atomic(path, text)
 
 
-def add_no_cache_argument(p) -> None:
-    p.add_argument("--no-cache", action="store_true",
-                   help="neither read nor write the cache of environment-derived data (lookdev/env_cache.py)")
-
-
 def build_parser() -> argparse.ArgumentParser:
     from .tonemap import TONEMAPPERS
 
@@ -398,6 +393,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="shade back faces too (open meshes) instead of culling them")
         p.add_argument("--up", choices=("y", "z"),
                        help="the mesh's up axis (default y; z for Blender / 3ds Max exports; glTF is y)")
+        from .env_cache import add_no_cache_argument
+
         add_no_cache_argument(p)
 
     p = sub.add_parser("render", help="render a scene headlessly to PNG (sRGB) or EXR (linear)")

@@ -30,7 +30,6 @@ import numpy as np
 NO_CACHE_VARIABLE = "LOOKDEV_NO_CACHE"
 MAX_BYTES = 256 << 20
 MAGIC = b"LKDCACH1"
-_ROOT = Path(__file__).resolve().parent
 
 
 def disabled() -> bool:
@@ -44,15 +43,16 @@ def folder() -> Path:
 
 
 def code_key(files: Iterable[str]) -> str:
-    """lookdev's version and the text of `files` (paths relative to the package, e.g. 'prefilter.py',
-    '../shaders/prefilter.frag'): an entry built by other code is another entry."""
+    """lookdev's version and the text of the Python `files` that build an entry (each caller passes its own
+    `__file__`): an entry built by other code is another entry. A file that cannot be read is an error, never a
+    key that ignores the code."""
     from . import __version__
 
     digest = hashlib.sha256(__version__.encode())
     for name in files:
-        path = (_ROOT / name).resolve()
-        digest.update(name.encode())
-        digest.update(path.read_bytes() if path.is_file() else b"?")
+        path = Path(name).resolve()
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()
 
 
@@ -184,3 +184,9 @@ def evict(where: Path, limit: int | None = None) -> None:
         except OSError:
             continue
         total -= size
+
+
+def add_no_cache_argument(p) -> None:
+    """The `--no-cache` flag of every command that builds environment-derived data."""
+    p.add_argument("--no-cache", action="store_true",
+                   help="neither read nor write the cache of environment-derived data (lookdev/env_cache.py)")

@@ -101,7 +101,7 @@ class IrradianceMap:
                 src.release()
 
         # kept in the user's cache between runs (lookdev/env_cache.py)
-        key = [array_digest(source), repr((TABLE_W, TABLE_H)), code_key(["irradiance.py"]) + program_key(programs, spec),
+        key = [array_digest(source), repr((TABLE_W, TABLE_H)), code_key([__file__]) + program_key(programs, spec),
                renderer_string(ctx)]
         self.texture.write(cached("irradiance", key, [TABLE_W * TABLE_H * 16], build)[0])
 

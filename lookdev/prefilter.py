@@ -115,7 +115,7 @@ class PrefilteredEnvironment:
 
         digest = array_digest(half)
         entry = run_cache.entry_path("chain", digest, settings)
-        code = code_key(["prefilter.py"]) + program_key(programs, PREFILTER_PROGRAM)
+        code = code_key([__file__]) + program_key(programs, PREFILTER_PROGRAM)
         levels = cached("chain", [digest, settings, code, renderer_string(ctx)], sizes,
                         lambda: run_cache.shared(entry, sizes, build))
         for level, data in enumerate(levels, start=1):

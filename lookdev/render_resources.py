@@ -87,23 +87,26 @@ def cached_sh(env, bands: int) -> np.ndarray:
 
     if env.full_sh is not None:
         return env.sh_coefficients(bands)
-    key = [array_digest(env.radiance), str(int(bands)), code_key(["sh.py"])]
+    from . import sh
+
+    key = [array_digest(env.radiance), str(int(bands)), code_key([sh.__file__])]
     return cached_arrays("sh", key, lambda: {"coefficients": env.sh_coefficients(bands)})["coefficients"]
 
 
 def cached_lights(radiance: np.ndarray):
     """env_lights.split(radiance), kept in the user's cache between runs (lookdev/env_cache.py)."""
+    from . import env_lights
     from .env_cache import array_digest, cached_arrays, code_key
-    from .env_lights import MAX_LIGHTS, RATIO, EnvLights, split
+    from .env_lights import MAX_BLOCK, MAX_LIGHTS, P_LIGHTS, SHARE, EnvLights, split
 
     def build() -> dict[str, np.ndarray]:
         lights = split(radiance)
-        return {"directions": lights.directions, "irradiance": lights.irradiance,
-                "threshold": np.array(lights.threshold), "remainder": lights.remainder}
+        return {"directions": lights.directions, "irradiance": lights.irradiance, "power": np.array(lights.power),
+                "mask": lights.mask, "remainder": lights.remainder}
 
-    key = [array_digest(radiance), repr((RATIO, MAX_LIGHTS)), code_key(["env_lights.py"])]
+    key = [array_digest(radiance), repr((P_LIGHTS, SHARE, MAX_LIGHTS, MAX_BLOCK)), code_key([env_lights.__file__])]
     a = cached_arrays("lights", key, build)
-    return EnvLights(a["directions"], a["irradiance"], float(a["threshold"]), a["remainder"])
+    return EnvLights(a["directions"], a["irradiance"], float(a["power"]), a["mask"], a["remainder"])
 
 
 class MeshBuffers:

@@ -82,7 +82,7 @@ def add_test_arguments(p) -> None:
     p.add_argument("--report", metavar="DIR", help="write report.md and report.html (images of failing cases)")
     p.add_argument("--junit", metavar="FILE", help="write JUnit XML, one testcase per case")
     add_executor_arguments(p)
-    from .cli import add_no_cache_argument
+    from .env_cache import add_no_cache_argument
 
     add_no_cache_argument(p)
 

@@ -135,9 +135,9 @@ def test_sh_and_lights_hits_equal_misses(cache):
     np.testing.assert_array_equal(hit_sh, miss_sh)
     np.testing.assert_array_equal(hit_sh, env.sh_coefficients(3))
     assert miss_lights.count > 0
-    for name in ("directions", "irradiance", "remainder"):
+    for name in ("directions", "irradiance", "mask", "remainder"):
         np.testing.assert_array_equal(getattr(hit_lights, name), getattr(miss_lights, name))
-    assert hit_lights.threshold == miss_lights.threshold
+    assert hit_lights.power == miss_lights.power
 
 
 @pytest.mark.gpu
