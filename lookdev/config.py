@@ -12,6 +12,8 @@ Every choice becomes a `#define` through `defines()`; the enumerated values are 
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import functools
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
@@ -36,9 +38,19 @@ class _ConfigMethods:
             choice.validate(getattr(self, choice.name))
 
     # -- derived views ------------------------------------------------------------------------------------
+    def variant(self, name: str):
+        """The declaration (lookdev.registry.Variant) of the value this configuration holds for choice `name`."""
+        return CHOICE_DECLS[name].variant(getattr(self, name))
+
+    @property
+    def reads_sigma(self) -> bool:
+        """The diffuse model reads the Oren-Nayar roughness pair (its declaration's `roughness`)."""
+        return self.variant("diffuse").reads_sigma
+
     @property
     def is_oren_nayar(self) -> bool:
-        return self.diffuse != "lambert"
+        """The diffuse model is of the Oren-Nayar family (its declaration's `family`)."""
+        return self.variant("diffuse").family == "Oren-Nayar"
 
     def applies(self, name: str) -> bool:
         """Whether the choice `name` matters to this configuration (its declaration's `applies`)."""
@@ -91,10 +103,13 @@ class _ConfigMethods:
 
     def label(self) -> str:
         """A short human-readable description, for titles and metadata."""
-        parts = [("layered " if self.layered else "") + f"blinn-phong + {self.diffuse}"]
+        cfg = self.canonical()
+        lobe = "blinn_phong" if cfg.layered or not cfg.applies("specular") else cfg.specular
+        family = CHOICE_DECLS["specular"].variant(lobe).family.lower() or lobe
+        parts = [("layered " if self.layered else "") + f"{family} + {self.diffuse}"]
         if self.layered:
             parts.append(f"absorption {self.absorption}, bottom fresnel {self.bottom_fresnel}")
-        if self.is_oren_nayar:
+        if self.reads_sigma:
             parts.append(f"roughness from {self.roughness_source}")
         return "; ".join(parts)
 
@@ -203,10 +218,27 @@ def _macros(cfg: ShaderConfig) -> dict:
 _TWINS = tuple(dict.fromkeys(m for c in ALL_CHOICES for m in c.twin_modules))
 
 
+_UNIFORMS: contextvars.ContextVar[dict] = contextvars.ContextVar("lookdev_twin_uniforms", default={})
+
+
+@contextlib.contextmanager
+def uniform_scope(uniforms: dict):
+    """The uniforms (`u_<param>` -> value) every twin_call inside sees, as every GLSL function of a program sees
+    the uniforms it declares: the numpy dispatcher (lookdev.shading.model) opens one with the values of all the
+    parameters the configuration reads, so any chosen variant's template may read its own parameters."""
+    token = _UNIFORMS.set({**_UNIFORMS.get(), **uniforms})
+    try:
+        yield
+    finally:
+        _UNIFORMS.reset(token)
+
+
 def twin_call(cfg: ShaderConfig, choice: str, op: str, scope: dict | None = None, **args):
     """The numpy twin of the GLSL dispatch macro `<CHOICE>_<OP>(...)`: the chosen variant's call template of
     operation `op`, evaluated with the twin modules (lookdev.registry.evaluate). `args` are the macro's parameters
-    by name; `scope` the uniform values (`u_<param>`) and caller-supplied functions the template may use."""
+    by name; `scope` the uniform values (`u_<param>`) and caller-supplied functions the template may use, on top
+    of the enclosing `uniform_scope`."""
+    scope = {**_UNIFORMS.get(), **(scope or {})}
     cfg = cfg.canonical()
     macros = _macros(cfg)
     name = f"{CHOICE_DECLS[choice].macro_prefix}_{op.upper()}"

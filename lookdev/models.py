@@ -21,12 +21,13 @@ from .registry import Choice, Variant
 MAX_LIGHTS = 8
 
 
-_OREN_NAYAR = "the diffuse model is an Oren-Nayar variant"
+_READS_SIGMA = "the diffuse model reads the Oren-Nayar roughness sigma (its declaration's roughness)"
 _LAYERED = "the configuration is layered (layered=true)"
 
 
-def _is_oren_nayar(cfg) -> bool:
-    return cfg.diffuse != "lambert"
+def _reads_sigma(cfg) -> bool:
+    """Whether the chosen diffuse model declares the Oren-Nayar roughness pair (roughness="sigma")."""
+    return BY_NAME["diffuse"].variant(cfg.diffuse).reads_sigma
 
 
 def _layered(cfg) -> bool:
@@ -56,48 +57,69 @@ def _printed(radiance: str, coefficients: str) -> dict:
                           "ab": f"{coefficients}_shininess(shininess)"}}
 
 
-def _oren_nayar(name, doc, cite, ops, forms=None) -> Variant:
-    """An Oren-Nayar model; its `bend` operation reads its block of the pre-integrated bend table (t_bend,
-    lookdev/shading/bent_ibl.py,
-    sigma = ROUGHNESS_SIGMA: the printed shininess forms are the sigma forms at sigma^2 = 2/s)."""
-    ops = {**ops, "bend": f"{name}_bend(x, {_SIGMA})"}
+def _oren_nayar(name, doc, cite, ops, forms=None, eq28_max_error=0.0) -> Variant:
+    """An Oren-Nayar model (roughness sigma, measured against the full model); its `bend` operation reads its
+    block of the pre-integrated bend table (t_bend, lookdev/shading/bent_ibl.py: one block per model declaring
+    the table, in declaration order, DIFFUSE_BEND_BLOCK; sigma = ROUGHNESS_SIGMA: the printed shininess forms are
+    the sigma forms at sigma^2 = 2/s). eq28_max_error: max |Eq 28 - Eq 26| per unit rho over N.E, sigma, rho
+    (measured against the closed forms; the linear Eq 28 cannot follow the concave albedo)."""
+    ops = {**ops, "bend": f"diffuse_bend(x, {_SIGMA})"}
     return Variant(name, doc, cite, ops=ops, form_by="roughness_source" if forms else None, forms=forms or {},
-                   compiles_to=_lambert_at_zero_sigma,
-                   tables={"t_bend": "lookdev.shading.bent_ibl:table"})
+                   compiles_to=_lambert_at_zero_sigma, family="Oren-Nayar", roughness="sigma",
+                   reference="" if name == _DIFFUSE_REFERENCE else _DIFFUSE_REFERENCE,
+                   bounds={"eq28": eq28_max_error}, tables={"t_bend": "lookdev.shading.bent_ibl:table"})
+
+
+_DIFFUSE_REFERENCE = "on_full"   # the Oren-Nayar models (and Lambert, their sigma = 0) are measured against it
 
 
 DIFFUSE_MODELS = (
-    Variant("lambert", "Lambert", "equations.md section 1, Eq 8 integrand",
+    Variant("lambert", "Lambert", "equations.md section 1, Eq 8 integrand", family="Lambert",
+            reference=_DIFFUSE_REFERENCE, bounds={"eq28": 0.0},
             ops={"radiance": "lambert(N, L, E, rho)", "albedo": "unit_albedo(mu, rho)",
                  "eq28": "unit_albedo(x, rho)", "bend": "no_bend(x)"}),
     _oren_nayar("on_full", "full Oren-Nayar (reference)", "Oren & Nayar 1994 Eq 27 + inter-reflection",
                 {"radiance": f"on_full(N, L, E, rho, {_SIGMA})", "albedo": f"on_full_albedo(mu, rho, {_SIGMA})",
-                 "eq28": f"on_full_eq28(x, rho, {_SIGMA})"}),
+                 "eq28": f"on_full_eq28(x, rho, {_SIGMA})"}, eq28_max_error=0.049),
     _oren_nayar("on_qualitative", "qualitative Oren-Nayar", "Gotanda 2012 Eq 10 / Eq 20 (Eq 23 from shininess)",
                 {"radiance": "{fn}(N, L, E, rho, {r})", "albedo": "qon_albedo(mu, s, {ab})",
-                 "eq28": "qon_eq28(x, {ab})"}, _printed("on_qualitative", "on_qon_coefficients")),
+                 "eq28": "qon_eq28(x, {ab})"}, _printed("on_qualitative", "on_qon_coefficients"), 0.026),
     _oren_nayar("on_eq24", "Gotanda's Eq 24", "Gotanda 2012 Eq 24",
                 {"radiance": "{fn}(N, L, E, rho, {r})", "albedo": "eq24_albedo(mu, {ab})",
-                 "eq28": "eq24_albedo(x, {ab})"}, _printed("on_eq24", "on_eq25_coefficients")),
+                 "eq28": "eq24_albedo(x, {ab})"}, _printed("on_eq24", "on_eq25_coefficients"), 0.0),
     _oren_nayar("on_eq25", "Gotanda's improved Oren-Nayar, Eq 25", "Gotanda 2012 Eq 25",
                 {"radiance": "{fn}(N, L, E, rho, {r})", "albedo": "fujii_albedo(mu, s, {ab})",
-                 "eq28": "fujii_eq28(x, {ab})"}, _printed("on_eq25", "on_eq25_coefficients")),
+                 "eq28": "fujii_eq28(x, {ab})"}, _printed("on_eq25", "on_eq25_coefficients"), 0.016),
     _oren_nayar("fon", "Fujii's improved Oren-Nayar (FON)", "equations.md section 5 (Fujii)",
                 {"radiance": f"fon(N, L, E, rho, {_SIGMA})",
                  "albedo": f"fujii_albedo(mu, s, fon_coefficients({_SIGMA}))",
-                 "eq28": f"fujii_eq28(x, fon_coefficients({_SIGMA}))"}),
+                 "eq28": f"fujii_eq28(x, fon_coefficients({_SIGMA}))"}, eq28_max_error=0.027),
     _oren_nayar("eon", "energy-preserving Oren-Nayar (EON, OpenPBR)", "Portsmouth, Kutz, Hill 2025",
                 {"radiance": f"eon(N, L, E, rho, {_SIGMA})",
                  "albedo": f"eon_albedo(mu, s, rho, fon_coefficients({_SIGMA}))",
-                 "eq28": f"eon_eq28(x, rho, fon_coefficients({_SIGMA}))"}),
+                 "eq28": f"eon_eq28(x, rho, fon_coefficients({_SIGMA}))"}, eq28_max_error=0.027),
 )
 _DIFFUSE_SOURCES = dict(glsl_sources=("material/diffuse.glsl", "material/bent_ibl.glsl"),
                         twin_modules=("lookdev.shading.diffuse", "lookdev.shading.diffuse_ibl",
                                       "lookdev.shading.bent_ibl"))
 
+def bent_models() -> tuple[str, ...]:
+    """The diffuse models with a block in the bend table (they declare t_bend), in declaration order: the block
+    index DIFFUSE_BEND_BLOCK of each (lookdev/shading/bent_ibl.py stacks the table in this order)."""
+    return tuple(v.name for v in BY_NAME["diffuse"].values if "t_bend" in v.tables)
+
+
+def _diffuse_defines(value: str) -> dict:
+    """What the GLSL reads of the chosen model's declaration: its block of the bend table (-1: none) and whether
+    it reads the Oren-Nayar roughness pair (material_diffuse_roughness)."""
+    bent = bent_models()
+    return {"DIFFUSE_BEND_BLOCK": str(bent.index(value) if value in bent else -1),
+            "DIFFUSE_READS_SIGMA": str(int(BY_NAME["diffuse"].variant(value).reads_sigma))}
+
+
 DIFFUSE = Choice(
-    "diffuse", "enum", "lambert", "diffuse model: Lambert or an Oren-Nayar variant", "DIFFUSE",
-    values=DIFFUSE_MODELS,
+    "diffuse", "enum", "lambert", "diffuse model: Lambert, an Oren-Nayar variant, or another declared model",
+    "DIFFUSE", values=DIFFUSE_MODELS, extra_defines=_diffuse_defines,
     ops={"radiance": ("N", "L", "E", "rho", "sigma", "shininess"),
          "albedo": ("mu", "s", "rho", "sigma", "shininess"),
          "eq28": ("x", "rho", "sigma", "shininess"),
@@ -110,7 +132,7 @@ ROUGHNESS_SOURCE = Choice(
     values=(Variant("sigma", "sigma itself", params=("sigma",), ops={"sigma": "sigma"}),
             Variant("shininess", "sigma = sqrt(2/s)", "Gotanda 2012 Eq 21", params=("shininess",),
                     ops={"sigma": "diffuse_sigma_from_shininess(shininess)"})),
-    applies=_is_oren_nayar, when=_OREN_NAYAR, ops={"sigma": ("sigma", "shininess")}, macro="ROUGHNESS",
+    applies=_reads_sigma, when=_READS_SIGMA, ops={"sigma": ("sigma", "shininess")}, macro="ROUGHNESS",
     **_DIFFUSE_SOURCES)
 
 NORMALIZATION = Choice(
@@ -211,7 +233,7 @@ SH_DIFFUSE = Choice(
                 ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)",
                      "bend": "DIFFUSE_BEND(x, sigma, shininess)"}),
     ),
-    applies=_is_oren_nayar, when=_OREN_NAYAR,
+    applies=_reads_sigma, when=_READS_SIGMA,
     ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess"),
          "bend": ("x", "sigma", "shininess")}, **_DIFFUSE_SOURCES)
 
@@ -260,12 +282,13 @@ _LOBE_SOURCES = dict(glsl_sources=("material/specular.glsl", "material/ambient_b
                      supplied=("env_specular",))
 SPECULAR_LOBES = (
     Variant("blinn_phong", "physically based Blinn-Phong (the paper's)", "Gotanda 2010, Eq 1", params=("shininess",),
+            family="Blinn-Phong", roughness="shininess",
             ops={"radiance": "specular_radiance(N, L, E, f0, u_shininess)",
                  "ambient": "ambient_specular(NE, u_shininess, f0)",
                  "env": "env_specular(R, u_shininess)"},
             tables={"t_ambient_brdf": "lookdev.shading.ambient_brdf:table"}),
     Variant("ggx", "GGX: Trowbridge-Reitz, Smith height-correlated, Schlick", "Walter et al. 2007; Heitz 2014",
-            params=("roughness",),
+            params=("roughness",), family="GGX", roughness="roughness",
             ops={"radiance": "ggx_radiance(N, L, E, f0, u_roughness)",
                  "ambient": "ggx_ambient(NE, u_roughness, f0)",
                  "env": "env_specular(R, ggx_bp_power(u_roughness))"},
@@ -349,5 +372,22 @@ ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BO
                SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, ENV_LIGHTS, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR,
                SPECULAR, MAPS)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
+
+
+def model_sources() -> tuple[str, ...]:
+    """The GLSL files the values declare as their own (`Variant.glsl`), in declaration order: the generated
+    `material/models.glsl` includes them (shaders/material/diffuse.glsl, before the dispatchers)."""
+    return tuple(dict.fromkeys(v.glsl for c in BY_NAME.values() for v in c.values if v.glsl))
+
+
+def model_params() -> tuple:
+    """The parameter declarations the values make beside themselves (`Variant.declares`), in declaration order."""
+    out = {}
+    for c in ALL_CHOICES:
+        for v in c.values:
+            for p in v.declares:
+                if out.setdefault(p.name, p) != p:
+                    raise ValueError(f"parameter {p.name} is declared twice, differently ({v.name})")
+    return tuple(out.values())
 # parameters every program reads, whatever its choices
 ALWAYS_READ = ("base_color", "exposure")

@@ -67,6 +67,17 @@ class Variant:
     compiles_to: (cfg, params) -> the value this one is an exact no-op of at these parameter values, or None.
     tables:     sampler uniform -> "module:function" building the float32 (rows, cols, channels) table it reads
                 (a pre-integrated term); the renderer binds every declared table a program samples.
+    declares:   the `lookdev.params.Param` declarations of parameters only this value reads, declared beside it
+                (their names join `params`; lookdev.shading.params collects them with the shared ones).
+    glsl, twin: the value's own GLSL file (under shaders/) and numpy twin module, if it has them: they join its
+                choice's `glsl_sources` / `twin_modules` (material.glsl includes every model source through the
+                generated `material/models.glsl`).
+    family:     what kind of model it is, in words ("Oren-Nayar", "GGX"): labels and the report's families.
+    roughness:  the roughness the value reads: "sigma" for the Oren-Nayar pair (sigma or the shininess, by
+                `roughness_source`), a parameter name for a model with its own, "" for none.
+    reference:  the value it is measured against in the report ("" where it is its family's reference).
+    bounds:     operation -> the declared maximum error of that operation against its exact form (e.g. Eq 28's
+                linear DC scale against the Eq 26 albedo), which the tests assert.
 
     A template may read the uniform `u_<param>` of a parameter the variant declares in `params`; the numpy
     evaluation is given the same names (`lookdev.shading.model` passes the parameter values).
@@ -81,6 +92,23 @@ class Variant:
     forms: Mapping[str, Mapping[str, str]] = field(default_factory=dict)
     compiles_to: Callable[[Any, Mapping[str, Any]], str | None] | None = None
     tables: Mapping[str, str] = field(default_factory=dict)
+    declares: tuple = ()
+    glsl: str = ""
+    twin: str = ""
+    family: str = ""
+    roughness: str = ""
+    reference: str = ""
+    bounds: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        own = tuple(p.name for p in self.declares if p.name not in self.params)
+        if own:
+            object.__setattr__(self, "params", tuple(self.params) + own)
+
+    @property
+    def reads_sigma(self) -> bool:
+        """Whether the value reads the Oren-Nayar roughness pair (sigma, or the shininess by roughness_source)."""
+        return self.roughness == "sigma"
 
     def templates(self, cfg) -> dict[str, str]:
         """The operation templates with their form fields filled for `cfg`."""
@@ -150,6 +178,11 @@ class Choice:
             for v in self.values:
                 if set(v.ops) - set(self.ops):
                     raise ValueError(f"choice {self.name}: {v.name} declares operations {set(v.ops) - set(self.ops)}")
+            # the values' own files join the choice's sources (declared once, beside the value)
+            glsl = tuple(dict.fromkeys(self.glsl_sources + tuple(v.glsl for v in self.values if v.glsl)))
+            twins = tuple(dict.fromkeys(self.twin_modules + tuple(v.twin for v in self.values if v.twin)))
+            object.__setattr__(self, "glsl_sources", glsl)
+            object.__setattr__(self, "twin_modules", twins)
 
     @property
     def names(self) -> tuple[str, ...]:

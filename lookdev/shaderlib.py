@@ -24,6 +24,7 @@ _LOG_LINE = re.compile(r"^(\d+):(\d+)(\(\d+\))?:?\s*(.*)$")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\([A-Za-z_][A-Za-z0-9_]*(, [A-Za-z_][A-Za-z0-9_]*)*\))?$")
 LINE_BASE = 100000
 GENERATED_CONSTANTS = "constants.glsl"   # generated from lookdev/constants.py, never read from disk
+GENERATED_MODELS = "material/models.glsl"  # the models' own files (lookdev.models.model_sources), generated
 
 
 @dataclass
@@ -80,6 +81,11 @@ def preprocess(
             from .constants import glsl_constants
 
             return glsl_constants().splitlines()
+        if name == GENERATED_MODELS:
+            from .models import model_sources
+
+            return ["// generated: the declared models' own GLSL files (lookdev/models.py)"] + \
+                [f'#include "{source}"' for source in model_sources()]
         path = (root / name).resolve()
         try:
             return read(path).splitlines()

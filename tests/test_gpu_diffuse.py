@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from lookdev import sh
-from lookdev.config import CHOICES, ShaderConfig
+from lookdev.config import CHOICES, ShaderConfig, uniform_scope
+from lookdev.models import DIFFUSE
 from lookdev.gpu_eval import eval_direct, eval_glsl
 from lookdev.shading import albedo, diffuse_ibl
 from lookdev.shading import diffuse as d
@@ -78,9 +79,12 @@ def test_dispatcher_matches_numpy(cfg, grid, gl_ctx):
     L, E, rho = grid
     rng = np.random.default_rng(8)
     sigma, shininess = _f32(rng.uniform(0.0, 1.5, len(L))), _f32(rng.uniform(0.0, 300.0, len(L)))
+    own = cfg.variant("diffuse").declares         # a model's own parameters: uniforms, at their defaults
     gpu = eval_glsl(INCLUDE, "diffuse_radiance(vec3(0.0, 0.0, 1.0), L, E, rho, sigma, shininess)",
-                    dict(L=L, E=E, rho=rho, sigma=sigma, shininess=shininess), cfg.defines(), ctx=gl_ctx)
-    ref = d.diffuse_radiance(cfg, [0.0, 0.0, 1.0], L, E, rho, sigma, shininess)
+                    dict(L=L, E=E, rho=rho, sigma=sigma, shininess=shininess), cfg.defines(), ctx=gl_ctx,
+                    params=(own, {}))
+    with uniform_scope({p.uniform: _f32(p.default) for p in own}):
+        ref = d.diffuse_radiance(cfg, [0.0, 0.0, 1.0], L, E, rho, sigma, shininess)
     assert _rel_error(gpu, ref) <= TOL
 
 
@@ -117,10 +121,11 @@ def _ibl_inputs(bands):
     return N, _f32(E), rho, _f32(rng.uniform(0.0, 1.5, n)), _f32(rng.uniform(0.0, 300.0, n)), coeffs
 
 
+SIGMA_MODELS = [v.name for v in DIFFUSE.values if v.reads_sigma]   # the models sh_diffuse adapts (declared)
 IBL_CONFIGS = [ShaderConfig(diffuse="lambert")] + [
-    ShaderConfig(diffuse=m, sh_diffuse=mode) for m in CHOICES["diffuse"][1:] for mode in CHOICES["sh_diffuse"]
+    ShaderConfig(diffuse=m, sh_diffuse=mode) for m in SIGMA_MODELS for mode in CHOICES["sh_diffuse"]
 ] + [ShaderConfig(diffuse=m, sh_diffuse=mode, roughness_source="shininess")
-     for m in CHOICES["diffuse"][1:] for mode in ("eq28_29", "exact")] + [
+     for m in SIGMA_MODELS for mode in ("eq28_29", "exact")] + [
     ShaderConfig(diffuse="on_eq25", sh_diffuse="eq28_29", sh_bands=2),
     ShaderConfig(diffuse="on_full", sh_diffuse="eq28_29_half", sh_bands=5),
 ]

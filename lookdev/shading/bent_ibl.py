@@ -36,6 +36,7 @@ import functools
 import numpy as np
 
 from .. import constants
+from ..registry import reads_config
 from .ambient_brdf import table_lookup
 
 BEND_ROWS, BEND_COLS = 17, 33
@@ -97,14 +98,21 @@ def bend_table(model: str) -> np.ndarray:
     return out
 
 
-BENT_MODELS = ("on_full", "on_qualitative", "on_eq24", "on_eq25", "fon", "eon")
+def bent_models() -> tuple[str, ...]:
+    """The models with a block in the table, in declaration order (lookdev.models.bent_models)."""
+    from ..models import bent_models as declared
+
+    return declared()
+
+
+BENT_MODELS = bent_models()   # the shipped declarations' (a registry extended later: call bent_models())
 
 
 @functools.lru_cache(maxsize=1)
 def table() -> np.ndarray:
     """The one texture of every model's bend table (sampler t_bend): the BENT_MODELS blocks of BEND_ROWS rows
     stacked in that order, float32 (len(BENT_MODELS) BEND_ROWS, BEND_COLS, 2). Read-only, cached."""
-    out = np.concatenate([bend_table(m) for m in BENT_MODELS], axis=0)
+    out = np.concatenate([bend_table(m) for m in bent_models()], axis=0)
     out.setflags(write=False)
     return out
 
@@ -113,7 +121,7 @@ def bend_lookup(model: int, x, sigma) -> np.ndarray:
     """beta at (x = N.E, sigma) in block `model` of `table()`, bilinear between texel centres inside the block
     (the GLSL bend_lookup; the row coordinate of the block's last row is an integer, so its neighbour below gets
     weight 0)."""
-    rows = len(BENT_MODELS) * BEND_ROWS
+    rows = len(bent_models()) * BEND_ROWS
     y = (model * BEND_ROWS + np.clip(sigma_to_row(sigma), 0.0, 1.0) * (BEND_ROWS - 1)) / (rows - 1)
     return table_lookup(table(), np.clip(np.asarray(x, np.float64), 0.0, 1.0), y)[..., 0]
 
@@ -122,10 +130,17 @@ def _n(x) -> int:
     return len(np.atleast_1d(x))
 
 
-# -- the `bend` operation of each diffuse model (lookdev/models.py): beta(N.E, sigma), GLSL names ---------------
+# -- the `bend` operation of the diffuse models (lookdev/models.py): beta(N.E, sigma) ---------------------------
 def no_bend(x):
     """Lambert, and every sh_diffuse value but `bent`: no bend (the lookup stays along N)."""
     return np.zeros(_n(x))
+
+
+@reads_config
+def diffuse_bend(cfg, x, sigma):
+    """The chosen model's beta(N.E, sigma): its block (DIFFUSE_BEND_BLOCK) of the bend table."""
+    block = bent_models().index(cfg.diffuse) if cfg.diffuse in bent_models() else 0
+    return np.broadcast_to(bend_lookup(block, x, sigma), (_n(x),)) * 1.0
 
 
 def _model_bend(index: int, model: str):

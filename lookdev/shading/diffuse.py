@@ -45,6 +45,7 @@ import numpy as np
 
 from .. import constants
 from ..config import ShaderConfig, twin_call
+from ..models import DIFFUSE
 
 INV_PI = 1.0 / np.pi
 EPS = constants.EPS  # EQ.md §7: N·E floor and denominator guard (the fp32 value; numpy uses it too so both agree)
@@ -59,9 +60,8 @@ ON_FULL_K_FIT = (0.23015964, 0.00988233, 0.11347206, -0.17629855, 0.18094596)  #
 ON_FULL_K0 = 0.17719655636374  # K(0), exact to 1e-13; the Eq 28 endpoint for the full model
 ON_FULL_K_FIT_ERROR = 2.0e-5  # documented bound of |K_fit − K| over μ ∈ [0, 1]
 # Max |Eq 28 − Eq 26| per unit ρ over N·E ∈ [0, 1], σ ∈ [0, 10], ρ ∈ [0, 1] (either roughness form), measured
-# against the closed forms (the K fit for the full model); the linear Eq 28 cannot follow the concave albedo.
-EQ28_MAX_ERROR = {"lambert": 0.0, "on_qualitative": 0.026, "on_eq25": 0.016, "on_eq24": 0.0, "on_full": 0.049,
-                  "fon": 0.027, "eon": 0.027}
+# against the closed forms (the K fit for the full model): each model declares it (lookdev/models.py, bounds).
+EQ28_MAX_ERROR = {v.name: v.bounds["eq28"] for v in DIFFUSE.values if "eq28" in v.bounds}
 
 Array = np.ndarray
 

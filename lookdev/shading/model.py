@@ -20,7 +20,11 @@ IBL: diffuse via diffuse_ibl; specular = AmbientBRDF R(N.E, s, F0) x env_specula
 Diffuse roughness pair (sigma, s_d) passed to the diffuse models (they read the one their ROUGHNESS_FROM_MODE
 selects): roughness from shininess, s_d = shininess and sigma = sqrt(2/s_d) (Eq 21, the diffuse module's
 floor); from sigma, sigma and s_d = 2/max(sigma^2, 2/S_MAX) (Eq 21 inverted, within the shininess range);
-Lambert reads neither: sigma = 0, s_d = S_MAX.
+a model that does not declare the pair (roughness != "sigma": Lambert, or one with its own roughness parameter,
+which its templates read as the uniform u_<param>) reads neither: sigma = 0, s_d = S_MAX.
+
+Every parameter the configuration reads is in scope as its uniform `u_<param>` for every template (the one
+`uniform_scope` of `direct` and `ibl`), as every GLSL function of the program sees the uniforms it declares.
 
 Inputs: N, L, E are normalised here (a zero vector stays zero and shades to 0); N.L <= 0 gives exactly 0;
 N.E <= 0 is clamped (see lookdev/shading/specular.py). DEBUG_MODE diffuse / specular keep only that part.
@@ -32,7 +36,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..config import twin_call
+from ..config import twin_call, uniform_scope
 from ..errors import LookdevError
 from ..models import BY_NAME as CHOICE_DECLS
 from . import diffuse as diffuse_models
@@ -52,7 +56,7 @@ def param(cfg, p: dict, name: str) -> np.ndarray:
 
 def diffuse_roughness(cfg, p: dict) -> tuple[np.ndarray, np.ndarray]:
     """(sigma, shininess) handed to the diffuse models (module docstring; Eq 21 sigma^2 = 2/s)."""
-    if not cfg.is_oren_nayar:
+    if not cfg.reads_sigma:
         return np.zeros(()), np.asarray(S_MAX)
     if cfg.roughness_source == "shininess":
         s = param(cfg, p, "shininess")
@@ -108,9 +112,20 @@ def _single_layer(cfg, p: dict, k, diffuse: np.ndarray, specular: Callable) -> t
     return (1.0 - k[..., None] * f0) * diffuse, k[..., None] * specular(f0)
 
 
+def uniforms(cfg, p: dict) -> dict:
+    """`u_<param>` -> value of every parameter the configuration's program declares (cfg.used_params())."""
+    return {f"u_{name}": np.asarray(p.get(name, PARAMS[name].default), dtype=np.float64)
+            for name in cfg.used_params()}
+
+
 def direct(cfg, p: dict, N, L, E) -> np.ndarray:
     """material_direct: outgoing radiance per unit irradiance (f_r N.L) of one directional light. Eq 1 single
     layer (Gotanda 2010) or the section 2 layered assembly (equations.md). N, L, E (n, 3) or (3,) -> (n, 3)."""
+    with uniform_scope(uniforms(cfg, p)):
+        return _direct(cfg, p, N, L, E)
+
+
+def _direct(cfg, p: dict, N, L, E) -> np.ndarray:
     N, L, E = _frame(N, L, E)
     N, L, E = (np.atleast_2d(v) for v in (N, L, E))
     rho = param(cfg, p, "base_color")
@@ -157,6 +172,12 @@ def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
     form's shape factor reads bands 1 and 2), default irradiance_bands. -> (n, 3)"""
     if not cfg.has_env:
         raise LookdevError("material_ibl exists only in configurations with an environment (HAS_ENV)")
+    with uniform_scope(uniforms(cfg, p)):
+        return _ibl(cfg, p, N, E, irradiance_bands, env_specular, sh_bands)
+
+
+def _ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
+         sh_bands: Callable | None = None) -> np.ndarray:
     N, E = _frame(N, E)
     N, E = (np.atleast_2d(v) for v in (N, E))
     rho = param(cfg, p, "base_color")

@@ -5,6 +5,7 @@ Each is declared once here; `lookdev.config.ShaderConfig.used_params` says which
 
 from __future__ import annotations
 
+from ..models import model_params
 from ..params import Param
 
 MATERIAL = (
@@ -22,7 +23,7 @@ MATERIAL = (
           "artist weight of the single-layer or bottom-layer specular term (0 compiles it out)"),
     Param("normal_strength", "float", 1.0, 0.0, 8.0,
           "scale of the normal map's tangent-space slope (x, y); 0 gives the mesh normal (read with a normal map)"),
-)
+) + model_params()   # the parameters a model declares beside itself (lookdev/models.py, Variant.declares)
 
 COAT = (
     Param("coat_ior", "float", 1.5, 0.5, 3.0, "refractive index n1 of the top (coat) layer", group="coat",

@@ -296,6 +296,9 @@ float diffuse_eq29_scale(float sigma, float x, bool half_strength) {
     return half_strength ? 0.5 * (1.0 + s) : s;
 }
 
+// every model declared with its own file (Variant.glsl in lookdev/models.py), generated: defined before the dispatch
+#include "material/models.glsl"
+
 // -- dispatch: each is the macro the configuration's defines name (lookdev/models.py), never an #if ladder --
 
 // The configuration's diffuse model: Lr = f_r N.L per unit irradiance.

@@ -22,19 +22,18 @@
 #include "constants.glsl"
 const float MATERIAL_S_MAX = LOOKDEV_S_MAX;   // top of the shininess range
 
-#define MATERIAL_IS_OREN_NAYAR (DIFFUSE_MODE != DIFFUSE_LAMBERT)
-
 // Normalise; a zero vector stays zero (every cosine with it is 0, the shading is 0, never NaN).
 vec3 material_normalize(vec3 v) {
     return v * inversesqrt(max(dot(v, v), 1e-30));
 }
 
-// The diffuse roughness pair (sigma, s_d): from shininess, Eq 21 sigma = sqrt(2/s); from sigma, Eq 21 inverted
-// s_d = 2/max(sigma^2, 2/S_MAX); Lambert reads neither (0, S_MAX).
+// The diffuse roughness pair (sigma, s_d) of a model that declares it (DIFFUSE_READS_SIGMA, lookdev/models.py):
+// from shininess, Eq 21 sigma = sqrt(2/s); from sigma, Eq 21 inverted s_d = 2/max(sigma^2, 2/S_MAX). A model that
+// does not (Lambert, or one reading its own roughness uniform) gets (0, S_MAX).
 vec2 material_diffuse_roughness() {
-#if MATERIAL_IS_OREN_NAYAR && ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
+#if DIFFUSE_READS_SIGMA && ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
     return vec2(diffuse_sigma_from_shininess(u_shininess), u_shininess);
-#elif MATERIAL_IS_OREN_NAYAR
+#elif DIFFUSE_READS_SIGMA
     return vec2(u_sigma, 2.0 / max(u_sigma * u_sigma, 2.0 / MATERIAL_S_MAX));
 #else
     return vec2(0.0, MATERIAL_S_MAX);
