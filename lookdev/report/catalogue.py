@@ -79,19 +79,46 @@ def _named(**choices) -> str:
     return min(exact, key=lambda t: (t.count("="), texts.index(t)))
 
 
+def _family_root(choice, v):
+    """The value at the end of `v`'s declared reference chain (its family's reference)."""
+    seen = set()
+    while v.reference and v.name not in seen:
+        seen.add(v.name)
+        v = choice.variant(v.reference)
+    return v
+
+
+def _roughness_grid(root) -> tuple[tuple, tuple]:
+    """(grid params, image params) of a family from its reference's declared roughness: the Oren-Nayar sigma at
+    SIGMAS (image: ON_IMAGE), another parameter at a quarter, half and all of its declared range (image: half)."""
+    from ..shading.params import BY_NAME as PARAMS
+    if root.reads_sigma or not root.roughness:
+        return _sig(), _ON_IMG
+    p = PARAMS[root.roughness]
+    at = [p.lo + (p.hi - p.lo) * t for t in (0.25, 0.5, 1.0)]
+    return tuple(((p.name, a),) for a in at), ((p.name, at[1]),)
+
+
 def _diffuse_rows() -> tuple:
-    """One row per diffuse model of the registry (lookdev.models.DIFFUSE), the reference first, then the shipped
-    Eq 25 with roughness from the shininess (bp-oren-nayar) after its model."""
+    """One row per diffuse model of the registry (lookdev.models.DIFFUSE), in the family of its declared
+    reference chain (the Oren-Nayar models and Lambert against the full model; a model that is its own reference
+    in its own family), each family's reference first, then the shipped Eq 25 with roughness from the shininess
+    (bp-oren-nayar) after its model."""
     from ..models import DIFFUSE
-    models = sorted(DIFFUSE.values, key=lambda v: v.name != _DIFFUSE_REF)
+    roots = {v.name: _family_root(DIFFUSE, v) for v in DIFFUSE.values}
+    order = list(dict.fromkeys(r.name for r in roots.values()))
+    models = sorted(DIFFUSE.values, key=lambda v: (order.index(roots[v.name].name), bool(v.reference)))
     rows = []
     for v in models:
+        root = roots[v.name]
+        family = f"{root.family or root.doc} (direct)"
         timed = _named(diffuse=v.name)
-        ref = v.name == _DIFFUSE_REF
-        rows.append(Approx(v.name, "Oren-Nayar (direct)", v.doc, v.cite, _with(timed, debug_view="diffuse"),
-                           "" if ref else _ON_REF, timed, "direct", _sig(), _ON_IMG))
+        ref = _with(_named(diffuse=root.name), debug_view="diffuse") if v.reference else ""
+        grid, image = _roughness_grid(root)
+        rows.append(Approx(v.name, family, v.doc, v.cite, _with(timed, debug_view="diffuse"), ref, timed, "direct",
+                           grid, image))
         if v.name == "on_eq25":
-            rows.append(Approx("on_eq25_shininess", "Oren-Nayar (direct)", "Eq 25 (shininess, shipped)",
+            rows.append(Approx("on_eq25_shininess", family, "Eq 25 (shininess, shipped)",
                                "Eq 21 + Eq 25", "bp-oren-nayar:debug_view=diffuse",
                                "bp-oren-nayar:diffuse=on_full,debug_view=diffuse", "bp-oren-nayar", "direct", _shi(),
                                _ON_IMG))
