@@ -287,6 +287,13 @@ def cmd_info(args) -> int:
     return 0
 
 
+def cmd_shader(args) -> int:
+    from .shader_source import assembled_source
+
+    sys.stdout.write(assembled_source(parse_config(args.config), args.stage, args.entry))
+    return 0
+
+
 def cmd_report(args) -> int:
     from .report import report_command
 
@@ -400,6 +407,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE")
     p.add_argument("--reference", action="store_true", help="evaluate the numpy twin instead of the GPU")
     p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("shader", help="print the GLSL a configuration assembles, each generated define commented "
+                       "with its declaration (choice, value, citation)")
+    p.add_argument("config")
+    p.add_argument("--stage", choices=("vert", "frag"), default="frag")
+    p.add_argument("--entry", metavar="FILE", help="fragment entry under shaders/ (default: the surface program)")
+    p.set_defaults(func=cmd_shader)
 
     p = sub.add_parser("info", help="print versions and the GL renderer")
     p.set_defaults(func=cmd_info)

@@ -16,6 +16,7 @@ its DC and linear-band scales the same way, from the chosen model's operations.
 
 from __future__ import annotations
 
+from .params import Param
 from .registry import Choice, Variant
 
 MAX_LIGHTS = 8
@@ -98,6 +99,15 @@ DIFFUSE_MODELS = (
                 {"radiance": f"eon(N, L, E, rho, {_SIGMA})",
                  "albedo": f"eon_albedo(mu, s, rho, fon_coefficients({_SIGMA}))",
                  "eq28": f"eon_eq28(x, rho, fon_coefficients({_SIGMA}))"}, eq28_max_error=0.027),
+    Variant("burley", "Burley's diffuse (Disney): retro-reflection with roughness", "Burley 2012, section 5.3",
+            declares=(Param("diffuse_roughness", "float", 0.5, 0.0, 1.0,
+                            "Burley's diffuse roughness r (diffuse = burley): F_D90 = 0.5 + 2 r cos^2(theta_d)"),),
+            glsl="material/burley.glsl", twin="lookdev.shading.burley", family="Burley",
+            roughness="diffuse_roughness", bounds={"eq28": 0.27},   # measured 0.261 (r = 1, grazing)
+            ops={"radiance": "burley(N, L, E, rho, u_diffuse_roughness)",
+                 "albedo": "burley_albedo(mu, rho, u_diffuse_roughness)",
+                 "eq28": "burley_eq28(x, rho, u_diffuse_roughness)", "bend": "no_bend(x)"},
+            tables={"t_burley_albedo": "lookdev.shading.burley:albedo_table"}),
 )
 _DIFFUSE_SOURCES = dict(glsl_sources=("material/diffuse.glsl", "material/bent_ibl.glsl"),
                         twin_modules=("lookdev.shading.diffuse", "lookdev.shading.diffuse_ibl",
@@ -110,8 +120,8 @@ def bent_models() -> tuple[str, ...]:
 
 
 def _diffuse_defines(value: str) -> dict:
-    """What the GLSL reads of the chosen model's declaration: its block of the bend table (-1: none) and whether
-    it reads the Oren-Nayar roughness pair (material_diffuse_roughness)."""
+    """the chosen model's block of the bend table (DIFFUSE_BEND_BLOCK, -1 for none) and whether it reads the
+    Oren-Nayar roughness pair (DIFFUSE_READS_SIGMA, material_diffuse_roughness)."""
     bent = bent_models()
     return {"DIFFUSE_BEND_BLOCK": str(bent.index(value) if value in bent else -1),
             "DIFFUSE_READS_SIGMA": str(int(BY_NAME["diffuse"].variant(value).reads_sigma))}

@@ -32,7 +32,7 @@ ALL_MODELS = {
 }
 # the models of the Oren-Nayar roughness pair (sigma / shininess) and Lambert, by their declarations; a model with
 # its own roughness parameter is tested by tests/test_registry.py and its own test file
-SIGMA_MODELS = [v.name for v in DIFFUSE.values if v.reads_sigma]
+PAIR_MODELS = [v.name for v in DIFFUSE.values if v.reads_sigma]
 DISPATCH = [ShaderConfig(diffuse=m, roughness_source=r) for m in CHOICES["diffuse"] for r in ("sigma", "shininess")
             if DIFFUSE.variant(m).reads_sigma or not DIFFUSE.variant(m).roughness]
 
@@ -318,7 +318,7 @@ def test_eq28_values():
     assert 0.009 < _eq28_error(qon, 0.25) < 0.011 and 0.022 < _eq28_error(qon, 1.0) < 0.024
 
 
-@pytest.mark.parametrize("name", SIGMA_MODELS)
+@pytest.mark.parametrize("name", PAIR_MODELS)
 def test_eq28_endpoint_exact_and_within_documented_error(name):
     cfg = ShaderConfig(diffuse=name)
     for sigma in (0.0, 0.3, 1.0, 10.0):
@@ -364,7 +364,7 @@ def test_ibl_white_environment_exact_matches_albedo(name):
         np.testing.assert_allclose(got, want, atol=tol)
 
 
-@pytest.mark.parametrize("name", SIGMA_MODELS)
+@pytest.mark.parametrize("name", PAIR_MODELS)
 @pytest.mark.parametrize("mode", ["eq28", "eq28_29", "eq28_29_half"])
 def test_ibl_white_environment_eq28_within_documented_error(name, mode):
     E, _ = _ibl_views(41)
