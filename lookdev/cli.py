@@ -158,8 +158,14 @@ def cmd_sheet(args) -> int:
 
 def cmd_configs(args) -> int:
     if args.json:
-        print(json.dumps({name: {"doc": doc, "choices": cfg.to_dict()} for name, (cfg, doc) in CONFIGS.items()},
-                         indent=2))
+        from .config import USER_CHOICES
+
+        def options(cfg):   # every declared value of each choice that applies (lookdev/models.py)
+            return {c.name: [{"name": v.name, "doc": v.doc, "cite": v.cite, "family": v.family} for v in c.values]
+                    for c in USER_CHOICES if c.kind == "enum" and c.applies(cfg)}
+
+        print(json.dumps({name: {"doc": doc, "choices": cfg.to_dict(), "options": options(cfg)}
+                          for name, (cfg, doc) in CONFIGS.items()}, indent=2))
     else:
         width = max(map(len, CONFIGS))
         for name, (_, doc) in CONFIGS.items():
