@@ -285,24 +285,47 @@ DEBUG_VIEW = Choice(
 #   radiance(N, L, E, f0)   f_spec N.L per unit irradiance of one directional light
 #   ambient(NE, f0)         the lobe pre-integrated under constant radiance (the AmbientBRDF of Gotanda 2010)
 #   env(R)                  the prefiltered environment along the reflection vector R for this lobe
-# (radiance from the environment: ambient x env, the split of Gotanda 2010 / equations.md section 1). Templates read
-# the lobe's parameters as uniforms `u_<param>`; `env_specular` is the environment lookup the caller supplies.
+#   power(NE)               the Phong power of the prefiltered chain the lobe reads (env's second argument)
+#   table(NE)               (A, B) of `ambient` (F0 A + B), for the split sums per Fresnel term
+#   tap_a(NE), tap_b(NE)    the tapped split sum's (delta_1..3, q) per Fresnel term (lookdev/shading/lobe_taps.py)
+#   fit(NE)                 the fitted split sum's (delta_A, q_A, delta_B, q_B) (lookdev/shading/lobe_fit.py)
+#   sample_h(u)             cos of a half vector drawn from the lobe's distribution: its inverse CDF
+#   pdf_h(cos_h, sin2_h)    that half vector's pdf p_h (p_L = p_h / (4 E.h))
+#   weight(nl, ne, eh, cos_h)  f N.L / p_L without the Fresnel term, up to a constant
+# (radiance from the environment: ambient x env, the split of Gotanda 2010 / equations.md section 1; every
+# specular_ibl technique is one ladder over these, shaders/material/specular_ibl.glsl). Templates read the lobe's
+# parameters as uniforms `u_<param>`; `env_specular` is the environment lookup the caller supplies.
 _LOBE_SOURCES = dict(glsl_sources=("material/specular.glsl", "material/ambient_brdf.glsl", "material/ggx.glsl"),
                      twin_modules=("lookdev.shading.specular", "lookdev.shading.ambient_brdf", "lookdev.shading.ggx"),
                      supplied=("env_specular",))
 SPECULAR_LOBES = (
     Variant("blinn_phong", "physically based Blinn-Phong (the paper's)", "Gotanda 2010, Eq 1", params=("shininess",),
-            family="Blinn-Phong", roughness="shininess",
+            family="Blinn-Phong", roughness="shininess", glsl="material/bp_ibl.glsl", twin="lookdev.shading.bp_ibl",
             ops={"radiance": "specular_radiance(N, L, E, f0, u_shininess)",
                  "ambient": "ambient_specular(NE, u_shininess, f0)",
-                 "env": "env_specular(R, u_shininess)"},
-            tables={"t_ambient_brdf": "lookdev.shading.ambient_brdf:table"}),
+                 "env": "env_specular(R, u_shininess)",
+                 "power": "bp_prefilter_power(NE, u_shininess)", "table": "bp_brdf(NE, u_shininess)",
+                 "tap_a": "bp_tap_a(NE, u_shininess)", "tap_b": "bp_tap_b(NE, u_shininess)",
+                 "fit": "bp_fit(NE, u_shininess)", "sample_h": "bp_sample_h(u, u_shininess)",
+                 "pdf_h": "bp_pdf_h(cos_h, sin2_h, u_shininess)", "weight": "bp_sample_weight(nl, ne, eh)"},
+            tables={"t_ambient_brdf": "lookdev.shading.ambient_brdf:table",
+                    "t_lobe_taps_bp_a": "lookdev.shading.lobe_taps:bp_taps_a",
+                    "t_lobe_taps_bp_b": "lookdev.shading.lobe_taps:bp_taps_b",
+                    "t_lobe_fit_bp": "lookdev.shading.lobe_fit:bp_fit_table"}),
     Variant("ggx", "GGX: Trowbridge-Reitz, Smith height-correlated, Schlick", "Walter et al. 2007; Heitz 2014",
             params=("roughness",), family="GGX", roughness="roughness",
             ops={"radiance": "ggx_radiance(N, L, E, f0, u_roughness)",
                  "ambient": "ggx_ambient(NE, u_roughness, f0)",
-                 "env": "env_specular(R, ggx_bp_power(u_roughness))"},
-            tables={"t_ggx_brdf": "lookdev.shading.ggx:ggx_table"}),
+                 "env": "env_specular(R, ggx_bp_power(u_roughness))",
+                 "power": "ggx_prefilter_power(NE, u_roughness)", "table": "ggx_brdf(NE, u_roughness)",
+                 "tap_a": "ggx_tap_a(NE, u_roughness)", "tap_b": "ggx_tap_b(NE, u_roughness)",
+                 "fit": "ggx_fit(NE, u_roughness)", "sample_h": "ggx_sample_h(u, u_roughness)",
+                 "pdf_h": "ggx_pdf_h(cos_h, sin2_h, u_roughness)",
+                 "weight": "ggx_sample_weight(nl, ne, eh, cos_h, u_roughness)"},
+            tables={"t_ggx_brdf": "lookdev.shading.ggx:ggx_table",
+                    "t_lobe_taps_ggx_a": "lookdev.shading.lobe_taps:ggx_taps_a",
+                    "t_lobe_taps_ggx_b": "lookdev.shading.lobe_taps:ggx_taps_b",
+                    "t_lobe_fit_ggx": "lookdev.shading.lobe_fit:ggx_fit_table"}),
 )
 
 
@@ -313,7 +336,9 @@ def _single_specular(cfg) -> bool:
 SPECULAR = Choice(
     "specular", "enum", "blinn_phong", "specular lobe of the single-layer material", "SPECULAR", values=SPECULAR_LOBES,
     applies=_single_specular, when="the material is single-layer with a specular term",
-    ops={"radiance": ("N", "L", "E", "f0"), "ambient": ("NE", "f0"), "env": ("R",)}, macro="LOBE", **_LOBE_SOURCES)
+    ops={"radiance": ("N", "L", "E", "f0"), "ambient": ("NE", "f0"), "env": ("R",), "power": ("NE",),
+         "table": ("NE",), "tap_a": ("NE",), "tap_b": ("NE",), "fit": ("NE",), "sample_h": ("u",),
+         "pdf_h": ("cos_h", "sin2_h"), "weight": ("nl", "ne", "eh", "cos_h")}, macro="LOBE", **_LOBE_SOURCES)
 
 DIFFUSE_IBL = Choice(
     "diffuse_ibl", "enum", "sh", "diffuse image-based lighting: SH irradiance or the exact irradiance table",
@@ -332,19 +357,13 @@ SPECULAR_IBL = Choice(
     values=(Variant("split_sum", "the split sum per Fresnel term as three reads along the plane of incidence, each at "
                     "the level of the lobe's width across it: the stretched grazing lobe as an anisotropic footprint "
                     "(six lookups; lookdev/shading/lobe_taps.py)",
-                    "Gotanda 2010; Schilling et al. 1996 and McCormack et al. 1999 (footprint assembly)",
-                    tables={"t_lobe_taps_bp_a": "lookdev.shading.lobe_taps:bp_taps_a",
-                            "t_lobe_taps_bp_b": "lookdev.shading.lobe_taps:bp_taps_b",
-                            "t_lobe_taps_ggx_a": "lookdev.shading.lobe_taps:ggx_taps_a",
-                            "t_lobe_taps_ggx_b": "lookdev.shading.lobe_taps:ggx_taps_b"}),
+                    "Gotanda 2010; Schilling et al. 1996 and McCormack et al. 1999 (footprint assembly)"),
             Variant("split_sum_classic", "AmbientBRDF x the prefiltered chain along R (one lookup)", "Gotanda 2010"),
             Variant("split_sum_dominant", "the split sum read along the lobe's dominant direction (R bent to N)",
                     "Lagarde and de Rousiers 2014, Listing 22"),
             Variant("split_sum_fitted", "the split sum per Fresnel term, each read along its lobe's mean direction "
                     "at the level of its spread (two lookups; lookdev/shading/lobe_fit.py)",
-                    "Gotanda 2010; Lagarde and de Rousiers 2014 (dominant direction)",
-                    tables={"t_lobe_fit_bp": "lookdev.shading.lobe_fit:bp_fit_table",
-                            "t_lobe_fit_ggx": "lookdev.shading.lobe_fit:ggx_fit_table"}),
+                    "Gotanda 2010; Lagarde and de Rousiers 2014 (dominant direction)"),
             Variant("importance", "ibl_samples samples of the lobe (Eq 1 or GGX), each read from the level its pdf "
                     "asks for", "Colbert and Krivanek 2007, GPU Gems 3 ch. 20; Walter et al. 2007 Eq 35",
                     params=("ibl_samples",))),

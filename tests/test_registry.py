@@ -111,6 +111,11 @@ def _inputs(params: tuple[str, ...]) -> dict[str, np.ndarray]:
     alpha = np.concatenate([[[0.0] * 3, [a_hi] * 3, [1e-3] * 3], rng.uniform(0.0, a_hi, (n - 3, 3))])
     base.update(n_dot_l=mu, n_dot_e=rng.permutation(mu), l_dot_h=rng.permutation(mu), ne=np.maximum(mu, 1e-4),
                 n1=ior, n2=rng.permutation(ior), alpha=alpha)
+    # the lobes' sampling operations: uniforms u in [0, 1), half-vector cosines (sin^2 = 1 - cos^2), the cosines
+    # N.L and E.h of the reflected direction (N.E is ne above)
+    cos_h = np.concatenate([[1.0, 1e-3, 0.5], rng.uniform(0.0, 1.0, n - 3)])
+    base.update(u=np.concatenate([[0.0, 0.5, 0.999], rng.uniform(0.0, 1.0, n - 3)]), cos_h=cos_h,
+                sin2_h=1.0 - cos_h * cos_h, nl=np.maximum(rng.permutation(mu), 1e-4), eh=rng.permutation(mu))
     for name in ("top", "bottom_diffuse", "bottom_specular", "diffuse_part", "specular_part"):
         base[name] = rng.uniform(0.0, 2.0, (n, 3))
     swept = [p for p in params if p in PARAMS and PARAMS[p].kind == "float"]
@@ -131,8 +136,8 @@ def _inputs(params: tuple[str, ...]) -> dict[str, np.ndarray]:
     return out
 
 
-def _rel_error(gpu, ref):
-    floor = 1e-3 * max(np.abs(ref).max(), 1e-30)
+def _rel_error(gpu, ref, floor_fraction=1e-3):
+    floor = floor_fraction * max(np.abs(ref).max(), 1e-30)
     return (np.abs(gpu - ref) / np.maximum(np.abs(ref), floor)).max()
 
 
@@ -192,7 +197,10 @@ def test_gpu_matches_numpy_for_every_operation(case, gl_ctx, table_textures):
             gpu = gpu[:, 0] if width == 1 else gpu
             ref = np.broadcast_to(ref, gpu.shape)
             assert np.all(np.isfinite(gpu)) and np.all(np.isfinite(ref)), (op, expr, values)
-            assert _rel_error(gpu, ref) <= 1e-4, (op, expr, values, _rel_error(gpu, ref))
+            # the lobes' tap and fit tables (four channels) hold angles and levels that cross zero: their lookups
+            # agree to 1e-6 of the largest entry (fp32 texel coordinates), not relatively near zero
+            floor = 1e-2 if width == 4 else 1e-3
+            assert _rel_error(gpu, ref, floor) <= 1e-4, (op, expr, values, _rel_error(gpu, ref, floor))
 
 
 # -- typed choices ----------------------------------------------------------------------------------------------------

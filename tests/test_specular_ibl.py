@@ -47,8 +47,7 @@ def directions(n=300, seed=2):
 def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
     """The GLSL specular IBL of cfg at each (N, E) on radiance's prefiltered chain (gpu_eval.eval_glsl, the declared
     tables bound from the registry); also the chain read back and its p0, for the numpy twins."""
-    call = "specular_ibl_ggx(N, E, u_roughness, u_f0)" if cfg.specular == "ggx" else \
-        "specular_ibl(N, E, u_shininess, u_f0)"
+    call = "specular_ibl(N, E, u_f0)"      # one ladder for every lobe (its LOBE_* operations)
     pre = PrefilteredEnvironment(ctx, ProgramCache(ctx), radiance)
     try:
         pre.chain.use(0)

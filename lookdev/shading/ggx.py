@@ -106,3 +106,54 @@ def ggx_ambient(NE, roughness, f0) -> np.ndarray:
     -> (n, 3)"""
     ab = ggx_brdf(np.maximum(NE, EPS), roughness)
     return np.asarray(f0, dtype=np.float64) * ab[..., 0:1] + ab[..., 1:2]
+
+
+# -- the lobe's image-based-lighting operations (GLSL names; lookdev/models.py `ggx`) ---------------------------
+def _col(x) -> np.ndarray:
+    return np.atleast_1d(np.asarray(x, np.float64))
+
+
+def ggx_prefilter_power(NE, roughness):
+    """The chain's Phong power the lobe reads (ggx_bp_power)."""
+    return np.broadcast_to(ggx_bp_power(_col(roughness)), _col(NE).shape) * 1.0
+
+
+def _lookup(table, NE, roughness):
+    NE, r = np.broadcast_arrays(_col(NE), _col(roughness))
+    return table_lookup(table, NE, r)
+
+
+def ggx_tap_a(NE, roughness):
+    """The tapped split sum's (delta_1..3, q) of the A term (lookdev/shading/lobe_taps.py), (n, 4)."""
+    from .lobe_taps import ggx_taps
+    return _lookup(ggx_taps()[0], NE, roughness)
+
+
+def ggx_tap_b(NE, roughness):
+    """The same of the B term, (n, 4)."""
+    from .lobe_taps import ggx_taps
+    return _lookup(ggx_taps()[1], NE, roughness)
+
+
+def ggx_fit(NE, roughness):
+    """The fitted split sum's (delta_A, q_A, delta_B, q_B) (lookdev/shading/lobe_fit.py), (n, 4)."""
+    from .lobe_fit import ggx_fit_table
+    return _lookup(ggx_fit_table(), NE, roughness)
+
+
+def ggx_sample_h(u, roughness):
+    """cos of the half vector: cos² = (1 − u)/(1 + (a² − 1) u) (Walter et al. 2007 Eq 35)."""
+    u, r = np.broadcast_arrays(_col(u), _col(roughness))
+    a = ggx_alpha(r)
+    return np.sqrt((1.0 - u) / (1.0 + (a * a - 1.0) * u))
+
+
+def ggx_pdf_h(cos_h, sin2_h, roughness):
+    """p_h = D(h) n·h."""
+    return ggx_d(_col(cos_h), _col(sin2_h), ggx_alpha(_col(roughness))) * _col(cos_h)
+
+
+def ggx_sample_weight(nl, ne, eh, cos_h, roughness):
+    """f N·L / p_L without Fresnel, up to a constant: V N·L E·h / n·h."""
+    nl, ne, eh, c = (_col(v) for v in (nl, ne, eh, cos_h))
+    return ggx_visibility(nl, ne, ggx_alpha(_col(roughness))) * nl * eh / np.maximum(c, 1e-30)

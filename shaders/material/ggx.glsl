@@ -74,3 +74,45 @@ vec3 ggx_ambient(float NE, float roughness, vec3 f0) {
     vec2 ab = ggx_brdf(max(NE, BP_EPS), roughness);
     return f0 * ab.x + ab.y;
 }
+
+// -- the lobe's image-based-lighting operations (the `ggx` value's power, table, tap_a, tap_b, fit, sample_h, pdf_h,
+// weight; lookdev/models.py), which material/specular_ibl.glsl's one ladder calls as LOBE_*.
+uniform sampler2D t_lobe_taps_ggx_a;   // the tapped split sum's tables (lookdev/shading/lobe_taps.py)
+uniform sampler2D t_lobe_taps_ggx_b;
+uniform sampler2D t_lobe_fit_ggx;      // the fitted split sum's (lookdev/shading/lobe_fit.py)
+
+// The Phong power of the prefiltered chain the lobe reads (ggx_bp_power).
+float ggx_prefilter_power(float NE, float roughness) {
+    return ggx_bp_power(roughness);
+}
+
+// The tapped split sum's (delta_1..3, q) of the A and B terms at (N.E, roughness).
+vec4 ggx_tap_a(float NE, float roughness) {
+    return table_lookup4(t_lobe_taps_ggx_a, vec2(NE, roughness));
+}
+
+vec4 ggx_tap_b(float NE, float roughness) {
+    return table_lookup4(t_lobe_taps_ggx_b, vec2(NE, roughness));
+}
+
+// The fitted split sum's (delta_A, q_A, delta_B, q_B) at (N.E, roughness).
+vec4 ggx_fit(float NE, float roughness) {
+    return table_lookup4(t_lobe_fit_ggx, vec2(NE, roughness));
+}
+
+// cos of the half vector at u: cos^2 = (1 - u) / (1 + (a^2 - 1) u), the inverse CDF of D(h) n.h (Walter et al.
+// 2007 Eq 35; Karis 2013).
+float ggx_sample_h(float u, float roughness) {
+    float a = ggx_alpha(roughness);
+    return sqrt((1.0 - u) / (1.0 + (a * a - 1.0) * u));
+}
+
+// The half-vector pdf p_h = D(h) n.h.
+float ggx_pdf_h(float cos_h, float sin2_h, float roughness) {
+    return ggx_d(cos_h, sin2_h, ggx_alpha(roughness)) * cos_h;
+}
+
+// f N.L / p_L without the Fresnel term, up to a constant: 4 V N.L E.h / n.h -> V N.L E.h / n.h.
+float ggx_sample_weight(float nl, float ne, float eh, float cos_h, float roughness) {
+    return ggx_visibility(nl, ne, ggx_alpha(roughness)) * nl * eh / max(cos_h, 1e-30);
+}

@@ -113,11 +113,7 @@ vec3 material_ibl(vec3 N, vec3 E) {
                                      material_coat_absorption());
     combine_layers(t, diffuse_part, specular_part);
 #elif HAS_SPECULAR
-#if SPECULAR_MODE == SPECULAR_BLINN_PHONG
-    vec3 lobe = specular_ibl(N, E, u_shininess, u_f0);   // SPECULAR_IBL_MODE: split sum or importance sampling
-#else
-    vec3 lobe = specular_ibl_ggx(N, E, u_roughness, u_f0);  // the same modes on the GGX lobe
-#endif
+    vec3 lobe = specular_ibl(N, E, u_f0);   // SPECULAR_IBL_MODE over the lobe's declared operations (LOBE_*)
 #if ENV_LIGHTS
     lobe += env_lights_specular(N, E);   // the split texels; the chain holds the remainder (env_lights)
 #endif

@@ -1,23 +1,24 @@
-// Specular image-based lighting of the single-layer Eq 1 lobe, by SPECULAR_IBL_MODE (lookdev/models.py); the numpy
-// twin is lookdev/shading/specular_ibl.py. Both return k-free outgoing radiance: the integral over the sphere of
-// L_env(L) f_spec(N, L, E) N.L, with f_spec the Eq 1 Blinn-Phong of Gotanda 2010.
+// Specular image-based lighting of the single-layer lobe, by SPECULAR_IBL_MODE (lookdev/models.py): one ladder for
+// every lobe, which calls the lobe's declared operations (LOBE_AMBIENT, LOBE_ENV, LOBE_POWER, LOBE_TABLE,
+// LOBE_TAP_A/B, LOBE_FIT, LOBE_SAMPLE_H, LOBE_PDF_H, LOBE_WEIGHT) and never tests which lobe it has. The numpy twins
+// are lookdev/shading/specular_ibl.py and lookdev/shading/lobe_ibl.py. Both return k-free outgoing radiance: the
+// integral over the sphere of L_env(L) f_spec(N, L, E) N.L, with f_spec the configuration's lobe.
 //   split_sum:  per Fresnel term, SPECULAR_IBL_TAPS reads of the chain along the plane of incidence at the level
 //               of the lobe's width across it: the stretched grazing lobe as an anisotropic footprint of isotropic
-//               reads (lookdev/shading/lobe_taps.py; specular_ibl_taps).
-//   split_sum_classic: AmbientBRDF R(N.E, s, F0) x the prefiltered chain along R = reflect(-E, N) (env_specular).
+//               reads (lookdev/shading/lobe_taps.py; specular_ibl_taps, the lobe's tap tables).
+//   split_sum_classic: the lobe's AmbientBRDF (LOBE_AMBIENT) x the prefiltered chain along R = reflect(-E, N)
+//               at the lobe's Phong power (LOBE_ENV, env_specular).
+//   split_sum_dominant: the same along the lobe's dominant direction (specular_ibl_dominant).
 //   split_sum_fitted: per Fresnel term, the chain along the lobe's mean direction at the level of its spread
-//               (lookdev/shading/lobe_fit.py; specular_ibl_fitted).
+//               (lookdev/shading/lobe_fit.py; specular_ibl_fitted, the lobe's fit table).
 //   importance: filtered importance sampling (Colbert and Krivanek 2007, "GPU-based importance sampling",
-//               GPU Gems 3 ch. 20): u_ibl_samples half vectors h drawn from the normalised Blinn-Phong
-//               distribution p_h = (s+1)/(2 pi) (n.h)^s, L = reflect(-E, h), p_L = p_h / (4 E.h); each L read
-//               from the chain level whose Phong lobe has the sample's solid angle 1/(n p_L); the samples give the
-//               lobe-weighted mean radiance, and AmbientBRDF (the same integral under L = 1) its scale, so a
-//               constant environment is exact at any sample count (where every sample falls below the
-//               horizon, the split sum's lookup along R stands in).
-//   GGX (specular = ggx, specular_ibl_ggx): the same modes on the GGX lobe: split_sum_classic its table x the
-//               chain at the Blinn-Phong power of the same width, split_sum and split_sum_fitted their GGX tables;
-//               importance half vectors from the GGX distribution
-//               (Walter et al. 2007 Eq 35-36; Karis 2013), p_h = D(h) n.h, p_L = p_h / (4 E.h).
+//               GPU Gems 3 ch. 20): u_ibl_samples half vectors h drawn from the lobe's distribution (LOBE_SAMPLE_H:
+//               the normalised Blinn-Phong p_h = (s+1)/(2 pi) (n.h)^s, or D(h) n.h of a microfacet lobe, Walter et
+//               al. 2007 Eq 35-36), L = reflect(-E, h), p_L = p_h / (4 E.h); each L read from the chain level whose
+//               Phong lobe has the sample's solid angle 1/(n p_L); the samples give the lobe-weighted mean radiance,
+//               and the lobe's AmbientBRDF (the same integral under L = 1) its scale, so a constant environment is
+//               exact at any sample count (where every sample falls below the horizon, the split sum's lookup
+//               along R stands in).
 #include "material/specular.glsl"
 #include "material/ggx.glsl"
 #include "material/ambient_brdf.glsl"
@@ -60,8 +61,8 @@ float specular_ibl_lod(float omega) {
     return env_lod_for_phong(max(2.0 * SPECULAR_IBL_PI / omega - 1.0, 1e-6)) + SPECULAR_IBL_LOD_BIAS;
 }
 
-// Colbert and Krivanek 2007: filtered importance sampling of the Eq 1 lobe (Gotanda 2010), see the file header.
-vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
+// Colbert and Krivanek 2007: filtered importance sampling of the configuration's lobe, see the file header.
+vec3 specular_ibl_importance(vec3 N, vec3 E, vec3 f0) {
     float ne = max(dot(N, E), BP_EPS);
     vec3 T, B;
     specular_ibl_basis(N, T, B);
@@ -70,54 +71,22 @@ vec3 specular_ibl_importance(vec3 N, vec3 E, float s, vec3 f0) {
     vec3 weight = vec3(0.0);
     for (int i = 0; i < n; ++i) {
         vec2 xi = specular_ibl_hammersley(uint(i), uint(n));
-        float cos_h = pow(1.0 - xi.y, 1.0 / (s + 1.0));   // inverse CDF of (s+1) (n.h)^s sin dtheta
-        vec3 h = specular_ibl_half(N, T, B, cos_h, sqrt(max(0.0, 1.0 - cos_h * cos_h)), xi.x);
-        float eh = dot(E, h);
-        vec3 L = 2.0 * eh * h - E;
-        float nl = dot(N, L);
-        if (nl <= 0.0 || eh <= 0.0) continue;
-        // p_L = (s+1)/(2 pi) (n.h)^s / (4 E.h); f N.L / p_L = K F N.L / max(N.L, N.E) 8 pi E.h / (s+1)
-        float p_l = (s + 1.0) / (2.0 * SPECULAR_IBL_PI) * bp_power(cos_h, s) / (4.0 * eh);
-        vec3 w = schlick(f0, eh) * (nl / max(nl, ne) * eh);
-        sum += w * env_sample_lod(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
-        weight += w;
-    }
-    // every sample below the horizon (few samples at grazing): the split sum's lookup along R, never black
-    vec3 R = 2.0 * dot(N, E) * N - E;
-    vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : env_specular(R, s);
-    return ambient_specular(ne, s, f0) * mean;
-}
-
-// Colbert and Krivanek 2007 on the GGX lobe (ggx.glsl): u_ibl_samples half vectors from D(h) n.h, inverse CDF
-// cos^2 th = (1 - xi) / (1 + (a^2 - 1) xi) (Walter et al. 2007 Eq 35; Karis 2013), L = reflect(-E, h),
-// p_L = D n.h / (4 E.h); f N.L / p_L = 4 V F N.L E.h / n.h, so the samples give the lobe-weighted mean radiance
-// and ggx_ambient (the same integral under L = 1) its scale, as for the Eq 1 lobe above.
-vec3 specular_ibl_importance_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
-    float ne = max(dot(N, E), BP_EPS);
-    float a = ggx_alpha(roughness);
-    vec3 T, B;
-    specular_ibl_basis(N, T, B);
-    int n = max(u_ibl_samples, 1);
-    vec3 sum = vec3(0.0);
-    vec3 weight = vec3(0.0);
-    for (int i = 0; i < n; ++i) {
-        vec2 xi = specular_ibl_hammersley(uint(i), uint(n));
-        float cos2_h = (1.0 - xi.y) / (1.0 + (a * a - 1.0) * xi.y);
-        float cos_h = sqrt(cos2_h);
-        float sin2_h = max(0.0, 1.0 - cos2_h);
+        float cos_h = LOBE_SAMPLE_H(xi.y);                // the lobe's inverse CDF
+        float sin2_h = max(0.0, 1.0 - cos_h * cos_h);
         vec3 h = specular_ibl_half(N, T, B, cos_h, sqrt(sin2_h), xi.x);
         float eh = dot(E, h);
         vec3 L = 2.0 * eh * h - E;
         float nl = dot(N, L);
         if (nl <= 0.0 || eh <= 0.0) continue;
-        float p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * eh);
-        vec3 w = schlick(f0, eh) * (ggx_visibility(nl, ne, a) * nl * eh / max(cos_h, 1e-30));
+        float p_l = LOBE_PDF_H(cos_h, sin2_h) / (4.0 * eh);
+        vec3 w = schlick(f0, eh) * LOBE_WEIGHT(nl, ne, eh, cos_h);
         sum += w * env_sample_lod(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
         weight += w;
     }
+    // every sample below the horizon (few samples at grazing): the split sum's lookup along R, never black
     vec3 R = 2.0 * dot(N, E) * N - E;
-    vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : env_specular(R, ggx_bp_power(roughness));
-    return ggx_ambient(ne, roughness, f0) * mean;
+    vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : LOBE_ENV(R);
+    return LOBE_AMBIENT(ne, f0) * mean;
 }
 #endif
 
@@ -159,10 +128,6 @@ vec3 specular_ibl_taps(vec3 N, vec3 E, vec4 tap_a, vec4 tap_b, vec2 ab, vec3 f0)
     return f0 * ab.x * specular_ibl_taps_term(N, t, theta_r, tap_a)
          + ab.y * specular_ibl_taps_term(N, t, theta_r, tap_b);
 }
-uniform sampler2D t_lobe_taps_bp_a;   // the lobe's tables, one per Fresnel term (a program keeps those it reads)
-uniform sampler2D t_lobe_taps_bp_b;
-uniform sampler2D t_lobe_taps_ggx_a;
-uniform sampler2D t_lobe_taps_ggx_b;
 #endif
 
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
@@ -184,54 +149,25 @@ vec3 specular_ibl_fitted(vec3 N, vec3 E, vec4 fit, vec2 ab, vec3 f0) {
     vec3 b = env_sample_lod(d_b, clamp(lod0 - fit.w, 0.0, u_env_max_lod));
     return f0 * ab.x * a + ab.y * b;
 }
-uniform sampler2D t_lobe_fit_bp;    // the lobe's table (a program keeps the one its lobe reads)
-uniform sampler2D t_lobe_fit_ggx;
 #endif
 
-// The Eq 1 specular under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7).
-vec3 specular_ibl(vec3 N, vec3 E, float s, vec3 f0) {
+// The configuration's lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7): one
+// ladder, each technique reading the lobe through its declared operations (lookdev/models.py, SPECULAR).
+vec3 specular_ibl(vec3 N, vec3 E, vec3 f0) {
     float n_dot_e = dot(N, E);
+    float ne = max(n_dot_e, BP_EPS);
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
-    return specular_ibl_importance(N, E, s, f0);
+    return specular_ibl_importance(N, E, f0);
 #elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM
-    float ne = max(n_dot_e, BP_EPS);
-    vec2 at = vec2(ne, ambient_brdf_t(s));
-    return specular_ibl_taps(N, E, table_lookup4(t_lobe_taps_bp_a, at), table_lookup4(t_lobe_taps_bp_b, at),
-                             ambient_brdf(ne, s) * (bp_norm(s) / bp_norm_exact(s)), f0);
+    return specular_ibl_taps(N, E, LOBE_TAP_A(ne), LOBE_TAP_B(ne), LOBE_TABLE(ne), f0);
 #elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
-    float ne = max(n_dot_e, BP_EPS);
-    vec4 fit = table_lookup4(t_lobe_fit_bp, vec2(ne, ambient_brdf_t(s)));
-    return specular_ibl_fitted(N, E, fit, ambient_brdf(ne, s) * (bp_norm(s) / bp_norm_exact(s)), f0);
+    return specular_ibl_fitted(N, E, LOBE_FIT(ne), LOBE_TABLE(ne), f0);
 #elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
+    float s = LOBE_POWER(ne);
     vec3 R = specular_ibl_dominant(N, 2.0 * n_dot_e * N - E, s);
-    return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
+    return LOBE_AMBIENT(ne, f0) * env_specular(R, s);
 #else   // split_sum_classic
     vec3 R = 2.0 * n_dot_e * N - E;
-    return ambient_specular(max(n_dot_e, BP_EPS), s, f0) * env_specular(R, s);
-#endif
-}
-
-// The GGX lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS: split_sum_classic is the lobe's
-// LOBE_AMBIENT x LOBE_ENV (ggx_ambient x the chain at ggx_bp_power), split_sum_dominant the same along the dominant
-// direction of that power, importance specular_ibl_importance_ggx.
-vec3 specular_ibl_ggx(vec3 N, vec3 E, float roughness, vec3 f0) {
-    float n_dot_e = dot(N, E);
-#if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
-    return specular_ibl_importance_ggx(N, E, roughness, f0);
-#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM
-    float ne = max(n_dot_e, BP_EPS);
-    vec2 at = vec2(ne, roughness);
-    return specular_ibl_taps(N, E, table_lookup4(t_lobe_taps_ggx_a, at), table_lookup4(t_lobe_taps_ggx_b, at),
-                             ggx_brdf(ne, roughness), f0);
-#elif SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_FITTED
-    float ne = max(n_dot_e, BP_EPS);
-    return specular_ibl_fitted(N, E, table_lookup4(t_lobe_fit_ggx, vec2(ne, roughness)), ggx_brdf(ne, roughness), f0);
-#else   // split_sum_classic, split_sum_dominant
-    float s = ggx_bp_power(roughness);
-    vec3 R = 2.0 * n_dot_e * N - E;
-#if SPECULAR_IBL_MODE == SPECULAR_IBL_SPLIT_SUM_DOMINANT
-    R = specular_ibl_dominant(N, R, s);
-#endif
-    return ggx_ambient(max(n_dot_e, BP_EPS), roughness, f0) * env_specular(R, s);
+    return LOBE_AMBIENT(ne, f0) * LOBE_ENV(R);
 #endif
 }
