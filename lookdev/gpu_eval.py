@@ -10,15 +10,17 @@ from dataclasses import replace
 import moderngl
 import numpy as np
 
-from .config import ShaderConfig, used_param_decls
+from .config import ShaderConfig, tables, used_param_decls
 from .errors import LookdevError
 from .gl import headless_context
 from .shaderlib import ProgramSpec, material_spec, shared_cache, uniform_declarations
 from .uniforms import write_uniforms
 
 _WIDTH = 1024
-_FIRST_INPUT_UNIT = 16  # texture units below this are left to the caller's own samplers
 _FIRST_TABLE_UNIT = 4   # the declared tables eval_glsl(tables=True) binds: units 4 .. 4 + len(tables()) - 1
+# the inputs' units: above the caller's own samplers (below 16) and above every declared table, however many the
+# registry declares
+_FIRST_INPUT_UNIT = max(16, _FIRST_TABLE_UNIT + len(tables()))
 
 
 def _grid(n: int) -> tuple[int, int]:
