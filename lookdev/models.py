@@ -326,6 +326,21 @@ SPECULAR_LOBES = (
                     "t_lobe_taps_ggx_a": "lookdev.shading.lobe_taps:ggx_taps_a",
                     "t_lobe_taps_ggx_b": "lookdev.shading.lobe_taps:ggx_taps_b",
                     "t_lobe_fit_ggx": "lookdev.shading.lobe_fit:ggx_fit_table"}),
+    Variant("beckmann", "Beckmann: Smith separable masking-shadowing (rational G1), Schlick",
+            "Walter et al. 2007, Eq 25 and Eq 27", params=("roughness",), family="Beckmann", roughness="roughness",
+            glsl="material/beckmann.glsl", twin="lookdev.shading.beckmann",
+            ops={"radiance": "beckmann_radiance(N, L, E, f0, u_roughness)",
+                 "ambient": "beckmann_ambient(NE, u_roughness, f0)",
+                 "env": "env_specular(R, beckmann_bp_power(u_roughness))",
+                 "power": "beckmann_prefilter_power(NE, u_roughness)", "table": "beckmann_brdf(NE, u_roughness)",
+                 "tap_a": "beckmann_tap_a(NE, u_roughness)", "tap_b": "beckmann_tap_b(NE, u_roughness)",
+                 "fit": "beckmann_fit(NE, u_roughness)", "sample_h": "beckmann_sample_h(u, u_roughness)",
+                 "pdf_h": "beckmann_pdf_h(cos_h, sin2_h, u_roughness)",
+                 "weight": "beckmann_sample_weight(nl, ne, eh, cos_h, u_roughness)"},
+            tables={"t_beckmann_brdf": "lookdev.shading.beckmann:beckmann_table",
+                    "t_lobe_taps_beckmann_a": "lookdev.shading.beckmann:beckmann_taps_a",
+                    "t_lobe_taps_beckmann_b": "lookdev.shading.beckmann:beckmann_taps_b",
+                    "t_lobe_fit_beckmann": "lookdev.shading.beckmann:beckmann_fit_table"}),
 )
 
 

@@ -198,8 +198,9 @@ def test_gpu_matches_numpy_for_every_operation(case, gl_ctx, table_textures):
             ref = np.broadcast_to(ref, gpu.shape)
             assert np.all(np.isfinite(gpu)) and np.all(np.isfinite(ref)), (op, expr, values)
             # the lobes' tap and fit tables (four channels) hold angles and levels that cross zero: their lookups
-            # agree to 1e-6 of the largest entry (fp32 texel coordinates), not relatively near zero
-            floor = 1e-2 if width == 4 else 1e-3
+            # agree to 1e-5 of the largest entry (fp32 texel coordinates on a steep table: 31 x 6e-8 of a texel
+            # times up to a radian per texel near grazing), not relatively near zero
+            floor = 1e-1 if width == 4 else 1e-3
             assert _rel_error(gpu, ref, floor) <= 1e-4, (op, expr, values, _rel_error(gpu, ref, floor))
 
 

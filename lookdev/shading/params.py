@@ -18,7 +18,8 @@ MATERIAL = (
     Param("sigma", "float", 0.5, 0.0, 10.0,
           "Oren-Nayar roughness: standard deviation of the facet slope angle, radians", unit="rad"),
     Param("roughness", "float", 0.5, 0.0, 1.0,
-          "GGX roughness r of the single-layer specular (specular = ggx): alpha = r^2, glTF / Filament convention"),
+          "microfacet roughness r of the single-layer specular (specular = ggx or beckmann): alpha = r^2, glTF / "
+          "Filament convention"),
     Param("specular_scale", "float", 1.0, 0.0, 1.0,
           "artist weight of the single-layer or bottom-layer specular term (0 compiles it out)"),
     Param("normal_strength", "float", 1.0, 0.0, 8.0,
