@@ -42,8 +42,13 @@ def test_rows_measure_the_value_they_name():
 
 def test_keys_and_configurations_are_the_published_ones():
     keys = [a.key for a in catalogue.ALL]
-    assert keys[:len(PUBLISHED)] == PUBLISHED
-    assert all(catalogue.BY_KEY[k].group for k in keys[len(PUBLISHED):]) and "ibl_bp_lambert" in keys
+    # the published rows keep their order; a model declared since has its rows among them (before the tiers)
+    assert [k for k in keys if k in PUBLISHED] == PUBLISHED
+    rows = [k for k in keys if not catalogue.BY_KEY[k].group]
+    newer = [k for k in rows if k not in PUBLISHED]
+    declared = {v.name for v in DIFFUSE.values} | {f"ibl_{v.name}_specular" for v in SPECULAR.values}
+    assert set(newer) <= declared, newer
+    assert keys[:len(rows)] == rows and "ibl_bp_lambert" in keys      # then the IBL tier rows
     named = {a.key: a.timed for a in catalogue.ALL}
     assert named["fon"] == "bp-fon" and named["lambert"] == "bp-lambert"
     assert named["on_eq24"] == "bp-on-full:diffuse=on_eq24"

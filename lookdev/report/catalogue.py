@@ -172,7 +172,7 @@ def _lobe_rows() -> list:
         params = tuple((p, _LOBE_AT.get(p, PARAMS[p].default)) for p in v.params)
         at = ", ".join(f"{p} = {value:g}" for p, value in params)
         config = f"bp-lambert:specular={v.name}"
-        rows.append(Approx(f"ibl_{v.name}_specular", "specular IBL by lobe", f"{v.doc}, {at}", v.cite,
+        rows.append(Approx(f"ibl_{v.name}_specular", f"specular IBL, {v.family or v.name}", f"{v.doc}, {at}", v.cite,
                            config + ",debug_view=specular", config + ",debug_view=specular", config, "ibl",
                            image_params=params, kind="ibl"))
     return rows
