@@ -245,3 +245,18 @@ def test_used_params_are_the_union_of_the_chosen_values():
     assert {"shininess", "coat_ior", "coat_absorption"} <= used and "sigma" not in used and "f0" not in used
     assert "coat_absorption" not in replace(cfg, absorption="none").used_params()
     assert "sigma" in replace(cfg, roughness_source="sigma").used_params()
+
+
+def test_labels_and_roughness_choices_come_from_the_declarations():
+    """A configuration names its lobe's and model's declared family, and only a model that declares the Oren-Nayar
+    roughness pair gets the choices that adapt it (roughness_source, sh_diffuse) and the sigma slider."""
+    assert parse_config("bp-lambert:specular=ggx").label() == "ggx + lambert"
+    assert parse_config("bp-lambert").label() == "blinn-phong + lambert"
+    assert parse_config("layered-bp-lambert").label().startswith("layered blinn-phong + lambert")
+    diffuse = next(c for c in ALL_CHOICES if c.name == "diffuse")
+    for v in diffuse.values:
+        cfg = replace(ShaderConfig(), diffuse=v.name)
+        assert cfg.applies("roughness_source") is v.reads_sigma and cfg.applies("sh_diffuse") is v.reads_sigma
+        assert ("sigma" in cfg.used_params()) is (v.reads_sigma and cfg.roughness_source == "sigma")
+        assert set(v.params) <= set(cfg.used_params())
+        assert cfg.defines()["DIFFUSE_READS_SIGMA"] == str(int(v.reads_sigma))
