@@ -7,9 +7,12 @@ call is evaluated with the numpy twins (same function names and arguments):
     radiance(N, L, E, rho, sigma, shininess)  Lr = f_r N.L per unit irradiance (shaders/material/diffuse.glsl)
     albedo(mu, s, rho, sigma, shininess)      Eq 26 directional albedo per unit rho, the SH_DIFFUSE_EXACT DC scale
     eq28(x, rho, sigma, shininess)            Eq 28's linear DC scale f + g (1 - x), x = N.E
+    bend(x, sigma, shininess)                 the view bend of the SH lookup (sh_diffuse = bent), 0 for no bend
 
-`sigma` and `shininess` are the material's roughness pair (lookdev/shading/model.py); a model reads the one its
-`roughness_source` form names: the printed shininess forms of Eq 23-25, or sigma (`ROUGHNESS_SIGMA`, Eq 21 from
+`sigma` and `shininess` are the material's roughness pair (lookdev/shading/model.py), read by the models that
+declare `roughness="sigma"` (the Oren-Nayar family; only they get the `roughness_source` and `sh_diffuse`
+choices); a model with its own roughness declares it beside itself (`declares`, e.g. Burley's diffuse_roughness)
+and reads it as its uniform. An Oren-Nayar model reads the one its `roughness_source` form names: the printed shininess forms of Eq 23-25, or sigma (`ROUGHNESS_SIGMA`, Eq 21 from
 the shininess when roughness comes from it). `sh_diffuse` (how SH lighting adapts to the model, Eq 28-29) selects
 its DC and linear-band scales the same way, from the chosen model's operations.
 """
