@@ -176,8 +176,14 @@ def cmd_sheet(args) -> int:
 
 def cmd_configs(args) -> int:
     if args.json:
-        print(json.dumps({name: {"doc": doc, "choices": cfg.to_dict()} for name, (cfg, doc) in CONFIGS.items()},
-                         indent=2))
+        from .config import USER_CHOICES
+
+        def options(cfg):   # every declared value of each choice that applies (lookdev/models.py)
+            return {c.name: [{"name": v.name, "doc": v.doc, "cite": v.cite, "family": v.family} for v in c.values]
+                    for c in USER_CHOICES if c.kind == "enum" and c.applies(cfg)}
+
+        print(json.dumps({name: {"doc": doc, "choices": cfg.to_dict(), "options": options(cfg)}
+                          for name, (cfg, doc) in CONFIGS.items()}, indent=2))
     else:
         width = max(map(len, CONFIGS))
         for name, (_, doc) in CONFIGS.items():
@@ -302,6 +308,13 @@ def cmd_info(args) -> int:
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, moderngl {moderngl.__version__}, "
           f"OpenImageIO {OpenImageIO.__version__}, trimesh {trimesh.__version__}")
     print(f"GL renderer: {renderer_string(headless_context())}")
+    return 0
+
+
+def cmd_shader(args) -> int:
+    from .shader_source import assembled_source
+
+    sys.stdout.write(assembled_source(parse_config(args.config), args.stage, args.entry))
     return 0
 
 
@@ -454,6 +467,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE")
     p.add_argument("--reference", action="store_true", help="evaluate the numpy twin instead of the GPU")
     p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("shader", help="print the GLSL a configuration assembles, each generated define commented "
+                       "with its declaration (choice, value, citation)")
+    p.add_argument("config")
+    p.add_argument("--stage", choices=("vert", "frag"), default="frag")
+    p.add_argument("--entry", metavar="FILE", help="fragment entry under shaders/ (default: the surface program)")
+    p.set_defaults(func=cmd_shader)
 
     p = sub.add_parser("info", help="print versions and the GL renderer")
     p.set_defaults(func=cmd_info)

@@ -111,6 +111,11 @@ def _inputs(params: tuple[str, ...]) -> dict[str, np.ndarray]:
     alpha = np.concatenate([[[0.0] * 3, [a_hi] * 3, [1e-3] * 3], rng.uniform(0.0, a_hi, (n - 3, 3))])
     base.update(n_dot_l=mu, n_dot_e=rng.permutation(mu), l_dot_h=rng.permutation(mu), ne=np.maximum(mu, 1e-4),
                 n1=ior, n2=rng.permutation(ior), alpha=alpha)
+    # the lobes' sampling operations: uniforms u in [0, 1), half-vector cosines (sin^2 = 1 - cos^2), the cosines
+    # N.L and E.h of the reflected direction (N.E is ne above)
+    cos_h = np.concatenate([[1.0, 1e-3, 0.5], rng.uniform(0.0, 1.0, n - 3)])
+    base.update(u=np.concatenate([[0.0, 0.5, 0.999], rng.uniform(0.0, 1.0, n - 3)]), cos_h=cos_h,
+                sin2_h=1.0 - cos_h * cos_h, nl=np.maximum(rng.permutation(mu), 1e-4), eh=rng.permutation(mu))
     for name in ("top", "bottom_diffuse", "bottom_specular", "diffuse_part", "specular_part"):
         base[name] = rng.uniform(0.0, 2.0, (n, 3))
     swept = [p for p in params if p in PARAMS and PARAMS[p].kind == "float"]
@@ -131,8 +136,8 @@ def _inputs(params: tuple[str, ...]) -> dict[str, np.ndarray]:
     return out
 
 
-def _rel_error(gpu, ref):
-    floor = 1e-3 * max(np.abs(ref).max(), 1e-30)
+def _rel_error(gpu, ref, floor_fraction=1e-3):
+    floor = floor_fraction * max(np.abs(ref).max(), 1e-30)
     return (np.abs(gpu - ref) / np.maximum(np.abs(ref), floor)).max()
 
 
@@ -192,7 +197,11 @@ def test_gpu_matches_numpy_for_every_operation(case, gl_ctx, table_textures):
             gpu = gpu[:, 0] if width == 1 else gpu
             ref = np.broadcast_to(ref, gpu.shape)
             assert np.all(np.isfinite(gpu)) and np.all(np.isfinite(ref)), (op, expr, values)
-            assert _rel_error(gpu, ref) <= 1e-4, (op, expr, values, _rel_error(gpu, ref))
+            # the lobes' tap and fit tables (four channels) hold angles and levels that cross zero: their lookups
+            # agree to 1e-5 of the largest entry (fp32 texel coordinates on a steep table: 31 x 6e-8 of a texel
+            # times up to a radian per texel near grazing), not relatively near zero
+            floor = 1e-1 if width == 4 else 1e-3
+            assert _rel_error(gpu, ref, floor) <= 1e-4, (op, expr, values, _rel_error(gpu, ref, floor))
 
 
 # -- typed choices ----------------------------------------------------------------------------------------------------
@@ -236,3 +245,18 @@ def test_used_params_are_the_union_of_the_chosen_values():
     assert {"shininess", "coat_ior", "coat_absorption"} <= used and "sigma" not in used and "f0" not in used
     assert "coat_absorption" not in replace(cfg, absorption="none").used_params()
     assert "sigma" in replace(cfg, roughness_source="sigma").used_params()
+
+
+def test_labels_and_roughness_choices_come_from_the_declarations():
+    """A configuration names its lobe's and model's declared family, and only a model that declares the Oren-Nayar
+    roughness pair gets the choices that adapt it (roughness_source, sh_diffuse) and the sigma slider."""
+    assert parse_config("bp-lambert:specular=ggx").label() == "ggx + lambert"
+    assert parse_config("bp-lambert").label() == "blinn-phong + lambert"
+    assert parse_config("layered-bp-lambert").label().startswith("layered blinn-phong + lambert")
+    diffuse = next(c for c in ALL_CHOICES if c.name == "diffuse")
+    for v in diffuse.values:
+        cfg = replace(ShaderConfig(), diffuse=v.name)
+        assert cfg.applies("roughness_source") is v.reads_sigma and cfg.applies("sh_diffuse") is v.reads_sigma
+        assert ("sigma" in cfg.used_params()) is (v.reads_sigma and cfg.roughness_source == "sigma")
+        assert set(v.params) <= set(cfg.used_params())
+        assert cfg.defines()["DIFFUSE_READS_SIGMA"] == str(int(v.reads_sigma))

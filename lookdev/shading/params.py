@@ -5,6 +5,7 @@ Each is declared once here; `lookdev.config.ShaderConfig.used_params` says which
 
 from __future__ import annotations
 
+from ..models import model_params
 from ..params import Param
 
 MATERIAL = (
@@ -17,12 +18,13 @@ MATERIAL = (
     Param("sigma", "float", 0.5, 0.0, 10.0,
           "Oren-Nayar roughness: standard deviation of the facet slope angle, radians", unit="rad"),
     Param("roughness", "float", 0.5, 0.0, 1.0,
-          "GGX roughness r of the single-layer specular (specular = ggx): alpha = r^2, glTF / Filament convention"),
+          "microfacet roughness r of the single-layer specular (specular = ggx or beckmann): alpha = r^2, glTF / "
+          "Filament convention"),
     Param("specular_scale", "float", 1.0, 0.0, 1.0,
           "artist weight of the single-layer or bottom-layer specular term (0 compiles it out)"),
     Param("normal_strength", "float", 1.0, 0.0, 8.0,
           "scale of the normal map's tangent-space slope (x, y); 0 gives the mesh normal (read with a normal map)"),
-)
+) + model_params()   # the parameters a model declares beside itself (lookdev/models.py, Variant.declares)
 
 COAT = (
     Param("coat_ior", "float", 1.5, 0.5, 3.0, "refractive index n1 of the top (coat) layer", group="coat",
