@@ -74,10 +74,10 @@ def _named_files(config) -> set[Path]:
 
 
 def _leave_out_full_tier(config, items):
-    missing = sorted(n for n in FULL_TIER if not any((ROOT / "tests").rglob(n)))
-    if missing:
-        raise pytest.UsageError(f"tests/conftest.py FULL_TIER names files that do not exist: {missing}")
-    if config.getoption("--full"):
+    if config.getoption("--full"):           # the full run (CI) also checks that the tier names real files
+        missing = sorted(n for n in FULL_TIER if not any((ROOT / "tests").rglob(n)))
+        if missing:
+            raise pytest.UsageError(f"tests/conftest.py FULL_TIER names files that do not exist: {missing}")
         return
     named = _named_files(config)
     kept, left = [], []

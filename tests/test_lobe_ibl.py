@@ -42,8 +42,7 @@ def _old(cfg, N, E, f0, chain, p0, s=None, r=None, samples=16):
             "split_sum_dominant": lambda: si.specular_ibl_split_sum_ggx(N, E, r, f0, chain, p0, dominant=True),
             "split_sum_fitted": lambda: si.specular_ibl_split_sum_fitted_ggx(N, E, r, f0, chain, p0),
             "split_sum": lambda: si.specular_ibl_split_sum_taps_ggx(N, E, r, f0, chain, p0),
-            "importance": lambda: si.specular_ibl_importance_ggx(N, E, r, f0, chain, p0, samples,
-                                                                 env_lights=cfg.env_lights)}[mode]()
+            "importance": lambda: si.specular_ibl_importance_ggx(N, E, r, f0, chain, p0, samples)}[mode]()
 
 
 @pytest.mark.parametrize("mode", CHOICES["specular_ibl"])

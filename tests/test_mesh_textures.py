@@ -372,7 +372,9 @@ def test_gltf_json_written_by_trimesh_still_loads(tmp_path):
 
 
 def test_a_map_wider_than_the_driver_limit_renders_reduced_on_the_real_driver(tmp_path, gl_ctx):
-    """A 1-texel-tall map wider than GL_MAX_TEXTURE_SIZE (16384 on llvmpipe): small in memory, black before."""
+    """A 1-texel-tall map wider than GL_MAX_TEXTURE_SIZE (16384 on llvmpipe): small in memory, black before. The
+    load already reduces a map longer than 4096 texels (lookdev/mapreduce.py), so it reaches the GPU within its
+    limit; the upload's own reduction (the test above) is the guard behind it."""
     from lookdev.imageio import write_png_atomic
 
     limit = gl_ctx.info["GL_MAX_TEXTURE_SIZE"]
@@ -381,7 +383,7 @@ def test_a_map_wider_than_the_driver_limit_renders_reduced_on_the_real_driver(tm
     run = subprocess.run([sys.executable, "-m", "lookdev", "render", "--map", f"base_color={tmp_path / 'wide.png'}",
                           "--out", str(out), "--size", "64x48"], capture_output=True, text=True, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
-    assert f"over the driver's texture limit {limit}: reduced 2x" in run.stderr
+    assert f"reduced on load from {limit + 8}x2" in run.stderr
     from lookdev.imageio import read_image
 
     img = read_image(out)[0]
