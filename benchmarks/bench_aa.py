@@ -44,10 +44,10 @@ def rmse(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def setup(size):
-    from lookdev.gl import headless_context, renderer_string
-    from lookdev.headless import load_scene_assets
-    from lookdev.renderer import Renderer
-    from lookdev.scene import Scene
+    from lookdev.render.context import headless_context, renderer_string
+    from lookdev.render.headless import load_scene_assets
+    from lookdev.render.renderer import Renderer
+    from lookdev.scene.scene import Scene
 
     ctx = headless_context()
     scene = Scene(width=size[0], height=size[1])
@@ -57,14 +57,14 @@ def setup(size):
 
 
 def displayed(renderer, scene, size, **kw) -> np.ndarray:
-    from lookdev.tonemap import display
+    from lookdev.shading.tonemap import display
 
     renderer.render_samples(scene, size, **kw)
     return display(renderer.read_hdr(size), scene.params["exposure"], scene.tonemap)
 
 
 def bench_error(ctx, scene, renderer, size) -> dict:
-    from lookdev.supersample import grid_offsets
+    from lookdev.scene.supersample import grid_offsets
 
     refs = {"r2_64": displayed(renderer, scene, size, samples=64),
             "grid_8x8": displayed(renderer, scene, size, samples=64, offsets=grid_offsets(8))}
@@ -80,8 +80,8 @@ def bench_error(ctx, scene, renderer, size) -> dict:
 def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
     from dataclasses import replace
 
-    from lookdev.offscreen import Offscreen
-    from lookdev.supersample import grid_offsets
+    from lookdev.render.offscreen import Offscreen
+    from lookdev.scene.supersample import grid_offsets
 
     target = Offscreen(ctx, size)
     images, times = {}, {}
@@ -121,7 +121,7 @@ def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
 def bench_cost(ctx, scene, renderer, size, repeat: int) -> dict:
     """Warm frames of a new view (the G-buffer redrawn, as `lookdev render` draws it once): 1 and 16 samples
     alternated, so a change in the machine's load falls on both; then one fenced 16-sample frame per pass."""
-    from lookdev.offscreen import Offscreen
+    from lookdev.render.offscreen import Offscreen
 
     target = Offscreen(ctx, size)
     times = {1: [], 16: []}
@@ -169,7 +169,7 @@ def bench_viewer_idle(size, seconds: float = 4.0) -> dict:
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bench_viewer import idle_cpu
 
-    from lookdev.scene import Scene
+    from lookdev.scene.scene import Scene
     from lookdev.viewer.app import ViewerApp
 
     with ViewerApp(Scene(width=size[0], height=size[1]), size=size, vsync=False, strict=True) as app:

@@ -1,6 +1,6 @@
 """The environment size budget on a 16384x8192 EXR: wall time and peak memory (max RSS) of `lookdev render` (one
 320x180 PNG) and `lookdev sh`, each in its own process, with the environment reduced on load to the working width
-(lookdev/envreduce.py). The EXR (half float, zip, a smooth sky with a sun) is generated band by band into a
+(lookdev/environment/reduce.py). The EXR (half float, zip, a smooth sky with a sun) is generated band by band into a
 temporary folder and removed afterwards; it is never committed. Being smooth it compresses to about 1 MB, so a
 photographic file of the same size adds decoding time (not memory: it is read in bands either way).
 Run: .venv/bin/python benchmarks/bench_big_env.py [--width 16384]
@@ -22,7 +22,7 @@ import OpenImageIO as oiio
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lookdev import latlong  # noqa: E402
+from lookdev.environment import latlong  # noqa: E402
 
 
 def sky(d: np.ndarray) -> np.ndarray:

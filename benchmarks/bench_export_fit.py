@@ -1,7 +1,7 @@
 """The Blinn-Phong to GGX roughness of the export (lookdev/interchange/bp_ggx_fit.py) against Walter's width match
 r = (2/(s + 2))^(1/4), in images: a bp-lambert material of shininess s rendered by lookdev beside the GGX
 material of each roughness (lookdev's own GGX lobe), under the studio environment and under one directional
-light, RMSE / PSNR / mean FLIP of the 8-bit renders (lookdev/compare.py). The fit minimises the projected
+light, RMSE / PSNR / mean FLIP of the 8-bit renders (lookdev/testing/compare.py). The fit minimises the projected
 lobes' L2 difference over view angles; this says how that measure and the images agree.
 Run: PYTHONPATH=. .venv/bin/python benchmarks/bench_export_fit.py [--size 256x192]
 """
@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lookdev.interchange.bp_ggx_fit import roughness_of_shininess, walter_roughness  # noqa: E402
 from lookdev.report.export_error import compare_scenes  # noqa: E402
-from lookdev.scene import Light, Scene, parse_size  # noqa: E402
+from lookdev.scene.scene import Light, Scene, parse_size  # noqa: E402
 
 
 def main() -> int:

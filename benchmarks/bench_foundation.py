@@ -35,8 +35,9 @@ def median_ms(fn, repeat: int) -> float:
 
 
 def bench_sh(repeat: int) -> dict:
-    from lookdev import HDRI_DIR, sh
-    from lookdev.environment import load_environment
+    from lookdev import HDRI_DIR
+    from lookdev.environment import sh
+    from lookdev.environment.image import load_environment
 
     env = load_environment(HDRI_DIR / "studio.exr")
     read = median_ms(lambda: load_environment(HDRI_DIR / "studio.exr"), repeat)
@@ -47,10 +48,10 @@ def bench_sh(repeat: int) -> dict:
 
 
 def bench_frame(repeat: int, config: str) -> dict:
-    from lookdev.gl import headless_context, renderer_string
-    from lookdev.headless import load_scene_assets
-    from lookdev.renderer import Renderer
-    from lookdev.scene import Scene
+    from lookdev.render.context import headless_context, renderer_string
+    from lookdev.render.headless import load_scene_assets
+    from lookdev.render.renderer import Renderer
+    from lookdev.scene.scene import Scene
 
     ctx = headless_context()
     scene = Scene(config=config)

@@ -2,7 +2,7 @@
 
 A unit sphere under the default camera, per environment (the bundled hdri/ and, when present, the shared real
 environments in ../shared/data/hdri, including the sunny city, interior and sunrise), per tier, per N.E band:
-the energy-relative RMS error of lookdev/ibl_measure.py; then, on the first environment, the finish-fenced
+the energy-relative RMS error of lookdev/reference/ibl_measure.py; then, on the first environment, the finish-fenced
 wall-clock cost of each tier's surface pass relative to the first tier of its kind (ratios taken in one run).
 
 Run: .venv/bin/python benchmarks/bench_ibl.py [--size 128] [--env NAME_OR_PATH ...] [--kind diffuse|specular]
@@ -22,10 +22,18 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from lookdev import HDRI_DIR  # noqa: E402
-from lookdev.environment import load_environment  # noqa: E402
-from lookdev.gl import headless_context, renderer_string  # noqa: E402
-from lookdev.ibl_measure import (NE_BANDS, Reference, Tier, measure, render, shading_points,  # noqa: E402
-                                 sphere_renderer, sphere_scene)
+from lookdev.environment.image import load_environment  # noqa: E402
+from lookdev.render.context import headless_context, renderer_string  # noqa: E402
+from lookdev.reference.ibl_measure import (
+    NE_BANDS,
+    Reference,
+    Tier,
+    measure,
+    render,
+    shading_points,
+    sphere_renderer,
+    sphere_scene,
+)
 
 SHARED_HDRI = ROOT.parent / "shared" / "data" / "hdri"
 
@@ -98,7 +106,7 @@ def row(label: str, errs: dict[str, float]) -> str:
 
 def table_build_ms(renderer) -> float:
     """Finish-fenced build time of the environment's irradiance table (diffuse_ibl = irradiance_map)."""
-    from lookdev.irradiance import IrradianceMap
+    from lookdev.render.env_maps import IrradianceMap
 
     renderer.ctx.finish()
     t0 = time.perf_counter()
@@ -166,7 +174,7 @@ def main() -> None:
             print(f"\n== {path.stem} ({env.width}x{env.height})")
             costs(renderer, (args.cost_size, args.cost_size))
             return
-        from lookdev.env_lights import split
+        from lookdev.environment.lights import split
 
         lights = split(env.radiance)
         print(f"\n== {path.stem} ({env.width}x{env.height}, max {env.max:.0f}, {len(points.normals)} points; "

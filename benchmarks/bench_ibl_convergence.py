@@ -1,6 +1,6 @@
 """Importance-sampled specular IBL against the brute force as its sample count grows (consistency), with and
-without env_lights, on the generated environments (lookdev/envgen.py): the numpy twin of specular_ibl_importance
-(tests/test_specular_ibl.py holds it to the GLSL) at 16 / 64 / 256 / 1024 samples on the chain the GPU prefilters,
+without env_lights, on the generated environments (lookdev/environment/generate.py): the numpy twin of specular_ibl_importance
+(tests/shading/test_specular_ibl.py holds it to the GLSL) at 16 / 64 / 256 / 1024 samples on the chain the GPU prefilters,
 relative RMS over shading points with N.E > 0.1, f0 0.04.
 
 Run: .venv/bin/python benchmarks/bench_ibl_convergence.py [--size 128] [--points 60] [--seeds 1] [--out FILE]
@@ -17,10 +17,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tests" / "reference"))
 
-from lookdev import env_lights, envgen  # noqa: E402
-from lookdev.gl import headless_context, renderer_string  # noqa: E402
+from lookdev.environment import lights as env_lights, generate as envgen  # noqa: E402
+from lookdev.render.context import headless_context, renderer_string  # noqa: E402
 from test_ibl_generated import chain_of, importance, lights_part, points, reference, rel  # noqa: E402
 
 COUNTS = (16, 64, 256, 1024)

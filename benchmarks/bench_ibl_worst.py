@@ -1,5 +1,5 @@
 """The specular IBL tiers' claims as worst cases: every tier against the brute force over the bundled (hdri/), the
-shared (../shared/data/hdri/*.exr) and generated (lookdev/envgen.py) environments, per lobe (Blinn-Phong s = 16,
+shared (../shared/data/hdri/*.exr) and generated (lookdev/environment/generate.py) environments, per lobe (Blinn-Phong s = 16,
 64, 512; GGX r = 0.1, 0.3, 0.5) and per N.E band, f0 0.04 and 1: the worst case and the median over environments
 and f0, beside each tier's stated bound and whether it holds.
 
@@ -21,11 +21,20 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lookdev import HDRI_DIR, envgen  # noqa: E402
-from lookdev.environment import Environment, load_environment  # noqa: E402
-from lookdev.gl import headless_context, renderer_string  # noqa: E402
-from lookdev.ibl_measure import NE_BANDS, Reference, Tier, measure, render, shading_points, sphere_renderer, \
-    sphere_scene  # noqa: E402
+from lookdev import HDRI_DIR
+from lookdev.environment import generate as envgen  # noqa: E402
+from lookdev.environment.image import Environment, load_environment  # noqa: E402
+from lookdev.render.context import headless_context, renderer_string  # noqa: E402
+from lookdev.reference.ibl_measure import (
+    NE_BANDS,
+    Reference,
+    Tier,
+    measure,
+    render,
+    shading_points,
+    sphere_renderer,
+    sphere_scene,
+)  # noqa: E402
 
 SHARED_HDRI = ROOT.parent / "shared" / "data" / "hdri"
 BEGIN = "<!-- BEGIN bench_ibl_worst -->"

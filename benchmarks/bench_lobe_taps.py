@@ -1,8 +1,8 @@
 """How many taps the tapped split sum (specular_ibl = split_sum, lookdev/shading/lobe_taps.py) needs: its numpy twin
 at 1..n taps per Fresnel term against the brute force that sums every environment texel, beside split_sum_fitted.
 
-The sphere, shading points and brute force of benchmarks/bench_ibl.py (lookdev/ibl_measure.py); the split sums
-read the GPU's prefiltered chain read back (the twins match the GLSL to 2e-3, tests/test_specular_ibl.py), so a
+The sphere, shading points and brute force of benchmarks/bench_ibl.py (lookdev/reference/ibl_measure.py); the split sums
+read the GPU's prefiltered chain read back (the twins match the GLSL to 2e-3, tests/shading/test_specular_ibl.py), so a
 tap count the shader does not compile (it has lobe_taps.TAPS) is measured as it would render. With --lights the
 chain is the env_lights remainder's and the split-off texels are taken as exact (the brute force of the whole
 environment minus that of the remainder is added to every tier), as the GPU's exact lights make them.
@@ -22,20 +22,23 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lookdev import ibl_reference  # noqa: E402
-from lookdev.config import ShaderConfig  # noqa: E402
-from lookdev.env_lights import split  # noqa: E402
-from lookdev.environment import load_environment  # noqa: E402
-from lookdev.gl import headless_context, renderer_string  # noqa: E402
-from lookdev.ibl_measure import band_errors, render, shading_points, sphere_renderer, sphere_scene  # noqa: E402
-from lookdev.prefilter import PrefilteredEnvironment  # noqa: E402
-from lookdev.shaderlib import ProgramCache  # noqa: E402
+from lookdev.reference import brute_force as ibl_reference  # noqa: E402
+from lookdev.registry.config import ShaderConfig  # noqa: E402
+from lookdev.environment.lights import split  # noqa: E402
+from lookdev.environment.image import load_environment  # noqa: E402
+from lookdev.render.context import headless_context, renderer_string  # noqa: E402
+from lookdev.reference.ibl_measure import band_errors, render, shading_points, sphere_renderer, sphere_scene  # noqa: E402
+from lookdev.render.env_maps import PrefilteredEnvironment  # noqa: E402
+from lookdev.render.shaderlib import ProgramCache  # noqa: E402
 from lookdev.shading import lobe_taps  # noqa: E402
 from lookdev.shading.ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup  # noqa: E402
 from lookdev.shading.ggx import ggx_brdf  # noqa: E402
 from lookdev.shading.specular import EPS  # noqa: E402
-from lookdev.shading.specular_ibl import (specular_ibl_split_sum_fitted, specular_ibl_split_sum_fitted_ggx,  # noqa: E402
-                                          specular_ibl_taps)
+from lookdev.shading.specular_ibl import (
+    specular_ibl_split_sum_fitted,
+    specular_ibl_split_sum_fitted_ggx,
+    specular_ibl_taps,
+)
 
 SHININESS = (16.0, 64.0, 512.0)
 ROUGHNESS = (0.3, 0.5)

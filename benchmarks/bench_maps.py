@@ -1,6 +1,6 @@
 """Cost of texture maps and the error of the glTF roughness conversion: the `lookdev report` rows of
 lookdev/report/map_cost.py on their own, at a chosen size and number of rounds; and how far the per-vertex
-tangents (lookdev/mesh_parts.py, interpolated) are from the tangent a per-pixel derivative frame would give
+tangents (lookdev/mesh/parts.py, interpolated) are from the tangent a per-pixel derivative frame would give
 (Schueler 2006, "Normal mapping without precomputed tangents": within a triangle it is that triangle's own UV
 tangent T_f), measured at every face centroid of a mesh as the angle between the interpolated tangent and T_f
 projected into the plane of the interpolated normal (area-weighted quantiles).
@@ -16,14 +16,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from lookdev.gl import headless_context, renderer_string  # noqa: E402
+from lookdev.render.context import headless_context, renderer_string  # noqa: E402
 from lookdev.report import map_cost  # noqa: E402
 
 
 def tangent_difference(mesh) -> dict:
     import numpy as np
 
-    from lookdev.mesh_parts import tangents
+    from lookdev.mesh.parts import tangents
 
     p, n, uv, f = (np.asarray(a, np.float64) for a in (mesh.positions, mesh.normals, mesh.uvs, mesh.indices))
     f = f.astype(np.int64)
@@ -61,8 +61,8 @@ def main() -> None:
     result = {"gpu": map_cost.gpu_rows(size, args.rounds, "studio", ctx), "conversion": map_cost.conversion_rows(),
               "size": list(size)}
     print("\n".join(map_cost.markdown(result)))
-    from lookdev.mesh import load_mesh
-    from lookdev.scene import Scene
+    from lookdev.mesh.load import load_mesh
+    from lookdev.scene.scene import Scene
 
     for name in ("shaderball", "teapot"):
         mesh = load_mesh(Scene(mesh=name).mesh_path())

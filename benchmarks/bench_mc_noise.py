@@ -1,6 +1,6 @@
 """Where the Monte Carlo references' noise comes from, and what the albedo control variate takes away: the report's
 specular references (lookdev/report/catalogue.py, the shader ball at the report's image size) integrated with a
-fixed number of samples, with and without the albedo control variate (lookdev/report/montecarlo.py), the same
+fixed number of samples, with and without the albedo control variate (lookdev/reference/montecarlo.py), the same
 seeds. Per reference: the image noise (RMS stderr / RMS mean, batch means), the share of the variance at grazing
 (N.E < 0.3) and in the noisiest 1% of the pixels, the noise by N.E band, and the wall time; the load average is
 printed beside it. Needs the environments of the shared data folder (skipped where absent).
@@ -23,7 +23,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lookdev.report import montecarlo  # noqa: E402
+from lookdev.reference import montecarlo  # noqa: E402
 from lookdev.report.errors import _direct_cfg, full_params  # noqa: E402
 from lookdev.report.scenes import ENVIRONMENTS, Renderers, make_scene  # noqa: E402
 
@@ -46,7 +46,7 @@ def write_stderr_image(path: Path, mask: np.ndarray, result) -> None:
     """Per-pixel luminance standard error over the image's RMS, as grey levels (10x the image noise = white)."""
     import OpenImageIO as oiio
 
-    from lookdev.environment import LUMINANCE
+    from lookdev.environment.image import LUMINANCE
 
     rel = (result.stderr @ LUMINANCE) / max(np.sqrt(np.mean((result.mean @ LUMINANCE) ** 2)), 1e-30)
     img = np.zeros(mask.shape, np.float64)

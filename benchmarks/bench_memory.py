@@ -1,14 +1,14 @@
-"""Peak memory of the jobs with a memory budget (lookdev/memory_budget.py), each in its own process: its peak
+"""Peak memory of the jobs with a memory budget (lookdev/io/memory_budget.py), each in its own process: its peak
 resident set size (the child's own rusage, os.wait4) against the budget of issue 19, and its wall time.
 
   reference   `lookdev render --reference --spp 128` at 1920x1080 (the default scene)       budget 2 GB
   map         `lookdev render --map base_color=MAP` at 320x180, MAP a 16384x16384 PNG        budget 2 GB
   compare     `lookdev compare A B` of two 8192x8192 PNGs                                    budget 2.5 GB
-  largest     `lookdev render` at the largest size (4096x4096, lookdev/scene.py MAX_PIXELS)  budget 3 GB
+  largest     `lookdev render` at the largest size (4096x4096, lookdev/scene/scene.py MAX_PIXELS)  budget 3 GB
 
 The images are generated band by band into a temporary folder and removed afterwards (smooth gradients: small
 files, the decoded size is what counts). The two compared images differ in one blob in the middle, so FLIP runs
-on the bands around it and skips the identical ones (lookdev/compare.py): the peak holds the FLIP map, a band's
+on the bands around it and skips the identical ones (lookdev/testing/compare.py): the peak holds the FLIP map, a band's
 working set and the reads, as any pair's does, while the run takes minutes instead of FLIP over 67 Mpixels.
 Each job runs with the cache of environment-derived data in a folder of its own (cold).
 Run: .venv/bin/python benchmarks/bench_memory.py [--jobs reference,map,compare,largest] [--compare-size 8192]

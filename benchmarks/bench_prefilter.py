@@ -16,11 +16,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from lookdev import HDRI_DIR, latlong  # noqa: E402
-from lookdev.environment import load_environment  # noqa: E402
-from lookdev.gl import headless_context, renderer_string  # noqa: E402
-from lookdev.prefilter import PrefilteredEnvironment, reference_lobe_average  # noqa: E402
-from lookdev.shaderlib import ProgramCache  # noqa: E402
+from lookdev import HDRI_DIR
+from lookdev.environment import latlong  # noqa: E402
+from lookdev.environment.image import load_environment  # noqa: E402
+from lookdev.render.context import headless_context, renderer_string  # noqa: E402
+from lookdev.environment.prefilter import reference_lobe_average  # noqa: E402
+from lookdev.render.env_maps import PrefilteredEnvironment  # noqa: E402
+from lookdev.render.shaderlib import ProgramCache  # noqa: E402
 
 
 def level_errors(ctx, programs, radiance, chain_class=PrefilteredEnvironment):

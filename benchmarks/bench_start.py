@@ -1,5 +1,5 @@
 """Start to PNG of the default scene (`lookdev render --out x.png`): wall time of the whole process, with the
-cache of environment-derived data (lookdev/env_cache.py) cold (`--no-cache`: the prefiltered chain, SH and the
+cache of environment-derived data (lookdev/environment/cache.py) cold (`--no-cache`: the prefiltered chain, SH and the
 rest built in the run) and warm (read from a cache folder an earlier run filled). Mesa's own shader cache is kept
 warm in a folder of its own for both, so the two differ by lookdev's cache only.
 Run: .venv/bin/python benchmarks/bench_start.py [--runs 5]

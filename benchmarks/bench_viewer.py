@@ -199,7 +199,7 @@ def main() -> None:
             os.execvp("xvfb-run", ["xvfb-run", "-a", "-s", "-screen 0 1920x1080x24", sys.executable, *sys.argv])
         raise SystemExit("no display and no xvfb-run")
 
-    from lookdev.scene import Scene
+    from lookdev.scene.scene import Scene
     from lookdev.viewer.app import ViewerApp
 
     scene = Scene(mesh=str(shader_ball()), environment="studio", config=args.config, width=SIZE[0],

@@ -77,9 +77,12 @@ def main() -> None:
         start = clocks()
         import flip_evaluator  # noqa: F401  (imported by the first comparison otherwise)
 
-        from lookdev import environment, executor, irradiance, mesh, prefilter, renderer, shaderlib
-        from lookdev import suite_run
-        from lookdev.suite import load_suite
+        from lookdev.environment import image as environment, irradiance, prefilter
+        from lookdev.batch import executor
+        from lookdev.mesh import load as mesh
+        from lookdev.render import renderer, shaderlib
+        from lookdev.testing import run as suite_run
+        from lookdev.testing.suite import load_suite
 
         account("imports", start)
         timed(executor, "WorkerState", "context + renderer")

@@ -12,19 +12,19 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import CONFIGS, parse_config, used_param_decls
+from .registry.config import CONFIGS, parse_config, used_param_decls
 from .errors import LookdevError
-from .named_config import NamedConfig
+from .registry.named_config import NamedConfig
 
 T_START = time.perf_counter()
 
 
 def _scene_from_args(args):
-    from .scene import Scene, load_scene, parse_size
+    from .scene.scene import Scene, load_scene, parse_size
 
     scene = load_scene(args.scene) if args.scene else Scene()
     if args.preset:
-        from .presets import load_preset
+        from .scene.presets import load_preset
 
         load_preset(args.preset, scene)
     if getattr(args, "material", None):
@@ -44,7 +44,7 @@ def _scene_from_args(args):
     for assignment in args.set or []:
         scene.params.set_text(assignment)
     if getattr(args, "map", None):
-        from .maps import parse_map_arg
+        from .maps.spec import parse_map_arg
 
         scene.maps.update((spec.param, spec) for spec in (parse_map_arg(t, Path.cwd()) for t in args.map))
     size = args.size or getattr(args, "size_default", None)
@@ -53,7 +53,7 @@ def _scene_from_args(args):
     if args.tonemap:
         scene.tonemap = args.tonemap
     if getattr(args, "samples", None) is not None:
-        from .supersample import SAMPLES
+        from .scene.supersample import SAMPLES
 
         scene.samples = SAMPLES.parse(args.samples, "--samples")
     if args.no_background:
@@ -71,7 +71,7 @@ def _scene_from_args(args):
 
 def parse_light(text: str):
     """`X,Y,Z` or `X,Y,Z,WEIGHT` -> a directional light (validated like a scene file's [[lights]] entry)."""
-    from .scene import light_from_table
+    from .scene.scene import light_from_table
 
     try:
         values = [float(v) for v in text.split(",")]
@@ -86,9 +86,11 @@ def parse_light(text: str):
 
 
 def cmd_render(args) -> int:
-    from .headless import render_to_file
+    from .render.headless import render_to_file
 
-    from .paths import check_path_text, refuse_overwriting_inputs, scene_inputs
+    from .io.paths import check_path_text, refuse_overwriting_inputs
+
+    from .scene.inputs import scene_inputs
 
     out = check_path_text(args.out, "--out")
     timings = check_path_text(args.timings, "--timings") if args.timings and args.timings != "-" else None
@@ -99,7 +101,7 @@ def cmd_render(args) -> int:
             raise LookdevError(f"--timings '{args.timings}': folder '{folder}' does not exist")
     refuse_overwriting_inputs([("--out", out), ("--timings", timings)], scene_inputs(scene, args))
     if args.reference or args.spp is not None or args.noise is not None:
-        from .reference_render import cmd_reference
+        from .reference.render import cmd_reference
 
         if args.samples is not None:
             raise LookdevError("--samples supersamples the rasterised render; --reference integrates its own "
@@ -121,7 +123,7 @@ def cmd_render(args) -> int:
 
 def _query_trust() -> dict:
     """Whether GL timer queries can be trusted on this renderer (the viewer's timers say the same)."""
-    from .gl import headless_context, is_software
+    from .render.context import headless_context, is_software
     from .viewer.timers import QUERY_WARNING
 
     software = is_software(headless_context())
@@ -136,7 +138,7 @@ def cmd_view(args) -> int:
     if args.frames is not None and args.frames < 1:
         raise LookdevError(f"--frames must be >= 1, got {args.frames}")
     if args.shader_root is not None:
-        from .paths import check_path_text
+        from .io.paths import check_path_text
 
         check_path_text(args.shader_root, "--shader-root")
     if args.shader_root is not None and not args.shader_root.is_dir():
@@ -150,9 +152,11 @@ def cmd_view(args) -> int:
 
 
 def cmd_sheet(args) -> int:
-    from .sheet import config_axis, param_axis, render_sheet, sweep_axis
+    from .batch.sheet import config_axis, param_axis, render_sheet, sweep_axis
 
-    from .paths import check_path_text, refuse_overwriting_inputs, scene_inputs
+    from .io.paths import check_path_text, refuse_overwriting_inputs
+
+    from .scene.inputs import scene_inputs
 
     out = check_path_text(args.out, "--out")
     scene = _scene_from_args(args)
@@ -166,7 +170,7 @@ def cmd_sheet(args) -> int:
         axes.append(sweep_axis("env_sweep", args.env_sweep))
     if not 1 <= len(axes) <= 2:
         raise LookdevError("a sheet needs one or two axes: --vary (repeatable), --configs, --turntable, --env-sweep")
-    from .executor import executor_from_args
+    from .batch.executor import executor_from_args
 
     rows, cols = render_sheet(scene, axes[0], axes[1] if len(axes) > 1 else None, Path(args.out),
                               executor_from_args(args), labels=not args.no_labels)
@@ -176,9 +180,9 @@ def cmd_sheet(args) -> int:
 
 def cmd_configs(args) -> int:
     if args.json:
-        from .config import USER_CHOICES
+        from .registry.config import USER_CHOICES
 
-        def options(cfg):   # every declared value of each choice that applies (lookdev/models.py)
+        def options(cfg):   # every declared value of each choice that applies (lookdev/registry/models.py)
             return {c.name: [{"name": v.name, "doc": v.doc, "cite": v.cite, "family": v.family} for v in c.values]
                     for c in USER_CHOICES if c.kind == "enum" and c.applies(cfg)}
 
@@ -205,8 +209,8 @@ def cmd_params(args) -> int:
 
 
 def cmd_sh(args) -> int:
-    from .environment import load_environment
-    from .scene import HDRI_DIR, resolve_asset
+    from .environment.image import load_environment
+    from .scene.scene import HDRI_DIR, resolve_asset
 
     if not 1 <= args.bands <= 5:
         raise LookdevError(f"--bands must be in [1, 5], got {args.bands}")
@@ -216,7 +220,7 @@ def cmd_sh(args) -> int:
     coeffs = env.sh_coefficients(args.bands)
     convention = ("real orthonormal SH of the world direction (x, y, z), +Y up (docs/conventions.md); radiance "
                   "coefficients L_lm = integral of L(w) Y_lm(w) dw; ordered by l, then m from -l to l")
-    from .sh_quality import quality
+    from .environment.sh_quality import quality
 
     q = quality(env.radiance, coeffs)
     summary = (f"irradiance: minimum luminance {q.min_luminance:.4g} at normal "
@@ -224,7 +228,7 @@ def cmd_sh(args) -> int:
                f"{q.exact_min_luminance:.4g}); relative RMS against the exact irradiance {100 * q.rms_rel:.2f}%")
     window = None
     if args.window is not None:
-        from .sh_window import describe_window
+        from .environment.sh_window import describe_window
 
         window, windowed_summary = describe_window(env.radiance, coeffs, args.window)
     if args.json:
@@ -249,7 +253,7 @@ def cmd_sh(args) -> int:
 
 
 def load_dirs(path: str) -> np.ndarray:
-    from .gpu_eval import check_dirs
+    from .render.gpu_eval import check_dirs
 
     p = Path(path)
     if not p.is_file():
@@ -267,10 +271,10 @@ def load_dirs(path: str) -> np.ndarray:
 
 
 def cmd_eval(args) -> int:
-    from .params import ParamValues
-    from .shading.params import ALL
+    from .registry.param import ParamValues
+    from .registry.parameters import ALL
 
-    from .paths import refuse_overwriting_inputs
+    from .io.paths import refuse_overwriting_inputs
 
     cfg = parse_config(args.config)
     out = Path(args.out)
@@ -289,7 +293,7 @@ def cmd_eval(args) -> int:
         n = np.tile([0.0, 0.0, 1.0], (len(dirs), 1))
         result = direct(cfg, values.as_arrays(), n, dirs[:, 0], dirs[:, 1])
     else:
-        from .gpu_eval import eval_direct
+        from .render.gpu_eval import eval_direct
 
         result = eval_direct(cfg, values.values, dirs)
     _save_npy_atomic(out, np.asarray(result, np.float64))
@@ -302,7 +306,7 @@ def cmd_info(args) -> int:
     import OpenImageIO
     import trimesh
 
-    from .gl import headless_context, renderer_string
+    from .render.context import headless_context, renderer_string
 
     print(f"lookdev {__version__}")
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, moderngl {moderngl.__version__}, "
@@ -312,7 +316,7 @@ def cmd_info(args) -> int:
 
 
 def cmd_shader(args) -> int:
-    from .shader_source import assembled_source
+    from .render.shader_source import assembled_source
 
     sys.stdout.write(assembled_source(parse_config(args.config), args.stage, args.entry))
     return 0
@@ -334,7 +338,7 @@ def cmd_export(args) -> int:
     """`lookdev export`: the scene's material in the target format (lookdev/interchange/export.py), checked
     against every input first; --measure renders the file read back beside the original."""
     from .interchange.export import MODELS, plan, write
-    from .paths import scene_inputs
+    from .scene.inputs import scene_inputs
 
     if args.scene and not Path(args.scene).exists() and "/" not in args.scene and not args.preset:
         args.preset, args.scene = args.scene, None       # a bundled or saved preset's name
@@ -360,20 +364,20 @@ def cmd_export(args) -> int:
 
 
 def _save_npy_atomic(path: Path, array: np.ndarray) -> None:
-    from .atomic import atomic_target
+    from .io.atomic import atomic_target
 
     with atomic_target(path, ".npy") as tmp:
         np.save(tmp, array)
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
-    from .atomic import write_text_atomic
+    from .io.atomic import write_text_atomic
 
     write_text_atomic(path, text)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .tonemap import TONEMAPPERS
+    from .shading.tonemap import TONEMAPPERS
 
     parser = argparse.ArgumentParser(prog="lookdev", description=__doc__)
     parser.add_argument("--version", action="version", version=f"lookdev {__version__}")
@@ -391,7 +395,7 @@ def build_parser() -> argparse.ArgumentParser:
                                         "(NAME:choice=value,... overrides structural choices)")
         p.add_argument("--set", action="append", metavar="KEY=VALUE", help="set a parameter (repeatable)")
         p.add_argument("--map", action="append", metavar="NAME=FILE[;range=LO,HI;log=true;...]",
-                       help="drive a parameter with a texture map (repeatable; options: lookdev/maps.py)")
+                       help="drive a parameter with a texture map (repeatable; options: lookdev/maps/spec.py)")
         p.add_argument("--no-mesh-materials", action="store_true",
                        help="shade every part with the scene's material, not the mesh file's (glTF, OBJ/MTL)")
         p.add_argument("--size", metavar="WxH", help="image size, for example 1280x720")
@@ -406,7 +410,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="shade back faces too (open meshes) instead of culling them")
         p.add_argument("--up", choices=("y", "z"),
                        help="the mesh's up axis (default y; z for Blender / 3ds Max exports; glTF is y)")
-        from .env_cache import add_no_cache_argument
+        from .environment.cache import add_no_cache_argument
 
         add_no_cache_argument(p)
 
@@ -415,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="lookdev.png", help="output .png or .exr (default lookdev.png)")
     p.add_argument("--timings", metavar="FILE", nargs="?", const="-",
                    help="write per-pass frame times as JSON to FILE (or stdout)")
-    from .reference_render import add_reference_arguments
+    from .reference.render import add_reference_arguments
 
     add_reference_arguments(p)
     p.set_defaults(func=cmd_render)
@@ -437,7 +441,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="sheet.png")
     p.add_argument("--no-labels", action="store_true",
                    help="a bare grid of tiles: no title, row or column labels")
-    from .executor import add_executor_arguments
+    from .batch.executor import add_executor_arguments
 
     add_executor_arguments(p)
     p.set_defaults(func=cmd_sheet, size_default="320x240")
@@ -456,7 +460,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--bands", type=int, default=3)
     p.add_argument("--window", metavar="auto|none|W",
                    help="also the deringing window's result (Sloan 2017 sinc^4 of width W bands; auto: the widest "
-                        "with no negative irradiance; lookdev/sh_window.py); the printed coefficients stay unwindowed")
+                        "with no negative irradiance; lookdev/environment/sh_window.py); the printed coefficients stay unwindowed")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_sh)
 
@@ -498,7 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_export_arguments(p)
     p.set_defaults(func=cmd_export)
 
-    from .testing_cli import add_compare_arguments, add_test_arguments, cmd_compare, cmd_test
+    from .testing.cli import add_compare_arguments, add_test_arguments, cmd_compare, cmd_test
 
     p = sub.add_parser("compare", help="compare two images: FLIP, RMSE, PSNR, max error; --threshold sets the "
                                        "exit code (0 within, 1 over)")
@@ -519,7 +523,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.error("give the scene either as a positional argument or with --scene, not both")
         args.scene = args.scene_file
     if getattr(args, "no_cache", False):
-        from .env_cache import NO_CACHE_VARIABLE
+        from .environment.cache import NO_CACHE_VARIABLE
 
         os.environ[NO_CACHE_VARIABLE] = "1"          # this process and the workers it starts
     try:

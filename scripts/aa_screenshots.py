@@ -18,8 +18,8 @@ CROP = (slice(120, 200), slice(250, 410))     # rows, columns of the view: the r
 
 
 def main() -> int:
-    from lookdev.imageio import write_png_atomic
-    from lookdev.scene import Scene
+    from lookdev.io.images import write_png_atomic
+    from lookdev.scene.scene import Scene
     from lookdev.viewer.app import ViewerApp
 
     scene = Scene(width=SIZE[0], height=SIZE[1])

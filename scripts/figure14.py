@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from lookdev.cli import main  # noqa: E402
-from lookdev.imageio import read_image, write_png_atomic  # noqa: E402
+from lookdev.io.images import read_image, write_png_atomic  # noqa: E402
 
 TILES = [
     ["--config", "bp-lambert"],

@@ -15,7 +15,7 @@ fi
 [ -x .venv/bin/python ] || python3 -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q -e ".[test]"
-# the Khronos glTF-Validator for the glTF export tests (tests/test_interchange_export.py skips without it)
+# the Khronos glTF-Validator for the glTF export tests (tests/interchange/test_interchange_export.py skips without it)
 if command -v npm >/dev/null 2>&1; then
     [ -d .cache/gltf-validator/node_modules/gltf-validator ] || npm install --silent --no-audit --no-fund \
         --prefix .cache/gltf-validator gltf-validator@2.0.0-dev.3.10 \

@@ -34,7 +34,7 @@ FULL_TIER = {
     "test_interchange_readback.py": "round trips every preset through three formats, rendered",
 }
 
-# the user cache of environment-derived data (lookdev/env_cache.py) goes to a folder of this session, removed at its
+# the user cache of environment-derived data (lookdev/environment/cache.py) goes to a folder of this session, removed at its
 # end: the suite never reads or fills the user's own; set here, so the commands the tests start inherit it
 _CACHE = tempfile.mkdtemp(prefix="lookdev-test-cache-")
 os.environ["XDG_CACHE_HOME"] = _CACHE
@@ -44,7 +44,7 @@ atexit.register(shutil.rmtree, _CACHE, True)
 @pytest.fixture(scope="session")
 def gl_ctx():
     """The headless EGL context (Mesa llvmpipe here); GPU-tier tests use it."""
-    from lookdev.gl import headless_context
+    from lookdev.render.context import headless_context
 
     return headless_context()
 
@@ -114,4 +114,4 @@ def _viewers_start_at_one_sample(request, monkeypatch):
     """Viewers made by tests accumulate one sample when still (their frames go idle at once, as the tests of
     idling, redraws and keys expect); a test marked `accumulation` gets the shipped default."""
     if request.node.get_closest_marker("accumulation") is None:
-        monkeypatch.setattr("lookdev.supersample.VIEWER_SAMPLES", 1)
+        monkeypatch.setattr("lookdev.scene.supersample.VIEWER_SAMPLES", 1)

@@ -22,7 +22,7 @@ view cosines in [0.05, 1]. The minimum is found by golden-section search in r on
 there: checked on a 200-point scan by `python -m lookdev.interchange.bp_ggx_fit --check`).
 
 The shipped table (bp_ggx_fit.json beside this file) is written by `python -m lookdev.interchange.bp_ggx_fit
---write` and tested against a fresh fit of some of its rows (tests/test_interchange_fit.py). It also holds, per
+--write` and tested against a fresh fit of some of its rows (tests/interchange/test_interchange_fit.py). It also holds, per
 row, the residual err at the fit and at Walter's width match r = (2 / (s + 2))^(1/4) (s = 2/alpha^2 - 2,
 Walter et al. 2007 section 5.2), so the report can say how far each is from the Blinn-Phong lobe.
 """
@@ -168,7 +168,7 @@ def build() -> dict:
 
 def main(argv: list[str]) -> int:
     if "--write" in argv:
-        from ..atomic import write_text_atomic
+        from ..io.atomic import write_text_atomic
 
         data = build()
         write_text_atomic(TABLE_PATH, json.dumps(data, indent=1) + "\n")

@@ -3,7 +3,7 @@
 Every file is planned before anything is written: the main file and what goes beside it (glTF: FILE.bin and
 the textures; MaterialX and USD: the textures) are named `<stem>_<field>.png`, each is checked against the
 command's inputs (no output may be an input: refused, nothing written), the whole content is built in memory,
-and each file is written atomically (lookdev/atomic.py). A failure part-way removes the files this export had
+and each file is written atomically (lookdev/io/atomic.py). A failure part-way removes the files this export had
 written. What cannot be carried is printed on stderr (`note: ...`) and stored in the file's metadata.
 
 Textures: colour fields sRGB-encoded 8-bit PNG, scalar ones linear 8-bit grey (glTF's metallicRoughness and
@@ -103,8 +103,8 @@ def plan(scene, fmt: str, out: Path, model: str = "openpbr") -> Export:
 def _gltf(scene, surface: Surface, names: dict, normal_name, strength: float, result: Export) -> str:
     import json
 
-    from ..mesh import load_mesh
-    from ..upaxis import oriented
+    from ..mesh.load import load_mesh
+    from ..mesh.upaxis import oriented
     from .gltf import document, material_json
 
     mesh = oriented(load_mesh(scene.mesh_path()), scene.up)
@@ -119,9 +119,9 @@ def _gltf(scene, surface: Surface, names: dict, normal_name, strength: float, re
 
 def write(export: Export, inputs) -> list[Path]:
     """Refuse outputs that are inputs, then write every planned file atomically; on failure remove them."""
-    from ..atomic import write_bytes_atomic
-    from ..imageio import write_png_atomic
-    from ..paths import refuse_overwriting_inputs
+    from ..io.atomic import write_bytes_atomic
+    from ..io.images import write_png_atomic
+    from ..io.paths import refuse_overwriting_inputs
 
     refuse_overwriting_inputs([(f"output '{p.path.name}'", p.path) for p in export.files], inputs)
     written = []

@@ -108,9 +108,9 @@ def document(mesh, material: dict, images: list[str], bin_name: str, notes: list
         uv[:, 1] = 1.0 - uv[:, 1]            # lookdev's v = 0 at the bottom; glTF's at the top
         attributes["TEXCOORD_0"] = add(uv, 34962, 5126, "VEC2")
         if material.get("normalTexture") is not None:
-            from ..mesh_parts import tangents
+            from ..mesh.parts import tangents
 
-            # MikkTSpace-style frames (lookdev/mesh_parts.py) in lookdev's v-up convention: their bitangent points
+            # MikkTSpace-style frames (lookdev/mesh/parts.py) in lookdev's v-up convention: their bitangent points
             # up the image, glTF's +Y normal-map convention, so a viewer needs not generate its own
             frame = tangents(positions, normals, mesh.uvs, mesh.indices)
             attributes["TANGENT"] = add(frame, 34962, 5126, "VEC4")

@@ -6,7 +6,7 @@ lookdev -> record (`to_surface`):
     diffuse albedo        base_color = rho, base_weight = 1, base_metalness = 0
     diffuse roughness     base_diffuse_roughness = the sigma the model reads (Eq 21 from the shininess when the
                           configuration takes it from there), kept in [0, 1]. lookdev's `eon` reads sigma as EON's
-                          r (lookdev/models.py), which is OpenPBR's base_diffuse_roughness (Portsmouth, Kutz and
+                          r (lookdev/registry/models.py), which is OpenPBR's base_diffuse_roughness (Portsmouth, Kutz and
                           Hill 2025, "EON: a practical energy-preserving rough diffuse BRDF"; OpenPBR v1.1 section
                           "Base"): exact. Standard Surface's diffuse_roughness is the qualitative Oren-Nayar sigma
                           (Georgiev et al. 2019, "Autodesk Standard Surface", "Base"; Oren and Nayar 1994):
@@ -46,7 +46,7 @@ from .surface import Surface
 
 SIGMA_MAX = 1.0                  # OpenPBR base_diffuse_roughness and Standard Surface diffuse_roughness: [0, 1]
 IOR_MAX = 3.0                    # the soft range of OpenPBR specular_ior, Standard Surface specular_IOR
-ABSORPTION_MAX = 10.0            # lookdev's coat_absorption range (lookdev/shading/params.py)
+ABSORPTION_MAX = 10.0            # lookdev's coat_absorption range (lookdev/registry/parameters.py)
 COLOR_FLOOR = np.exp(-2.0 * ABSORPTION_MAX)
 # the diffuse model each record's base_diffuse_roughness belongs to, as a lookdev configuration
 DIFFUSE_CONFIGS = {"eon": "diffuse=eon,sh_diffuse=exact", "on_qualitative": "diffuse=on_qualitative,sh_diffuse=exact",
@@ -133,8 +133,8 @@ def shader_config(scene):
 
 def to_surface(scene, log_mesh_parts: bool = True) -> Surface:
     """The record of a scene's material, its maps as per-texel fields, and the notes of what is approximated."""
-    from ..textures import load_texture
-    from ..maps import NORMAL, remap
+    from ..maps.textures import load_texture
+    from ..maps.spec import NORMAL, remap
 
     cfg = shader_config(scene)
     p = scene.params.as_arrays()
@@ -168,11 +168,11 @@ def to_surface(scene, log_mesh_parts: bool = True) -> Surface:
         if name == "f0" and np.any(np.asarray(per_texel["specular_color"]) >= 1.0) and not cfg.layered:
             surface.note(f"the f0 map exceeds F0(specular_ior = {ior:.4g}) = max of the constant f0 in places: "
                          "those texels are clipped to specular_color 1")
-    from ..mesh_parts import MATERIAL_FORMATS
+    from ..mesh.parts import MATERIAL_FORMATS
 
     if getattr(scene, "mesh_materials", False) and scene.mesh_path().suffix.lower() in MATERIAL_FORMATS:
         try:
-            from ..mesh import load_mesh
+            from ..mesh.load import load_mesh
 
             parts = load_mesh(scene.mesh_path()).parts
         except Exception:          # the mesh is checked again where it is written; here only the note matters
@@ -213,7 +213,7 @@ def from_surface(surface: Surface, base_dir=None) -> tuple[str, dict, dict, list
     """(configuration text, parameter values, maps, notes) of a record: the lookdev material that renders it."""
     from pathlib import Path
 
-    from ..maps import MapSpec
+    from ..maps.spec import MapSpec
 
     notes = list(surface.notes)
     model = surface.diffuse_model if surface.base_diffuse_roughness > 0.0 or "base_diffuse_roughness" in \
@@ -265,7 +265,7 @@ def from_surface(surface: Surface, base_dir=None) -> tuple[str, dict, dict, list
 
 def _map_of_field(field, path, channel, layered, surface, notes):
     """The lookdev map that reads a record field's texture file, or None (with a note) where none can."""
-    from ..maps import MapSpec
+    from ..maps.spec import MapSpec
 
     if field == "base_color":
         return MapSpec("base_color", path, gain=float(surface.base_weight))

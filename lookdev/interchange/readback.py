@@ -42,11 +42,11 @@ def material_of_file(path: Path) -> tuple[str, dict, dict, list]:
 def apply_material(scene, path: Path, log=None) -> list:
     """Apply a material file to `scene` (material and coat parameters reset to their defaults first, the
     scene's material maps replaced by the file's); return the notes (also printed through `log`)."""
-    from ..named_config import NamedConfig
-    from ..shading.params import BY_NAME
+    from ..registry.named_config import NamedConfig
+    from ..registry.parameters import BY_NAME
 
     text, values, maps, notes = material_of_file(path)
-    if hasattr(scene, "source_files"):          # the one rule for outputs reads it (lookdev.paths.scene_inputs)
+    if hasattr(scene, "source_files"):          # the one rule for outputs reads it (lookdev.io.paths.scene_inputs)
         scene.source_files.append(("material file", Path(path)))
     config = NamedConfig.parse(text)
     for name, decl in BY_NAME.items():

@@ -5,7 +5,7 @@ relate to these; lookdev/interchange/mapping.py how lookdev's parameters do.
 
 A field is a constant (float or RGB triple, linear) and may also have a texture: a float array (h, w, 3) of the
 field's values per texel (colours linear, scalars repeated over the three channels), v = 0 at the bottom row as
-lookdev's maps (lookdev/mesh_parts.py). `normal` is a tangent-space normal map's encoded texels (OpenGL, +Y
+lookdev's maps (lookdev/mesh/parts.py). `normal` is a tangent-space normal map's encoded texels (OpenGL, +Y
 green) when there is one.
 """
 

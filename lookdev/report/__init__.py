@@ -24,7 +24,7 @@ def add_report_arguments(p) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true", help="print the whole report as JSON on stdout")
     p.add_argument("--force", action="store_true", help="replace report files already in --out")
-    from ..executor import add_executor_arguments
+    from ..batch.executor import add_executor_arguments
 
     add_executor_arguments(p)       # the image errors' Monte Carlo; timing stays in this process
 
@@ -37,7 +37,7 @@ def add_stress_arguments(p) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true", help="print the whole result as JSON on stdout")
     p.add_argument("--force", action="store_true", help="replace stress results already in --out")
-    from ..executor import add_executor_arguments
+    from ..batch.executor import add_executor_arguments
 
     add_executor_arguments(p)
 
@@ -53,7 +53,7 @@ def _out_dir(text: str, writes: tuple[str, ...] = (), force: bool = False) -> Pa
 
     from ..errors import LookdevError
 
-    from ..paths import check_path_text
+    from ..io.paths import check_path_text
 
     out = check_path_text(text, "--out")
     if out.exists() and not out.is_dir():
@@ -87,7 +87,7 @@ def report_command(args) -> int:
         if args.rounds < 2:
             raise LookdevError(f"--rounds must be >= 2, got {args.rounds}")
         settings.timing_rounds = args.rounds
-    from ..executor import executor_from_args
+    from ..batch.executor import executor_from_args
 
     executor = executor_from_args(args)
     executor.preflight()
@@ -102,7 +102,7 @@ def report_command(args) -> int:
 
 
 def stress_command(args) -> int:
-    from ..config import CONFIGS
+    from ..registry.config import CONFIGS
     from ..errors import LookdevError
     from . import output, stress
 
@@ -111,7 +111,7 @@ def stress_command(args) -> int:
         unknown = [c for c in args.config if c not in known]
         if unknown:
             raise LookdevError(f"unknown stress configuration(s) {', '.join(unknown)}; shipped: {', '.join(CONFIGS)}")
-    from ..executor import executor_from_args
+    from ..batch.executor import executor_from_args
 
     executor = executor_from_args(args)
     executor.preflight()

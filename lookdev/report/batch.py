@@ -1,4 +1,4 @@
-"""The report commands' independent work on the batch executor (lookdev/executor.py: local processes or Dask),
+"""The report commands' independent work on the batch executor (lookdev/batch/executor.py: local processes or Dask),
 merged in the order one process would have produced it, so the numbers are those of the in-process run:
 
 - `lookdev stress --jobs N / --scheduler`: the configurations are split into contiguous shares, each share runs
@@ -22,7 +22,7 @@ def stress_share(task: tuple[bool, str | None, list[str]]) -> dict:
 
 
 def stress_in_batches(quick: bool, out: Path | None, only: list[str] | None, executor, progress: bool) -> dict:
-    from ..executor import Progress
+    from ..batch.executor import Progress
     from . import stress
 
     names = [name for name, _, _ in stress.configurations(quick) if not only or name in only]
@@ -68,7 +68,7 @@ def image_error_share(task: tuple[tuple[str, ...], str, tuple[int, int], dict]) 
 def image_errors_in_batches(rows: list, envs: list[str], size: tuple[int, int], mc: dict, executor,
                             progress: bool) -> dict:
     """`errors.image_errors(rows, envs, ...)` computed share by share on `executor`, merged."""
-    from ..executor import Progress
+    from ..batch.executor import Progress
     from . import errors
 
     families = list(errors._mc_family_members(rows).values())

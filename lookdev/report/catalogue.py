@@ -60,10 +60,10 @@ _LOBE_AT = {"shininess": 30.0, "roughness": 0.5}
 
 
 def _with(text: str, **choices) -> str:
-    """The configuration `text` with `choices` set, as text (lookdev.named_config: the overrides that apply)."""
+    """The configuration `text` with `choices` set, as text (lookdev.registry.named_config: the overrides that apply)."""
     from dataclasses import replace
 
-    from ..named_config import NamedConfig
+    from ..registry.named_config import NamedConfig
     held = NamedConfig.parse(text)
     return NamedConfig(held.base, replace(held.cfg, **choices)).text
 
@@ -71,8 +71,8 @@ def _with(text: str, **choices) -> str:
 def _named(**choices) -> str:
     """The shortest text of the configuration `bp-on-full` + `choices`: a named configuration that is exactly it
     (the direct rows time `bp-fon`, not `bp-on-full:diffuse=fon`), else the overrides of bp-on-full."""
-    from ..config import CONFIGS
-    from ..named_config import NamedConfig
+    from ..registry.config import CONFIGS
+    from ..registry.named_config import NamedConfig
     target = NamedConfig.parse(_with("bp-on-full", **choices)).cfg
     texts = [NamedConfig(name, target).text for name in CONFIGS]
     exact = [t for t in texts if NamedConfig.parse(t).cfg == target]
@@ -91,7 +91,7 @@ def _family_root(choice, v):
 def _roughness_grid(root) -> tuple[tuple, tuple]:
     """(grid params, image params) of a family from its reference's declared roughness: the Oren-Nayar sigma at
     SIGMAS (image: ON_IMAGE), another parameter at a quarter, half and all of its declared range (image: half)."""
-    from ..shading.params import BY_NAME as PARAMS
+    from ..registry.parameters import BY_NAME as PARAMS
     if root.reads_sigma or not root.roughness:
         return _sig(), _ON_IMG
     p = PARAMS[root.roughness]
@@ -100,11 +100,11 @@ def _roughness_grid(root) -> tuple[tuple, tuple]:
 
 
 def _diffuse_rows() -> tuple:
-    """One row per diffuse model of the registry (lookdev.models.DIFFUSE), in the family of its declared
+    """One row per diffuse model of the registry (lookdev.registry.models.DIFFUSE), in the family of its declared
     reference chain (the Oren-Nayar models and Lambert against the full model; a model that is its own reference
     in its own family), each family's reference first, then the shipped Eq 25 with roughness from the shininess
     (bp-oren-nayar) after its model."""
-    from ..models import DIFFUSE
+    from ..registry.models import DIFFUSE
     roots = {v.name: _family_root(DIFFUSE, v) for v in DIFFUSE.values}
     order = list(dict.fromkeys(r.name for r in roots.values()))
     models = sorted(DIFFUSE.values, key=lambda v: (order.index(roots[v.name].name), bool(v.reference)))
@@ -129,7 +129,7 @@ def _coat_rows() -> tuple:
     """The layered direct rows: the exact reference (Eq 2 + Eq 4), each other absorption law and bottom Fresnel of
     the registry against it with the other at its exact form (approximations first, then no absorption), and the
     paper's approximation (Eq 3 + Eq 5)."""
-    from ..models import ABSORPTION, BOTTOM_FRESNEL
+    from ..registry.models import ABSORPTION, BOTTOM_FRESNEL
 
     def row(key, label, eq, absorption, fresnel, ref=_LAYER_REF):
         timed = f"layered-bp-lambert:absorption={absorption},bottom_fresnel={fresnel}"
@@ -147,7 +147,7 @@ def _coat_rows() -> tuple:
 
 def _normalisation_rows() -> tuple:
     """One row per Blinn-Phong normalisation of the registry, the default (exact K(s)) the reference."""
-    from ..models import NORMALIZATION
+    from ..registry.models import NORMALIZATION
     ref = "bp-lambert:debug_view=specular"
     rows = []
     for v in NORMALIZATION.values:
@@ -164,9 +164,9 @@ DIRECT = _diffuse_rows() + _coat_rows() + _normalisation_rows()
 
 
 def _lobe_rows() -> list:
-    """One row per specular lobe of the registry (lookdev.models.SPECULAR): its IBL against Monte Carlo of itself."""
-    from ..models import SPECULAR
-    from ..shading.params import BY_NAME as PARAMS
+    """One row per specular lobe of the registry (lookdev.registry.models.SPECULAR): its IBL against Monte Carlo of itself."""
+    from ..registry.models import SPECULAR
+    from ..registry.parameters import BY_NAME as PARAMS
     rows = []
     for v in SPECULAR.values:
         params = tuple((p, _LOBE_AT.get(p, PARAMS[p].default)) for p in v.params)
@@ -179,7 +179,7 @@ def _lobe_rows() -> list:
 
 
 def _ibl_rows() -> tuple:
-    from ..models import SH_BANDS, SH_DIFFUSE
+    from ..registry.models import SH_BANDS, SH_DIFFUSE
     bands = range(SH_BANDS.lo, SH_BANDS.hi + 1)
     return tuple(
         [Approx(f"sh{b}_lambert", "SH diffuse IBL, Lambert", f"SH {b} bands", "RH 2001",
@@ -224,7 +224,7 @@ _LAMBERT_MC = "bp-lambert:debug_view=diffuse"
 _ON_IRRADIANCE_MAP = ("exact", "bent")
 _ON_MC = "bp-oren-nayar:debug_view=diffuse"
 
-# -- image-based lighting tiers: every value of DIFFUSE_IBL and SPECULAR_IBL (lookdev/models.py), with the values of
+# -- image-based lighting tiers: every value of DIFFUSE_IBL and SPECULAR_IBL (lookdev/registry/models.py), with the values of
 # the parameters it reads measured at TIER_VALUES; a value declared there gets its rows here without an edit.
 TIER_VALUES = {"sh_window": (0.0, 4.0, 8.0),     # no window, and two Sloan 2017 widths W (bands)
                "ibl_samples": (8, 32, 64)}       # lobe samples per pixel
@@ -259,7 +259,7 @@ def _key(*parts) -> str:
 
 def _diffuse_tiers() -> list[tuple[str, str, tuple, str]]:
     """(key part, configuration overrides, render_params, tier label) of every diffuse IBL tier."""
-    from ..models import DIFFUSE_IBL
+    from ..registry.models import DIFFUSE_IBL
     out = []
     for v in DIFFUSE_IBL.values:
         bands = TIER_SH_BANDS if v.name == DIFFUSE_IBL.default else (None,)
@@ -275,8 +275,8 @@ def _diffuse_tiers() -> list[tuple[str, str, tuple, str]]:
 def _specular_tiers() -> list[tuple[str, str, tuple, str]]:
     """(key part, configuration overrides, render_params, tier label) of every specular IBL tier: each value of
     SPECULAR_IBL at each setting, and, with the environment's bright texels split off as exact lights
-    (`env_lights`, lookdev/env_lights.py), each value at its most accurate setting (the last one)."""
-    from ..models import ENV_LIGHTS, SPECULAR_IBL
+    (`env_lights`, lookdev/environment/lights.py), each value at its most accurate setting (the last one)."""
+    from ..registry.models import ENV_LIGHTS, SPECULAR_IBL
     out = []
     for v in SPECULAR_IBL.values:
         settings = _settings(v)
@@ -291,7 +291,7 @@ def _specular_tiers() -> list[tuple[str, str, tuple, str]]:
 
 
 def _tier_rows() -> list:
-    from ..models import DIFFUSE_IBL, SPECULAR_IBL
+    from ..registry.models import DIFFUSE_IBL, SPECULAR_IBL
     cite = {v.name: v.cite for c in (DIFFUSE_IBL, SPECULAR_IBL) for v in c.values}
 
     def eq(over):
@@ -310,7 +310,7 @@ def _tier_rows() -> list:
                  for k, over, params, label in _specular_tiers()]
     # the whole default material: the paper's tiers (both defaults, SH at its bands, no window), and every other
     # diffuse tier with every specular tier
-    from ..shading.params import BY_NAME as PARAMS
+    from ..registry.parameters import BY_NAME as PARAMS
     default = f"diffuse_ibl={DIFFUSE_IBL.default},sh_bands={TIER_SH_BANDS[0]}"
     sh3 = next(d for d in _diffuse_tiers() if d[1] == default and all(PARAMS[k].default == v for k, v in d[2]))
     best = [d for d in _diffuse_tiers() if not d[1].startswith(f"diffuse_ibl={DIFFUSE_IBL.default},")]
@@ -364,8 +364,8 @@ def timing_cases(keys=None):
     the geometry cases and the baselines, deduplicated by (compiled configuration, scene). Returns (cases,
     aliases) with aliases mapping catalogue keys and base_direct / base_ibl / geometry_direct / geometry_ibl to
     case keys."""
-    from ..config import parse_config
-    from ..shading.params import BY_NAME as PARAMS
+    from ..registry.config import parse_config
+    from ..registry.parameters import BY_NAME as PARAMS
     from .timing import Case
 
     seen, cases = {}, []

@@ -2,7 +2,7 @@
 
 A pixel is isolated and dark when its luminance is under a quarter of the median of its 3x3 neighbourhood on the
 mesh (uncovered pixels are left out of the median). Interpolated normals facing away from the eye on visible
-pixels once made the layered configurations black there (shaders/visible_normal.glsl); `lookdev stress` renders
+pixels once made the layered configurations black there (shaders/render/visible_normal.glsl); `lookdev stress` renders
 the shader ball under a constant environment with every configuration and counts such pixels as problems.
 """
 

@@ -2,7 +2,7 @@
 
 * over a dense grid of directions (`lookdev.shading.directions.direction_grid`, N = +z, grazing pairs included):
   the numpy float64 twins (`lookdev.shading.model.direct`) of the approximation and of the reference, for every
-  parameter set of the row; the GPU program (`lookdev.gpu_eval.eval_direct`) is evaluated on the same grid and its
+  parameter set of the row; the GPU program (`lookdev.render.gpu_eval.eval_direct`) is evaluated on the same grid and its
   largest departure from its twin is reported beside the error, so the figure is the error of the shader too;
 * over rendered images of the shader ball under real environments (hdri/*.exr): direct-light approximations as
   the Monte Carlo integral of the environment with each BRDF (montecarlo.py; one seed set for a family, so the
@@ -24,9 +24,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..config import parse_config
+from ..registry.config import parse_config
 from ..shading.directions import direction_grid
-from ..shading.params import BY_NAME as PARAMS
+from ..registry.parameters import BY_NAME as PARAMS
 from .catalogue import Approx
 
 
@@ -81,7 +81,7 @@ def grid_errors(rows: list[Approx], n_theta: int, n_phi: int, gpu: bool = True, 
             r = direct(_direct_cfg(row.reference or row.config), pa, N, L, E)
             per_param.append({"params": dict(params), **metrics(a, r)})
             if gpu:
-                from ..gpu_eval import eval_direct
+                from ..render.gpu_eval import eval_direct
 
                 g = eval_direct(parse_config(row.config), p, dirs)
                 gpu_dev = max(gpu_dev, float(np.max(np.abs(g - a)) / max(np.max(np.abs(a)), 1e-30)))
@@ -116,7 +116,7 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                  progress=None) -> dict:
     """Shader-ball image errors under each environment (module docstring). mc_settings: per_batch, min_batches,
     max_batches, target_noise, bright_texels (optional: the most bright texels summed, montecarlo.SUN_TEXELS)."""
-    from .montecarlo import MonteCarlo, difference_noise, surface_points, techniques_for
+    from ..reference.montecarlo import MonteCarlo, difference_noise, surface_points, techniques_for
     from .scenes import make_scene, render_image
 
     ctx = renderers.ctx

@@ -1,6 +1,6 @@
 """The export's error: the exported file read back (readback.py: the target's own semantics, through the
 mapping's inverse) and rendered by lookdev's own models beside the original material, compared with RMSE, PSNR
-and FLIP (lookdev/compare.py, LDR: the tone-mapped PNGs). lookdev renders the read-back material with its
+and FLIP (lookdev/testing/compare.py, LDR: the tone-mapped PNGs). lookdev renders the read-back material with its
 GGX lobe (single layer), its EON or qualitative Oren-Nayar diffuse and its Blinn-Phong coat and bottom (layered:
 its only coat), so the error measures what the format loses of the material *as lookdev shades it*:
 
@@ -44,12 +44,12 @@ def read_back_scene(scene, material: Path):
 
 
 class Renders:
-    """One headless renderer for many scenes of one mesh and environment (lookdev.headless's steps, kept loaded:
+    """One headless renderer for many scenes of one mesh and environment (lookdev.render.headless's steps, kept loaded:
     the table renders dozens of materials on the same scene)."""
 
     def __init__(self):
-        from ..gl import headless_context
-        from ..renderer import Renderer
+        from ..render.context import headless_context
+        from ..render.renderer import Renderer
 
         self.ctx = headless_context()
         self.renderer = Renderer(self.ctx)
@@ -59,8 +59,8 @@ class Renders:
         """The scene's display pixels as float RGB in [0, 1] (what `lookdev render` writes to a PNG)."""
         import numpy as np
 
-        from ..headless import check_image, load_scene_assets
-        from ..offscreen import Offscreen
+        from ..render.headless import check_image, load_scene_assets
+        from ..render.offscreen import Offscreen
 
         key = (str(scene.mesh_path()), str(scene.environment_path()), scene.up)
         if key != self.loaded:
@@ -85,9 +85,9 @@ def renders() -> Renders:
 
 
 def compare_scenes(original, back, reference=None):
-    """The lookdev.compare Comparison of the read-back scene's render against the original's (LDR, as the
+    """The lookdev.testing.compare Comparison of the read-back scene's render against the original's (LDR, as the
     PNGs `lookdev render` writes); `reference` is the original's image when already rendered."""
-    from ..compare import compare_arrays
+    from ..testing.compare import compare_arrays
 
     r = renders()
     ref = r.image(original) if reference is None else reference
@@ -122,9 +122,9 @@ def metrics_text(comparison) -> str:
 # -- the table --------------------------------------------------------------------------------------------------
 def cases():
     """(label, scene) of every bundled preset and every configuration (default values), on the bundled scene."""
-    from ..config import CONFIGS
-    from ..presets import PRESET_DIR, load_preset
-    from ..scene import Scene
+    from ..registry.config import CONFIGS
+    from ..scene.presets import PRESET_DIR, load_preset
+    from ..scene.scene import Scene
 
     out = []
     for path in sorted(PRESET_DIR.glob("*.toml")):
@@ -170,20 +170,20 @@ def markdown(rows: list[dict], size, seconds: float, renderer: str) -> str:
 def main(argv: list[str]) -> int:
     import argparse
 
-    from ..gl import headless_context, renderer_string
+    from ..render.context import headless_context, renderer_string
 
     p = argparse.ArgumentParser(prog="python -m lookdev.report.export_error", description=__doc__.split("\n")[0])
     p.add_argument("--size", default="256x192")
     p.add_argument("--out", help="write the Markdown table to this file (else stdout)")
     args = p.parse_args(argv)
-    from ..scene import parse_size
+    from ..scene.scene import parse_size
 
     size = parse_size(args.size)
     t0 = time.perf_counter()
     rows = table(size, progress=lambda msg: print(msg, file=sys.stderr))
     text = markdown(rows, size, time.perf_counter() - t0, renderer_string(headless_context()))
     if args.out:
-        from ..atomic import write_text_atomic
+        from ..io.atomic import write_text_atomic
 
         write_text_atomic(Path(args.out), text)
         print(f"wrote {args.out}", file=sys.stderr)

@@ -42,12 +42,12 @@ def exact_albedo(cfg, params: dict, mu: np.ndarray, n_theta: int = 48, n_phi: in
 
 def furnace_deviation(cfg_text: str, ctx=None, size=FURNACE_SIZE) -> dict:
     """Render the white furnace of `cfg_text` and compare each covered pixel with the exact albedo."""
-    from ..environment import Environment
-    from ..gl import headless_context
-    from ..mesh import sphere
-    from ..oracle import camera_rays, sphere_hits
-    from ..renderer import Renderer
-    from ..scene import Scene
+    from ..environment.image import Environment
+    from ..render.context import headless_context
+    from ..mesh.load import sphere
+    from ..reference.oracle import camera_rays, sphere_hits
+    from ..render.renderer import Renderer
+    from ..scene.scene import Scene
 
     ctx = ctx or headless_context()
     renderer = Renderer(ctx)

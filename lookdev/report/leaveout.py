@@ -33,8 +33,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..config import parse_config
-from ..renderer import Renderer
+from ..registry.config import parse_config
+from ..render.renderer import Renderer
 from .scenes import Renderers, make_scene
 
 
@@ -152,12 +152,12 @@ def _scene_part(cfg) -> str:
 
 def cpu_checks(env: str, ctx=None, frames: int = 3, size=(64, 36)) -> dict:
     """Resources the renderer builds for scenes with and without the features that need them, and their cost."""
-    from .. import sh
-    from ..environment import load_environment
-    from ..prefilter import PrefilteredEnvironment
-    from ..scene import HDRI_DIR
-    from ..shaderlib import shared_cache
-    from ..gl import headless_context
+    from ..environment import sh
+    from ..environment.image import load_environment
+    from ..render.env_maps import PrefilteredEnvironment
+    from ..scene.scene import HDRI_DIR
+    from ..render.shaderlib import shared_cache
+    from ..render.context import headless_context
 
     ctx = ctx or headless_context()
 

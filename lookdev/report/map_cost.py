@@ -8,10 +8,10 @@ G-buffer reused (what a value edit costs: the surface pass and its lookups) and 
 frame). Finish-fenced wall clock of the renderer's geometry + surface sections, interleaved rounds (the cases in a
 shuffled order, each a frame then a value edit), medians; ratio = median over rounds of the case / the no-map case
 of that round. A last case draws one map with 16x anisotropic filtering whatever the renderer's default (1x on
-a software rasteriser, lookdev.textures.default_anisotropy). Quick mode: 256x256 maps, no anisotropic case.
+a software rasteriser, lookdev.maps.textures.default_anisotropy). Quick mode: 256x256 maps, no anisotropic case.
 
 Numpy side (`conversion_rows`): the glTF roughness r -> Blinn-Phong s = 2 / alpha^2 - 2 (alpha = r^2) conversion
-(lookdev.gltf_material) against GGX of the same alpha: the normalised Blinn-Phong NDF D_bp = (s + 2) / (2 pi) cos^s
+(lookdev.mesh.gltf_material) against GGX of the same alpha: the normalised Blinn-Phong NDF D_bp = (s + 2) / (2 pi) cos^s
 theta_h against D_ggx = alpha^2 / (pi (cos^2 theta_h (alpha^2 - 1) + 1)^2), both projected (D cos theta_h integrates
 to 1 over the hemisphere): the L1 distance of the projected NDFs (0 = same distribution, 2 = disjoint), the ratio of
 their peaks and of the half-vector angles holding half the distribution.
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..maps import MapSpec, parse_map_arg, shininess_from_roughness
+from ..maps.spec import MapSpec, parse_map_arg, shininess_from_roughness
 
 CASES = (
     ("no map", ()),
@@ -41,7 +41,7 @@ MAX_SIZE = (640, 360)    # the image size of these rows at most: 16x anisotropic
 
 
 def _write_maps(folder: Path, n: int = MAP_SIZE) -> dict[str, MapSpec]:
-    from ..imageio import write_exr_atomic, write_png_atomic
+    from ..io.images import write_exr_atomic, write_png_atomic
     from ..shading.normal_map import encode
 
     rng = np.random.default_rng(7)
@@ -61,7 +61,7 @@ def gpu_rows(size, rounds: int, env: str, ctx=None, progress=None, quick: bool =
     """The rows of the module docstring; `quick`: 256x256 maps and no 16x anisotropic case (a smoke run)."""
     from .scenes import Renderers, make_scene
 
-    from ..map_resources import MapTextures
+    from ..render.map_textures import MapTextures
 
     renderers = Renderers(ctx)
     r = renderers.get(env)
@@ -99,7 +99,7 @@ def gpu_rows(size, rounds: int, env: str, ctx=None, progress=None, quick: bool =
         r.maps = default_maps
         aniso_maps.release()
         default_maps.release()
-    from ..textures import default_anisotropy
+    from ..render.map_textures import default_anisotropy
 
     rows = []
     for i, (label, names) in enumerate(cases):

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from . import catalogue, errors, leaveout, map_cost, montecarlo, output, tiers, timing
+from . import catalogue, errors, leaveout, map_cost, output, tiers, timing
+from ..reference import montecarlo
 from .scenes import ENVIRONMENTS, Renderers
 
 
@@ -59,7 +60,7 @@ class Settings:
 
 
 def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, log=print, executor=None) -> dict:
-    """`executor` (lookdev/executor.py; None: this process) computes the image errors, the report's
+    """`executor` (lookdev/batch/executor.py; None: this process) computes the image errors, the report's
     independent Monte Carlo work (batch.py); everything timed runs in this process."""
     t_start = time.perf_counter()
     load = {"start": timing.load_average()}
@@ -218,7 +219,7 @@ def markdown(result: dict, plot_name: str) -> str:
     tier_lines = tiers.tier_tables(result)
     if tier_lines:
         lines += ["## Image-based lighting: which tier to pick", "",
-                  "Each tier of `diffuse_ibl` and `specular_ibl` (lookdev/models.py; `sh_window` and `ibl_samples` at "
+                  "Each tier of `diffuse_ibl` and `specular_ibl` (lookdev/registry/models.py; `sh_window` and `ibl_samples` at "
                   "the values of catalogue.TIER_VALUES), rendered on the shader ball and measured against the Monte "
                   "Carlo ground truth of the full BRDF. Cost: surface-pass time relative to bp-lambert (SH 3 + split "
                   "sum) in the IBL scene at "
@@ -269,7 +270,7 @@ def markdown(result: dict, plot_name: str) -> str:
                                 "shading ratio", "wall ms", "GL query ms", "Pareto front"], rows), ""]
     lines += ["## Monte Carlo ground truth", "",
               "The environment integrated with the reference configuration's full direct-light BRDF "
-              "(`lookdev/report/montecarlo.py`: control variate c (N.L) L with exact irradiance, the bright texels "
+              "(`lookdev/reference/montecarlo.py`: control variate c (N.L) L with exact irradiance, the bright texels "
               "of a sun summed texel by texel, multi-sample balance-heuristic MIS of environment luminance / "
               "cosine / the material's Blinn-Phong lobes at their own powers, randomised QMC per technique, "
               "batch-means noise; where a "

@@ -8,10 +8,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..gl import headless_context
-from ..renderer import Renderer
-from ..scene import Light, Scene
-from ..shaderlib import shared_cache
+from ..render.context import headless_context
+from ..render.renderer import Renderer
+from ..scene.scene import Light, Scene
+from ..render.shaderlib import shared_cache
 
 LIGHT = Light((0.55, 0.75, 0.35))          # one directional light, above and to the right of the camera
 ENVIRONMENTS = ("studio", "courtyard", "sunset", "city")   # city: the sunny one
@@ -44,8 +44,8 @@ class Renderers:
         self.ctx = self.ctx or headless_context()
 
     def environment(self, name: str):
-        from ..environment import load_environment
-        from ..scene import HDRI_DIR
+        from ..environment.image import load_environment
+        from ..scene.scene import HDRI_DIR
 
         if name not in self._envs:
             self._envs[name] = load_environment(HDRI_DIR / f"{name}.exr")
@@ -54,7 +54,7 @@ class Renderers:
     def get(self, env: str | None) -> Renderer:
         r = self._by_env.get(env)
         if r is None:
-            from ..mesh import load_mesh
+            from ..mesh.load import load_mesh
 
             if self._mesh is None:
                 self._mesh = load_mesh(Scene(mesh=self.mesh_name).mesh_path())
@@ -75,7 +75,7 @@ def mesh_mask(renderer: Renderer, size: tuple[int, int], img: np.ndarray) -> np.
     """Pixels the mesh covers in the last frame, (h, w) bool, top row first: the deferred renderer's G-buffer
     coverage where it has one, else every pixel that is not the no-environment clear colour (at the HDR target's
     precision)."""
-    from ..renderer import NO_ENV_BACKGROUND
+    from ..render.renderer import NO_ENV_BACKGROUND
 
     w, h = size
     if hasattr(renderer, "gbuffer"):

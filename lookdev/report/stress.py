@@ -1,6 +1,6 @@
 """`lookdev stress`: the stiff and extreme cases of equations.md section 7, over every configuration, on the GPU
 and in numpy; counts of NaN, Inf, negative and energy-gaining outputs with the worst parameters of each; white-
-furnace images of every configuration. A shipped configuration (lookdev.config.CONFIGS) with any count above zero
+furnace images of every configuration. A shipped configuration (lookdev.registry.config.CONFIGS) with any count above zero
 makes the command exit with status 1.
 
 Configurations: the shipped ones, and (unless --quick) every value of every structural choice varied one at a
@@ -39,9 +39,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import CONFIGS, USER_CHOICES, ShaderConfig, used_param_decls
-from ..shading.params import BY_NAME as PARAMS
-from ..shading.params import COAT, MATERIAL
+from ..registry.config import CONFIGS, USER_CHOICES, ShaderConfig, used_param_decls
+from ..registry.parameters import BY_NAME as PARAMS
+from ..registry.parameters import COAT, MATERIAL
 
 ALBEDO_MAX = 0.9
 ENERGY_TOL = 1e-3
@@ -180,8 +180,8 @@ class Tally:
 
 
 def _gpu_direct(cfg: ShaderConfig, p: dict, N, L, E, ctx) -> np.ndarray:
-    from ..gpu_eval import eval_glsl
-    from ..shaderlib import uniform_declarations
+    from ..render.gpu_eval import eval_glsl
+    from ..render.shaderlib import uniform_declarations
 
     cfg = replace(cfg, has_env=False, light_count=1)
     decls = used_param_decls(cfg)
@@ -192,7 +192,7 @@ def _gpu_direct(cfg: ShaderConfig, p: dict, N, L, E, ctx) -> np.ndarray:
 
 
 def _numpy_ibl(cfg: ShaderConfig, p: dict, N, E, value: float) -> np.ndarray:
-    from .. import sh
+    from ..environment import sh
     from ..shading.model import ibl
 
     coeffs = sh.project(np.full((8, 16, 3), value, np.float64), cfg.sh_bands)
@@ -207,9 +207,9 @@ def _albedo_ok(p: dict) -> bool:
 
 def run(quick: bool = False, out_dir: Path | None = None, progress_factory=None, ctx=None,
         furnace_size=(160, 90), only: list[str] | None = None) -> dict:
-    from ..gl import headless_context, renderer_string
-    from ..environment import Environment
-    from ..imageio import write_png_atomic
+    from ..render.context import headless_context, renderer_string
+    from ..environment.image import Environment
+    from ..io.images import write_png_atomic
     from ..shading.model import direct
     from .darkpixels import DARK_SIZE, count_dark
     from .furnace import furnace_deviation

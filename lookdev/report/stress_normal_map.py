@@ -1,5 +1,5 @@
 """`lookdev stress`, normal maps: a mapped normal facing away from the viewer (N.E < 0) must shade without a NaN,
-a negative or a black pixel (shaders/normal_map.glsl turns it to the nearest normal with N.E = 0.01).
+a negative or a black pixel (shaders/render/normal_map.glsl turns it to the nearest normal with N.E = 0.01).
 
 numpy: the mapped normal (lookdev.shading.normal_map) of tangent-space normals tilted 0 .. 180 degrees at eight
 azimuths, for view vectors from normal to grazing (polar cosines 1 .. 1e-6), then the N.E fix; counted: a
@@ -48,9 +48,9 @@ def numpy_counts() -> dict:
 
 
 def gpu_counts(configs, ctx, size=(96, 54)) -> dict:
-    from ..environment import Environment
-    from ..imageio import write_exr_atomic
-    from ..maps import MapSpec
+    from ..environment.image import Environment
+    from ..io.images import write_exr_atomic
+    from ..maps.spec import MapSpec
     from ..shading.normal_map import encode
     from .scenes import Renderers, make_scene, mesh_mask
 
@@ -85,7 +85,7 @@ def gpu_counts(configs, ctx, size=(96, 54)) -> dict:
 
 def run(ctx=None, names=None) -> dict:
     """`names`: the shipped configurations to render (default: all of them)."""
-    from ..config import CONFIGS
+    from ..registry.config import CONFIGS
 
     configs = [(name, cfg) for name, (cfg, _) in CONFIGS.items() if names is None or name in names]
     npy = numpy_counts()

@@ -3,11 +3,11 @@ frames, relative to Blinn-Phong + Lambert (bp-lambert) drawing the same scene, i
 Figures 2, 3b, 6c, 11 and 14 (cost ratios at 1280x720).
 
 Method: `Renderer.render_hdr(..., measure=True)` fences each pass with glFinish and reads the wall clock
-(lookdev/renderer.py); the surface pass of the shader ball is the number used. Cases are drawn in rounds, each
+(lookdev/render/renderer.py); the surface pass of the shader ball is the number used. Cases are drawn in rounds, each
 round every case once in a shuffled order (seeded), so slow drift of a shared machine falls on all cases alike;
 a case's cost ratio is the median over rounds of (its time / the baseline's time in the same round). A GL timer
 query (GL_TIME_ELAPSED) is wrapped around the same pass and reported beside the wall clock. On a software
-rasteriser (`lookdev.gl.is_software`) the query times only what is flushed inside it, and llvmpipe rasterises at
+rasteriser (`lookdev.render.context.is_software`) the query times only what is flushed inside it, and llvmpipe rasterises at
 flush, so it may miss most of the pass (measured: from under 0.1% to about 85% of the wall clock, depending on
 the case): the report says so, gives the measured spread, and never uses the query for a figure.
 
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..gl import is_software, renderer_string
+from ..render.context import is_software, renderer_string
 from .scenes import Renderers, make_scene
 
 SCENE_KINDS = {"direct": dict(lights=1, env=False), "ibl": dict(lights=0, env=True)}

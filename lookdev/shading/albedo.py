@@ -11,9 +11,17 @@ from typing import Callable
 import numpy as np
 
 from .diffuse import (
-    _g_fujii, _g_plus,
-    Array, C2_FON, INV_PI, ON_FULL_K_FIT, eq25_coefficients, eq25_coefficients_shininess, fon_coefficients,
-    qon_coefficients, qon_coefficients_shininess,
+    _g_fujii,
+    _g_plus,
+    Array,
+    C2_FON,
+    INV_PI,
+    ON_FULL_K_FIT,
+    eq25_coefficients,
+    eq25_coefficients_shininess,
+    fon_coefficients,
+    qon_coefficients,
+    qon_coefficients_shininess,
 )
 
 def albedo_qon(mu, sigma) -> Array:

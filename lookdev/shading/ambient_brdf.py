@@ -9,7 +9,7 @@ normalisation K_exact. Both A and B are linear in K(s), which depends on s only 
 normalisation's table is this table times K_linear(s)/K_exact(s) (`norm_ratio`); one table serves both
 NORMALIZATION_MODEs.
 
-Table layout, shared with the GLSL lookup and lookdev/renderer.py's texture upload (width n_mu, height n_s):
+Table layout, shared with the GLSL lookup and lookdev/render/renderer.py's texture upload (width n_mu, height n_s):
     row i    (texel y): t_i = i/(n_s - 1),  s_i = 2^(t_i log2(1 + S_MAX)) - 1,  i.e.  t = log2(1 + s)/log2(1 + S_MAX)
     column j (texel x): mu_j = j/(n_mu - 1)
 so the first and last texel *centres* sit exactly on s = 0, s = S_MAX, mu = 0 and mu = 1. A lookup at (mu, s) reads
@@ -18,7 +18,7 @@ texel centres, clamped to the edge: exactly GL_LINEAR + CLAMP_TO_EDGE at the nor
 ((x + 0.5)/n_mu, (y + 0.5)/n_s). The GLSL side does the same interpolation itself from texelFetch in fp32
 (hardware filtering weights are 8-bit fixed point on many GPUs, which would cost ~1e-3).
 
-Quadrature (deterministic; ~5e-5 absolute from s = 0 to 1e5, see tests/test_ambient_brdf.py): over the half
+Quadrature (deterministic; ~5e-5 absolute from s = 0 to 1e5, see tests/shading/test_ambient_brdf.py): over the half
 vector h = (sin th cos phi, sin th sin phi, c = cos th), E = (sin thE, 0, mu), dL = 4 (h.E) dh and
 (n.h)^s dh = c^s dc dphi. With u = c^(s+1) the lobe is uniform: c^s dc = du/(s+1). L = 2(h.E)h - E is above the
 horizon (N.L = 2 (h.E) c - mu >= 0) for cos phi >= mu (1 - 2c^2)/(2 c sin th sin thE); below it L is discarded,
@@ -35,8 +35,8 @@ import functools
 
 import numpy as np
 
-from .. import constants
-from ..registry import reads_config
+from ..registry import constants
+from ..registry.choice import reads_config
 
 from .specular import EPS, bp_norm, bp_norm_exact
 

@@ -1,7 +1,7 @@
 """The Beckmann microfacet lobe (Walter et al. 2007, "Microfacet Models for Refraction through Rough Surfaces"):
 Eq 25's distribution, Smith's separable G = G1(L) G1(E) (Eq 23) with Eq 27's rational G1, Schlick's Fresnel and
 Eq 20's BRDF, alpha = roughness² (as GGX): the float64 numpy twin of shaders/material/beckmann.glsl (same names,
-same clamps), its image-based-lighting operations (lookdev/models.py `beckmann`) and its pre-integrated tables.
+same clamps), its image-based-lighting operations (lookdev/registry/models.py `beckmann`) and its pre-integrated tables.
 
     D(m) = exp(−tan²θm / α²) / (π α² cos⁴θm),    G1 = (3.535 b + 2.181 b²)/(1 + 2.276 b + 2.577 b²) for b < 1.6
                                                       else 1,  b = 1/(α tan θ),

@@ -35,8 +35,8 @@ import functools
 
 import numpy as np
 
-from .. import constants
-from ..registry import reads_config
+from ..registry import constants
+from ..registry.choice import reads_config
 from .ambient_brdf import table_lookup
 
 BEND_ROWS, BEND_COLS = 17, 33
@@ -57,7 +57,7 @@ def transfer_moments(model: str, mu, sigma: float, rho: float = BEND_RHO, n: int
     """(a, m_x, m_z), each shaped like mu: the hemispherical integrals of T = f_r (N.L)+ (the model's numpy twin,
     lookdev.shading.diffuse through the registry) over L, a = (1/rho) int T dL (the Eq 26 albedo per unit rho) and
     m = (1/rho) int T L dL, in the local frame N = z, E = (sqrt(1 - mu^2), 0, mu); mu floored at EPS."""
-    from ..config import ShaderConfig, twin_call
+    from ..registry.config import ShaderConfig, twin_call
 
     mu = np.maximum(np.atleast_1d(np.asarray(mu, np.float64)), EPS)
     x, w = np.polynomial.legendre.leggauss(n)
@@ -99,8 +99,8 @@ def bend_table(model: str) -> np.ndarray:
 
 
 def bent_models() -> tuple[str, ...]:
-    """The models with a block in the table, in declaration order (lookdev.models.bent_models)."""
-    from ..models import bent_models as declared
+    """The models with a block in the table, in declaration order (lookdev.registry.models.bent_models)."""
+    from ..registry.models import bent_models as declared
 
     return declared()
 
@@ -130,7 +130,7 @@ def _n(x) -> int:
     return len(np.atleast_1d(x))
 
 
-# -- the `bend` operation of the diffuse models (lookdev/models.py): beta(N.E, sigma) ---------------------------
+# -- the `bend` operation of the diffuse models (lookdev/registry/models.py): beta(N.E, sigma) ---------------------------
 def no_bend(x):
     """Lambert, and every sh_diffuse value but `bent`: no bend (the lookup stays along N)."""
     return np.zeros(_n(x))

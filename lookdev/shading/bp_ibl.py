@@ -1,12 +1,12 @@
 """The Eq 1 Blinn-Phong lobe's image-based-lighting operations (Gotanda 2010): the numpy twin of
 shaders/material/bp_ibl.glsl (same names, same arguments), the `blinn_phong` value's `power`, `table`, `tap_a`,
-`tap_b`, `fit`, `sample_h`, `pdf_h` and `weight` operations (lookdev/models.py)."""
+`tap_b`, `fit`, `sample_h`, `pdf_h` and `weight` operations (lookdev/registry/models.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..registry import reads_config
+from ..registry.choice import reads_config
 from .ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup
 from .specular import bp_power
 

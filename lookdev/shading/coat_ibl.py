@@ -20,7 +20,7 @@ means use the 8-point Gauss-Legendre rule of `layered.mean_top_transmittance` (i
 The lobe T(mu) a(mu) mu the bottom integrates is narrower than the clamped cosine (T and a fall towards grazing
 incidence), so it passes relatively more of the environment's SH bands 1 and 2: `shape_factor` adds
 (r_l/r0 - 1) E_l(N) for l = 1, 2 (the SH irradiance bands at N) to the irradiance E(N) the diffuse IBL read, which
-halves the remaining error under a sun (tests/test_coat_ibl.py). It multiplies the bottom's diffuse IBL whatever
+halves the remaining error under a sun (tests/shading/test_coat_ibl.py). It multiplies the bottom's diffuse IBL whatever
 its model (exact for Lambert; for an Oren-Nayar bottom the same lobe narrowing applied to its radiance).
 """
 

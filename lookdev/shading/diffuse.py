@@ -43,9 +43,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import constants
-from ..config import ShaderConfig, twin_call
-from ..models import DIFFUSE
+from ..registry import constants
+from ..registry.config import ShaderConfig, twin_call
+from ..registry.models import DIFFUSE
 
 INV_PI = 1.0 / np.pi
 EPS = constants.EPS  # EQ.md §7: N·E floor and denominator guard (the fp32 value; numpy uses it too so both agree)
@@ -60,7 +60,7 @@ ON_FULL_K_FIT = (0.23015964, 0.00988233, 0.11347206, -0.17629855, 0.18094596)  #
 ON_FULL_K0 = 0.17719655636374  # K(0), exact to 1e-13; the Eq 28 endpoint for the full model
 ON_FULL_K_FIT_ERROR = 2.0e-5  # documented bound of |K_fit − K| over μ ∈ [0, 1]
 # Max |Eq 28 − Eq 26| per unit ρ over N·E ∈ [0, 1], σ ∈ [0, 10], ρ ∈ [0, 1] (either roughness form), measured
-# against the closed forms (the K fit for the full model): each model declares it (lookdev/models.py, bounds).
+# against the closed forms (the K fit for the full model): each model declares it (lookdev/registry/models.py, bounds).
 EQ28_MAX_ERROR = {v.name: v.bounds["eq28"] for v in DIFFUSE.values if "eq28" in v.bounds}
 
 Array = np.ndarray
@@ -327,6 +327,6 @@ def effective_sigma(cfg: ShaderConfig, sigma, shininess) -> Array:
 
 
 def diffuse_radiance(cfg: ShaderConfig, N, L, E, rho, sigma, shininess) -> Array:
-    """The configuration's diffuse model (its `radiance` operation, lookdev/models.py): Lr = f_r·N·L per unit
+    """The configuration's diffuse model (its `radiance` operation, lookdev/registry/models.py): Lr = f_r·N·L per unit
     irradiance, (n, 3)."""
     return twin_call(cfg, "diffuse", "radiance", N=N, L=L, E=E, rho=rho, sigma=sigma, shininess=shininess)

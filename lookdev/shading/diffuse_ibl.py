@@ -9,13 +9,13 @@ from typing import Callable
 
 import numpy as np
 
-from ..config import ShaderConfig, twin_call
+from ..registry.config import ShaderConfig, twin_call
 from .albedo import on_full_k_fit
 from .bent_ibl import bent_normal
 from .diffuse import C1_FON, C2_FON, INV_PI, ON_FULL_K0, Array, _dot, _g_fujii, _g_plus, _normalize, _rgb
 
 
-# -- per-model IBL terms: the `albedo` and `eq28` operations of lookdev/models.py (GLSL names and arguments;
+# -- per-model IBL terms: the `albedo` and `eq28` operations of lookdev/registry/models.py (GLSL names and arguments;
 # mu, x (n,); s = sin θr (n,), unused here: numpy derives it from μ in float64; rho (n, 3); ab a coefficient pair)
 def _column(v, n: int) -> Array:
     return np.broadcast_to(np.asarray(v, dtype=np.float64), (n,))[:, None]
@@ -109,7 +109,7 @@ def diffuse_eq29_scale(sigma, x, half=False) -> Array:
 eq29_scale = diffuse_eq29_scale
 
 
-# -- the configuration's terms (dispatch through the registry, lookdev/models.py) --------------------------------
+# -- the configuration's terms (dispatch through the registry, lookdev/registry/models.py) --------------------------------
 def _angles(mu) -> tuple[Array, Array]:
     mu = np.clip(np.atleast_1d(np.asarray(mu, dtype=np.float64)), 0.0, 1.0)
     return mu, np.sqrt(np.maximum(1.0 - mu * mu, 0.0))

@@ -1,6 +1,6 @@
-"""The specular of the environment's split texels (env_lights): the numpy twin of shaders/env_lights.glsl.
+"""The specular of the environment's split texels (env_lights): the numpy twin of shaders/environment/env_lights.glsl.
 
-    sum_t f(N, w_t, E) N.w_t (L_t - R_t) Omega_t      (lookdev/env_lights.py; Agarwal et al. 2003's split)
+    sum_t f(N, w_t, E) N.w_t (L_t - R_t) Omega_t      (lookdev/environment/lights.py; Agarwal et al. 2003's split)
 
 with the configuration's own lobe (the `specular` choice's radiance operation, LOBE_RADIANCE in GLSL), each w_t
 taken from the environment's frame to the world by the environment rotation, times env_intensity.
@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import latlong
-from ..config import twin_call
+from ..environment import latlong
+from ..registry.config import twin_call
 
 
 def env_lights_specular(cfg, p: dict, N, E, lights) -> np.ndarray:

@@ -108,7 +108,7 @@ def ggx_ambient(NE, roughness, f0) -> np.ndarray:
     return np.asarray(f0, dtype=np.float64) * ab[..., 0:1] + ab[..., 1:2]
 
 
-# -- the lobe's image-based-lighting operations (GLSL names; lookdev/models.py `ggx`) ---------------------------
+# -- the lobe's image-based-lighting operations (GLSL names; lookdev/registry/models.py `ggx`) ---------------------------
 def _col(x) -> np.ndarray:
     return np.atleast_1d(np.asarray(x, np.float64))
 

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import twin_call
+from ..registry.config import twin_call
 from .ambient_brdf import ambient_specular
 from .specular import EPS, TINY, bp_lobe, dot, half_vector, specular_radiance
 
@@ -129,7 +129,7 @@ def bottom_fresnel_constant(n1, n2):
 
 
 def bottom_fresnel(cfg, n1, n2, n_dot_l, n_dot_e, l_dot_h):
-    """Eq 4 or Eq 5 by the bottom_fresnel choice (lookdev/models.py) -> (n,)."""
+    """Eq 4 or Eq 5 by the bottom_fresnel choice (lookdev/registry/models.py) -> (n,)."""
     f = twin_call(cfg, "bottom_fresnel", "direct", n1=n1, n2=n2, n_dot_l=n_dot_l, n_dot_e=n_dot_e, l_dot_h=l_dot_h)
     return np.broadcast_to(f, np.shape(n_dot_l)).astype(np.float64)
 
@@ -155,7 +155,7 @@ def mean_top_transmittance(n1):
     8-point Gauss-Legendre rule GL8 (the GLSL twin uses the same nodes). n1 >= 1: in mu, where the integrand is
     smooth. n1 < 1: T = 0 below the critical angle and has a square-root edge there, so the rule runs in
     g = n1 cos theta_t in [0, n1] (mu dmu = g dg, mu = sqrt(g^2 + 1 - n1^2)), where it is smooth again.
-    Error <= 2e-5 against adaptive quadrature for n1 in [0.5, 3] (tests/test_layered.py)."""
+    Error <= 2e-5 against adaptive quadrature for n1 in [0.5, 3] (tests/shading/test_layered.py)."""
     n1 = _f(n1)
     below = n1 < 1.0
     total = np.zeros(n1.shape)
@@ -352,7 +352,7 @@ def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_
 
 
 def layer_term(x):
-    """A layered term itself (the layer_solo choice's pieces, lookdev/models.py)."""
+    """A layered term itself (the layer_solo choice's pieces, lookdev/registry/models.py)."""
     return x
 
 

@@ -16,7 +16,7 @@ side), so each gets its own: per (N.E, lobe parameter) the table holds
 (delta, not theta: theta follows acos(N.E), whose slope is infinite at N.E = 1, which a bilinear table cannot
 follow; stored as theta it put the head-on highlights of s = 512 a twentieth of a radian off R, 6% RMS), and the
 specular is F0 A chain(d_A, lod_A) + B chain(d_B, lod_B), with lod = 0.5 log2(p0) - q (the chain's level
-<-> power mapping, lookdev/prefilter.py) and (A, B) the lobe's own pre-integrated table (AmbientBRDF or the GGX
+<-> power mapping, lookdev/environment/prefilter.py) and (A, B) the lobe's own pre-integrated table (AmbientBRDF or the GGX
 table): exact under a constant environment, two lookups instead of one.
 
 Quadrature (deterministic): half vectors from the lobe's own distribution on an n x n Gauss-Legendre grid

@@ -1,19 +1,28 @@
 """The numpy twin of shaders/material/specular_ibl.glsl's one ladder, `specular_ibl(N, E, f0)`: every
-`specular_ibl` technique over the configuration's lobe, read through the lobe's declared operations (lookdev/models.py
+`specular_ibl` technique over the configuration's lobe, read through the lobe's declared operations (lookdev/registry/models.py
 SPECULAR: ambient, env, power, table, tap_a, tap_b, fit, sample_h, pdf_h, weight) by the registry's twin calls, so
 no line here names a lobe. The techniques' lobe-free parts are lookdev/shading/specular_ibl.py's (the chain
 sampling, the tapped and fitted reads, the dominant direction, the Hammersley points and the tangent frame);
-for the Blinn-Phong and GGX lobes the result is that module's per-lobe functions' (tests/test_lobe_ibl.py).
+for the Blinn-Phong and GGX lobes the result is that module's per-lobe functions' (tests/shading/test_lobe_ibl.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..config import twin_call, uniform_scope
+from ..registry.config import twin_call, uniform_scope
 from .specular import EPS, schlick
-from .specular_ibl import (_tangent_frame, chain_sample, hammersley, importance_lod, importance_read, lod_for_phong,
-                           specular_ibl_dominant, specular_ibl_fitted, specular_ibl_taps)
+from .specular_ibl import (
+    _tangent_frame,
+    chain_sample,
+    hammersley,
+    importance_lod,
+    importance_read,
+    lod_for_phong,
+    specular_ibl_dominant,
+    specular_ibl_fitted,
+    specular_ibl_taps,
+)
 
 
 def lobe_ibl(cfg, params: dict, N, E, f0, chain, p0: float) -> np.ndarray:

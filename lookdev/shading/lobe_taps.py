@@ -23,7 +23,7 @@ Per (N.E, lobe parameter) and Fresnel term (A: 1 - (1 - E.h)^5, B: (1 - E.h)^5) 
                                   q = 0.5 log2(p) of the across-the-plane width
 
 and the specular is F0 A mean_k chain(d_A,k, lod_A) + B mean_k chain(d_B,k, lod_B), lod = 0.5 log2(p0) - q (the
-chain's level <-> power mapping, lookdev/prefilter.py) and (A, B) the lobe's pre-integrated table: exact under a
+chain's level <-> power mapping, lookdev/environment/prefilter.py) and (A, B) the lobe's pre-integrated table: exact under a
 constant environment. Head-on the lobe is round: the taps coincide on R at about the level of the Phong power s/4
 of env_specular. GGX's long tail would make the moment-matched level too wide for its peak: its level is the peak's
 (the Phong power of the same curvature) head-on, narrowing with N.E as its across-the-plane moment does (ggx_taps).
@@ -143,7 +143,7 @@ def ggx_taps(n_mu: int = 32, n_r: int = 32, n_quad: int = 96, taps: int = TAPS) 
     return table
 
 
-# the four tables the models declare (lookdev/models.py): one per lobe and Fresnel term
+# the four tables the models declare (lookdev/registry/models.py): one per lobe and Fresnel term
 def bp_taps_a() -> np.ndarray:
     return bp_taps()[0]
 

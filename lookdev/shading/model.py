@@ -3,8 +3,8 @@
     direct(cfg, p, N, L, E)                                  -> (n, 3)  f_r N.L of one directional light, E0 = 1
     ibl(cfg, p, N, E, irradiance_bands, env_specular)        -> (n, 3)  outgoing radiance from the environment
 
-p maps parameter names (lookdev/shading/params.py) to float64 arrays: floats of shape () or (n,), colours (3,) or
-(n, 3); a missing parameter takes its declared default, exactly as lookdev/uniforms.py writes the uniforms. Only
+p maps parameter names (lookdev/registry/parameters.py) to float64 arrays: floats of shape () or (n,), colours (3,) or
+(n, 3); a missing parameter takes its declared default, exactly as lookdev/render/uniforms.py writes the uniforms. Only
 the parameters of `cfg.used_params()` are read (reading another is an error), so the twin cannot depend on a
 uniform its GLSL program does not declare.
 
@@ -36,14 +36,14 @@ from typing import Callable
 
 import numpy as np
 
-from ..config import twin_call, uniform_scope
+from ..registry.config import twin_call, uniform_scope
 from ..errors import LookdevError
-from ..models import BY_NAME as CHOICE_DECLS
+from ..registry.models import BY_NAME as CHOICE_DECLS
 from . import diffuse as diffuse_models
 from . import diffuse_ibl
 from .ambient_brdf import S_MAX
 from .layered import combine_layers, layered_direct_terms, layered_ibl_terms
-from .params import BY_NAME as PARAMS
+from ..registry.parameters import BY_NAME as PARAMS
 from .specular import EPS, dot, safe_normalize
 
 
@@ -72,7 +72,7 @@ def _frame(N, *vectors):
 
 
 def _view(cfg, diffuse: np.ndarray, specular: np.ndarray) -> np.ndarray:
-    """debug_view: the diffuse part, the specular part, or their sum (lookdev/models.py)."""
+    """debug_view: the diffuse part, the specular part, or their sum (lookdev/registry/models.py)."""
     return twin_call(cfg, "debug_view", "view", diffuse_part=diffuse, specular_part=specular)
 
 
@@ -92,7 +92,7 @@ def _specular_params(cfg, p: dict) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _lobe_scope(cfg, p: dict, shape: tuple | None = None, env_specular: Callable | None = None) -> dict:
-    """What the specular lobe's templates read besides their arguments (lookdev/models.py): the uniforms
+    """What the specular lobe's templates read besides their arguments (lookdev/registry/models.py): the uniforms
     `u_<param>` of its parameters (broadcast to `shape`) and the environment lookup env_specular(R, s)."""
     lobe = CHOICE_DECLS["specular"].variant(cfg.canonical().specular)
     scope = {f"u_{name}": param(cfg, p, name) for name in lobe.params}

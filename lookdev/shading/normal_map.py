@@ -1,4 +1,4 @@
-"""Numpy twin of shaders/normal_map.glsl: the tangent-space mapped normal and the N.E < 0 fix.
+"""Numpy twin of shaders/render/normal_map.glsl: the tangent-space mapped normal and the N.E < 0 fix.
 
     mapped_normal(N, T, w, texel, green_sign, strength)  -> (n, 3)   MikkTSpace convention (Mikkelsen 2008)
     face_viewer(N, E)                                    -> (n, 3)   N.E >= MIN_N_DOT_E

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import constants
-from ..registry import reads_config
+from ..registry import constants
+from ..registry.choice import reads_config
 
 EPS = constants.EPS   # fp32 epsilon of equations.md section 7: floor of N.E and of max(N.L, N.E)
 TINY = 1e-30          # floor of n.h inside log2 (finite in fp32)
@@ -47,8 +47,8 @@ def bp_norm_linear(s):
 
 
 def bp_norm(cfg, s):
-    """Eq 1 normalisation of the configuration (the normalization choice, lookdev/models.py)."""
-    from ..config import twin_call
+    """Eq 1 normalisation of the configuration (the normalization choice, lookdev/registry/models.py)."""
+    from ..registry.config import twin_call
     return twin_call(cfg, "normalization", "norm", shininess=s)
 
 

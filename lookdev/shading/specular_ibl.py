@@ -1,6 +1,6 @@
 """Specular image-based lighting of the single-layer Eq 1 lobe: the numpy twin of shaders/material/specular_ibl.glsl
 (same names, same clamps). `chain` is the prefiltered environment as a list of float arrays (h_k, w_k, 3), level 0
-first (lookdev/prefilter.py; the GPU chain read back), sampled as the GPU does: bilinear per level (u wraps, v
+first (lookdev/environment/prefilter.py; the GPU chain read back), sampled as the GPU does: bilinear per level (u wraps, v
 clamps), linear between levels.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import latlong
+from ..environment import latlong
 from .ambient_brdf import ambient_specular
 from .ggx import ggx_alpha, ggx_ambient, ggx_bp_power, ggx_d, ggx_visibility
 from .specular import EPS, bp_power, schlick

@@ -1,4 +1,4 @@
-"""The debug_view choice's pieces (lookdev/models.py): the numpy twin of shaders/material/view.glsl."""
+"""The debug_view choice's pieces (lookdev/registry/models.py): the numpy twin of shaders/material/view.glsl."""
 
 from __future__ import annotations
 

@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import LookdevError
-from ..scene import MESH_EXTS
-from ..tonemap import TONEMAPPERS
+from ..scene.scene import MESH_EXTS
+from ..shading.tonemap import TONEMAPPERS
 from .state import LANE_CHOICES, LAYOUTS, LIGHTING_LOCKS
 
 ENV_EXTS = (".exr", ".hdr", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".pfm")
@@ -186,7 +186,7 @@ class ViewerActions:
 
     def set_aa_motion(self, mode: str) -> None:
         """The filter of a one-sample image (while moving, before accumulation): none | fxaa."""
-        from ..supersample import AA_MOTION
+        from ..scene.supersample import AA_MOTION
 
         if mode not in AA_MOTION:
             raise LookdevError(f"aa_motion must be one of {', '.join(AA_MOTION)}, got {mode!r}")
@@ -194,7 +194,7 @@ class ViewerActions:
 
     def set_still_samples(self, samples: int) -> None:
         """The jittered samples per pixel a still view accumulates (1: none); a lane beyond it stops."""
-        from ..supersample import SAMPLES
+        from ..scene.supersample import SAMPLES
 
         self.state.still_samples = SAMPLES.check(samples, "still samples")
 
@@ -205,23 +205,23 @@ class ViewerActions:
     # -- files ------------------------------------------------------------------------------------------
     def load_mesh(self, path: str) -> bool:
         """Load a mesh file (or a bundled name); on failure the current mesh stays and a message says why."""
-        from ..mesh import load_mesh
-        from ..scene import ASSET_DIR, resolve_asset
-        from ..upaxis import oriented
+        from ..mesh.load import load_mesh
+        from ..scene.scene import ASSET_DIR, resolve_asset
+        from ..mesh.upaxis import oriented
 
         try:
             resolved = resolve_asset(str(path), ASSET_DIR / "meshes", ".ply", Path.cwd(), "mesh")
             mesh = oriented(load_mesh(resolved), self.state.scene.up)
         except Exception as exc:   # a loader's own error or anything a corrupt file provokes
             return self._fail(f"cannot load mesh '{path}' (the current mesh is kept)", exc)
-        from ..lod import proxy_mesh
+        from ..mesh.lod import proxy_mesh
 
         self.app.renderer.set_mesh(mesh)
         self.app.renderer.set_proxy(proxy_mesh(mesh))
         self.state.scene.mesh = str(resolved) if Path(str(path)).suffix else str(path)
         self.state.scene.base_dir = Path.cwd()
         self.state.notify(f"mesh {Path(str(resolved)).name}: {mesh.summary() if hasattr(mesh, 'summary') else ''}")
-        from ..mesh_parts import mesh_notes
+        from ..mesh.parts import mesh_notes
 
         for note in mesh_notes(mesh, self.state.scene.mesh_materials):
             self.state.notify(f"note: {note}")
@@ -229,7 +229,7 @@ class ViewerActions:
 
     def set_up(self, up: str) -> bool:
         """The mesh's up axis (y or z): the current mesh is loaded again, turned; on failure nothing changes."""
-        from ..upaxis import check_up
+        from ..mesh.upaxis import check_up
 
         scene = self.state.scene
         try:
@@ -245,14 +245,14 @@ class ViewerActions:
 
     def load_environment(self, path: str) -> bool:
         """Load an environment (a file, a bundled name, or 'none'); on failure the current one stays."""
-        from ..scene import HDRI_DIR, resolve_asset
+        from ..scene.scene import HDRI_DIR, resolve_asset
 
         if str(path).lower() == "none":
             self.app.renderer.set_environment(None)
             self.state.scene.environment = None
             self.state.notify("environment: none (grey background, direct lights only)")
             return True
-        from ..environment import load_environment
+        from ..environment.image import load_environment
 
         try:
             resolved = resolve_asset(str(path), HDRI_DIR, ".exr", Path.cwd(), "environment")
@@ -285,7 +285,7 @@ class ViewerActions:
 
     # -- presets ----------------------------------------------------------------------------------------
     def save_preset(self, name_or_path: str, lane: int | None = None) -> Path | None:
-        from ..presets import save_preset
+        from ..scene.presets import save_preset
         from .layout_preset import layout_toml
 
         ui = self.app.ui
@@ -302,7 +302,7 @@ class ViewerActions:
         """Export the focused lane's material (lookdev/interchange/export.py): the format from the extension
         (.gltf, .mtlx OpenPBR, .usda); notes go to the message log; an output that is an input writes nothing."""
         from ..interchange.export import FORMATS, plan, write
-        from ..paths import scene_inputs
+        from ..scene.inputs import scene_inputs
 
         target = Path(str(path)).expanduser()
         fmt = {ext: name for name, ext in FORMATS.items()}.get(target.suffix.lower())
@@ -323,7 +323,7 @@ class ViewerActions:
     def load_preset(self, name_or_path: str, lane: int | None = None) -> bool:
         """Apply a preset to the focused lane (config and values; linked values reach every lane) and to the
         shared view; a preset that does not validate changes nothing."""
-        from ..presets import load_preset
+        from ..scene.presets import load_preset
         from .layout_preset import apply_layout, preset_layout
 
         index = self.state.focus if lane is None else lane
@@ -374,7 +374,7 @@ class ViewerActions:
     def screenshot(self, path: str | Path | None = None) -> list[Path] | None:
         """The view as shown (interface excluded): a PNG (sRGB, as displayed) and a linear EXR next to it,
         both carrying the settings, configurations, environment and version in their metadata."""
-        from ..imageio import write_exr_atomic, write_png_atomic
+        from ..io.images import write_exr_atomic, write_png_atomic
 
         app = self.app
         base = Path(path) if path else app.next_screenshot_path()

@@ -7,7 +7,7 @@ interface -> swap. A value changed by a slider therefore shows in the frame that
 
 While the user interacts (a slider, the camera, the wipe line, the turntable) lanes render at the scale the
 governor picks from the measured frame cost (lookdev/viewer/adaptive.py; or a fixed `interactive_scale`), and
-while the camera moves the geometry pass draws the mesh's decimated proxy (lookdev/lod.py); the frame after
+while the camera moves the geometry pass draws the mesh's decimated proxy (lookdev/mesh/lod.py); the frame after
 the interaction ends redraws at full resolution with the full mesh. When nothing changed nothing is
 redrawn, and `run()` sleeps on events (`step`) instead of spinning: no frame at all until an input event, a
 resize, a dropped file or a changed shader file.
@@ -21,15 +21,15 @@ import time
 from pathlib import Path
 
 from .. import SHADER_DIR
-from ..config import ShaderConfig
+from ..registry.config import ShaderConfig
 from ..errors import LookdevError
-from ..gl import is_software, renderer_string
-from ..headless import load_scene_assets, metadata
-from ..lod import proxy_mesh
-from ..renderer import Renderer
-from ..scene import Scene
-from ..shading.params import BY_NAME as PARAMS
-from ..window import Window, screen_size
+from ..render.context import is_software, renderer_string
+from ..render.headless import load_scene_assets, metadata
+from ..mesh.lod import proxy_mesh
+from ..render.renderer import Renderer
+from ..scene.scene import Scene
+from ..registry.parameters import BY_NAME as PARAMS
+from .window import Window, screen_size
 from .actions import ViewerActions
 from .adaptive import ResolutionGovernor
 from .dock import DockLayout, dock_layout, window_size_for

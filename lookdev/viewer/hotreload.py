@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import ShaderError
-from ..shaderlib import ProgramCache, ProgramSpec
+from ..render.shaderlib import ProgramCache, ProgramSpec
 
 SHADER_SUFFIXES = (".glsl", ".vert", ".frag", ".comp", ".geom", ".tesc", ".tese")
 

@@ -10,7 +10,7 @@ Layouts (over the 3D view: the window less the docked panel and timers, lookdev/
   reference (shaders/viewer/heatmap.frag).
 
 When the view is still (no interaction, no turntable), each real-time lane goes on adding jittered samples, one
-a frame, to its own float32 sum (lookdev/accumulation.py, the headless supersampling's code path) up to the
+a frame, to its own float32 sum (lookdev/render/accumulation.py, the headless supersampling's code path) up to the
 panel's count (`ViewerState.still_samples`), then stops drawing and the loop sleeps. A change of any lane's
 render key restarts the sums of every lane when lanes are compared (grid, difference), so a heat map and a metric
 always compare images of the same sample count; reference lanes integrate their own Monte Carlo samples.
@@ -41,11 +41,11 @@ from dataclasses import dataclass, replace
 import moderngl
 import numpy as np
 
-from ..config import environment_choices_text
+from ..registry.config import environment_choices_text
 from ..errors import LookdevError
-from ..nonfinite import NonFiniteCounter
-from ..offscreen import Offscreen as Target  # the one offscreen target type (lanes call it Target)
-from ..shaderlib import ProgramSpec
+from .nonfinite import NonFiniteCounter
+from ..render.offscreen import Offscreen as Target  # the one offscreen target type (lanes call it Target)
+from ..render.shaderlib import ProgramSpec
 from .reference_lane import ReferenceLanes
 from .state import ViewerState
 from .timers import _gl
@@ -224,7 +224,7 @@ class LaneCompositor:
     def _add_sample(self, p: Placement, scene, cfg, target: Target) -> None:
         """The next jittered sample of the lane into its sum (restarted when the lane's key moved on), the mean
         shown in its target."""
-        from ..accumulation import Accumulation
+        from ..render.accumulation import Accumulation
 
         acc = self.sums.get(p.lane)
         if acc is None or acc.size != tuple(p.size):
@@ -358,7 +358,7 @@ class LaneCompositor:
 
     # -- difference -------------------------------------------------------------------------------------
     def _program(self, fragment: str):
-        return self.renderer.programs.get(ProgramSpec.of("fullscreen.vert", fragment))
+        return self.renderer.programs.get(ProgramSpec.of("render/fullscreen.vert", fragment))
 
     def _vao(self, program):
         vao = self._vaos.get(program.glo)

@@ -31,10 +31,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..named_config import NamedConfig
+from ..registry.named_config import NamedConfig
 from ..errors import LookdevError
-from ..params import ParamValues
-from ..presets import _toml_value
+from ..registry.param import ParamValues
+from ..scene.presets import _toml_value
 from .dock import clamp_panel_width
 from .state import LANE_MODES, LAYOUTS, MAX_LANES, Lane, ViewerState, reference_noise_value
 
@@ -156,8 +156,8 @@ def parse_layout(table, template: ParamValues, path: Path | str) -> LayoutPlan:
 def preset_layout(name_or_path: str, scene) -> LayoutPlan | None:
     """The validated [viewer] table of a preset already applied to `scene` (None when it has none): what
     `lookdev view --preset FILE` restores, checked before the window opens (a bad table is an error, exit 2)."""
-    from ..presets import preset_path
-    from ..scene import read_toml
+    from ..scene.presets import preset_path
+    from ..scene.scene import read_toml
 
     path = preset_path(str(name_or_path))
     table = read_toml(path).get("viewer")

@@ -2,7 +2,7 @@
 slider picks it), the map's gain slider, and the list of the mesh's parts, each shaded with its own material
 (from the file) or overridden with the current one.
 
-Actions validate like the command line (lookdev.maps, lookdev.map_resources): a bad file or a parameter the
+Actions validate like the command line (lookdev.maps.spec, lookdev.render.map_textures): a bad file or a parameter the
 configuration does not read leaves the scene as it was and says why in the errors panel.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import LookdevError
-from ..maps import NORMAL, mappable_names, map_from_table
+from ..maps.spec import NORMAL, mappable_names, map_from_table
 
 
 class MapActions:

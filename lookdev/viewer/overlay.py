@@ -5,7 +5,7 @@ dismissed.
   keeps drawing); gone when a reload compiles;
 * a failed load (mesh, environment, preset, a dropped file) or another error message: shown until dismissed
   or until newer messages push it out of the last few;
-* non-finite pixels (NaN, Inf) counted on the GPU in a lane's last frame (lookdev/nonfinite.py), with the
+* non-finite pixels (NaN, Inf) counted on the GPU in a lane's last frame (lookdev/viewer/nonfinite.py), with the
   debug view that paints them magenta.
 
 `problems()` is plain data (tests read it); `build()` draws it with imgui.

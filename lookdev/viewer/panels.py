@@ -1,6 +1,6 @@
 """The imgui interface: the side panel (lanes, configuration, parameters, maps, scene, files, errors), the
 view's navigation and the keyboard. Widgets for parameters are generated from their declarations
-(lookdev/viewer/widgets.py); structural choices are combos built from their declarations (lookdev/models.py),
+(lookdev/viewer/widgets.py); structural choices are combos built from their declarations (lookdev/registry/models.py),
 shown where they apply. Every widget calls `ViewerActions`; nothing here touches the state directly.
 
 Drawn beside the panel: the timers dock (lookdev/viewer/timers_window.py), each lane's overlay (its name and
@@ -13,13 +13,13 @@ from __future__ import annotations
 from dataclasses import replace
 
 from .. import ASSET_DIR, HDRI_DIR
-from ..config import CONFIGS, USER_CHOICES, used_param_decls
-from ..reference_render import NOISE_RANGE
-from ..supersample import AA_MOTION
-from ..tonemap import TONEMAPPERS
+from ..registry.config import CONFIGS, USER_CHOICES, used_param_decls
+from ..reference.render import NOISE_RANGE
+from ..scene.supersample import AA_MOTION
+from ..shading.tonemap import TONEMAPPERS
 
 STILL_SAMPLES_MAX = 256       # the panel's slider; a scene file or --samples may ask for up to SAMPLES.hi
-from ..upaxis import UP_AXES
+from ..mesh.upaxis import UP_AXES
 from .dock import PANEL_WIDTH, TIMERS_HEIGHT, DockLayout, clamp_panel_width, dock_layout
 from .lane_overlays import lane_cells  # noqa: F401  (importable from here)
 from .lane_overlays import lane_overlays
@@ -247,7 +247,7 @@ class ViewerUI:
         if changed:
             act.set_choice(i, "layered", layered)
         in_scene = replace(cfg, has_env=app.renderer.env is not None)   # no environment: no environment choices
-        for choice in USER_CHOICES:  # the widgets of the choices that apply (lookdev/models.py)
+        for choice in USER_CHOICES:  # the widgets of the choices that apply (lookdev/registry/models.py)
             if not choice.applies(in_scene) or choice.name == "layered":
                 continue
             if choice.kind == "enum":

@@ -1,6 +1,6 @@
 """The ground-truth lane: a lane whose mode is `reference` shows its configuration rendered by the report's GPU
-Monte Carlo integrator (lookdev/report/montecarlo.py), the way `lookdev render --reference` does
-(lookdev/reference_render.py: the same shading points, environment frame, BRDF and background), accumulated
+Monte Carlo integrator (lookdev/reference/montecarlo.py), the way `lookdev render --reference` does
+(lookdev/reference/render.py: the same shading points, environment frame, BRDF and background), accumulated
 progressively while nothing changes.
 
 * Restart: whenever the lane's render key changes (camera, a value, the configuration, the environment, the
@@ -35,8 +35,13 @@ import moderngl
 import numpy as np
 
 from ..errors import LookdevError
-from ..reference_render import (MAX_SPP, check_reference_mesh, check_reference_scene, env_frame,
-                                integration_environment)
+from ..reference.render import (
+    MAX_SPP,
+    check_reference_mesh,
+    check_reference_scene,
+    env_frame,
+    integration_environment,
+)
 
 PER_BATCH = 16            # samples per point in one batch (a pass): small, so a pass takes few frames
 MIN_PASSES = 2            # the least that estimates the noise
@@ -178,7 +183,7 @@ class ReferenceLane:
     def restart(self, scene, cfg, size, target, key, target_noise: float) -> None:
         """A new accumulation for `scene` (the lane's scene at this size): draw its real-time frame into
         `target`, read back the shading points; on bad input set `error` (the real-time frame stays)."""
-        from ..report.montecarlo import MonteCarlo, surface_points, techniques_for
+        from ..reference.montecarlo import MonteCarlo, surface_points, techniques_for
 
         self.key, self.placeholder_key, self.target_noise = key, None, float(target_noise)
         self.estimate, self.noise, self.converged, self.seconds = None, None, False, 0.0

@@ -14,13 +14,13 @@ import time
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from ..config import CONFIGS, USER_CHOICES, ShaderConfig
-from .. import supersample
+from ..registry.config import CONFIGS, USER_CHOICES, ShaderConfig
+from ..scene import supersample
 from ..errors import LookdevError
-from ..named_config import NamedConfig
-from ..params import ParamValues
-from ..reference_render import NOISE_RANGE
-from ..scene import Light, Scene
+from ..registry.named_config import NamedConfig
+from ..registry.param import ParamValues
+from ..reference.render import NOISE_RANGE
+from ..scene.scene import Light, Scene
 
 MAX_LANES = 4
 LAYOUTS = ("grid", "wipe", "difference")
@@ -123,7 +123,7 @@ class ViewerState:
     lighting: str = "world"        # lighting (environment and lights) locked to the world or the camera
     interactive_scale: float | None = None  # resolution of lane renders while interacting; None: adaptive
     reference_noise: float = REFERENCE_NOISE  # a reference lane stops at this relative noise (or MAX_SPP)
-    # jittered samples a still view accumulates per lane (lookdev/supersample.py); read at construction from the
+    # jittered samples a still view accumulates per lane (lookdev/scene/supersample.py); read at construction from the
     # module so a test session can start its viewers at one sample
     still_samples: int = field(default_factory=lambda: supersample.VIEWER_SAMPLES)
     messages: list[Message] = field(default_factory=list)

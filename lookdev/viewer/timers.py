@@ -10,7 +10,7 @@ Two methods, always named next to their figures:
   took, including rasterisation, at the price of stalling the pipeline for that frame. The viewer fences one
   frame in `fence_every`.
 
-On a software renderer (llvmpipe, `lookdev.gl.is_software`) the query is untrustworthy: llvmpipe rasterises at
+On a software renderer (llvmpipe, `lookdev.render.context.is_software`) the query is untrustworthy: llvmpipe rasterises at
 flush, outside the query, so a 1280x720 pass that takes milliseconds reads as ~0.01 ms. There the timers say so
 (`query_trusted` is False, `query_warning` explains why) and the figures shown are the fenced ones.
 
@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..gl import is_software, renderer_string
+from ..render.context import is_software, renderer_string
 
 GL_TIMESTAMP = 0x8E28
 GL_QUERY_RESULT = 0x8866

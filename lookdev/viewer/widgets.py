@@ -1,4 +1,4 @@
-"""The imgui widgets generated from parameter declarations (lookdev/params.py): a colour picker for a "color",
+"""The imgui widgets generated from parameter declarations (lookdev/registry/param.py): a colour picker for a "color",
 a logarithmic drag when `log` is set, the range from `lo`/`hi`, the unit in the format and the declaration's
 `doc` (with its range) as the tooltip; and the combo of a structural choice."""
 
@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..params import Param
+from ..registry.param import Param
 
 
 def tooltip(decl: Param) -> str:

@@ -3,7 +3,7 @@
 // masking-shadowing G = G1(L) G1(E) (Eq 23) with G1 the rational approximation of Eq 27, Schlick's Fresnel and the
 // microfacet BRDF of Eq 20, f = F D G / (4 N.L N.E); alpha = roughness^2 as for GGX. numpy twin:
 // lookdev/shading/beckmann.py (same names, same clamps). The `beckmann` value of the `specular` choice
-// (lookdev/models.py), with its image-based-lighting operations below (the one ladder of specular_ibl.glsl reads
+// (lookdev/registry/models.py), with its image-based-lighting operations below (the one ladder of specular_ibl.glsl reads
 // them as LOBE_*). Policy of the other lobes (equations.md section 7): N.L <= 0 gives 0, N.E clamped to
 // [BP_EPS, 1], the half vector N when L = -E.
 #include "material/specular.glsl"

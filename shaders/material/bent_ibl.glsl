@@ -8,7 +8,7 @@
 #include "constants.glsl"
 #include "material/table.glsl"
 
-uniform sampler2D t_bend;   // the models' tables stacked, BEND_ROWS rows each, in lookdev.models.bent_models() order
+uniform sampler2D t_bend;   // the models' tables stacked, BEND_ROWS rows each, in lookdev.registry.models.bent_models() order
 
 const float BEND_U_MAX = 10.0 / 11.0;   // sigma = 10, the top of the sigma range (bent_ibl.U_MAX)
 const int BEND_ROWS = 17;               // bent_ibl.BEND_ROWS
@@ -27,7 +27,7 @@ float no_bend(float x) {
     return 0.0;
 }
 
-// The chosen model's bend: its block DIFFUSE_BEND_BLOCK of t_bend (lookdev.models.bent_models: the block of each
+// The chosen model's bend: its block DIFFUSE_BEND_BLOCK of t_bend (lookdev.registry.models.bent_models: the block of each
 // model declaring the table, from the declarations, never numbered by hand).
 float diffuse_bend(float x, float sigma) {
     return bend_lookup(max(DIFFUSE_BEND_BLOCK, 0), x, sigma);

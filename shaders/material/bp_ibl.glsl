@@ -1,5 +1,5 @@
 // The Eq 1 Blinn-Phong lobe's image-based-lighting operations (Gotanda 2010), the `blinn_phong` value's `power`,
-// `table`, `tap_a`, `tap_b`, `fit`, `sample_h`, `pdf_h` and `weight` of the `specular` choice (lookdev/models.py),
+// `table`, `tap_a`, `tap_b`, `fit`, `sample_h`, `pdf_h` and `weight` of the `specular` choice (lookdev/registry/models.py),
 // which material/specular_ibl.glsl's one ladder calls as LOBE_*; numpy twin: lookdev/shading/bp_ibl.py.
 #include "material/specular.glsl"
 #include "material/ambient_brdf.glsl"

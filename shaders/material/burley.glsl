@@ -2,7 +2,7 @@
 //   f_d = (rho/pi) (1 + (F_D90 - 1)(1 - cos theta_l)^5) (1 + (F_D90 - 1)(1 - cos theta_v)^5),
 //   F_D90 = 0.5 + 2 r cos^2(theta_d),  cos theta_d = L.H, so cos^2(theta_d) = (1 + L.E)/2,
 // r = u_diffuse_roughness in [0, 1]. numpy twin: lookdev/shading/burley.py (same names, same clamps). The `burley`
-// value of the `diffuse` choice (lookdev/models.py); the input rules of diffuse.glsl (diffuse_geometry: N.L <= 0
+// value of the `diffuse` choice (lookdev/registry/models.py); the input rules of diffuse.glsl (diffuse_geometry: N.L <= 0
 // gives 0, a back-facing eye is bent onto the horizon). Its directional albedo is the pre-integrated table
 // t_burley_albedo (column N.E, row r), built by lookdev/shading/burley.py albedo_table.
 #include "material/table.glsl"

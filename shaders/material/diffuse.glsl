@@ -217,7 +217,7 @@ vec3 eon(vec3 N, vec3 L, vec3 E, vec3 rho, float r) {
     return rho * (DIFFUSE_INV_PI * fon_bracket(g, ab)) + rho_ms * (DIFFUSE_INV_PI * (g.x * lobe));
 }
 
-// -- per-model IBL terms (the `albedo` and `eq28` operations of lookdev/models.py), numpy twins in
+// -- per-model IBL terms (the `albedo` and `eq28` operations of lookdev/registry/models.py), numpy twins in
 // lookdev/shading/diffuse_ibl.py. x = mu = N.E, s = sin(theta_r) (see on_albedo_g_plus), ab = the model's pair.
 
 // Lambert: Eq 26 albedo and Eq 28 scale are 1; also the neutral SH DC scale.
@@ -296,10 +296,10 @@ float diffuse_eq29_scale(float sigma, float x, bool half_strength) {
     return half_strength ? 0.5 * (1.0 + s) : s;
 }
 
-// every model declared with its own file (Variant.glsl in lookdev/models.py), generated: defined before the dispatch
+// every model declared with its own file (Variant.glsl in lookdev/registry/models.py), generated: defined before the dispatch
 #include "material/models.glsl"
 
-// -- dispatch: each is the macro the configuration's defines name (lookdev/models.py), never an #if ladder --
+// -- dispatch: each is the macro the configuration's defines name (lookdev/registry/models.py), never an #if ladder --
 
 // The configuration's diffuse model: Lr = f_r N.L per unit irradiance.
 vec3 diffuse_radiance(vec3 N, vec3 L, vec3 E, vec3 rho, float sigma, float shininess) {
@@ -332,8 +332,8 @@ float diffuse_sh_bend(float x, float sigma, float shininess) {
 }
 
 #if HAS_ENV
-#include "sh.glsl"
-#include "irradiance_map.glsl"
+#include "environment/sh.glsl"
+#include "environment/irradiance_map.glsl"
 
 // Diffuse SH image-based lighting (Gotanda 2012 sec 3, Eq 26-29): (rho/pi) max(0, sum_l w_l E_l(D)), with
 // w_0 the Eq 28 / exact Eq 26 DC scale, w_1 Eq 29's S, w_l = 1 for l >= 2 (sec 7: N.E clamped to [0, 1], max(0, E));

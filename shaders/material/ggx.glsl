@@ -1,7 +1,7 @@
 // GGX specular: the Trowbridge-Reitz distribution (Walter et al. 2007, Eq 33) with Smith height-correlated
 // masking-shadowing (Heitz 2014, Eq 99) and Schlick's Fresnel; alpha = roughness^2 (the glTF / Filament convention).
 // numpy twin: lookdev/shading/ggx.py (same names, same clamps). The `ggx` value of the `specular` choice
-// (lookdev/models.py). Policy of the Blinn-Phong lobe (equations.md section 7): N.L <= 0 gives 0, N.E is clamped to
+// (lookdev/registry/models.py). Policy of the Blinn-Phong lobe (equations.md section 7): N.L <= 0 gives 0, N.E is clamped to
 // [BP_EPS, 1], the half vector is N when L = -E.
 #include "material/specular.glsl"
 #include "material/table.glsl"
@@ -76,7 +76,7 @@ vec3 ggx_ambient(float NE, float roughness, vec3 f0) {
 }
 
 // -- the lobe's image-based-lighting operations (the `ggx` value's power, table, tap_a, tap_b, fit, sample_h, pdf_h,
-// weight; lookdev/models.py), which material/specular_ibl.glsl's one ladder calls as LOBE_*.
+// weight; lookdev/registry/models.py), which material/specular_ibl.glsl's one ladder calls as LOBE_*.
 uniform sampler2D t_lobe_taps_ggx_a;   // the tapped split sum's tables (lookdev/shading/lobe_taps.py)
 uniform sampler2D t_lobe_taps_ggx_b;
 uniform sampler2D t_lobe_fit_ggx;      // the fitted split sum's (lookdev/shading/lobe_fit.py)

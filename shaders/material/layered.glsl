@@ -6,9 +6,9 @@
 #include "material/specular.glsl"
 #include "material/ambient_brdf.glsl"
 #if HAS_ENV
-#include "env_specular.glsl"
-#include "sh.glsl"
-#include "irradiance_map.glsl"
+#include "environment/env_specular.glsl"
+#include "environment/sh.glsl"
+#include "environment/irradiance_map.glsl"
 #endif
 
 const float LAYER_EULER_GAMMA = 0.5772156649015329;
@@ -86,7 +86,7 @@ float bottom_fresnel_constant(float n1, float n2) {
     return t * t * f0_interface(n1, n2);
 }
 
-// Eq 4 or Eq 5 by the bottom_fresnel choice (lookdev/models.py).
+// Eq 4 or Eq 5 by the bottom_fresnel choice (lookdev/registry/models.py).
 float bottom_fresnel(float n1, float n2, float n_dot_l, float n_dot_e, float l_dot_h) {
     return BOTTOM_FRESNEL_DIRECT(n1, n2, n_dot_l, n_dot_e, l_dot_h);
 }
@@ -163,7 +163,7 @@ vec3 no_absorption(float mu) {
     return vec3(1.0);
 }
 
-// The coat's absorption by the absorption choice (none / Eq 2 / clamped Eq 3, lookdev/models.py).
+// The coat's absorption by the absorption choice (none / Eq 2 / clamped Eq 3, lookdev/registry/models.py).
 vec3 absorption(vec3 alpha, float n_dot_l, float n_dot_e, float n1) {
     return ABSORPTION_DIRECT(alpha, n_dot_l, n_dot_e, n1);
 }
@@ -294,7 +294,7 @@ LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shinine
 }
 #endif
 
-// The layer_solo choice's pieces (lookdev/models.py): a term itself, the sum of two, or nothing.
+// The layer_solo choice's pieces (lookdev/registry/models.py): a term itself, the sum of two, or nothing.
 vec3 layer_term(vec3 x) {
     return x;
 }

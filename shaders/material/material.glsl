@@ -2,7 +2,7 @@
 //   material_direct(N, L, E): outgoing radiance per unit irradiance (f_r N.L) of one directional light.
 //   material_ibl(N, E):       outgoing radiance from the environment (HAS_ENV only).
 // Single layer, Eq 1 (Gotanda 2010):  (1 - k F0) diffuse + k specular, k = u_specular_scale; the specular is the
-//                                     configuration's lobe (LOBE_RADIANCE / LOBE_AMBIENT / LOBE_ENV, lookdev/models.py).
+//                                     configuration's lobe (LOBE_RADIANCE / LOBE_AMBIENT / LOBE_ENV, lookdev/registry/models.py).
 // Layered, section 2:                 lookdev/shading/layered.py / material/layered.glsl.
 // Uniforms are read only where ShaderConfig.used_params() declares them (the #if conditions below mirror it).
 #include "material/specular.glsl"
@@ -10,10 +10,10 @@
 #include "material/ambient_brdf.glsl"
 #include "material/diffuse.glsl"
 #if HAS_ENV
-#include "env_specular.glsl"
+#include "environment/env_specular.glsl"
 #include "material/specular_ibl.glsl"
 #if ENV_LIGHTS
-#include "env_lights.glsl"
+#include "environment/env_lights.glsl"
 #endif
 #endif
 #include "material/layered.glsl"
@@ -27,7 +27,7 @@ vec3 material_normalize(vec3 v) {
     return v * inversesqrt(max(dot(v, v), 1e-30));
 }
 
-// The diffuse roughness pair (sigma, s_d) of a model that declares it (DIFFUSE_READS_SIGMA, lookdev/models.py):
+// The diffuse roughness pair (sigma, s_d) of a model that declares it (DIFFUSE_READS_SIGMA, lookdev/registry/models.py):
 // from shininess, Eq 21 sigma = sqrt(2/s); from sigma, Eq 21 inverted s_d = 2/max(sigma^2, 2/S_MAX). A model that
 // does not (Lambert, or one reading its own roughness uniform) gets (0, S_MAX).
 vec2 material_diffuse_roughness() {
@@ -62,7 +62,7 @@ vec3 material_coat_absorption() {
 }
 #endif
 
-// debug_view: the diffuse part, the specular part, or their sum (lookdev/models.py).
+// debug_view: the diffuse part, the specular part, or their sum (lookdev/registry/models.py).
 vec3 material_view(vec3 diffuse_part, vec3 specular_part) {
     return DEBUG_VIEW(diffuse_part, specular_part);
 }

@@ -19,7 +19,7 @@ float bp_norm_linear(float s) {
     return 0.0397436 * s + 0.0856832;
 }
 
-// Eq 1 normalisation of the configuration (the normalization choice, lookdev/models.py).
+// Eq 1 normalisation of the configuration (the normalization choice, lookdev/registry/models.py).
 float bp_norm(float s) {
     return NORMALIZATION_NORM(s);
 }

@@ -1,4 +1,4 @@
-// Specular image-based lighting of the single-layer lobe, by SPECULAR_IBL_MODE (lookdev/models.py): one ladder for
+// Specular image-based lighting of the single-layer lobe, by SPECULAR_IBL_MODE (lookdev/registry/models.py): one ladder for
 // every lobe, which calls the lobe's declared operations (LOBE_AMBIENT, LOBE_ENV, LOBE_POWER, LOBE_TABLE,
 // LOBE_TAP_A/B, LOBE_FIT, LOBE_SAMPLE_H, LOBE_PDF_H, LOBE_WEIGHT) and never tests which lobe it has. The numpy twins
 // are lookdev/shading/specular_ibl.py and lookdev/shading/lobe_ibl.py. Both return k-free outgoing radiance: the
@@ -22,7 +22,7 @@
 #include "material/specular.glsl"
 #include "material/ggx.glsl"
 #include "material/ambient_brdf.glsl"
-#include "env_specular.glsl"
+#include "environment/env_specular.glsl"
 
 #include "constants.glsl"
 const float SPECULAR_IBL_PI = LOOKDEV_PI;
@@ -50,7 +50,7 @@ vec3 specular_ibl_half(vec3 N, vec3 T, vec3 B, float cos_h, float sin_h, float u
 
 // Chain level of a sample of solid angle omega = 1/(n p_L): the Phong power whose lobe 2 pi / (p + 1) is omega,
 // one level wider (Colbert and Krivanek 2007 Eq 20-4 and its +1 bias, with the chain's own level <-> power
-// mapping, lookdev/prefilter.py), clamped to the chain after the bias: the footprint shrinks as 1/n and the level
+// mapping, lookdev/environment/prefilter.py), clamped to the chain after the bias: the footprint shrinks as 1/n and the level
 // reaches 0, so no filter survives a growing sample count (consistent; importance_lod in the numpy twin).
 float specular_ibl_lod(float omega) {
     float p = max(2.0 * SPECULAR_IBL_PI / omega - 1.0, 1e-6);
@@ -164,7 +164,7 @@ vec3 specular_ibl_fitted(vec3 N, vec3 E, vec4 fit, vec2 ab, vec3 f0) {
 
 #if HAS_SPECULAR && !LAYERED
 // The configuration's lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7): one
-// ladder, each technique reading the lobe through its declared operations (lookdev/models.py, SPECULAR; they read
+// ladder, each technique reading the lobe through its declared operations (lookdev/registry/models.py, SPECULAR; they read
 // the lobe's uniforms, which a program declares only where the single-layer specular exists).
 vec3 specular_ibl(vec3 N, vec3 E, vec3 f0) {
     float n_dot_e = dot(N, E);

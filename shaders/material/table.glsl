@@ -1,4 +1,4 @@
-// Pre-integrated tables (lookdev/models.py `tables`): bilinear between the four surrounding texel centres, clamped
+// Pre-integrated tables (lookdev/registry/models.py `tables`): bilinear between the four surrounding texel centres, clamped
 // to the edge, i.e. GL_LINEAR + CLAMP_TO_EDGE at coordinates xy in [0, 1] that put the first and last texel centres
 // on 0 and 1; done from texelFetch in fp32 because hardware filtering weights are 8-bit fixed point on many GPUs.
 // numpy twin: lookdev/shading/ambient_brdf.py table_lookup.

@@ -1,4 +1,4 @@
-// The debug_view choice's pieces (lookdev/models.py; numpy twin: lookdev/shading/view.py): what part of the
+// The debug_view choice's pieces (lookdev/registry/models.py; numpy twin: lookdev/shading/view.py): what part of the
 // material the image shows.
 
 // The shaded image: diffuse part + specular part.

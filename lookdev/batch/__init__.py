@@ -1,0 +1,1 @@
+"""Many renders at once: the executor and its workers, comparison sheets."""

@@ -1,0 +1,1 @@
+"""Files: image reading and atomic writing, the run cache."""

@@ -1,0 +1,1 @@
+"""Texture maps: their declaration in scenes and their decoding."""

@@ -1,0 +1,1 @@
+"""Ground truth: the brute force over every texel, the Monte Carlo integrator and render --reference."""

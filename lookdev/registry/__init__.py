@@ -1,0 +1,1 @@
+"""What can be chosen and set, declared once: parameters, structural choices, models, configurations."""

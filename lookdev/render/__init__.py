@@ -1,0 +1,1 @@
+"""The GL renderer: context, program assembly and cache, uniforms, resources, passes, headless images."""

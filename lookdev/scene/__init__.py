@@ -1,0 +1,1 @@
+"""Scenes, presets, cameras and the bundled-name paths."""

@@ -1,0 +1,1 @@
+"""Screenshot tests: image comparison, suites, their runner, reports and the pytest plugin."""

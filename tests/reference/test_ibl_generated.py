@@ -1,0 +1,134 @@
+"""Importance-sampled specular IBL on generated environments (lookdev/environment/generate.py) against the brute force
+(lookdev/reference/brute_force.py): hypothesis draws each kind's seed. The numpy twin of specular_ibl_importance (agreeing
+with the GLSL, tests/shading/test_specular_ibl.py) runs at sample counts past the renderer's 256, on the chain the GPU
+prefilters.
+
+Profiles (LOOKDEV_IBL_PROFILE): `ci` (the default, seeded, one seed per kind, well under 3 minutes here) and `long`
+(20 seeds per kind, for the benchmark's claims)."""
+
+import os
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from lookdev.environment import lights as env_lights, generate as envgen
+from lookdev.reference import brute_force as ibl_reference
+from lookdev.registry.config import ShaderConfig
+from lookdev.registry.param import ParamValues
+from lookdev.render.env_maps import PrefilteredEnvironment
+from lookdev.render.shaderlib import ProgramCache
+from lookdev.shading import specular_ibl as sibl
+from lookdev.shading.env_lights import env_lights_specular
+from lookdev.registry.parameters import ALL as ALL_PARAMS
+
+settings.register_profile("ci", max_examples=1, deadline=None, database=None, derandomize=True,
+                          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+settings.register_profile("long", max_examples=20, deadline=None, database=None,
+                          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+PROFILE = settings.get_profile(os.environ.get("LOOKDEV_IBL_PROFILE", "ci"))
+SIZE = (128, 64)
+CFG = ShaderConfig(specular_ibl="importance", has_env=True, light_count=0)
+SEEDS = st.integers(0, 2 ** 31 - 1)
+
+
+def points(n=60, seed=1):
+    """Shading points with N.E > 0.1 (the visible normals, lookdev/shading/visible_normal.py)."""
+    rng = np.random.default_rng(seed)
+    N = rng.normal(size=(6 * n, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    E = rng.normal(size=(6 * n, 3))
+    E /= np.linalg.norm(E, axis=1, keepdims=True)
+    ok = np.sum(N * E, axis=1) > 0.1
+    return N[ok][:n], E[ok][:n]
+
+
+def chain_of(ctx, radiance):
+    pre = PrefilteredEnvironment(ctx, ProgramCache(ctx), radiance)
+    try:
+        return [np.frombuffer(pre.chain.read(level=k), np.float16)
+                .reshape(pre.layout.height >> k, pre.layout.width >> k, 4)[..., :3].astype(np.float64)
+                for k in range(pre.layout.levels)], pre.layout.p0
+    finally:
+        pre.release()
+
+
+def rel(got, want):
+    return float(np.sqrt(np.sum((got - want) ** 2) / np.sum(want ** 2)))
+
+
+def reference(radiance, N, E, lobe, value, f0):
+    a, b = (ibl_reference.blinn_phong if lobe == "blinn_phong" else ibl_reference.ggx)(radiance, N, E, value)
+    return f0 * a + b
+
+
+def importance(chain, p0, N, E, lobe, value, f0, n):
+    if lobe == "blinn_phong":
+        return sibl.specular_ibl_importance(CFG, N, E, value, np.full(3, f0), chain, p0, n)
+    return sibl.specular_ibl_importance_ggx(N, E, value, np.full(3, f0), chain, p0, n)
+
+
+def lights_part(lights, N, E, lobe, value, f0):
+    cfg = replace(CFG, specular=lobe, env_lights=True)
+    v = ParamValues.defaults(ALL_PARAMS)
+    v.update({"shininess" if lobe == "blinn_phong" else "roughness": value, "f0": (f0, f0, f0)})
+    return env_lights_specular(cfg, v.values, N, E, lights)
+
+
+@pytest.mark.parametrize("kind", ["overcast", "checker"])
+def test_importance_converges_without_small_bright_sources(gl_ctx, kind):
+    """Consistency: error(N) falls with the sample count and is within 1% of the brute force at 1024 samples, on
+    skies with nothing small and bright (a smooth overcast, a checker of 2-8 texel squares). The former lookups
+    (a level floor of +1 past the chain's first level, bilinear level 0) kept a bias there that no count removed."""
+
+    @PROFILE
+    @given(seed=SEEDS)
+    def check(seed):
+        rad = envgen.generate(kind, seed, SIZE)
+        chain, p0 = chain_of(gl_ctx, rad)
+        N, E = points()
+        for lobe, value in (("blinn_phong", 64.0), ("blinn_phong", 512.0), ("ggx", 0.3)):
+            want = reference(rad, N, E, lobe, value, 0.04)
+            errs = [rel(importance(chain, p0, N, E, lobe, value, 0.04, n), want) for n in (16, 64, 256, 1024)]
+            assert errs[3] <= 0.01 and errs[2] < errs[1] < errs[0], (kind, seed, lobe, value, errs)
+
+    check()
+
+
+@pytest.mark.parametrize("kind", sorted(envgen.KINDS), ids=lambda k: f"env_{k}")   # "window" names a marker
+def test_importance_with_env_lights_meets_the_brute_force(gl_ctx, kind):
+    """Every generated kind (a sun, lamps, a window band, overcast, a hot spot in the dark, a checker): importance
+    sampling of the remainder plus the split texels as lights, at 1024 samples, within 2% of the brute force for
+    the wide lobes (s = 16, 64), and closer than at 16 samples."""
+
+    @PROFILE
+    @given(seed=SEEDS)
+    def check(seed):
+        rad = envgen.generate(kind, seed, SIZE)
+        lights = env_lights.split(rad)
+        chain, p0 = chain_of(gl_ctx, lights.remainder)
+        N, E = points()
+        for value in (16.0, 64.0):
+            want = reference(rad, N, E, "blinn_phong", value, 0.04)
+            lit = lights_part(lights, N, E, "blinn_phong", value, 0.04)
+            errs = [rel(importance(chain, p0, N, E, "blinn_phong", value, 0.04, n) + lit, want) for n in (16, 1024)]
+            assert errs[1] <= 0.02 and errs[1] < errs[0], (kind, seed, value, lights.count, errs)
+
+    check()
+
+
+def test_the_former_level_floor_was_biased(gl_ctx, monkeypatch):
+    """The level chosen before (clamped to the chain, then +1: never below level 1) and a bilinear level 0 leave
+    a bias at 1024 samples that the consistent lookups do not (checker, s = 512)."""
+    rad = envgen.generate("checker", 11, SIZE)
+    chain, p0 = chain_of(gl_ctx, rad)
+    N, E = points()
+    want = reference(rad, N, E, "blinn_phong", 512.0, 0.04)
+    now = rel(importance(chain, p0, N, E, "blinn_phong", 512.0, 0.04, 1024), want)
+    monkeypatch.setattr(sibl, "importance_lod", lambda omega, p0, max_lod: sibl.lod_for_phong(
+        np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + sibl.LOD_BIAS)
+    monkeypatch.setattr(sibl, "importance_read", sibl.chain_sample)
+    before = rel(importance(chain, p0, N, E, "blinn_phong", 512.0, 0.04, 1024), want)
+    assert now <= 0.01 and before > 3 * now, (now, before)
