@@ -97,10 +97,31 @@ def pytest_terminal_summary(terminalreporter, config):
                                     "(bash scripts/test.sh, or pytest --full, runs them)")
 
 
+_DISPLAY_WORDS = ("glfw", "xdotool", "ViewerApp", "run_viewer", "mark.window")
+
+
+def _uses_the_display(path: Path, seen: dict) -> bool:
+    if path not in seen:
+        text = path.read_text(errors="replace") if path.is_file() else ""
+        seen[path] = any(word in text for word in _DISPLAY_WORDS)
+    return seen[path]
+
+
+def _one_worker_for_the_display(items) -> None:
+    """Under pytest-xdist (scripts/test.sh runs -n 2 --dist loadgroup) every test of a file that opens windows or
+    drives them with real X input runs in one worker: two workers' windows on one Xvfb display would take each
+    other's keys and drags. Without xdist the group mark does nothing."""
+    seen: dict = {}
+    for item in items:
+        if "window" in item.keywords or _uses_the_display(Path(str(item.path)), seen):
+            item.add_marker(pytest.mark.xdist_group("display"))
+
+
 def pytest_collection_modifyitems(config, items):
-    """The full tier is left out unless asked for; window tests (marker `window`) need a display: without one
-    they are skipped, saying how to get one."""
+    """The full tier is left out unless asked for; tests that use the display share one xdist worker; window tests
+    (marker `window`) need a display: without one they are skipped, saying how to get one."""
     _leave_out_full_tier(config, items)
+    _one_worker_for_the_display(items)
     if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
         return
     skip = pytest.mark.skip(reason="needs a display (run under xvfb-run, as scripts/test.sh does)")
