@@ -327,8 +327,7 @@ class Executor:
         cluster = None
         if local_env is not None:
             # no more workers than items, as local processes (--jobs 100000 starts as many as there is work)
-            cluster = LocalCluster(n_workers=max(1, min(self.jobs, len(items))), threads_per_worker=1, processes=True,
-                                   dashboard_address=None, env=local_env)
+            cluster = _start_local_cluster(LocalCluster, max(1, min(self.jobs, len(items))), local_env)
             client = Client(cluster)
         else:
             client = self._connect(Client)
@@ -345,6 +344,20 @@ class Executor:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _start_local_cluster(cluster_class, workers: int, env: dict, tries: int = 2):
+    """A LocalCluster of `workers` single-threaded processes. Dask starts its IO loop in a thread and gives it 10 s;
+    on a loaded machine it can miss that (an AssertionError from inside Dask), so it is tried again once, and a
+    second miss is an error naming what failed, not Dask's traceback."""
+    for attempt in range(tries):
+        try:
+            return cluster_class(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                                 env=env)
+        except (AssertionError, TimeoutError, OSError) as exc:
+            why = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    raise LookdevError(f"could not start a Dask LocalCluster of {workers} workers after {tries} tries ({why}); "
+                       "run without --scheduler, or with --jobs N for local processes")
 
 
 def _exit_status(pool) -> str:

@@ -70,7 +70,36 @@ def test_a_scheduler_needing_tls_settings_is_a_clean_error():
 
 
 def test_a_local_cluster_starts_no_more_workers_than_items():
+    """In a fresh interpreter, as `lookdev report --scheduler local --jobs 1000000` runs: Dask's IO loop is a
+    process-wide thread, and a test process that has run a thousand tests is not where a user starts one."""
     pytest.importorskip("distributed")
-    from lookdev.batch.executor import Executor
+    import subprocess
+    import sys
 
-    assert Executor(10 ** 6, scheduler="local").map(abs, [-1, -2]) == [1, 2]
+    code = ("from lookdev.batch.executor import Executor\n"
+            "print(Executor(10 ** 6, scheduler='local').map(abs, [-1, -2]))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[1, 2]"
+
+
+def test_a_local_cluster_that_will_not_start_is_tried_again_then_a_clean_error():
+    from lookdev.batch.executor import _start_local_cluster
+
+    calls = []
+
+    def slow_then_up(**kwargs):
+        calls.append(kwargs)
+        if len(calls) == 1:
+            raise AssertionError()          # what Dask raises when its IO loop misses its 10 s
+        return "cluster"
+
+    assert _start_local_cluster(slow_then_up, 2, {}) == "cluster" and len(calls) == 2
+    assert calls[0]["n_workers"] == 2 and calls[0]["threads_per_worker"] == 1
+
+    def never_up(**kwargs):
+        raise TimeoutError("no IO loop")
+
+    with pytest.raises(LookdevError, match=r"could not start a Dask LocalCluster of 3 workers after 2 tries "
+                                           r"\(TimeoutError: no IO loop\)"):
+        _start_local_cluster(never_up, 3, {})
