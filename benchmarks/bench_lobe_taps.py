@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -34,11 +35,8 @@ from lookdev.shading import lobe_taps  # noqa: E402
 from lookdev.shading.ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup  # noqa: E402
 from lookdev.shading.ggx import ggx_brdf  # noqa: E402
 from lookdev.shading.specular import EPS  # noqa: E402
-from lookdev.shading.specular_ibl import (
-    specular_ibl_split_sum_fitted,
-    specular_ibl_split_sum_fitted_ggx,
-    specular_ibl_taps,
-)
+from lookdev.shading.lobe_ibl import lobe_ibl  # noqa: E402
+from lookdev.shading.specular_ibl import specular_ibl_taps  # noqa: E402
 
 SHININESS = (16.0, 64.0, 512.0)
 ROUGHNESS = (0.3, 0.5)
@@ -54,6 +52,12 @@ def read_chain(ctx, radiance: np.ndarray) -> tuple[list[np.ndarray], float]:
                 for k in range(pre.layout.levels)], pre.layout.p0
     finally:
         pre.release()
+
+
+def fitted_split_sum(N, E, lobe: str, x: float, f0, chain, p0) -> np.ndarray:
+    """split_sum_fitted of the lobe ("bp" or "ggx") through the one ladder (lookdev/shading/lobe_ibl.py)."""
+    cfg = replace(CFG, specular="blinn_phong" if lobe == "bp" else "ggx", specular_ibl="split_sum_fitted")
+    return lobe_ibl(cfg, {cfg.variant("specular").roughness: x}, N, E, f0, chain, p0)
 
 
 def tapped(N, E, lobe: str, x: float, f0, chain, p0, taps: int) -> np.ndarray:
@@ -106,8 +110,7 @@ def main() -> None:
                 f0 = np.full(3, f0v)
                 ref = f0 * whole[0] + whole[1]
                 exact = ref - (f0 * part[0] + part[1])        # the split-off texels, exact
-                fitted = (specular_ibl_split_sum_fitted(CFG, N, E, x, f0, chain, p0) if lobe == "bp" else
-                          specular_ibl_split_sum_fitted_ggx(N, E, x, f0, chain, p0))
+                fitted = fitted_split_sum(N, E, lobe, x, f0, chain, p0)
                 cells = []
                 for img in [fitted] + [tapped(N, E, lobe, x, f0, chain, p0, k) for k in counts]:
                     e = band_errors(img + exact, ref, pts, "specular")

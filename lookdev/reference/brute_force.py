@@ -11,6 +11,12 @@ each texel a point at its centre with its exact solid angle Omega_t):
 Arithmetic is float32 (the sums are points x texels) except |L + E|^2 = 2 + 2 L.E, float64: it cancels where
 L ~ -E, which is the mirror direction of a grazing eye, where a sun's reflection is brightest.
 
+Any declared lobe (`lobe`, lookdev/registry/models.py SPECULAR): the sum of sum_t L_t f N.L Omega_t with f N.L the
+lobe's own `radiance` operation (its numpy twin), evaluated with F0 = 1 and F0 = 0 for A + B and B (Schlick's
+Fresnel is affine in F0); each point at the downsampling of the Phong power the lobe's `env` operation reads, the
+texels near the peak as sub-cells where its half-vector pdf (`pdf_h`) is above NEAR_RATIO of its peak. The
+Blinn-Phong and GGX sums above are its hand-vectorised float32 cases (culling for Blinn-Phong).
+
 This is the measure the image-based lighting tiers are held to (benchmarks/bench_ibl.py). It shares nothing with
 the GLSL or the SH / prefilter / AmbientBRDF code: no table, no projection, no mip chain.
 
@@ -51,6 +57,8 @@ GROUP = 64               # shading points per culling group
 MAX_SUBCELLS = 8         # sub-cells per texel side at most (module docstring)
 MAX_PAIRS = 4_000_000    # points x texels (or cells) per array: 16 MB in float32
 GGX_NEAR_RATIO = 1e-4    # GGX: texels where D(h) > this fraction of D's peak are summed as sub-cells
+NEAR_RATIO = 1e-4        # any lobe: texels where its pdf_h > this fraction of its peak are summed as sub-cells
+LOBE_PAIRS = 500_000     # points x texels per evaluation of a declared lobe's float64 twin (a few 12 MB arrays)
 
 
 def _texels(radiance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -146,15 +154,42 @@ def cull_angle(s: float) -> float:
     return math.acos(min(1.0, math.exp(math.log(CULL_RATIO) / max(s, 1e-6))))
 
 
-def _groups(reflections: np.ndarray) -> list[np.ndarray]:
-    """Index groups of about GROUP nearby reflection vectors: latlong strips of equal count, each cut along u."""
+def _groups(reflections: np.ndarray, margin: float | None = None) -> list[np.ndarray]:
+    """Index groups of about GROUP nearby reflection vectors: latlong strips of equal count, each cut along u.
+    With a margin (the lobe's cone around each vector), a group is halved along its widest axis where that
+    shrinks the work of its cones by a tenth or more (points x the cone's solid angle, the cone the group's
+    spread + margin): sparse points would otherwise widen a group's cone to the whole sphere."""
     u, v = latlong.uv_from_dir(reflections)
     strips = max(1, int(math.ceil(math.sqrt(len(u) / GROUP))))
-    out = []
+    todo = []
     for strip in np.array_split(np.argsort(v, kind="stable"), strips):
         ordered = strip[np.argsort(u[strip], kind="stable")]
-        out += [ordered[i:i + GROUP] for i in range(0, len(ordered), GROUP)]
+        todo += [ordered[i:i + GROUP] for i in range(0, len(ordered), GROUP)]
+    if margin is None:
+        return todo
+
+    def work(idx):
+        return len(idx) * (1.0 - math.cos(min(_spread(reflections[idx]) + margin, math.pi)))
+
+    out = []
+    while todo:
+        idx = todo.pop()
+        if len(idx) > 1:
+            axis = int(np.argmax(np.ptp(reflections[idx], axis=0)))
+            ordered = idx[np.argsort(reflections[idx, axis], kind="stable")]
+            halves = [ordered[:len(idx) // 2], ordered[len(idx) // 2:]]
+            if work(halves[0]) + work(halves[1]) < 0.9 * work(idx):
+                todo += halves
+                continue
+        out.append(idx)
     return out
+
+
+def _spread(R: np.ndarray) -> float:
+    """The largest angle between unit vectors R (m, 3) and their normalised mean."""
+    mean = R.mean(axis=0)
+    mean /= max(np.linalg.norm(mean), 1e-12)
+    return float(np.arccos(np.clip(R @ mean, -1.0, 1.0)).max())
 
 
 def blinn_phong(radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -197,7 +232,8 @@ def _blinn_phong_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, s: float,
     theta_c = cull_angle(s)
     A = np.zeros((len(N), 3))
     B = np.zeros((len(N), 3))
-    for idx in _groups(R):
+    # with sub-cells every texel of a group's cone is cells^2 cells: the groups' cones kept small
+    for idx in _groups(R, 2.0 * theta_c if cells > 1 else None):
         mean = R[idx].mean(axis=0)
         mean /= max(np.linalg.norm(mean), 1e-12)
         spread = float(np.arccos(np.clip(R[idx] @ mean, -1.0, 1.0)).max())
@@ -274,21 +310,32 @@ def _ggx_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, a: float, chunk: in
     """`ggx` of the points (N, E) on one (downsampled) environment, chunk points at a time; with k > 1 the texels
     near the chunk's reflection vectors (within their spread + 2 ggx_near_angle) as k x k sub-cells."""
     a2 = np.float32(a * a)
+    return _near_cells_at(small, N, E, ggx_near_angle(a), chunk, k, MAX_PAIRS,
+                          lambda n, e, d32, d64, f: _ggx_points(n, e, a2, d32, d64, f))
+
+
+def _near_cells_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, near_angle: float, chunk: int, k: int,
+                   pairs: int, points) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) of the points (N, E) on one (downsampled) environment, chunk points at a time; with k > 1 the texels
+    within the chunk's reflection vectors' spread + 2 near_angle as k x k sub-cells. points(N, E, d32, d64,
+    flux32) sums some points over texels or cells (directions as rows (3, m)); at most `pairs` points x cells."""
     dirs, flux = _texels(small)
     d32_all = np.ascontiguousarray(dirs.T, np.float32)
     d64_all = np.ascontiguousarray(dirs.T)
     flux32_all = flux.astype(np.float32)
-    near_angle = ggx_near_angle(a)
-    if k > 1:
-        chunk = max(1, chunk // 2)
     A = np.zeros((len(N), 3))
     B = np.zeros((len(N), 3))
-    for i in range(0, len(N), chunk):
-        idx = np.arange(i, min(i + chunk, len(N)))
+    if k > 1:                  # chunks of nearby reflection vectors, their near cones kept small (_groups)
+        R_all = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
+        R_all /= np.maximum(np.linalg.norm(R_all, axis=1, keepdims=True), 1e-12)
+        chunks = [g[i:i + max(1, chunk // 2)] for g in _groups(R_all, 2.0 * near_angle)
+                  for i in range(0, len(g), max(1, chunk // 2))]
+    else:
+        chunks = [np.arange(i, min(i + chunk, len(N))) for i in range(0, len(N), chunk)]
+    for idx in chunks:
         d32, d64, flux32 = d32_all, d64_all, flux32_all
         if k > 1:
-            R = 2.0 * np.sum(N[idx] * E[idx], axis=1)[:, None] * N[idx] - E[idx]
-            R /= np.maximum(np.linalg.norm(R, axis=1, keepdims=True), 1e-12)
+            R = R_all[idx]
             mean = R.mean(axis=0)
             mean /= max(np.linalg.norm(mean), 1e-12)
             cone = float(np.arccos(np.clip(R @ mean, -1.0, 1.0)).max()) + 2.0 * near_angle
@@ -297,8 +344,8 @@ def _ggx_at(small: np.ndarray, N: np.ndarray, E: np.ndarray, a: float, chunk: in
             d64 = np.ascontiguousarray(np.concatenate([dirs[~near], cd]).T)
             d32 = d64.astype(np.float32)
             flux32 = np.concatenate([flux[~near], cf]).astype(np.float32)
-        for sub in _parts(idx, d32.shape[1]):
-            A[sub], B[sub] = _ggx_points(N[sub], E[sub], a2, d32, d64, flux32)
+        for sub in np.array_split(idx, max(1, math.ceil(len(idx) * d32.shape[1] / pairs))):
+            A[sub], B[sub] = points(N[sub], E[sub], d32, d64, flux32)
     return A, B
 
 
@@ -320,3 +367,50 @@ def _ggx_points(N: np.ndarray, E: np.ndarray, a2, d32: np.ndarray, d64: np.ndarr
     fres = lobe * m ** 5
     b = (fres @ flux32).astype(np.float64)
     return (lobe @ flux32).astype(np.float64) - b, b
+
+
+def lobe(cfg, params: dict, radiance: np.ndarray, normals: np.ndarray, eyes: np.ndarray,
+         chunk: int = 32) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B), each (n, 3): the integral of the environment under the configuration's declared specular lobe
+    (cfg's `specular` choice, its parameters from `params`, missing ones at their defaults) at each (N, E) is
+    F0 A + B: sum_t L_t f N.L Omega_t with f N.L the lobe's `radiance` operation (module docstring). Each point at
+    the downsampling of the Phong power the lobe's `env` operation reads (lookdev/reference/mc_techniques.py
+    lobe_power) and its N.E, with sub-cells within lobe_near_angle of the peak; N.E <= 0 as the lobe's twin treats it
+    (the renderer's policy, equations.md section 7)."""
+    from ..registry.config import twin_call, uniform_scope
+    from ..shading.model import uniforms
+    from .mc_techniques import lobe_power
+
+    cfg = cfg.canonical()
+    N = np.asarray(normals, np.float64)
+    E = np.asarray(eyes, np.float64)
+    with uniform_scope(uniforms(cfg, params)):
+        s = max(lobe_power(cfg, params), 1e-6)
+        near = lobe_near_angle(cfg)
+        f0 = np.array([1.0, 0.0, 0.0])          # channel 0: F0 = 1 (A + B); channel 1: F0 = 0 (B)
+
+        def points(n, e, d32, d64, flux32):
+            m = d64.shape[1]
+            f = np.asarray(twin_call(cfg, "specular", "radiance", N=np.repeat(n, m, axis=0),
+                                     L=np.tile(d64.T, (len(n), 1)), E=np.repeat(e, m, axis=0), f0=f0), np.float64)
+            f = f.reshape(len(n), m, 3)
+            b = f[..., 1] @ flux32.astype(np.float64)
+            return f[..., 0] @ flux32.astype(np.float64) - b, b
+
+        return _by_downsampling(radiance, N, E, s, lambda small, sel, k: _near_cells_at(
+            small, N[sel], E[sel], near, chunk, k, LOBE_PAIRS, points))
+
+
+def lobe_near_angle(cfg, params: dict | None = None, ratio: float = NEAR_RATIO) -> float:
+    """The half-vector angle from N beyond which the declared lobe's half-vector pdf (its `pdf_h` operation) stays
+    below `ratio` of its value at N, on a grid of 1/4096 of a right angle (one step past the last angle above);
+    inside a uniform_scope of the lobe's parameters, or with `params`."""
+    from ..registry.config import twin_call, uniform_scope
+    from ..shading.model import uniforms
+
+    with uniform_scope(uniforms(cfg.canonical(), params) if params is not None else {}):
+        theta = np.linspace(0.0, 0.5 * math.pi, 4097)
+        p = np.asarray(twin_call(cfg, "specular", "pdf_h", cos_h=np.cos(theta), sin2_h=np.sin(theta) ** 2),
+                       np.float64).reshape(-1)
+    above = np.nonzero(p >= ratio * p[0])[0]
+    return float(theta[min(int(above.max()) + 1, len(theta) - 1)]) if p[0] > 0 else 0.5 * math.pi

@@ -2,8 +2,8 @@
 `specular_ibl` technique over the configuration's lobe, read through the lobe's declared operations (lookdev/registry/models.py
 SPECULAR: ambient, env, power, table, tap_a, tap_b, fit, sample_h, pdf_h, weight) by the registry's twin calls, so
 no line here names a lobe. The techniques' lobe-free parts are lookdev/shading/specular_ibl.py's (the chain
-sampling, the tapped and fitted reads, the dominant direction, the Hammersley points and the tangent frame);
-for the Blinn-Phong and GGX lobes the result is that module's per-lobe functions' (tests/shading/test_lobe_ibl.py).
+sampling, the tapped and fitted reads, the dominant direction, the Hammersley points and the tangent frame); every
+declared lobe is held to a quadrature and the brute force of its own BRDF (tests/shading/test_lobe_ibl.py).
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
-"""Specular image-based lighting of the single-layer Eq 1 lobe: the numpy twin of shaders/material/specular_ibl.glsl
-(same names, same clamps). `chain` is the prefiltered environment as a list of float arrays (h_k, w_k, 3), level 0
-first (lookdev/environment/prefilter.py; the GPU chain read back), sampled as the GPU does: bilinear per level (u wraps, v
-clamps), linear between levels.
+"""The lobe-free parts of specular image-based lighting, the numpy twins of shaders/material/specular_ibl.glsl's
+(same names, same clamps): the chain's sampling, the importance sample's level and read, the dominant direction,
+the fitted and tapped reads, the Hammersley points and the tangent frame. The one ladder over a lobe's declared
+operations is lookdev/shading/lobe_ibl.py. `chain` is the prefiltered environment as a list of float arrays
+(h_k, w_k, 3), level 0 first (lookdev/environment/prefilter.py; the GPU chain read back), sampled as the GPU does:
+bilinear per level (u wraps, v clamps), linear between levels.
 """
 
 from __future__ import annotations
@@ -9,9 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..environment import latlong
-from .ambient_brdf import ambient_specular
-from .ggx import ggx_alpha, ggx_ambient, ggx_bp_power, ggx_d, ggx_visibility
-from .specular import EPS, bp_power, schlick
 
 LOD_BIAS = 1.0   # SPECULAR_IBL_LOD_BIAS: levels above the sample's own footprint (Colbert and Krivanek 2007's +1)
 
@@ -89,20 +88,6 @@ def specular_ibl_dominant(N, R, s: float) -> np.ndarray:
     return d / np.linalg.norm(d, axis=1, keepdims=True)
 
 
-def specular_ibl_split_sum(cfg, N, E, s: float, f0, chain, p0: float, dominant: bool = False) -> np.ndarray:
-    """The split sum (Gotanda 2010): AmbientBRDF(N.E, s, F0) x the chain along R = reflect(-E, N) at the level of
-    the Phong power s/4 (env_specular); `dominant`: along specular_ibl_dominant(N, R, s) instead."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    n_dot_e = np.sum(N * E, axis=1)
-    R = 2.0 * n_dot_e[:, None] * N - E
-    if dominant:
-        R = specular_ibl_dominant(N, R, s)
-    lod = np.full(len(N), lod_for_phong(0.25 * s, p0, float(len(chain) - 1)))
-    return (ambient_specular(cfg, np.maximum(n_dot_e, EPS), np.full(len(N), float(s)), np.asarray(f0, np.float64))
-            * chain_sample(chain, R, lod))
-
-
 def _tangent_frame(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(T, B) around each unit N as specular_ibl.glsl builds them: T = normalize(up x N), up = +Y unless N is
     nearly +-Y (then +X), B = N x T."""
@@ -110,92 +95,6 @@ def _tangent_frame(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     T = np.cross(up, N)
     T /= np.linalg.norm(T, axis=1, keepdims=True)
     return T, np.cross(N, T)
-
-
-def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: int) -> np.ndarray:
-    """Filtered importance sampling of the Eq 1 lobe (Colbert and Krivanek 2007; Gotanda 2010), see the GLSL file
-    header: AmbientBRDF(N.E, s, F0) x the Fresnel- and N.L-weighted mean of the chain over `samples` half vectors
-    from the normalised Blinn-Phong distribution, each read (importance_read) at the level of its solid angle
-    (importance_lod). N, E unit (n, 3)."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    f0 = np.asarray(f0, np.float64)
-    ne = np.maximum(np.sum(N * E, axis=1), EPS)
-    T, B = _tangent_frame(N)
-    max_lod = float(len(chain) - 1)
-    total = np.zeros((len(N), 3))
-    weight = np.zeros((len(N), 3))
-    for xi in hammersley(samples):
-        cos_h = (1.0 - xi[1]) ** (1.0 / (s + 1.0))
-        sin_h = np.sqrt(max(0.0, 1.0 - cos_h * cos_h))
-        phi = 2.0 * np.pi * xi[0]
-        h = np.cos(phi) * sin_h * T + np.sin(phi) * sin_h * B + cos_h * N
-        eh = np.sum(E * h, axis=1)
-        L = 2.0 * eh[:, None] * h - E
-        nl = np.sum(N * L, axis=1)
-        ok = (nl > 0.0) & (eh > 0.0)
-        p_l = (s + 1.0) / (2.0 * np.pi) * bp_power(cos_h, s) / (4.0 * np.where(ok, eh, 1.0))
-        lod = importance_lod(1.0 / (samples * np.maximum(p_l, 1e-30)), p0, max_lod)
-        w = schlick(f0, eh) * (nl / np.maximum(nl, ne) * eh)[:, None]
-        w = np.where(ok[:, None], w, 0.0)
-        total += w * importance_read(chain, L, lod)
-        weight += w
-    R = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
-    split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
-    mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), split)
-    return ambient_specular(cfg, ne, np.full(len(N), float(s)), f0) * mean
-
-
-def specular_ibl_split_sum_ggx(N, E, roughness: float, f0, chain, p0: float, dominant: bool = False) -> np.ndarray:
-    """specular_ibl_ggx's split sums: ggx_ambient(N.E, roughness, F0) x the chain along R (or the dominant
-    direction) at the Blinn-Phong power of the same width, s = 2/a^2 - 2 (Walter et al. 2007 section 5.2)."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    n_dot_e = np.sum(N * E, axis=1)
-    s = float(ggx_bp_power(roughness))
-    R = 2.0 * n_dot_e[:, None] * N - E
-    if dominant:
-        R = specular_ibl_dominant(N, R, s)
-    lod = np.full(len(N), lod_for_phong(0.25 * s, p0, float(len(chain) - 1)))
-    return ggx_ambient(np.maximum(n_dot_e, EPS), np.full(len(N), float(roughness)), f0) * chain_sample(chain, R, lod)
-
-
-def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int) -> np.ndarray:
-    """Filtered importance sampling of the GGX lobe (Colbert and Krivanek 2007; half vectors from D(h) n.h, Walter
-    et al. 2007 Eq 35, Karis 2013), the twin of specular_ibl_importance_ggx: ggx_ambient x the Fresnel-, V- and
-    N.L-weighted mean of the chain, each sample read (importance_read) at the level of its solid angle
-    4 E.h / (n D n.h) (importance_lod)."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    f0 = np.asarray(f0, np.float64)
-    ne = np.maximum(np.sum(N * E, axis=1), EPS)
-    a = float(ggx_alpha(roughness))
-    T, B = _tangent_frame(N)
-    max_lod = float(len(chain) - 1)
-    total = np.zeros((len(N), 3))
-    weight = np.zeros((len(N), 3))
-    for xi in hammersley(samples):
-        cos2_h = (1.0 - xi[1]) / (1.0 + (a * a - 1.0) * xi[1])
-        cos_h = np.sqrt(cos2_h)
-        sin2_h = max(0.0, 1.0 - cos2_h)
-        phi = 2.0 * np.pi * xi[0]
-        h = np.cos(phi) * np.sqrt(sin2_h) * T + np.sin(phi) * np.sqrt(sin2_h) * B + cos_h * N
-        eh = np.sum(E * h, axis=1)
-        L = 2.0 * eh[:, None] * h - E
-        nl = np.sum(N * L, axis=1)
-        ok = (nl > 0.0) & (eh > 0.0)
-        p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * np.where(ok, eh, 1.0))
-        lod = importance_lod(1.0 / (samples * np.maximum(p_l, 1e-30)), p0, max_lod)
-        vis = ggx_visibility(np.maximum(nl, 0.0), ne, a)
-        w = schlick(f0, eh) * (vis * np.maximum(nl, 0.0) * eh / max(cos_h, 1e-30))[:, None]
-        w = np.where(ok[:, None], w, 0.0)
-        total += w * importance_read(chain, L, lod)
-        weight += w
-    R = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
-    s = float(ggx_bp_power(roughness))
-    split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
-    mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), split)
-    return ggx_ambient(ne, np.full(len(N), float(roughness)), f0) * mean
 
 
 def _towards_r(N, E):
@@ -225,28 +124,6 @@ def specular_ibl_fitted(N, E, fit, ab, f0, chain, p0: float) -> np.ndarray:
     return np.asarray(f0, np.float64) * ab[:, 0:1] * parts[0] + ab[:, 1:2] * parts[1]
 
 
-def specular_ibl_split_sum_fitted(cfg, N, E, s: float, f0, chain, p0: float) -> np.ndarray:
-    """split_sum_fitted of the Eq 1 lobe: the lobe_fit table and the AmbientBRDF at (N.E, s)."""
-    from .ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup
-    from .lobe_fit import bp_fit_table
-
-    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
-    fit = table_lookup(bp_fit_table(), ne, np.full(len(ne), float(s_to_t(s))))
-    ab = ambient_brdf_lookup(ne, np.full(len(ne), float(s))) * np.asarray(norm_ratio(cfg, s))
-    return specular_ibl_fitted(N, E, fit, ab, f0, chain, p0)
-
-
-def specular_ibl_split_sum_fitted_ggx(N, E, roughness: float, f0, chain, p0: float) -> np.ndarray:
-    """split_sum_fitted of the GGX lobe: the lobe_fit table and the GGX table at (N.E, roughness)."""
-    from .ambient_brdf import table_lookup
-    from .ggx import ggx_brdf
-    from .lobe_fit import ggx_fit_table
-
-    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
-    r = np.full(len(ne), float(roughness))
-    return specular_ibl_fitted(N, E, table_lookup(ggx_fit_table(), ne, r), ggx_brdf(ne, r), f0, chain, p0)
-
-
 def specular_ibl_taps(N, E, tap_a, tap_b, ab, f0, chain, p0: float) -> np.ndarray:
     """The tapped split sum (specular_ibl_taps, lookdev/shading/lobe_taps.py): F0 A taps_A + B taps_B, each the mean
     over k of the chain along d_k = cos(theta_k) N + sin(theta_k) t, theta_k = acos(N.E) - delta_k, t the in-plane
@@ -265,28 +142,3 @@ def specular_ibl_taps(N, E, tap_a, tap_b, ab, f0, chain, p0: float) -> np.ndarra
             total += chain_sample(chain, np.cos(theta)[:, None] * N + np.sin(theta)[:, None] * t, lod)
         parts.append(total / taps)
     return np.asarray(f0, np.float64) * ab[:, 0:1] * parts[0] + ab[:, 1:2] * parts[1]
-
-
-def specular_ibl_split_sum_taps(cfg, N, E, s: float, f0, chain, p0: float) -> np.ndarray:
-    """split_sum of the Eq 1 lobe: the lobe_taps tables and the AmbientBRDF at (N.E, s)."""
-    from .ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup
-    from .lobe_taps import bp_taps
-
-    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
-    t = np.full(len(ne), float(s_to_t(s)))
-    tabs = bp_taps()
-    ab = ambient_brdf_lookup(ne, np.full(len(ne), float(s))) * np.asarray(norm_ratio(cfg, s))
-    return specular_ibl_taps(N, E, table_lookup(tabs[0], ne, t), table_lookup(tabs[1], ne, t), ab, f0, chain, p0)
-
-
-def specular_ibl_split_sum_taps_ggx(N, E, roughness: float, f0, chain, p0: float) -> np.ndarray:
-    """split_sum of the GGX lobe: the lobe_taps tables and the GGX table at (N.E, roughness)."""
-    from .ambient_brdf import table_lookup
-    from .ggx import ggx_brdf
-    from .lobe_taps import ggx_taps
-
-    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
-    r = np.full(len(ne), float(roughness))
-    tabs = ggx_taps()
-    return specular_ibl_taps(N, E, table_lookup(tabs[0], ne, r), table_lookup(tabs[1], ne, r), ggx_brdf(ne, r), f0,
-                             chain, p0)

@@ -1,6 +1,6 @@
 """Importance-sampled specular IBL on generated environments (lookdev/environment/generate.py) against the brute force
-(lookdev/reference/brute_force.py): hypothesis draws each kind's seed. The numpy twin of specular_ibl_importance (agreeing
-with the GLSL, tests/shading/test_specular_ibl.py) runs at sample counts past the renderer's 256, on the chain the GPU
+(lookdev/reference/brute_force.py): hypothesis draws each kind's seed. The numpy twin of the importance technique
+(lookdev/shading/lobe_ibl.py, the lobe by its registry name; agreeing with the GLSL, tests/shading/test_lobe_ibl.py) runs at sample counts past the renderer's 256, on the chain the GPU
 prefilters.
 
 Profiles (LOOKDEV_IBL_PROFILE): `ci` (the default, seeded, one seed per kind, well under 3 minutes here) and `long`
@@ -20,6 +20,7 @@ from lookdev.registry.config import ShaderConfig
 from lookdev.registry.param import ParamValues
 from lookdev.render.env_maps import PrefilteredEnvironment
 from lookdev.render.shaderlib import ProgramCache
+from lookdev.shading import lobe_ibl as ladder
 from lookdev.shading import specular_ibl as sibl
 from lookdev.shading.env_lights import env_lights_specular
 from lookdev.registry.parameters import ALL as ALL_PARAMS
@@ -65,9 +66,11 @@ def reference(radiance, N, E, lobe, value, f0):
 
 
 def importance(chain, p0, N, E, lobe, value, f0, n):
-    if lobe == "blinn_phong":
-        return sibl.specular_ibl_importance(CFG, N, E, value, np.full(3, f0), chain, p0, n)
-    return sibl.specular_ibl_importance_ggx(N, E, value, np.full(3, f0), chain, p0, n)
+    """The importance technique of the lobe named `lobe` at its roughness parameter `value` (the lobe's declared
+    `roughness` parameter) with n samples."""
+    cfg = replace(CFG, specular=lobe)
+    params = {cfg.variant("specular").roughness: value, "ibl_samples": n}
+    return ladder.lobe_ibl(cfg, params, N, E, np.full(3, f0), chain, p0)
 
 
 def lights_part(lights, N, E, lobe, value, f0):
@@ -127,8 +130,8 @@ def test_the_former_level_floor_was_biased(gl_ctx, monkeypatch):
     N, E = points()
     want = reference(rad, N, E, "blinn_phong", 512.0, 0.04)
     now = rel(importance(chain, p0, N, E, "blinn_phong", 512.0, 0.04, 1024), want)
-    monkeypatch.setattr(sibl, "importance_lod", lambda omega, p0, max_lod: sibl.lod_for_phong(
+    monkeypatch.setattr(ladder, "importance_lod", lambda omega, p0, max_lod: sibl.lod_for_phong(
         np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + sibl.LOD_BIAS)
-    monkeypatch.setattr(sibl, "importance_read", sibl.chain_sample)
+    monkeypatch.setattr(ladder, "importance_read", sibl.chain_sample)
     before = rel(importance(chain, p0, N, E, "blinn_phong", 512.0, 0.04, 1024), want)
     assert now <= 0.01 and before > 3 * now, (now, before)

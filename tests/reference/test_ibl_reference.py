@@ -81,8 +81,10 @@ def test_culling_changes_nothing(monkeypatch):
     culled = ibl_reference.blinn_phong(rad, n, e, 300.0)
     monkeypatch.setattr(ibl_reference, "CULL_RATIO", 1e-300)     # the cone covers the whole sphere
     full = ibl_reference.blinn_phong(rad, n, e, 300.0)
+    # to float32 rounding: without culling the groups of points are not halved (brute_force._groups), so each
+    # point's sum runs over other texels in another order
     for c, f in zip(culled, full):
-        np.testing.assert_allclose(c, f, rtol=1e-5, atol=1e-7 * np.abs(f).max())
+        np.testing.assert_allclose(c, f, rtol=1e-4, atol=1e-7 * np.abs(f).max())
 
 
 def test_ggx_is_the_lobe_summed_over_every_texel(monkeypatch):

@@ -20,17 +20,8 @@ from lookdev.registry.parameters import ALL as ALL_PARAMS
 from lookdev.shading.ggx import ggx_ambient, ggx_radiance
 from lookdev.shading.lobe_fit import bp_fit_table, ggx_fit_table
 from lookdev.shading.lobe_taps import TAPS, bp_taps, ggx_taps
-from lookdev.shading.specular_ibl import (
-    hammersley,
-    specular_ibl_importance,
-    specular_ibl_importance_ggx,
-    specular_ibl_split_sum,
-    specular_ibl_split_sum_fitted,
-    specular_ibl_split_sum_fitted_ggx,
-    specular_ibl_split_sum_ggx,
-    specular_ibl_split_sum_taps,
-    specular_ibl_split_sum_taps_ggx,
-)
+from lookdev.shading.lobe_ibl import lobe_ibl
+from lookdev.shading.specular_ibl import hammersley
 
 CFG = ShaderConfig(specular_ibl="importance", has_env=True, light_count=0)
 
@@ -70,6 +61,13 @@ def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
         pre.release()
 
 
+def twin(cfg, values, N, E, chain, p0, **changes):
+    """The numpy twin (lookdev/shading/lobe_ibl.py) of cfg's specular IBL, its lobe chosen by name in cfg, at the
+    parameter values `values` (f0 among them) with `changes` on top."""
+    values = dict(values, **changes)
+    return lobe_ibl(cfg, values, N, E, np.asarray(values["f0"], np.float64), chain, p0)
+
+
 def test_hammersley_points():
     pts = hammersley(8)
     np.testing.assert_allclose(pts[:, 0], np.arange(8) / 8)
@@ -82,12 +80,12 @@ def test_importance_matches_numpy(gl_ctx, s, samples, f0):
     values = ParamValues.defaults(ALL_PARAMS)
     values.update({"shininess": s, "ibl_samples": samples, "f0": (f0, f0, f0)})
     gpu, chain, p0 = gpu_specular_ibl(gl_ctx, CFG, environment(), N, E, values.values)
-    ref = specular_ibl_importance(CFG, N, E, s, np.full(3, f0), chain, p0, samples)
+    ref = twin(CFG, values.values, N, E, chain, p0)
     assert np.all(np.isfinite(gpu)) and np.all(gpu >= 0.0)
     err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
     # the test sees a wrong constant: twice the samples is a different estimate
-    other = specular_ibl_importance(CFG, N, E, s, np.full(3, f0), chain, p0, 2 * samples)
+    other = twin(CFG, values.values, N, E, chain, p0, ibl_samples=2 * samples)
     assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
@@ -103,11 +101,7 @@ def test_importance_reads_the_same_chain_with_and_without_env_lights(gl_ctx, lob
     off, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
     on, _, _ = gpu_specular_ibl(gl_ctx, replace(cfg, env_lights=True), environment(), N, E, values.values)
     np.testing.assert_array_equal(on, off)
-    f0 = np.ones(3)
-    if lobe == "ggx":
-        ref = specular_ibl_importance_ggx(N, E, 0.3, f0, chain, p0, 256)
-    else:
-        ref = specular_ibl_importance(cfg, N, E, 200.0, f0, chain, p0, 256)
+    ref = twin(cfg, values.values, N, E, chain, p0)
     err = np.sqrt(np.mean((on - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
 
@@ -119,12 +113,11 @@ def test_split_sum_matches_numpy(gl_ctx, mode):
     values.update({"shininess": 40.0, "f0": (0.04, 0.5, 1.0)})
     cfg = replace(CFG, specular_ibl=mode)
     gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
-    ref = specular_ibl_split_sum(cfg, N, E, 40.0, np.array([0.04, 0.5, 1.0]), chain, p0,
-                                 dominant=mode == "split_sum_dominant")
+    ref = twin(cfg, values.values, N, E, chain, p0)
     err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
-    other = specular_ibl_split_sum(cfg, N, E, 40.0, np.array([0.04, 0.5, 1.0]), chain, p0,
-                                   dominant=mode != "split_sum_dominant")
+    other = twin(replace(cfg, specular_ibl=({"split_sum_classic", "split_sum_dominant"} - {mode}).pop()),
+                 values.values, N, E, chain, p0)
     assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
@@ -137,11 +130,11 @@ def test_ggx_importance_matches_numpy(gl_ctx, r, samples, f0):
     values = ParamValues.defaults(ALL_PARAMS)
     values.update({"roughness": r, "ibl_samples": samples, "f0": (f0, f0, f0)})
     gpu, chain, p0 = gpu_specular_ibl(gl_ctx, GGX, environment(), N, E, values.values)
-    ref = specular_ibl_importance_ggx(N, E, r, np.full(3, f0), chain, p0, samples)
+    ref = twin(GGX, values.values, N, E, chain, p0)
     assert np.all(np.isfinite(gpu)) and np.all(gpu >= 0.0)
     err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
-    other = specular_ibl_importance_ggx(N, E, r, np.full(3, f0), chain, p0, 2 * samples)
+    other = twin(GGX, values.values, N, E, chain, p0, ibl_samples=2 * samples)
     assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
@@ -152,11 +145,11 @@ def test_ggx_split_sum_matches_numpy(gl_ctx, mode):
     values.update({"roughness": 0.3, "f0": (0.04, 0.5, 1.0)})
     cfg = replace(GGX, specular_ibl=mode)
     gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
-    f0 = np.array([0.04, 0.5, 1.0])
-    ref = specular_ibl_split_sum_ggx(N, E, 0.3, f0, chain, p0, dominant=mode == "split_sum_dominant")
+    ref = twin(cfg, values.values, N, E, chain, p0)
     err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
-    other = specular_ibl_split_sum_ggx(N, E, 0.3, f0, chain, p0, dominant=mode != "split_sum_dominant")
+    other = twin(replace(cfg, specular_ibl=({"split_sum_classic", "split_sum_dominant"} - {mode}).pop()),
+                 values.values, N, E, chain, p0)
     assert np.sqrt(np.mean((other - gpu) ** 2) / np.mean(ref ** 2)) > 5 * err
 
 
@@ -199,13 +192,8 @@ def test_split_sum_fitted_matches_numpy(gl_ctx, lobe, params):
     values.update(dict(params, f0=(0.04, 0.5, 1.0)))
     cfg = replace(CFG, specular=lobe, specular_ibl="split_sum_fitted")
     gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
-    f0 = np.array([0.04, 0.5, 1.0])
-    if lobe == "ggx":
-        ref = specular_ibl_split_sum_fitted_ggx(N, E, 0.35, f0, chain, p0)
-        plain = specular_ibl_split_sum_ggx(N, E, 0.35, f0, chain, p0)
-    else:
-        ref = specular_ibl_split_sum_fitted(cfg, N, E, 40.0, f0, chain, p0)
-        plain = specular_ibl_split_sum(cfg, N, E, 40.0, f0, chain, p0)
+    ref = twin(cfg, values.values, N, E, chain, p0)
+    plain = twin(replace(cfg, specular_ibl="split_sum_classic"), values.values, N, E, chain, p0)
     assert np.all(np.isfinite(gpu))
     err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
@@ -219,13 +207,8 @@ def test_split_sum_taps_match_numpy(gl_ctx, lobe, params):
     values.update(dict(params, f0=(0.04, 0.5, 1.0)))
     cfg = replace(CFG, specular=lobe, specular_ibl="split_sum")
     gpu, chain, p0 = gpu_specular_ibl(gl_ctx, cfg, environment(), N, E, values.values)
-    f0 = np.array([0.04, 0.5, 1.0])
-    if lobe == "ggx":
-        ref = specular_ibl_split_sum_taps_ggx(N, E, 0.35, f0, chain, p0)
-        fitted = specular_ibl_split_sum_fitted_ggx(N, E, 0.35, f0, chain, p0)
-    else:
-        ref = specular_ibl_split_sum_taps(cfg, N, E, 40.0, f0, chain, p0)
-        fitted = specular_ibl_split_sum_fitted(cfg, N, E, 40.0, f0, chain, p0)
+    ref = twin(cfg, values.values, N, E, chain, p0)
+    fitted = twin(replace(cfg, specular_ibl="split_sum_fitted"), values.values, N, E, chain, p0)
     assert np.all(np.isfinite(gpu)) and np.all(gpu >= 0.0)
     err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
