@@ -1,7 +1,7 @@
 """The sampling techniques of the Monte Carlo ground truth (lookdev/reference/montecarlo.py) and their mixture
-weights: environment luminance, the cosine lobe around N and up to two Blinn-Phong (or GGX) half-vector lobes at
-the powers the configuration's lobes declare; the candidate mixtures a pilot pass chooses from per point; whether a
-configuration takes the albedo control variate."""
+weights: environment luminance, the cosine lobe around N and up to two half-vector lobes: the single-layer lobe's own
+sampler (its declared `sample_h` and `pdf_h` operations), Blinn-Phong at the powers the layered lobes declare; the
+candidate mixtures a pilot pass chooses from per point; whether a configuration takes the albedo control variate."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -13,7 +13,8 @@ from ..registry.config import ShaderConfig
 
 @dataclass(frozen=True)
 class Techniques:
-    """Mixture weights of the sampling techniques (normalised on use) and the two Blinn-Phong lobe powers."""
+    """Mixture weights of the sampling techniques (normalised on use), the two lobes' Blinn-Phong powers (the
+    albedo quadrature's panels follow them) and the lobe A samples in their place, if declared."""
 
     env: float = 0.5
     cosine: float = 0.5
@@ -21,7 +22,7 @@ class Techniques:
     coat: float = 0.0
     lobe_s: float = 64.0
     coat_s: float = 1000.0
-    lobe_alpha: float = 0.0   # > 0: lobe A samples the GGX distribution of this alpha (Walter et al. 2007 Eq 35)
+    lobe_declared: str = ""   # the single-layer lobe whose declared sampler lobe A draws from ("": Blinn-Phong lobe_s)
 
     def weights(self) -> tuple[float, float, float, float]:
         w = np.array([self.env, self.cosine, self.lobe, self.coat], dtype=np.float64)
@@ -38,8 +39,7 @@ class Techniques:
         e, c, a, b = self.weights()
         parts = [f"env luminance {e:.2f}", f"cosine {c:.2f}"]
         if a:
-            parts.append(f"GGX alpha={self.lobe_alpha:.3g} {a:.2f}" if self.lobe_alpha > 0.0
-                         else f"Blinn-Phong s={self.lobe_s:g} {a:.2f}")
+            parts.append(f"{_lobe_text(self)} {a:.2f}")
         if b:
             parts.append(f"Blinn-Phong s={self.coat_s:g} {b:.2f}")
         return ", ".join(parts)
@@ -79,7 +79,7 @@ def techniques_for(cfg: ShaderConfig, params: dict) -> Techniques:
     return Techniques(env=MIX_WITH_LOBE["env"], cosine=MIX_WITH_LOBE["cosine"], lobe=share if lobe else 0.0,
                       coat=share if coat else 0.0, lobe_s=lobe_power(cfg, params),
                       coat_s=float(params.get("coat_shininess", 1000.0)),
-                      lobe_alpha=_ggx_alpha(cfg, params))
+                      lobe_declared=cfg.canonical().specular if lobe and not cfg.layered else "")
 
 
 # Candidate mixtures (environment, cosine, lobe) a pilot pass chooses from per point (`MonteCarlo.integrate`), where
@@ -98,8 +98,7 @@ def candidate_mixtures() -> np.ndarray:
 
 def describe_mixtures(weights: np.ndarray, techniques: Techniques) -> str:
     """The lobe and the share of the points each candidate mixture was chosen for."""
-    lobe = (f"GGX alpha={techniques.lobe_alpha:.3g}" if techniques.lobe_alpha > 0.0
-            else f"Blinn-Phong s={techniques.lobe_s:g}")
+    lobe = _lobe_text(techniques)
     cand = candidate_mixtures()
     share = [float(np.mean(np.all(np.isclose(weights, c), axis=1))) for c in cand]
     mix = ", ".join(f"{c[0]:.2f}/{c[1]:.2f}/{c[2]:.2f} at {100 * f:.0f}%" for c, f in zip(cand, share))
@@ -113,11 +112,12 @@ def uses_albedo(cfg: ShaderConfig, techniques: Techniques) -> bool:
     return (techniques.lobe > 0.0 or techniques.coat > 0.0) and not cfg.layered
 
 
-def _ggx_alpha(cfg: ShaderConfig, params: dict) -> float:
-    """The GGX alpha of a single-layer GGX lobe (the sampler of lobe A), 0 for the Blinn-Phong lobes."""
-    if cfg.layered or not cfg.has_specular or cfg.canonical().specular != "ggx":
-        return 0.0
-    from ..shading.ggx import ggx_alpha
-    from ..registry.parameters import BY_NAME
+def _lobe_text(techniques: Techniques) -> str:
+    """Lobe A as the plan names it: the declared lobe's sampler (its family, and the Blinn-Phong power of its width
+    that the albedo quadrature's panels follow) or the Blinn-Phong lobe at its power."""
+    if techniques.lobe_declared:
+        from ..registry.models import SPECULAR
 
-    return float(ggx_alpha(float(params.get("roughness", BY_NAME["roughness"].default))))
+        variant = SPECULAR.variant(techniques.lobe_declared)
+        return f"{variant.family or variant.name} sampler (s={techniques.lobe_s:g})"
+    return f"Blinn-Phong s={techniques.lobe_s:g}"

@@ -262,7 +262,7 @@ class MonteCarlo:
         decls = used_param_decls(cfg)
         write_uniforms(program, decls, params)
         for name, value in (("u_mc_lobe_s", (techniques.lobe_s, techniques.coat_s)),
-                            ("u_mc_lobe_alpha", techniques.lobe_alpha)):
+                            ("u_mc_lobe_declared", int(bool(techniques.lobe_declared)))):
             if name in program:
                 program[name].value = value
         n = len(normals)

@@ -1,6 +1,7 @@
 // Direction sampling of the Monte Carlo ground truth (shaders/reference/montecarlo.frag): the cosine lobe around N,
-// the normalised Blinn-Phong half-vector lobe, p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h), and the GGX
-// distribution of half vectors, p_h = D(h) n.h (Walter et al. 2007 Eq 35-36), p_L = p_h / (4 E.h), with their
+// the normalised Blinn-Phong half-vector lobe, p_h = (s+1)/(2 pi) (n.h)^s, p_L = p_h / (4 E.h), and, in a program
+// with the material's macros, the half vectors of the configuration's declared lobe (its `sample_h` and `pdf_h`
+// operations, lookdev/registry/models.py SPECULAR), p_L = p_h / (4 E.h) (Walter et al. 2007 Eq 14, 35-36), with their
 // pdfs. tests/reference/test_mc_sampling.py checks each sampler against its pdf (chi-square, as Mitsuba tests its samplers).
 
 #include "constants.glsl"
@@ -56,19 +57,18 @@ float mc_pdf_lobe(vec3 N, vec3 E, vec3 L, float s) {
     return (s + 1.0) / (2.0 * MC_PI) * exp2(s * log2(nh)) / (4.0 * eh);
 }
 
-// GGX half vectors (Walter et al. 2007 Eq 35-36): cos^2 th = (1 - u) / (1 + (a^2 - 1) u), phi uniform; L = reflect.
-vec3 mc_sample_ggx(vec3 N, vec3 E, vec2 u, float a) {
-    float c2 = (1.0 - u.x) / (1.0 + (a * a - 1.0) * u.x);
-    return mc_reflect_about_half(N, E, sqrt(max(c2, 0.0)), u.y);
+// The declared lobe's half vectors (LOBE_SAMPLE_H: the inverse CDF of cos theta_h; phi uniform), L = reflect; the
+// pdf p_L = LOBE_PDF_H(n.h, |n x h|^2) / (4 E.h), |n x h|^2 as the lobes' GLSL takes it
+#ifdef LOBE_SAMPLE_H
+vec3 mc_sample_declared(vec3 N, vec3 E, vec2 u) {
+    return mc_reflect_about_half(N, E, LOBE_SAMPLE_H(u.x), u.y);
 }
 
-// p_L = D(h) n.h / (4 E.h), D = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2) (Walter et al. 2007 Eq 33), written with
-// |n x h|^2 as ggx.glsl does
-float mc_pdf_ggx(vec3 N, vec3 E, vec3 L, float a) {
+float mc_pdf_declared(vec3 N, vec3 E, vec3 L) {
     vec3 h;
     float nh, eh;
     if (!mc_half_vector(N, E, L, h, nh, eh)) return 0.0;
     vec3 c = cross(N, h);
-    float d = dot(c, c) + nh * nh * a * a;
-    return a * a / (MC_PI * d * d) * nh / (4.0 * eh);
+    return LOBE_PDF_H(nh, dot(c, c)) / (4.0 * eh);
 }
+#endif

@@ -1,6 +1,6 @@
 #version 450 core
 // Monte Carlo IBL ground truth (lookdev/reference/montecarlo.py): multi-sample MIS (balance heuristic) over
-// environment luminance, cosine and Blinn-Phong (or GGX) lobes, each technique a randomised Kronecker sequence;
+// environment luminance, cosine and Blinn-Phong (or the configuration's declared) lobes, each technique a randomised Kronecker sequence;
 // estimator L_env(L) material_direct(N, L, E) / p(L), plus the extracted
 // bright texels (the sun) summed texel by texel, one jittered direction in each; two control variates: c (N.L) L_env
 // (exact irradiance) and beta m(L) (m = the BRDF residual, its integral the exact directional albedo, added on the
@@ -32,7 +32,7 @@ uniform int u_mc_samples;
 uniform uint u_mc_seed;
 uniform vec2 u_mc_lobe_s;            // Blinn-Phong powers of lobes A and B
 uniform int u_mc_sun_count;          // bright texels in t_mc_sun
-uniform float u_mc_lobe_alpha;       // > 0: lobe A is the GGX distribution of this alpha instead (specular = ggx)
+uniform int u_mc_lobe_declared;      // 1: lobe A is the single-layer lobe's own sampler (LOBE_SAMPLE_H, LOBE_PDF_H)
 out vec4 o_color;
 
 // frac(phi_5^-i) * 2^32, i = 1..4 (phi_5 = 1.1673039782614187, the real root of x^6 = x + 1): Roberts' R_5 sequence
@@ -128,15 +128,15 @@ void main() {
         vec3 L;
         if (t == 0) L = mc_sample_env(b);
         else if (t == 1) L = mc_sample_cos(N, b.xy);
-        else if (t == 2) L = u_mc_lobe_alpha > 0.0 ? mc_sample_ggx(N, E, b.xy, u_mc_lobe_alpha)
-                                                  : mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
+        else if (t == 2) L = u_mc_lobe_declared != 0 ? mc_sample_declared(N, E, b.xy)
+                                                     : mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.x);
         else L = mc_sample_lobe(N, E, b.xy, u_mc_lobe_s.y);
         if (dot(N, L) <= 0.0) continue;
         // the techniques' pdfs (each where it can draw L; a lobe of weight 0 is not evaluated)
         vec4 pt = vec4(0.0, max(dot(N, L), 0.0) / MC_PI, 0.0, 0.0);
         if (w.x > 0.0) pt.x = texelFetch(t_mc_env_pdf, mc_texel(L), 0).r;
-        if (w.z > 0.0) pt.z = u_mc_lobe_alpha > 0.0 ? mc_pdf_ggx(N, E, L, u_mc_lobe_alpha)
-                                                    : mc_pdf_lobe(N, E, L, u_mc_lobe_s.x);
+        if (w.z > 0.0) pt.z = u_mc_lobe_declared != 0 ? mc_pdf_declared(N, E, L)
+                                                       : mc_pdf_lobe(N, E, L, u_mc_lobe_s.x);
         if (w.w > 0.0) pt.w = mc_pdf_lobe(N, E, L, u_mc_lobe_s.y);
         float pdf = dot(w, pt);
         if (pdf <= 0.0) continue;

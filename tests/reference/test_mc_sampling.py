@@ -37,6 +37,54 @@ def ggx_pdf(L, E, a):
     return np.where(ok, d * nh / (4.0 * np.where(ok, eh, 1.0)), 0.0)
 
 
+def beckmann_pdf(L, E, a):
+    """Solid-angle pdf of the Beckmann half vectors around N = +z: p_h = D(h) n.h with D = exp(-tan^2 / a^2) /
+    (pi a^2 cos^4) (Walter et al. 2007 Eq 25), p_L = p_h / (4 E.h)."""
+    h = L + E
+    h = h / np.maximum(np.linalg.norm(h, axis=-1, keepdims=True), 1e-300)
+    nh, eh = h[..., 2], np.sum(E * h, axis=-1)
+    ok = (nh > 0.0) & (eh > 0.0)
+    c2 = np.where(ok, nh * nh, 1.0)
+    d = np.exp(-(1.0 - c2) / (c2 * a * a)) / (np.pi * a * a * c2 * c2)
+    return np.where(ok, d * nh / (4.0 * np.where(ok, eh, 1.0)), 0.0)
+
+
+# the pdf, written here from its formula, of each declared lobe's half-vector sampler (lookdev/registry/models.py
+# SPECULAR sample_h / pdf_h, drawn through mc_sample_declared), as a function of the lobe's parameter
+DECLARED_PDF = {"blinn_phong": lambda L, E, s: lobe_pdf(L, E, s),
+                "ggx": lambda L, E, r: ggx_pdf(L, E, r * r),          # alpha = roughness^2
+                "beckmann": lambda L, E, r: beckmann_pdf(L, E, r * r)}
+
+
+def test_every_declared_lobe_has_a_pdf_here():
+    from lookdev.registry.config import CHOICES
+
+    assert set(DECLARED_PDF) == set(CHOICES["specular"])
+
+
+def _declared(lobe: str, value: float, call: str, inputs: dict, ctx, out_components: int = 3):
+    """eval_glsl of `call` in a program with the material's macros for the single-layer lobe `lobe` at its
+    parameter `value` (mc_sample_declared / mc_pdf_declared read LOBE_SAMPLE_H / LOBE_PDF_H)."""
+    from lookdev.registry.config import ShaderConfig, used_param_decls
+    from lookdev.render.gpu_eval import eval_glsl
+
+    cfg = ShaderConfig(has_env=True, light_count=0, specular=lobe)
+    values = {cfg.variant("specular").roughness: value}
+    return eval_glsl(["material/material.glsl"] + INCLUDE, call, inputs, cfg.defines(), ctx=ctx,
+                     params=(used_param_decls(cfg), values), out_components=out_components)
+
+
+def _draw(sampler: str, E, u, s, ctx):
+    """Directions from `sampler`: a GLSL expression of E, u, s, or "declared:LOBE" (the lobe's own sampler)."""
+    from lookdev.render.gpu_eval import eval_glsl
+
+    n = len(u)
+    if sampler.startswith("declared:"):
+        return _declared(sampler.split(":")[1], s, "mc_sample_declared(vec3(0.0, 0.0, 1.0), E, u)",
+                         {"E": np.tile(E, (n, 1)), "u": u}, ctx)
+    return eval_glsl(INCLUDE, sampler, {"E": np.tile(E, (n, 1)), "u": u, "s": np.full(n, s)}, ctx=ctx)
+
+
 def cosine_pdf(L, E, s):
     return np.maximum(L[..., 2], 0.0) / np.pi
 
@@ -80,18 +128,19 @@ def _directions(theta_deg):
 CASES = [("mc_sample_cos(vec3(0.0, 0.0, 1.0), u)", cosine_pdf, 1.0, 30.0)] + [
     ("mc_sample_lobe(vec3(0.0, 0.0, 1.0), E, u, s)", lobe_pdf, s, theta)
     for s in (2.0, 10.0, 60.0) for theta in (0.0, 40.0, 70.0)] + [
-    ("mc_sample_ggx(vec3(0.0, 0.0, 1.0), E, u, s)", ggx_pdf, a, theta)      # s carries GGX's alpha
-    for a in (0.2, 0.4, 0.8) for theta in (0.0, 40.0, 70.0)]   # a = 0.2: the width of s = 48
+    (f"declared:{lobe}", DECLARED_PDF[lobe], x, theta)       # x: the lobe's parameter (shininess, roughness)
+    for lobe, values in (("blinn_phong", (10.0, 60.0)), ("ggx", (0.45, 0.9)), ("beckmann", (0.45, 0.9)))
+    for x in values for theta in (0.0, 40.0, 70.0)]          # roughness 0.45: alpha 0.2, the width of s = 48
 
 
-@pytest.mark.parametrize("expr, pdf, s, theta", CASES, ids=[f"{c[1].__name__}-s{c[2]:g}-E{c[3]:g}" for c in CASES])
+@pytest.mark.parametrize("expr, pdf, s, theta", CASES,
+                         ids=[f"{c[0].split(':')[1] if ':' in c[0] else c[1].__name__}-s{c[2]:g}-E{c[3]:g}"
+                              for c in CASES])
 def test_samples_follow_their_pdf(expr, pdf, s, theta, gl_ctx):
-    from lookdev.render.gpu_eval import eval_glsl
-
     rng = np.random.default_rng(int(s * 100 + theta))
     E = _directions(theta)
     u = rng.random((N_SAMPLES, 2))
-    L = eval_glsl(INCLUDE, expr, {"E": np.tile(E, (N_SAMPLES, 1)), "u": u, "s": np.full(N_SAMPLES, s)}, ctx=gl_ctx)
+    L = _draw(expr, E, u, s, gl_ctx)
     probabilities = _bin_probabilities(pdf, E, s).ravel()
     # a half vector facing away from E (E.h <= 0) reflects E below the horizon, where every BRDF is 0: the sampler
     # returns it and the pdf gives it 0 (a sub-probability density), so those samples form one more bin, expected
@@ -107,16 +156,15 @@ def test_samples_follow_their_pdf(expr, pdf, s, theta, gl_ctx):
 
 @pytest.mark.parametrize("expr, pdf, drawn, tested", [
     ("mc_sample_lobe(vec3(0.0, 0.0, 1.0), E, u, s)", lobe_pdf, 10.0, 8.0),
-    ("mc_sample_ggx(vec3(0.0, 0.0, 1.0), E, u, s)", ggx_pdf, 0.4, 0.44)], ids=["blinn_phong", "ggx"])
+    ("declared:ggx", DECLARED_PDF["ggx"], 0.4 ** 0.5, 0.44 ** 0.5),
+    ("declared:beckmann", DECLARED_PDF["beckmann"], 0.4 ** 0.5, 0.44 ** 0.5)],
+    ids=["blinn_phong", "ggx", "beckmann"])
 def test_a_wrong_pdf_is_rejected(gl_ctx, expr, pdf, drawn, tested):
     """The test has power: the lobe's samples against the pdf of a lobe 10-20% wider fail."""
-    from lookdev.render.gpu_eval import eval_glsl
-
     rng = np.random.default_rng(1)
     E = _directions(40.0)
     u = rng.random((N_SAMPLES, 2))
-    L = eval_glsl(INCLUDE, expr, {"E": np.tile(E, (N_SAMPLES, 1)), "u": u, "s": np.full(N_SAMPLES, drawn)},
-                  ctx=gl_ctx)
+    L = _draw(expr, E, u, drawn, gl_ctx)
     lost = pdf(L, np.broadcast_to(E, L.shape), tested) == 0.0
     probabilities = _bin_probabilities(pdf, E, tested).ravel()
     observed = np.append(_histogram(L[~lost]).ravel(), lost.sum())
@@ -124,8 +172,10 @@ def test_a_wrong_pdf_is_rejected(gl_ctx, expr, pdf, drawn, tested):
     assert _chi_square_p(observed, expected) < 1e-6
 
 
-@pytest.mark.parametrize("fn, pdf, s", [("mc_pdf_lobe", lobe_pdf, 2.0), ("mc_pdf_lobe", lobe_pdf, 60.0),
-                                        ("mc_pdf_ggx", ggx_pdf, 0.1), ("mc_pdf_ggx", ggx_pdf, 0.6)])
+@pytest.mark.parametrize("fn, pdf, s", [("mc_pdf_lobe", lobe_pdf, 2.0), ("mc_pdf_lobe", lobe_pdf, 60.0)] + [
+    (f"declared:{lobe}", DECLARED_PDF[lobe], x) for lobe, values in (
+        ("blinn_phong", (60.0,)), ("ggx", (0.1 ** 0.5, 0.6 ** 0.5)), ("beckmann", (0.1 ** 0.5, 0.6 ** 0.5)))
+    for x in values])
 def test_glsl_pdf_matches_its_formula(fn, pdf, s, gl_ctx):
     from lookdev.render.gpu_eval import eval_glsl
 
@@ -135,8 +185,12 @@ def test_glsl_pdf_matches_its_formula(fn, pdf, s, gl_ctx):
     L /= np.linalg.norm(L, axis=1, keepdims=True)
     E = np.tile(_directions(40.0), (n, 1))
     L32 = L.astype(np.float32).astype(np.float64)
-    gpu = eval_glsl(INCLUDE, f"{fn}(vec3(0.0, 0.0, 1.0), E, L, s)", {"E": E, "L": L32, "s": np.full(n, s)},
-                    out_components=1, ctx=gl_ctx)[:, 0]
+    if fn.startswith("declared:"):
+        gpu = _declared(fn.split(":")[1], s, "mc_pdf_declared(vec3(0.0, 0.0, 1.0), E, L)", {"E": E, "L": L32},
+                        gl_ctx, out_components=1)[:, 0]
+    else:
+        gpu = eval_glsl(INCLUDE, f"{fn}(vec3(0.0, 0.0, 1.0), E, L, s)", {"E": E, "L": L32, "s": np.full(n, s)},
+                        out_components=1, ctx=gl_ctx)[:, 0]
     ref = pdf(L32, E.astype(np.float32).astype(np.float64), s)
     floor = 1e-3 * ref.max()
     assert np.max(np.abs(gpu - ref) / np.maximum(ref, floor)) < 1e-4
@@ -267,27 +321,36 @@ def test_batch_cap_stretches_only_where_the_target_is_in_reach(sigma, target, ex
 
 
 def test_the_integrator_samples_the_configuration_lobe():
-    """A GGX configuration's lobe technique is the GGX sampler at the material's alpha; Blinn-Phong keeps its own."""
+    """A single-layer configuration's lobe technique is its lobe's declared sampler; the layered lobes are sampled
+    as Blinn-Phong at their powers."""
     from lookdev.registry.config import parse_config
     from lookdev.reference.montecarlo import techniques_for
 
-    ggx = techniques_for(parse_config("bp-lambert:specular=ggx"), {"roughness": 0.3})
-    assert ggx.lobe_alpha == pytest.approx(0.09) and ggx.lobe > 0.0 and "GGX" in ggx.describe()
-    assert techniques_for(parse_config("bp-lambert"), {"shininess": 64.0}).lobe_alpha == 0.0
-    assert techniques_for(parse_config("layered-bp-lambert"), {}).lobe_alpha == 0.0
+    for lobe, label in (("ggx", "GGX"), ("beckmann", "Beckmann"), ("blinn_phong", "Blinn-Phong")):
+        t = techniques_for(parse_config(f"bp-lambert:specular={lobe}"), {"roughness": 0.3, "shininess": 64.0})
+        assert t.lobe_declared == lobe and t.lobe > 0.0 and f"{label} sampler" in t.describe()
+    assert techniques_for(parse_config("layered-bp-lambert"), {}).lobe_declared == ""
 
 
-def test_ggx_sampling_converges_to_the_white_furnace(gl_ctx):
-    """Under constant radiance the GGX specular is its table (ggx_ambient, Karis 2013's pre-integration): the
-    integrator meets it within its own noise, and sampling the GGX lobe is less noisy than the Blinn-Phong lobe
-    of the same width in its place."""
+# the noise of the declared sampler over that of the Blinn-Phong lobe of the same width in its place, at most:
+# GGX's tails (angle^-4) starve the Blinn-Phong sampler; Beckmann is nearly that Blinn-Phong lobe (Walter et al.
+# 2007 section 5.2), measured 0.99
+NOISE_RATIO = {"ggx": 0.8, "beckmann": 1.1}
+
+
+@pytest.mark.parametrize("lobe", sorted(NOISE_RATIO))
+def test_declared_sampling_converges_to_the_white_furnace(gl_ctx, lobe):
+    """Under constant radiance the specular is the lobe's pre-integrated table (its `ambient` operation; the
+    tables are checked against quadratures in tests/shading/test_ggx.py and test_beckmann.py): the integrator,
+    drawing from the lobe's declared sampler, meets it within its own noise, and is no noisier than with the
+    Blinn-Phong lobe of the same width in its place (NOISE_RATIO)."""
     from dataclasses import replace
 
-    from lookdev.registry.config import parse_config
+    from lookdev.registry.config import parse_config, twin_call, uniform_scope
     from lookdev.environment.image import Environment
     from lookdev.report.errors import full_params
-    from lookdev.reference.montecarlo import MonteCarlo, techniques_for
-    from lookdev.shading.ggx import ggx_ambient, ggx_bp_power
+    from lookdev.reference.montecarlo import MonteCarlo, lobe_power, techniques_for
+    from lookdev.shading.model import uniforms
 
     rng = np.random.default_rng(6)
     n = rng.normal(size=(600, 3))
@@ -296,19 +359,21 @@ def test_ggx_sampling_converges_to_the_white_furnace(gl_ctx):
     e /= np.linalg.norm(e, axis=1, keepdims=True)
     front = np.sum(n * e, axis=1) > 0.1
     n, e = n[front], e[front]
-    cfg = replace(parse_config("bp-lambert:specular=ggx"), debug_view="specular")
+    cfg = replace(parse_config(f"bp-lambert:specular={lobe}"), debug_view="specular")
     p = full_params({"roughness": 0.2, "f0": (1.0, 1.0, 1.0)})
     mc = MonteCarlo(gl_ctx, Environment.constant(1.0, 64, 128))
     try:
         # the plain estimator (control_variate=False): with the albedo control variate a constant environment
         # has no variance left to compare the samplers by (test_albedo_control_variate_*)
-        ggx = mc.integrate(cfg, p, n, e, batches=8, per_batch=64, control_variate=False)
+        own = mc.integrate(cfg, p, n, e, batches=8, per_batch=64, control_variate=False)
         mu = np.sum(n * e, axis=1)
-        expected = p["specular_scale"] * ggx_ambient(mu, np.full(len(mu), 0.2), np.ones(3))[:, 0]
-        err = np.sqrt(np.mean((ggx.mean[:, 0] - expected) ** 2)) / np.sqrt(np.mean(expected ** 2))
-        assert err < 3.0 * ggx.noise_rms_rel + 2e-3, (err, ggx.noise_rms_rel)
-        bp = replace(techniques_for(cfg, p), lobe_alpha=0.0, lobe_s=float(ggx_bp_power(0.2)))
+        with uniform_scope(uniforms(cfg, p)):
+            table = np.asarray(twin_call(cfg, "specular", "ambient", NE=mu, f0=np.ones(3)))
+        expected = p["specular_scale"] * table[:, 0]
+        err = np.sqrt(np.mean((own.mean[:, 0] - expected) ** 2)) / np.sqrt(np.mean(expected ** 2))
+        assert err < 3.0 * own.noise_rms_rel + 2e-3, (err, own.noise_rms_rel)
+        bp = replace(techniques_for(cfg, p), lobe_declared="", lobe_s=lobe_power(cfg, p))
         other = mc.integrate(cfg, p, n, e, techniques=bp, batches=8, per_batch=64, control_variate=False)
-        assert ggx.noise_rms_rel < 0.8 * other.noise_rms_rel, (ggx.noise_rms_rel, other.noise_rms_rel)
+        assert own.noise_rms_rel < NOISE_RATIO[lobe] * other.noise_rms_rel, (own.noise_rms_rel, other.noise_rms_rel)
     finally:
         mc.release()
