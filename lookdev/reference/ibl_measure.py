@@ -8,7 +8,8 @@ normals and eye vectors the GPU shaded. Two kinds of tier:
     (rho/pi) sum_t L_t max(0, N.w_t) Omega_t;
   * specular: the configuration in debug_view = specular renders k (F0 A + B) (Eq 1 integrated under the
     environment, Gotanda 2010); the reference is the Blinn-Phong brute force (kind "ggx": a specular = ggx
-    configuration against the GGX brute force).
+    configuration against the GGX brute force; kind "lobe": any single-layer configuration against the brute
+    force of its declared lobe, brute_force.lobe).
 
 Error: the energy-relative RMS  sqrt(sum |gpu - ref|^2 / sum |ref|^2)  over sphere pixels and RGB channels,
 overall and per band of N.E (grazing < 0.6 <= middle < 0.8 <= head-on), and for diffuse also over the darkest
@@ -34,7 +35,7 @@ class Tier:
     """One real-time configuration measured against the brute force."""
 
     name: str
-    kind: str            # "diffuse", "specular" (the Eq 1 lobe) or "ggx" (a specular=ggx configuration)
+    kind: str            # "diffuse", "specular" (the Eq 1 lobe), "ggx" (a specular=ggx configuration) or "lobe"
     config: str          # NAME[:choice=value,...]
     params: tuple = ()   # (name, value) pairs the tier sets (e.g. ibl_samples)
 
@@ -113,6 +114,7 @@ class Reference:
         self._irradiance = None
         self._specular: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self._ggx: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._lobe: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
     def diffuse(self, rho) -> np.ndarray:
         if self._irradiance is None:
@@ -132,6 +134,17 @@ class Reference:
         return np.asarray(f0, np.float64) * a + b
 
 
+    def lobe(self, cfg, params: dict, f0) -> np.ndarray:
+        """F0 A + B of the configuration's declared specular lobe at its parameters (brute_force.lobe)."""
+        cfg = cfg.canonical()
+        variant = cfg.variant("specular")
+        key = (cfg.specular,) + tuple(float(np.asarray(params[p])) for p in variant.params)
+        if key not in self._lobe:
+            self._lobe[key] = ibl_reference.lobe(cfg, params, self.radiance, self.points.normals, self.points.eyes)
+        a, b = self._lobe[key]
+        return np.asarray(f0, np.float64) * a + b
+
+
 def measure(renderer: Renderer, reference: Reference, tier: Tier, params: dict, size) -> dict[str, float]:
     """Errors of one tier at one parameter set (values for base_color, f0, shininess as needed)."""
     params = dict(params, **dict(tier.params))
@@ -145,6 +158,9 @@ def measure(renderer: Renderer, reference: Reference, tier: Tier, params: dict, 
     gpu = img[reference.points.mask]
     if tier.kind == "diffuse":
         ref = reference.diffuse(scene.params["base_color"])
+    elif tier.kind == "lobe":
+        ref = scene.params["specular_scale"] * reference.lobe(scene.shader_config(), scene.params.values,
+                                                              scene.params["f0"])
     elif tier.kind == "ggx":
         ref = scene.params["specular_scale"] * reference.ggx(float(scene.params["roughness"]), scene.params["f0"])
     else:

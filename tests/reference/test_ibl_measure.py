@@ -42,6 +42,17 @@ def test_constant_environment_is_exact_for_every_tier(gl_ctx):
         assert errs["head-on"] < 3e-3 and errs["middle"] < 3e-3 and errs["grazing"] < 3e-3 and errs["all"] < 3e-3
 
 
+def test_any_declared_lobe_is_measured_against_its_own_brute_force(gl_ctx):
+    """Kind "lobe": under constant radiance the split sums of a Beckmann configuration are exact against the brute
+    force of the Beckmann lobe (brute_force.lobe), and a Beckmann rendering read as GGX is not."""
+    r, ref, _ = harness(gl_ctx, np.full((64, 128, 3), 0.7))
+    for config in ("bp-lambert:specular=beckmann", "bp-lambert:specular=beckmann,specular_ibl=split_sum_fitted"):
+        errs = measure(r, ref, Tier("beckmann", "lobe", config), {"roughness": 0.4}, SIZE)
+        assert errs["all"] < 3e-3 and errs["grazing"] < 3e-3, errs
+    wrong = measure(r, ref, Tier("beckmann", "ggx", "bp-lambert:specular=beckmann"), {"roughness": 0.4}, SIZE)
+    assert wrong["all"] > 10 * errs["all"], (wrong, errs)
+
+
 def test_a_wrong_tier_is_caught(gl_ctx):
     """A sky brighter above than below: 2 SH bands cannot hold the cosine lobe's band-2 response."""
     d = latlong.texel_directions(64, 128)
