@@ -14,9 +14,10 @@ if str(ROOT) not in sys.path:
 
 SHARED_DATA = ROOT.parent / "shared" / "data"
 
-# The full tier: test files that cost tens of seconds each on a 2-core machine. The default `pytest` run (the fast
-# tier, what a developer runs after a change) leaves them out; `bash scripts/test.sh` (the README's test command,
-# CI) passes --full and runs everything. Naming a file on the command line runs it either way.
+# The full tier: test files that cost tens of seconds each on a 2-core machine, and single tests marked `full`
+# (a slow case in a file that is otherwise quick). The default `pytest` run (the fast tier, what a developer runs
+# after a change) leaves them out; `bash scripts/test.sh` (the README's test command, CI) passes --full and runs
+# everything. Naming a file on the command line runs it either way.
 FULL_TIER = {
     "test_packaging.py": "builds and installs a wheel in a fresh virtual environment",
     "test_sheet.py": "renders contact sheets in worker processes",
@@ -62,6 +63,23 @@ def pytest_addoption(parser):
                      help="run the full tier too (tests/conftest.py FULL_TIER; scripts/test.sh passes it)")
 
 
+# The fast tier in two pytest-xdist workers: a bare `pytest` (no file, no node id, no -n, no --pdb) without a
+# display runs as `pytest -n 2 --dist loadgroup`, as scripts/test.sh runs the full suite. A run that names a test
+# stays in one process (a quick check, a debugger), and so does a run with a display, whose window tests time real
+# frames that a second worker's load would disturb (scripts/test.sh runs them alone); `-n 0` keeps any run in one.
+FAST_TIER_WORKERS = 2
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_cmdline_main(config):
+    opt = config.option
+    if (getattr(opt, "numprocesses", "absent") is None and not opt.usepdb and not opt.collectonly
+            and not config.getoption("--full") and config.args_source != pytest.Config.ArgsSource.ARGS
+            and "PYTEST_XDIST_WORKER" not in os.environ
+            and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))):
+        opt.numprocesses, opt.dist, opt.tx = FAST_TIER_WORKERS, "loadgroup", ["popen"] * FAST_TIER_WORKERS
+
+
 def _named_files(config) -> set[Path]:
     """The test files named on the command line (a file or a node id in it)."""
     out = set()
@@ -83,7 +101,8 @@ def _leave_out_full_tier(config, items):
     kept, left = [], []
     for item in items:
         path = Path(str(item.path)).resolve()
-        (left if path.name in FULL_TIER and path not in named else kept).append(item)
+        full = path.name in FULL_TIER or item.get_closest_marker("full") is not None
+        (left if full and path not in named else kept).append(item)
     if left:
         config.hook.pytest_deselected(items=left)
         items[:] = kept
@@ -95,6 +114,9 @@ def pytest_terminal_summary(terminalreporter, config):
     if left:
         terminalreporter.write_line(f"fast tier: {left} tests of the full tier left out "
                                     "(bash scripts/test.sh, or pytest --full, runs them)")
+    elif config.pluginmanager.has_plugin("dsession") and not config.getoption("--full"):   # the workers collected
+        terminalreporter.write_line("fast tier: the full tier left out (bash scripts/test.sh, or pytest --full, "
+                                    "runs it)")
 
 
 _DISPLAY_WORDS = ("glfw", "xdotool", "ViewerApp", "run_viewer", "mark.window")

@@ -43,15 +43,24 @@ def chain_layout(width: int, height: int, min_width: int = 8) -> ChainLayout:
     return ChainLayout(width, height, levels, p0)
 
 
-def reference_lobe_average(radiance: np.ndarray, directions: np.ndarray, power: float) -> np.ndarray:
-    """Brute force: int L(w) max(0, R.w)^p dw / int max(0, R.w)^p dw over every texel, exact solid angles."""
+def reference_lobe_average(radiance: np.ndarray, directions: np.ndarray, power: float,
+                           pairs: int = 4_000_000) -> np.ndarray:
+    """Brute force: int L(w) max(0, R.w)^p dw / int max(0, R.w)^p dw over every texel, exact solid angles; the
+    directions in blocks of at most `pairs` directions x texels (a few 32 MB arrays, not one per direction and
+    texel: 8192 x 32768 of them were 2 GB each)."""
     h, w, _ = radiance.shape
     dirs = latlong.texel_directions(h, w).reshape(-1, 3)
     omega = np.repeat(latlong.texel_solid_angles(h, w), w)
     rad = radiance.reshape(-1, 3).astype(np.float64)
-    cos = np.clip(np.asarray(directions, np.float64) @ dirs.T, 0.0, None)
-    weights = np.where(cos > 0, np.exp(power * np.log(np.maximum(cos, 1e-300))), 0.0) * omega
-    return (weights @ rad) / weights.sum(axis=1, keepdims=True)
+    shape = np.shape(directions)
+    directions = np.asarray(directions, np.float64).reshape(-1, 3)
+    out = np.empty((len(directions), 3))
+    step = max(1, pairs // len(dirs))
+    for i in range(0, len(directions), step):
+        cos = np.clip(directions[i:i + step] @ dirs.T, 0.0, None)
+        weights = np.where(cos > 0, np.exp(power * np.log(np.maximum(cos, 1e-300))), 0.0) * omega
+        out[i:i + step] = (weights @ rad) / weights.sum(axis=1, keepdims=True)
+    return out.reshape(shape)
 
 
 def level_sizes(layout: ChainLayout) -> list[tuple[int, int]]:

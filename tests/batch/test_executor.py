@@ -78,6 +78,7 @@ def test_processes_and_dask_local_cluster_match_in_process(tmp_path, gl_ctx):
             assert np.array_equal(a.hdr, b.hdr) and a.status == b.status
 
 
+@pytest.mark.full      # waits out the Dask client's 10 s connect timeout
 def test_unreachable_scheduler_is_a_clean_error():
     with pytest.raises(LookdevError, match="cannot reach the Dask scheduler 'tcp://127.0.0.1:9'"):
         Executor(1, "tcp://127.0.0.1:9").map(square, [1])

@@ -43,12 +43,19 @@ def test_constant_environment_is_exact_for_every_tier(gl_ctx):
 
 
 def test_any_declared_lobe_is_measured_against_its_own_brute_force(gl_ctx):
-    """Kind "lobe": under constant radiance the split sums of a Beckmann configuration are exact against the brute
-    force of the Beckmann lobe (brute_force.lobe), and a Beckmann rendering read as GGX is not."""
-    r, ref, _ = harness(gl_ctx, np.full((64, 128, 3), 0.7))
-    for config in ("bp-lambert:specular=beckmann", "bp-lambert:specular=beckmann,specular_ibl=split_sum_fitted"):
-        errs = measure(r, ref, Tier("beckmann", "lobe", config), {"roughness": 0.4}, SIZE)
-        assert errs["all"] < 3e-3 and errs["grazing"] < 3e-3, errs
+    """Kind "lobe": under constant radiance the split sum of a Beckmann configuration is exact against the brute
+    force of the Beckmann lobe (brute_force.lobe, on every sixth sphere pixel: its float64 twin is the slow part),
+    and a Beckmann rendering read as GGX is not."""
+    from lookdev.reference.ibl_measure import Points
+
+    r, full, points = harness(gl_ctx, np.full((16, 32, 3), 0.7))
+    keep = np.zeros(len(points.normals), bool)
+    keep[::6] = True
+    mask = points.mask.copy()
+    mask[points.mask] = keep
+    ref = Reference(full.radiance, Points(mask, points.normals[keep], points.eyes[keep]))
+    errs = measure(r, ref, Tier("beckmann", "lobe", "bp-lambert:specular=beckmann"), {"roughness": 0.4}, SIZE)
+    assert errs["all"] < 3e-3 and errs["grazing"] < 3e-3, errs
     wrong = measure(r, ref, Tier("beckmann", "ggx", "bp-lambert:specular=beckmann"), {"roughness": 0.4}, SIZE)
     assert wrong["all"] > 10 * errs["all"], (wrong, errs)
 

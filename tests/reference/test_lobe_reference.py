@@ -81,7 +81,7 @@ def beckmann_quadrature(N, E, roughness, f0):
         return _sky(L) * _beckmann(nl, float(N @ E), np.cos(theta), eh, alpha, f0) * jacobian
 
     cut = min(0.5 * np.pi, 8.0 * alpha)       # where D has fallen by exp(-64): the rest is below the tolerance
-    value, _ = integrate.dblquad(integrand, 0.0, cut, 0.0, 2.0 * np.pi, epsabs=1e-7, epsrel=1e-5)
+    value, _ = integrate.dblquad(integrand, 0.0, cut, 0.0, 2.0 * np.pi, epsabs=1e-6, epsrel=1e-4)
     tail, _ = integrate.dblquad(integrand, cut, 0.5 * np.pi, 0.0, 2.0 * np.pi, epsabs=1e-6, epsrel=1e-3)
     return value + tail
 

@@ -95,6 +95,7 @@ def test_the_doc_example_gets_its_report_rows(tree):
 
 
 @pytest.mark.gpu
+@pytest.mark.full      # a pytest session of the registry harness in the copied tree: a minute and a half
 def test_the_doc_example_passes_the_registry_harness(tree):
     r = _run(tree, "-m", "pytest", "-q", "-p", "no:cacheprovider", "tests/registry/test_registry.py", "-k",
              "wrap or every_variant", timeout=900)

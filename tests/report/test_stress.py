@@ -10,6 +10,7 @@ import pytest
 pytestmark = pytest.mark.gpu
 
 
+@pytest.mark.full      # every shipped configuration through the stress sweep: over a minute
 def test_quick_stress_reports_zero_for_shipped_configs(tmp_path):
     from lookdev.cli import main
     from lookdev.registry.config import CONFIGS

@@ -99,7 +99,7 @@ def _albedo_quad(mu, r, f0):
         L = np.array([[np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)]])
         return b.beckmann_radiance(Z[None], L, E[None], np.full(3, f0), r)[0, 0] * np.sin(theta)
 
-    return integrate.dblquad(f, 0.0, 0.5 * np.pi, 0.0, 2.0 * np.pi, epsabs=1e-7, epsrel=1e-6)[0]
+    return integrate.dblquad(f, 0.0, 0.5 * np.pi, 0.0, 2.0 * np.pi, epsabs=2e-5, epsrel=1e-4)[0]   # << the 2e-3 asserted
 
 
 @pytest.mark.parametrize("mu, r", [(1.0, 0.5), (0.5, 0.5), (0.2, 1.0), (0.8, 0.3)])
