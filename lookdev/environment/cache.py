@@ -9,6 +9,8 @@ environment's radiance, as decoded, so the same file under another name is one e
 another), the build's parameters, lookdev's version, the source text of the code and shaders that build it, and,
 for what the GPU builds, the GL renderer string (another driver rounds otherwise).
 
+A loaded mesh is kept here too (lookdev/mesh/cache.py), keyed by its file's bytes and the loader's code.
+
 Safe under concurrent runs: an entry is written to a temporary file in the folder and renamed over its name
 (os.replace), so a reader sees a whole entry or none; two runs that miss at once both build and the last rename
 wins (the same bytes). Each entry carries the SHA-256 of its payload: a truncated or corrupt entry is ignored,
@@ -22,6 +24,7 @@ import hashlib
 import io
 import os
 import tempfile
+import zipfile
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -98,7 +101,7 @@ def cached_arrays(kind: str, parts: Iterable[bytes | str],
         try:
             with np.load(io.BytesIO(chunks[0]), allow_pickle=False) as data:
                 return {name: data[name] for name in data.files}
-        except (OSError, ValueError, KeyError, EOFError):     # a well-formed entry of another layout
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):   # a whole entry of another layout
             pass
     arrays = build()
     buffer = io.BytesIO()

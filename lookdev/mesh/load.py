@@ -22,7 +22,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from ..errors import AssetError
 
@@ -135,6 +134,8 @@ def smooth_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray
 
 def _parts(loaded, path: Path) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
     """(positions float64, faces int64, file normals or None) for each triangle mesh, transforms applied."""
+    import trimesh
+
     if isinstance(loaded, trimesh.Trimesh):
         items = [(np.eye(4), loaded)]
     elif isinstance(loaded, trimesh.Scene):
@@ -242,11 +243,22 @@ def load_mesh(path) -> MeshData:
     ext = path.suffix.lower()
     if ext not in SUPPORTED:
         raise AssetError(f"{path}: unsupported mesh format '{ext or '(none)'}'; supported: {', '.join(SUPPORTED)}")
-    kind = ext[1:].upper()
     if ext in (".gltf", ".glb"):
         mesh = _load_gltf(path)
         if mesh is not None:
             return mesh
+    from .cache import CACHED_FORMATS, cached_mesh
+
+    if ext in CACHED_FORMATS:
+        return cached_mesh(path, lambda: _load_trimesh(path, ext))
+    return _load_trimesh(path, ext)
+
+
+def _load_trimesh(path: Path, ext: str) -> MeshData:
+    """A mesh file read by trimesh (an OBJ through lookdev.mesh.obj_material's resolver), then built here."""
+    import trimesh
+
+    kind = ext[1:].upper()
     resolver = None
     if ext == ".obj":
         from .obj_material import BlenderResolver
@@ -326,7 +338,7 @@ def _gltf_extensions(path: Path) -> set[str]:
         return set()
 
 
-def from_trimesh(mesh: trimesh.Trimesh, name: str) -> MeshData:
+def from_trimesh(mesh: "trimesh.Trimesh", name: str) -> MeshData:
     """MeshData of an in-memory trimesh (its own vertex normals if cached, else computed as for files)."""
     from .parts import with_texcoords
 
@@ -335,6 +347,8 @@ def from_trimesh(mesh: trimesh.Trimesh, name: str) -> MeshData:
 
 def sphere(subdivisions: int = 4) -> MeshData:
     """A unit icosphere with exact (radial) normals, for oracle renders and tests."""
+    import trimesh.creation
+
     ico = trimesh.creation.icosphere(subdivisions=subdivisions, radius=1.0)
     positions = np.asarray(ico.vertices, dtype=np.float64)
     normals = positions / np.linalg.norm(positions, axis=1, keepdims=True)

@@ -15,7 +15,6 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 
 @dataclass(frozen=True, eq=False)
@@ -29,8 +28,10 @@ class Part:
     material: object = None
 
 
-def _named_geometries(loaded) -> list[tuple[str, trimesh.Trimesh]]:
+def _named_geometries(loaded) -> list[tuple[str, "trimesh.Trimesh"]]:
     """The triangle meshes `lookdev.mesh.load._parts` keeps, in its order (point clouds and empty meshes skipped)."""
+    import trimesh
+
     if isinstance(loaded, trimesh.Scene):
         items = [(str(node), loaded.geometry[loaded.graph[node][1]]) for node in loaded.graph.nodes_geometry]
     else:
@@ -38,7 +39,7 @@ def _named_geometries(loaded) -> list[tuple[str, trimesh.Trimesh]]:
     return [(n, g) for n, g in items if isinstance(g, trimesh.Trimesh) and len(g.faces) > 0]
 
 
-def _triangle_geometries(loaded) -> list[trimesh.Trimesh]:
+def _triangle_geometries(loaded) -> list["trimesh.Trimesh"]:
     return [g for _, g in _named_geometries(loaded)]
 
 

@@ -195,3 +195,10 @@ def test_render_no_cache_writes_nothing_and_a_warm_render_is_the_same_image(tmp_
     assert entries(tmp_path / "xdg" / "lookdev")
     warm = render("c.png")
     assert uncached == cold == warm
+
+
+def test_a_whole_entry_that_holds_no_arrays_is_rebuilt(cache):
+    key = ["key"]
+    env_cache.write_entry(env_cache.entry_path("t", key), [b"PK\x03\x04 not an npz"])
+    assert env_cache.cached_arrays("t", key, lambda: {"a": np.arange(3)})["a"].tolist() == [0, 1, 2]
+    assert env_cache.cached_arrays("t", key, lambda: {"a": np.zeros(1)})["a"].tolist() == [0, 1, 2]
