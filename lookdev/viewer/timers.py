@@ -93,6 +93,33 @@ class RollingStats:
         return {"mean": self.mean, "min": self.min, "max": self.max, "last": self.last, "n": len(self.samples)}
 
 
+class DrawnFrameRate:
+    """The frame rate the header shows: frames that drew a lane, each timed from its start (after the loop's wait
+    for events) to its present. The sleeps of an idle loop and the interval between frames are no part of it (the
+    present interval, `FrameTimers.interval`, includes them: 0.2 fps for 40 ms frames drawn now and then)."""
+
+    def __init__(self, capacity: int = 30):
+        self.frames = RollingStats(capacity)
+
+    def add(self, frame_ms: float) -> None:
+        """One frame that drew, `frame_ms` from its start to its present."""
+        if np.isfinite(frame_ms) and frame_ms > 0.0:
+            self.frames.add(frame_ms)
+
+    @property
+    def frame_ms(self) -> float | None:
+        return self.frames.mean
+
+    @property
+    def fps(self) -> float | None:
+        ms = self.frames.mean
+        return 1000.0 / ms if ms else None
+
+    def text(self) -> str:
+        ms = self.frame_ms
+        return f"{1000.0 / ms:.1f} fps ({ms:.1f} ms a frame that drew)" if ms else "- fps (no frame drew yet)"
+
+
 class QueryPool:
     """Recycled GL query names (no glGenQueries per frame)."""
 

@@ -132,3 +132,42 @@ def test_render_timings_say_whether_the_query_can_be_trusted(tmp_path):
     report = json.loads(out.read_text())
     assert report["method"].startswith("finish-fenced") and all(v >= 0 for v in report["frame_ms"].values())
     assert report["gpu_timer_query"]["trusted"] is (not is_software(headless_context()))
+
+
+def test_the_drawn_frame_rate_counts_the_frames_that_drew_not_the_waits_between_them():
+    from lookdev.viewer.timers import DrawnFrameRate
+
+    rate = DrawnFrameRate(capacity=4)
+    assert rate.fps is None and rate.text().startswith("- fps")
+    interval = RollingStats()
+    last = 0.0
+    for start in (0.0, 1.0, 5.0, 5.1):          # 40 ms frames, drawn now and then, the loop asleep between them
+        rate.add(40.0)
+        if start:
+            interval.add((start - last) * 1e3)
+        last = start
+    assert rate.fps == pytest.approx(25.0) and "25.0 fps (40.0 ms" in rate.text()
+    assert 1000.0 / interval.mean < 1.0          # what the header showed before: the present interval's rate
+    rate.add(float("nan")), rate.add(0.0)        # not a frame's time: ignored
+    assert rate.fps == pytest.approx(25.0)
+    for _ in range(4):
+        rate.add(10.0)                           # a rolling window: the recent frames
+    assert rate.fps == pytest.approx(100.0)
+
+
+def test_the_timers_strip_gives_the_table_what_its_text_needs_and_the_text_its_least_width():
+    from lookdev.viewer.timers_window import PLOT_MIN, TEXT_MIN, column_widths, section_rows, table_width
+
+    rows = section_rows(["frame/lane0/surface", "frame", "frame/lane0", "frame/present"])
+    assert rows == [("frame", "frame"), ("frame/lane0", "  lane0"), ("frame/lane0/surface", "    surface"),
+                    ("frame/present", "  present")]
+    needs = table_width(98.0, 42.0, 4.0, 14.0)
+    assert needs == pytest.approx(98.0 + 3 * 42.0 + 4 * 9.0 + 14.0 + 2.0)
+    for width in (480.0, 640.0, 1280.0):
+        text, table, plot = column_widths(width, 8.0, needs)
+        assert table == pytest.approx(needs) and text >= TEXT_MIN
+        assert plot == 0.0 or plot >= PLOT_MIN
+        assert text + table + plot <= width - 2 * 8.0 + 8.0 + 1e-9   # the columns and their gaps fit the strip
+    assert column_widths(480.0, 8.0, needs)[2] == 0.0     # too narrow for a readable plot: none
+    assert column_widths(1280.0, 8.0, needs)[2] > PLOT_MIN
+    assert column_widths(300.0, 8.0, needs)[1] < needs   # a strip too narrow: the table gives way (it scrolls)
