@@ -63,6 +63,52 @@ class ShaderWatcher:
         return changed
 
 
+SHORT_DEFINE = 12       # a define whose value is longer (a function-like macro's body) does not name a variant
+
+
+def variant_names(specs) -> dict:
+    """A name for each program spec: its files, and where several specs share them, the defines that tell them
+    apart (`DIFFUSE_MODE=4, SH_DIFFUSE_MODE=2`: plain values only, not the bodies of function-like macros, nor
+    the defines they all share); `variant k` where only such bodies or the prelude differ."""
+    by_label: dict[str, list] = {}
+    for spec in specs:
+        by_label.setdefault(spec.label, []).append(spec)
+    names = {}
+    for label, group in by_label.items():
+        if len(group) == 1:
+            names[group[0]] = label
+            continue
+        values = [{k: v for k, v in spec.defines if "(" not in k and len(v) <= SHORT_DEFINE} for spec in group]
+        keys = sorted({k for v in values for k in v})
+        differ = [k for k in keys if len({v.get(k) for v in values}) > 1]
+        for n, (spec, v) in enumerate(zip(group, values), 1):
+            told = ", ".join(f"{k}={v[k]}" if k in v else f"no {k}" for k in differ)
+            names[spec] = f"{label} ({told or f'variant {n}'})"
+    return names
+
+
+def grouped_errors(errors: dict) -> list[tuple[list, str]]:
+    """Identical messages once, each with the program specs that hit it, in the order they were first met: a
+    broken include fails every variant that includes it with one message, which is shown once."""
+    groups: dict[str, list] = {}
+    for spec, message in errors.items():
+        groups.setdefault(message, []).append(spec)
+    return [(specs, message) for message, specs in groups.items()]
+
+
+def errors_text(errors: dict, names: dict | None = None) -> str | None:
+    """The errors as the interface shows them: each message once, headed by the program variants it hit, each
+    by its name in `names` (the viewer names its lanes' programs by their lanes) or else by `variant_names`.
+    `errors`: ProgramSpec -> message."""
+    names = {**variant_names(errors), **(names or {})}
+    parts = []
+    for specs, message in grouped_errors(errors):
+        head = names[specs[0]] if len(specs) == 1 else (f"{len(specs)} program variants: "
+                                                          + "; ".join(names[s] for s in specs))
+        parts.append(f"[{head}] {message}")
+    return "\n\n".join(parts) if parts else None
+
+
 @dataclass
 class ReloadReport:
     changed: set[str]
@@ -127,7 +173,7 @@ class ReloadingProgramCache(ProgramCache):
             old.release()
         return report
 
-    def error_text(self) -> str | None:
-        """Every current error, each headed by its program: what the interface shows."""
-        parts = [f"[{spec.label}] {msg}" for spec, msg in {**self.never_built, **self.errors}.items()]
-        return "\n\n".join(parts) if parts else None
+    def error_text(self, names: dict | None = None) -> str | None:
+        """Every current error once, headed by the programs it hit (`errors_text`, `names` as there): what the
+        interface shows."""
+        return errors_text({**self.never_built, **self.errors}, names)

@@ -118,3 +118,25 @@ def test_unrelated_programs_are_not_recompiled(display, root):
     compiles = cache.compile_count
     report = cache.reload(watcher.poll(force=True))
     assert report.changed == {"environment/background.frag"} and not report.recompiled and cache.compile_count == compiles
+
+
+def test_identical_errors_are_listed_once_with_the_variants_named():
+    from lookdev.render.shaderlib import ProgramSpec
+    from lookdev.viewer.hotreload import errors_text, grouped_errors, variant_names
+
+    broken = "compiling material/surface.frag:\nrender/tonemap.glsl:7: error: `oops' undeclared"
+    other = "compiling render/tonemap.frag:\nrender/tonemap.frag:3: error: syntax error"
+    variants = [ProgramSpec.of("material/surface.vert", "material/surface.frag",
+                               {"SPECULAR": s, "LIGHTS": 2, "DIFFUSE": d}) for s, d in ((1, 0), (2, 0), (1, 1))]
+    display = ProgramSpec.of("render/fullscreen.vert", "render/tonemap.frag")
+    errors = {variants[0]: broken, display: other, variants[1]: broken, variants[2]: broken}
+    groups = grouped_errors(errors)
+    assert [(len(specs), message) for specs, message in groups] == [(3, broken), (1, other)]
+    names = variant_names(errors)
+    assert names[display] == "render/fullscreen.vert + render/tonemap.frag"       # alone: its files
+    assert names[variants[0]] == "material/surface.vert + material/surface.frag (DIFFUSE=0, SPECULAR=1)"
+    assert len(set(names.values())) == 4                                            # each told apart
+    text = errors_text(errors)
+    assert text.count("oops") == 1 and text.count("syntax error") == 1
+    assert "[3 program variants: " in text and "(DIFFUSE=1, SPECULAR=1)" in text and "LIGHTS" not in text
+    assert errors_text({}) is None
