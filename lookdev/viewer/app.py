@@ -33,10 +33,10 @@ from .window import Window, screen_size
 from .actions import ViewerActions
 from .adaptive import ResolutionGovernor
 from .dock import DockLayout, dock_layout, window_size_for
-from .hotreload import ReloadingProgramCache, ShaderWatcher
+from .hotreload import ReloadingProgramCache, ShaderWatcher, errors_text
 from .lanes import LaneCompositor
 from .state import ViewerState
-from .timers import FrameTimers
+from .timers import DrawnFrameRate, FrameTimers
 
 _CAMERA_KEYS = ("yaw", "pitch", "distance", "fov_y")
 SETTLE_FRAMES = 3        # imgui needs a frame or two after an event to settle hover and layout
@@ -95,6 +95,7 @@ class ViewerApp:
         if fence_every is None:
             fence_every = 2 if self.software else 0   # fencing stalls a real GPU's pipeline: off by default there
         self.timers = FrameTimers(self.ctx, fence_every=fence_every)
+        self.frame_rate = DrawnFrameRate()      # the header's fps: frames that drew a lane, no idle wait
         programs = ReloadingProgramCache(self.ctx, self.shader_root, on_replace=self._forget_program)
         self.renderer = Renderer(self.ctx, programs=programs, timer=self.timers)
         self.watcher = ShaderWatcher(self.shader_root)
@@ -162,11 +163,26 @@ class ViewerApp:
         self.compositor.invalidate()
         self._warm_seen.clear()
         if report.failed:
-            self.state.notify("shader reload: " + report.summary() + "\n" + "\n".join(report.failed.values()),
-                              "error")
+            self.state.notify("shader reload: " + report.summary() + "\n" + errors_text(report.failed), "error")
         else:
             self.state.notify("shader reload: " + report.summary())
         return report
+
+    def shader_error_text(self) -> str | None:
+        """The current shader errors, each message once, headed by the programs it hit: a lane's own program by
+        its lane and configuration (`lane B (bp-oren-nayar)`), another by its files and the defines that tell it
+        apart (lookdev.viewer.hotreload.errors_text)."""
+        programs = self.renderer.programs
+        if not programs.errors and not programs.never_built:
+            return None
+        names: dict = {}
+        for i, lane in enumerate(self.state.lanes):
+            cfg = self.renderer.frame_config(lane.cfg, self.state.lane_scene(i))
+            for part_select in (False, True):
+                spec = self.renderer.surface_spec(cfg, part_select)
+                names.setdefault(spec, []).append(f"lane {chr(65 + i)} ({lane.base}"
+                                                  + (", one part)" if part_select else ")"))
+        return programs.error_text({spec: " = ".join(labels) for spec, labels in names.items()})
 
     def image_metadata(self) -> dict[str, str]:
         state = self.state
@@ -294,6 +310,8 @@ class ViewerApp:
             self.window_image = np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
         self.window.swap()
         timers.presented()
+        if drawn:
+            self.frame_rate.add((time.perf_counter() - t_start) * 1e3)
         if interacting or not drawn:
             self.governor.observe((time.perf_counter() - t_start) * 1e3, scale, bool(drawn))
         self.last_scale = scale
@@ -337,16 +355,25 @@ class ViewerApp:
     def step(self) -> bool:
         """One turn of the loop: a frame, or, when nothing changes, a sleep until an event (input, a resize, a
         dropped file) or a changed shader file. Returns whether a frame was drawn."""
-        if self.idle and not self._warm_queue and self.settle <= 0:
+        if self.idle and not self._warm_queue and self.settle <= 0 and not self.input_pending():
             events = self.window.events
             self.window.wait(IDLE_WAIT_S)
             if self.window.events == events and not self.window.dropped and self.poll_shaders() is None:
                 self.sleeps += 1
                 return False
             self.settle = SETTLE_FRAMES
+        events = self.window.events
         self.frame()
-        self.settle = self.settle - 1 if self.idle else SETTLE_FRAMES
+        # an event the frame itself polled (a click's release, a typed key) gets its settling frames too
+        settled = self.idle and self.window.events == events
+        self.settle = self.settle - 1 if settled else SETTLE_FRAMES
         return True
+
+    def input_pending(self) -> bool:
+        """Input imgui has queued and not yet processed: it trickles a frame's events over several frames (a
+        click's press and release, each typed character), so the loop draws until the queue is empty rather
+        than sleeping with a click or typed text waiting for the next event."""
+        return self.ui is not None and self.ui.input_pending()
 
     def run(self, max_frames: int | None = None, max_seconds: float | None = None) -> int:
         """The frame loop until the window closes, `max_frames` turns of the loop (frames or sleeps) were

@@ -31,7 +31,7 @@ class ErrorOverlay:
 
     def problems(self, app) -> list[Problem]:
         out = []
-        shader = app.renderer.programs.error_text()
+        shader = app.shader_error_text()
         if shader:
             out.append(Problem("shader:" + shader, "shader", "shader error (the last good program keeps "
                                                               "drawing):\n" + shader))

@@ -57,6 +57,7 @@ class ViewerUI:
         self.dragging_wipe = False
         self.pointer_moved = False         # the pointer or the wheel moved this frame (a drag held still: not)
         self.show_timers = True
+        self.timers_fit: dict = {}         # what the timers strip measured of its fit (timers_window)
         self.panel_width = PANEL_WIDTH     # resizable by the panel's right edge
         self.error_overlay = ErrorOverlay()
         self.expand_all = False        # tests: open every section so every widget is built
@@ -71,6 +72,10 @@ class ViewerUI:
         imgui.backends.opengl3_new_frame()
         imgui.backends.glfw_new_frame()
         imgui.new_frame()
+
+    def input_pending(self) -> bool:
+        """Whether imgui holds input events it has not processed yet (lookdev.viewer.app.ViewerApp.input_pending)."""
+        return self.imgui.get_current_context().input_events_queue.size() > 0
 
     def render(self) -> None:
         imgui = self.imgui
@@ -125,7 +130,7 @@ class ViewerUI:
         imgui.pop_item_width()
         imgui.end()
         if self.show_timers and layout.timers is not None:
-            timers_window(imgui, self.implot, self.app, layout.timers)
+            self.timers_fit = timers_window(imgui, self.implot, self.app, layout.timers)
         lane_overlays(imgui, self.app, layout.view)
         self.error_overlay.build(imgui, self.app, layout.view)
         self.interacting = imgui.is_any_item_active() or self._view_dragging or self.dragging_wipe
@@ -141,12 +146,13 @@ class ViewerUI:
     def _header(self) -> None:
         imgui, app = self.imgui, self.app
         imgui.text_wrapped(app.renderer_name)
-        interval = app.timers.interval.mean
-        fps = f"{1000.0 / interval:.1f} fps" if interval else "-"
         drew = ", ".join(chr(65 + i) for i in app.last_frame_drew) or "nothing (unchanged)"
         if app.last_frame_drew and app.last_scale != 1.0:
             drew += f" at {app.last_scale:.2f} scale" + (" (proxy mesh)" if app.renderer.use_proxy else "")
-        imgui.text(f"{fps} (present interval)  drew: {drew}")
+        imgui.text(app.frame_rate.text())
+        imgui.set_item_tooltip("frames that drew a lane, each from its start to its present; the idle loop's "
+                               "waits are not counted (the timers' present interval includes them)")
+        imgui.text(f"drew: {drew}")
         if app.software:
             imgui.text_colored((1.0, 0.75, 0.3, 1.0), "software renderer: GPU timer queries untrustworthy")
 
@@ -154,6 +160,8 @@ class ViewerUI:
         imgui, state, act = self.imgui, self.app.state, self.app.actions
         for i, lane in enumerate(state.lanes):
             imgui.push_id(f"lane{i}")
+            if len(state.lanes) > 1:
+                imgui.set_next_item_allow_overlap()      # the row's "x" drawn over it takes its own clicks
             clicked, _ = imgui.selectable(lane.label(i), state.focus == i)
             if clicked:
                 act.focus(i)
@@ -162,6 +170,8 @@ class ViewerUI:
                 imgui.same_line(imgui.get_window_width() - 30)
                 if imgui.small_button("x"):
                     act.remove_lane(i)
+                lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+                ITEM_RECTS[f"remove lane {i}"] = (lo.x, lo.y, hi.x, hi.y)
             imgui.pop_id()
         if len(state.lanes) < MAX_LANES:
             if imgui.begin_combo("##add", "add a lane..."):
@@ -400,7 +410,7 @@ class ViewerUI:
 
     def _errors_panel(self) -> None:
         imgui, app = self.imgui, self.app
-        text = app.renderer.programs.error_text()
+        text = app.shader_error_text()
         lane_errors = [(i, l.error) for i, l in enumerate(app.state.lanes) if l.error]
         if text or lane_errors:
             imgui.separator()
