@@ -248,7 +248,7 @@ class Executor:
         names = list(names) if names is not None else [str(i) for i in range(len(items))]
         progress = progress or Progress(len(items), "", enabled=False)
         if self.scheduler is not None:
-            return self._map_dask(fn, items, names, progress)
+            return self._map_dask(fn, items, names, progress, lost)
         if self.jobs == 1 or len(items) <= 1:
             out = []
             for item, name in zip(items, names):
@@ -312,17 +312,20 @@ class Executor:
                     pool.shutdown(cancel_futures=True)
         return results
 
-    def _map_dask(self, fn, items, names, progress) -> list:
+    def _map_dask(self, fn, items, names, progress, lost=None) -> list:
         import tempfile
 
         _import_distributed()
         if self.scheduler == "local":                  # workers on this machine share the run's folder
             with tempfile.TemporaryDirectory(prefix="lookdev-run-") as run_cache:
-                return self._run_dask(fn, items, names, progress, worker_environment(self.jobs, run_cache))
-        return self._run_dask(fn, items, names, progress, None)
+                return self._run_dask(fn, items, names, progress, worker_environment(self.jobs, run_cache), lost)
+        return self._run_dask(fn, items, names, progress, None, lost)
 
-    def _run_dask(self, fn, items, names, progress, local_env) -> list:
-        from distributed import Client, LocalCluster, as_completed
+    def _run_dask(self, fn, items, names, progress, local_env, lost=None) -> list:
+        """As `_map_processes`, on Dask: a worker that dies under an item is restarted by its nanny and the item
+        tried again; once it has killed `distributed.scheduler.allowed-failures` + 1 workers the scheduler gives
+        it up (KilledWorker), and the item gets `lost(item, why)` (else an error naming it) while the run goes on."""
+        from distributed import Client, KilledWorker, LocalCluster, as_completed
 
         cluster = None
         if local_env is not None:
@@ -337,7 +340,14 @@ class Executor:
             results = [None] * len(items)
             for future in as_completed(futures):
                 i = index[future.key]
-                results[i] = future.result()
+                try:
+                    results[i] = future.result()
+                except KilledWorker as exc:
+                    why = (f"the Dask worker process died while running '{names[i]}', on every worker it was "
+                           f"tried on ({exc})")
+                    if lost is None:
+                        raise LookdevError(why) from None
+                    results[i] = lost(items[i], why)
                 progress.step(names[i])
             return results
         finally:
@@ -349,11 +359,18 @@ class Executor:
 def _start_local_cluster(cluster_class, workers: int, env: dict, tries: int = 2):
     """A LocalCluster of `workers` single-threaded processes. Dask starts its IO loop in a thread and gives it 10 s;
     on a loaded machine it can miss that (an AssertionError from inside Dask), so it is tried again once, and a
-    second miss is an error naming what failed, not Dask's traceback."""
+    second miss is an error naming what failed, not Dask's traceback.
+
+    Its scheduler hands a worker one item at a time (worker-saturation 1.0; Dask's default of 1.1 gives a
+    single-threaded worker a second item to hold): a worker that dies then takes only the item it was running
+    with it, and an item queued behind it is not counted among the suspects (KilledWorker)."""
+    import dask
+
     for attempt in range(tries):
         try:
-            return cluster_class(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                                 env=env)
+            with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+                return cluster_class(n_workers=workers, threads_per_worker=1, processes=True,
+                                     dashboard_address=None, env=env)
         except (AssertionError, TimeoutError, OSError) as exc:
             why = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
     raise LookdevError(f"could not start a Dask LocalCluster of {workers} workers after {tries} tries ({why}); "

@@ -194,3 +194,37 @@ def test_without_a_lost_rule_a_dead_worker_is_an_error_naming_the_item():
 
     with pytest.raises(LookdevError, match="died while running 'b'"):
         Executor(jobs=2).map(_exit_on_negative, [1, -1], names=["a", "b"])
+
+
+def test_a_dask_worker_that_dies_gives_its_item_a_result_and_the_run_goes_on():
+    """In a fresh interpreter (Dask's IO loop is process-wide; see tests/reference/test_hostile_reference_batches.py):
+    a task that ends its worker process on a LocalCluster is given up by the scheduler after its allowed failures
+    (KilledWorker), gets the `lost` result as with local processes, and the other items finish; without `lost` it
+    is an error naming the item."""
+    pytest.importorskip("distributed")
+    import os
+    import subprocess
+    from pathlib import Path
+
+    code = (
+        "import sys\n"
+        "from lookdev.errors import LookdevError\n"
+        "from lookdev.batch.executor import Executor\n"
+        "sys.path.insert(0, sys.argv[1])\n"
+        "from test_executor import _exit_on_negative\n"
+        "ex = Executor(2, scheduler='local')\n"
+        "print(ex.map(_exit_on_negative, [1, -1, 2, 3], names=list('abcd'), lost=lambda item, why: f'lost {item}: {why}'))\n"
+        "try:\n"
+        "    ex.map(_exit_on_negative, [5, -5], names=['e', 'f'])\n"
+        "except LookdevError as exc:\n"
+        "    print('error:', exc)\n")
+    # one retry instead of Dask's three: each death is a worker restart
+    env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "1"}
+    done = subprocess.run([sys.executable, "-c", code, str(Path(__file__).parent)], capture_output=True, text=True,
+                          timeout=300, env=env)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.strip().splitlines()
+    results = eval(lines[-2])            # the printed list
+    assert [results[i] for i in (0, 2, 3)] == [2, 4, 6]
+    assert results[1].startswith("lost -1: the Dask worker process died while running 'b'")
+    assert lines[-1].startswith("error: the Dask worker process died while running 'f'")
