@@ -13,11 +13,11 @@ nothing here (the mesh loader reports what is wrong with it).
 
 from __future__ import annotations
 
-import json
 import struct
 from pathlib import Path
 from urllib.parse import unquote
 
+from ..errors import AssetError
 from .obj_material import candidates as _candidates, strip_options
 
 MAX_HEADER = 64 << 20            # a glTF JSON larger than this is not read here (the loader judges it)
@@ -35,7 +35,7 @@ def referenced_files(mesh: Path) -> list[tuple[str, Path]]:
             found = _obj(mesh)
         else:
             return []
-    except (OSError, ValueError, UnicodeDecodeError, struct.error, RecursionError):
+    except (OSError, ValueError, UnicodeDecodeError, struct.error, RecursionError, AssetError):
         return []
     out, seen = [], set()
     for label, path in found:
@@ -51,24 +51,10 @@ def referenced_files(mesh: Path) -> list[tuple[str, Path]]:
     return out
 
 
-def _gltf_json(path: Path) -> dict:
-    with open(path, "rb") as f:
-        head = f.read(20)
-        if head[:4] == b"glTF":
-            length, kind = struct.unpack("<II", head[12:20])
-            if kind != 0x4E4F534A or length > MAX_HEADER:        # the first chunk must be JSON
-                return {}
-            data = f.read(length)
-        else:
-            if path.stat().st_size > MAX_HEADER:
-                return {}
-            data = head + f.read()
-    header = json.loads(data)
-    return header if isinstance(header, dict) else {}
-
-
 def _gltf(path: Path) -> list[tuple[str, Path]]:
-    header = _gltf_json(path)
+    from .gltf_file import read_header
+
+    header = read_header(path, MAX_HEADER)
     out = []
     for key, label in (("buffers", "glTF buffer"), ("images", "glTF image")):
         entries = header.get(key)

@@ -146,6 +146,34 @@ def _item(header: dict, key: str, index, gltf: GltfFile) -> dict:
 
 
 # -- reading ----------------------------------------------------------------------------------------------
+def read_header(path: Path, max_bytes: int | None = None) -> dict:
+    """The JSON of a .gltf, or of a .glb's JSON chunk, reading no more of the file than that (a GLB's binary chunk
+    is not read): what needs only the header (the output rule's referenced files, lookdev.mesh.files; the
+    extensions a file uses) reads it here, as `read_gltf` does. A JSON larger than `max_bytes`, and every other
+    problem, is an AssetError."""
+    with open(path, "rb") as f:
+        head = f.read(20)
+        if head[:4] == b"glTF":
+            size = _glb_json_size(head, path)
+            if max_bytes is not None and size > max_bytes:
+                raise AssetError(f"{path}: its JSON chunk of {size} bytes is larger than {max_bytes} bytes")
+            return _glb_json(head + f.read(size), path)[0]
+        if max_bytes is not None and path.stat().st_size > max_bytes:
+            raise AssetError(f"{path}: its JSON is larger than {max_bytes} bytes")
+        return _gltf_json(head + f.read(), path)
+
+
+def _gltf_json(data: bytes, path: Path) -> dict:
+    """The JSON object of a .gltf file."""
+    try:
+        header = json.loads(data.decode("utf-8-sig"))
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise AssetError(f"{path}: not a valid glTF file (the JSON does not parse: {exc})") from None
+    if not isinstance(header, dict):
+        raise AssetError(f"{path}: not a valid glTF file (the JSON is not an object)")
+    return header
+
+
 def read_gltf(path: Path) -> GltfFile:
     """The parsed file with its buffers loaded (module docstring); every problem is an AssetError."""
     data = path.read_bytes()
@@ -153,12 +181,7 @@ def read_gltf(path: Path) -> GltfFile:
     if data[:4] == b"glTF":
         header, binary = _glb(data, path)
     else:
-        try:
-            header = json.loads(data.decode("utf-8-sig"))
-        except (UnicodeDecodeError, ValueError) as exc:
-            raise AssetError(f"{path}: not a valid glTF file (the JSON does not parse: {exc})") from None
-    if not isinstance(header, dict):
-        raise AssetError(f"{path}: not a valid glTF file (the JSON is not an object)")
+        header = _gltf_json(data, path)
     gltf = GltfFile(path, header, [])
     required = header.get("extensionsRequired", [])
     unknown = sorted(str(e) for e in required if e not in SUPPORTED_REQUIRED) if isinstance(required, list) else []
@@ -173,30 +196,50 @@ def read_gltf(path: Path) -> GltfFile:
     return gltf
 
 
-def _glb(data: bytes, path: Path) -> tuple[object, bytes | None]:
-    """The JSON header and the BIN chunk of a GLB container (glTF 2.0 section 4.4)."""
+def _glb_json_size(data: bytes, path: Path) -> int:
+    """The length of a GLB's JSON chunk, from the 12-byte header and the first chunk's header (glTF 2.0 section
+    4.4: the first chunk is the JSON chunk)."""
     if len(data) < 20:
         raise AssetError(f"{path}: not a valid GLB file (shorter than its header)")
-    version, length = struct.unpack_from("<II", data, 4)
+    version, _ = struct.unpack_from("<II", data, 4)
     if version != 2:
         raise AssetError(f"{path}: GLB version {version}; lookdev reads glTF 2.0")
-    header, binary, offset = None, None, 12
-    end = min(length, len(data))
+    size, kind = struct.unpack_from("<II", data, 12)
+    if kind != _JSON:
+        raise AssetError(f"{path}: not a valid GLB file (its first chunk is not the JSON chunk)")
+    return size
+
+
+def _glb_json(data: bytes, path: Path) -> tuple[dict, int]:
+    """The JSON object of a GLB's JSON chunk and the offset of the chunk after it: the one reader of that chunk,
+    for the whole container (`_glb`) and for the header alone (`read_header`). `data`: the file, or at least its
+    first 20 bytes and its JSON chunk."""
+    size = _glb_json_size(data, path)
+    chunk = data[20:20 + size]
+    if len(chunk) != size:
+        raise AssetError(f"{path}: not a valid GLB file (a chunk runs past the end of the file)")
+    try:
+        header = json.loads(chunk.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise AssetError(f"{path}: not a valid GLB file (its JSON does not parse: {exc})") from None
+    if not isinstance(header, dict):
+        raise AssetError(f"{path}: not a valid glTF file (the JSON is not an object)")
+    return header, 20 + size + (-size % 4)
+
+
+def _glb(data: bytes, path: Path) -> tuple[dict, bytes | None]:
+    """The JSON header and the BIN chunk of a GLB container (glTF 2.0 section 4.4)."""
+    header, offset = _glb_json(data, path)
+    binary = None
+    end = min(struct.unpack_from("<I", data, 8)[0], len(data))
     while offset + 8 <= end:
         size, kind = struct.unpack_from("<II", data, offset)
         chunk = data[offset + 8: offset + 8 + size]
         if len(chunk) != size:
             raise AssetError(f"{path}: not a valid GLB file (a chunk runs past the end of the file)")
-        if kind == _JSON and header is None:
-            try:
-                header = json.loads(chunk.decode("utf-8"))
-            except (UnicodeDecodeError, ValueError) as exc:
-                raise AssetError(f"{path}: not a valid GLB file (its JSON does not parse: {exc})") from None
-        elif kind == _BIN and binary is None:
+        if kind == _BIN and binary is None:
             binary = chunk
         offset += 8 + size + (-size % 4)
-    if header is None:
-        raise AssetError(f"{path}: not a valid GLB file (no JSON chunk)")
     return header, binary
 
 

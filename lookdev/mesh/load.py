@@ -324,17 +324,12 @@ def check_regular_file(path: Path) -> None:
 
 def _gltf_extensions(path: Path) -> set[str]:
     """extensionsUsed and extensionsRequired of a .gltf or .glb (empty when the header cannot be read)."""
-    import json
-    import struct
+    from .gltf_file import read_header
 
     try:
-        data = path.read_bytes()
-        if data[:4] == b"glTF":
-            length = struct.unpack("<I", data[12:16])[0]
-            data = data[20:20 + length]
-        header = json.loads(data)
+        header = read_header(path)
         return set(header.get("extensionsUsed", [])) | set(header.get("extensionsRequired", []))
-    except (OSError, ValueError, struct.error, AttributeError, TypeError):
+    except (OSError, AssetError, TypeError):
         return set()
 
 

@@ -174,3 +174,47 @@ def test_mtl_mutations_give_a_render_with_notes(renderer, lines, use, mtl):
     for note in mesh_notes(mesh):
         assert "obj.obj" in note
     render_checked(renderer, mesh)
+
+
+def test_one_reader_of_a_glb_json_chunk_for_the_header_and_the_whole_file(tmp_path):
+    """lookdev.mesh.gltf_file.read_header reads a GLB's JSON chunk and nothing after it, the same chunk
+    read_gltf's container reader parses; the output rule's list of referenced files reads it through it."""
+    import json
+    import struct
+
+    from lookdev.errors import AssetError
+    from lookdev.mesh import files, gltf_file
+
+    header = {"asset": {"version": "2.0"}, "buffers": [{"uri": "data.bin", "byteLength": 4}],
+              "images": [{"uri": "tex%20one.png"}]}
+    text = json.dumps(header).encode()
+    text += b" " * (-len(text) % 4)
+    binary = b"\0" * 4
+
+    def glb(path, json_chunk, tail=b""):
+        body = struct.pack("<II", len(json_chunk), 0x4E4F534A) + json_chunk + tail
+        path.write_bytes(b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body)
+        return path
+
+    path = glb(tmp_path / "a.glb", text, struct.pack("<II", 4, 0x004E4942) + binary)
+    (tmp_path / "data.bin").write_bytes(b"\0" * 4)
+    (tmp_path / "tex one.png").write_bytes(b"png")
+    assert gltf_file.read_header(path) == header
+    assert gltf_file._glb(path.read_bytes(), path) == (header, binary)
+    assert [p.name for _, p in files.referenced_files(path)] == ["data.bin", "tex one.png"]
+    # the header alone is read: a binary chunk cut short does not matter to it, the whole-file reader refuses it
+    cut = glb(tmp_path / "cut.glb", text, struct.pack("<II", 4096, 0x004E4942) + binary)
+    assert gltf_file.read_header(cut) == header
+    with pytest.raises(AssetError, match="a chunk runs past the end"):
+        gltf_file._glb(cut.read_bytes(), cut)
+    # both refuse the same bad JSON chunk with the same message
+    bad = glb(tmp_path / "bad.glb", b"{not json")
+    for read in (gltf_file.read_header, gltf_file.read_gltf):
+        with pytest.raises(AssetError, match="its JSON does not parse"):
+            read(bad)
+    assert files.referenced_files(bad) == []
+    with pytest.raises(AssetError, match="larger than 8 bytes"):
+        gltf_file.read_header(path, max_bytes=8)
+    gltf = tmp_path / "b.gltf"
+    gltf.write_text(json.dumps(header))
+    assert gltf_file.read_header(gltf) == header and len(files.referenced_files(gltf)) == 2
