@@ -1,7 +1,9 @@
 """Start to PNG of the default scene (`lookdev render --out x.png`): wall time of the whole process, with the
 cache of environment-derived data (lookdev/environment/cache.py) cold (`--no-cache`: the prefiltered chain, SH and the
 rest built in the run) and warm (read from a cache folder an earlier run filled). Mesa's own shader cache is kept
-warm in a folder of its own for both, so the two differ by lookdev's cache only.
+warm in a folder of its own for both, and so is Python's bytecode cache (PYTHONPYCACHEPREFIX, with
+PYTHONDONTWRITEBYTECODE unset: an installed package has its .pyc files; a shell that sets that variable would
+otherwise compile every module on every start), so the two differ by lookdev's cache only.
 Run: .venv/bin/python benchmarks/bench_start.py [--runs 5]
 """
 
@@ -33,8 +35,9 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="lookdev-bench-start-") as tmp:
         tmp = Path(tmp)
         env = {**os.environ, "XDG_CACHE_HOME": str(tmp / "xdg"), "MESA_SHADER_CACHE_DIR": str(tmp / "mesa"),
-               "PYTHONPATH": str(ROOT)}
-        run(env, tmp / "x.png")                                   # fills both caches
+               "PYTHONPATH": str(ROOT), "PYTHONPYCACHEPREFIX": str(tmp / "pycache")}
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        run(env, tmp / "x.png")                                   # fills the caches
         cold = [run(env, tmp / "x.png", "--no-cache") for _ in range(args.runs)]
         warm = [run(env, tmp / "x.png") for _ in range(args.runs)]
     print("| default scene, start to PNG | median | min | max |")

@@ -11,7 +11,6 @@ prefiltered chain is built the first time a program or the background samples it
 from __future__ import annotations
 
 import contextlib
-import importlib
 import time
 from dataclasses import dataclass, field, replace
 
@@ -24,7 +23,7 @@ from ..errors import LookdevError
 from .context import headless_context
 from .map_textures import MapTextures, check_scene_maps, frame_maps
 from ..maps.spec import glsl_declarations
-from .resources import EnvironmentResources, MeshBuffers
+from .resources import EnvironmentResources, MeshBuffers, cached_table
 from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from ..registry.parameters import BY_NAME as PARAMS
 from ..scene.supersample import jitter_matrix, r2_offsets
@@ -115,8 +114,7 @@ class Renderer:
         """The texture of a pre-integrated table a model declares (lookdev/registry/models.py `tables`), built on first
         use: float32, one channel per table component."""
         if sampler not in self._tables:
-            module, _, function = TABLES[sampler].partition(":")
-            t = np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)
+            t = cached_table(TABLES[sampler])
             tex = self.ctx.texture((t.shape[1], t.shape[0]), t.shape[2], t.tobytes(), dtype="f4")
             tex.repeat_x = tex.repeat_y = False
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)

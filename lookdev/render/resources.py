@@ -80,6 +80,26 @@ class EnvironmentResources:
             self._lights[2].release()
 
 
+def cached_table(builder: str) -> np.ndarray:
+    """A model's pre-integrated table (`module:function`, lookdev/registry/models.py `tables`) as float32, kept in
+    the user's cache between runs (lookdev/environment/cache.py): keyed by the builder's name, numpy's version and
+    the text of every module of the shading and registry wings, which compute it (an edit there is another
+    entry)."""
+    import importlib
+    from pathlib import Path
+
+    from ..environment.cache import cached_arrays, code_key
+
+    module, _, function = builder.partition(":")
+
+    def build() -> dict[str, np.ndarray]:
+        return {"table": np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)}
+
+    package = Path(__file__).resolve().parents[1]
+    files = sorted(str(p) for wing in ("shading", "registry") for p in (package / wing).glob("*.py"))
+    return cached_arrays("table", [builder, np.__version__, code_key(files)], build)["table"]
+
+
 def cached_sh(env, bands: int) -> np.ndarray:
     """env.sh_coefficients(bands), kept in the user's cache between runs (lookdev/environment/cache.py); an environment
     reduced on load has its full-resolution coefficients already."""
