@@ -61,6 +61,7 @@ class ViewerUI:
         self.panel_width = PANEL_WIDTH     # resizable by the panel's right edge
         self.error_overlay = ErrorOverlay()
         self.expand_all = False        # tests: open every section so every widget is built
+        self.focus_field: str | None = None   # tests: give the keyboard to this text field next frame ("mesh file")
         self.show_demo = False
         from .maps_panel import MapsPanel
 
@@ -362,7 +363,11 @@ class ViewerUI:
             act.set_up(up)
         imgui.set_next_item_width(-imgui.calc_text_size("load").x - 2 * imgui.get_style().frame_padding.x
                                   - imgui.get_style().item_spacing.x)
+        if self.focus_field == "mesh file":
+            imgui.set_keyboard_focus_here()
         changed, self.mesh_text = imgui.input_text("##mesh file", self.mesh_text)
+        if self.focus_field == "mesh file" and imgui.is_item_active():
+            self.focus_field = None
         imgui.set_item_tooltip("a mesh file path (or drop one on the window)")
         imgui.same_line()
         if imgui.button("load##mesh") and self.mesh_text:

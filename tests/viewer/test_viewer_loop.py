@@ -143,3 +143,46 @@ def test_the_timers_strip_fits_its_text(lanes, width):
         assert fit["text_overflow_px"] == 0.0           # the text column's last line is inside its box
         assert fit["table_short_px"] == 0.0             # the table is as wide as its columns' text
         assert fit["name_column_px"] >= fit["widest_name_px"] > 0.0
+
+
+def _focus_the_mesh_field(app):
+    app.ui.expand_all = True
+    app.ui.focus_field = "mesh file"
+    from imgui_bundle import imgui
+
+    for _ in range(8):
+        app.frame()
+        if imgui.get_io().want_text_input:
+            break
+    assert imgui.get_io().want_text_input
+    until_asleep(app)
+
+
+@pytest.mark.window
+def test_typed_text_queued_in_imgui_reaches_its_field_before_the_loop_sleeps():
+    from imgui_bundle import imgui
+
+    with make_app(size=(480, 500)) as app:
+        _focus_the_mesh_field(app)
+        io = imgui.get_io()
+        for ch in "bunny":
+            io.add_input_character(ord(ch))
+        app.run(max_frames=12)
+        assert app.ui.mesh_text == "bunny" and not app.input_pending()
+
+
+@pytest.mark.window
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool types as a person would")
+def test_text_typed_at_the_keyboard_shows_without_a_further_event():
+    """Real X key events (xdotool) while the loop sleeps: every character is in the field once the loop has
+    drawn what they woke it for, with no pointer motion after them."""
+    import subprocess
+
+    with make_app(size=(480, 500)) as app:
+        view = app.dock().view
+        subprocess.run(["xdotool", "mousemove", str(view.x + view.w // 2), str(view.y + view.h // 2)],
+                       check=True, timeout=30)            # focus follows the pointer
+        _focus_the_mesh_field(app)
+        subprocess.run(["xdotool", "type", "--delay", "0", "teapot"], check=True, timeout=30)
+        app.run(max_seconds=1.5)
+        assert app.ui.mesh_text == "teapot"
