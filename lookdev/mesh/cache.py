@@ -10,7 +10,7 @@ format, trimesh's version and lookdev's code key (the text of the loader's modul
 that read nothing but the file itself is stored: no other file read (an OBJ's MTL or textures), no note, no part
 material; anything else depends on more than the key and is loaded afresh every time. The name and path are the
 caller's, not the entry's. An entry that fails its checksum or does not hold a well-formed mesh is removed and
-rebuilt.
+rebuilt. A mesh whose entry would pass MAX_ENTRY is not stored.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ import numpy as np
 
 CACHED_FORMATS = (".ply", ".stl", ".obj")      # read by trimesh; glTF is read by lookdev.mesh.gltf_file
 LAYOUT = "mesh-1"
+MAX_ENTRY = 64 << 20      # a mesh whose entry would pass this is loaded afresh (the cache holds 256 MB in all)
 _ARRAYS = ("positions", "normals", "indices", "source_center", "source_radius", "fixed_normals")
 
 
@@ -40,11 +41,16 @@ def _trimesh_version() -> str:
         return trimesh.__version__
 
 
-def _key(path: Path, data: bytes) -> list[bytes | str]:
+def _key(path: Path) -> list[bytes | str]:
+    """The entry's key parts; the file is hashed as it is read, in blocks (never whole in memory)."""
     from ..environment.cache import code_key
     from . import load, parts
 
-    return [LAYOUT, path.suffix.lower(), hashlib.sha256(data).digest(), _trimesh_version(),
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return [LAYOUT, path.suffix.lower(), digest.digest(), _trimesh_version(),
             code_key([load.__file__, parts.__file__, __file__])]
 
 
@@ -106,10 +112,9 @@ def cached_mesh(path: Path, build: Callable[[], object]):
     if disabled():
         return build()
     try:
-        data = path.read_bytes()
+        entry = entry_path("mesh", _key(path))
     except OSError:
         return build()                    # build() names the problem
-    entry = entry_path("mesh", _key(path, data))
     chunks = read_entry(entry, None)
     if chunks is not None:
         mesh = decode(chunks[0], path)
@@ -118,5 +123,7 @@ def cached_mesh(path: Path, build: Callable[[], object]):
         entry.unlink(missing_ok=True)     # a well-formed entry that holds no mesh: rebuilt
     mesh = build()
     if storable(mesh):
-        write_entry(entry, [encode(mesh)])
+        payload = encode(mesh)
+        if len(payload) <= MAX_ENTRY:
+            write_entry(entry, [payload])
     return mesh
