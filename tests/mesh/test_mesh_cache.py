@@ -162,3 +162,11 @@ def test_a_warm_load_does_not_import_trimesh(cache, tmp_path):
     runs = [subprocess.run([sys.executable, "-c", code, str(path)], env=env, capture_output=True, text=True,
                            check=True).stdout.split() for _ in range(2)]
     assert runs[0][1] == "True" and runs[1] == [runs[0][0], "False"]
+
+
+def test_a_mesh_whose_entry_would_pass_its_bound_is_not_stored(cache, builds, tmp_path, monkeypatch):
+    monkeypatch.setattr(mesh_cache, "MAX_ENTRY", 100)
+    path = box_ply(tmp_path / "box.ply")
+    first = mesh_load.load_mesh(path)
+    assert_same(first, mesh_load.load_mesh(path))
+    assert len(builds) == 2 and not mesh_entries(cache)
