@@ -9,7 +9,8 @@ environment's radiance, as decoded, so the same file under another name is one e
 another), the build's parameters, lookdev's version, the source text of the code and shaders that build it, and,
 for what the GPU builds, the GL renderer string (another driver rounds otherwise).
 
-A loaded mesh is kept here too (lookdev/mesh/cache.py), keyed by its file's bytes and the loader's code.
+A loaded mesh (lookdev/mesh/cache.py, keyed by its file's bytes and the loader's code) and the models'
+pre-integrated tables (lookdev/render/resources.py `cached_table`) are kept here too.
 
 Safe under concurrent runs: an entry is written to a temporary file in the folder and renamed over its name
 (os.replace), so a reader sees a whole entry or none; two runs that miss at once both build and the last rename
