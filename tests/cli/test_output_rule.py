@@ -21,7 +21,7 @@ from lookdev.mesh.files import referenced_files
 from lookdev.io.paths import refuse_overwriting_inputs
 from lookdev.errors import LookdevError
 
-from test_hostile_input import assert_refused, digest, run
+from tests.cli.test_hostile_input import assert_refused, digest, run
 
 LONG = "n" * 300                     # one path component over the 255 bytes file systems allow
 QUAD_OBJ = """mtllib quad.mtl

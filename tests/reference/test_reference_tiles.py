@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from test_mc_albedo import _cfg, _points, _sky, full_params
+from tests.reference.test_mc_albedo import _cfg, _points, _sky, full_params
 
 pytestmark = pytest.mark.gpu
 

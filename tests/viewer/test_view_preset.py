@@ -14,7 +14,7 @@ from lookdev.scene.scene import Scene
 from lookdev.viewer.layout_preset import apply_layout, layout_toml
 from lookdev.viewer.state import ViewerState
 
-from test_hostile_input import ROOT, assert_refused
+from tests.cli.test_hostile_input import ROOT, assert_refused
 
 CONFIGS = ["bp-lambert", "bp-oren-nayar", "bp-lambert:specular_ibl=importance"]
 
