@@ -295,11 +295,14 @@ DEBUG_VIEW = Choice(
 #   sample_h(u)             cos of a half vector drawn from the lobe's distribution: its inverse CDF
 #   pdf_h(cos_h, sin2_h)    that half vector's pdf p_h (p_L = p_h / (4 E.h))
 #   weight(nl, ne, eh, cos_h)  f N.L / p_L without the Fresnel term, up to a constant
+#   widen(k2)               the lobe's roughness parameter widened by a kernel roughness^2 k2 (specular_aa)
 # (radiance from the environment: ambient x env, the split of Gotanda 2010 / equations.md section 1; every
 # specular_ibl technique is one ladder over these, shaders/material/specular_ibl.glsl). Templates read the lobe's
 # parameters as uniforms `u_<param>`; `env_specular` is the environment lookup the caller supplies.
-_LOBE_SOURCES = dict(glsl_sources=("material/specular.glsl", "material/ambient_brdf.glsl", "material/ggx.glsl"),
-                     twin_modules=("lookdev.shading.specular", "lookdev.shading.ambient_brdf", "lookdev.shading.ggx"),
+_LOBE_SOURCES = dict(glsl_sources=("material/specular.glsl", "material/ambient_brdf.glsl", "material/ggx.glsl",
+                                   "material/specular_aa.glsl"),
+                     twin_modules=("lookdev.shading.specular", "lookdev.shading.ambient_brdf", "lookdev.shading.ggx",
+                                   "lookdev.shading.specular_aa"),
                      supplied=("env_specular",))
 SPECULAR_LOBES = (
     Variant("blinn_phong", "physically based Blinn-Phong (the paper's)", "Gotanda 2010, Eq 1", params=("shininess",),
@@ -310,7 +313,8 @@ SPECULAR_LOBES = (
                  "power": "bp_prefilter_power(NE, u_shininess)", "table": "bp_brdf(NE, u_shininess)",
                  "tap_a": "bp_tap_a(NE, u_shininess)", "tap_b": "bp_tap_b(NE, u_shininess)",
                  "fit": "bp_fit(NE, u_shininess)", "sample_h": "bp_sample_h(u, u_shininess)",
-                 "pdf_h": "bp_pdf_h(cos_h, sin2_h, u_shininess)", "weight": "bp_sample_weight(nl, ne, eh)"},
+                 "pdf_h": "bp_pdf_h(cos_h, sin2_h, u_shininess)", "weight": "bp_sample_weight(nl, ne, eh)",
+                 "widen": "bp_widen_shininess(u_shininess, k2)"},
             tables={"t_ambient_brdf": "lookdev.shading.ambient_brdf:table",
                     "t_lobe_taps_bp_a": "lookdev.shading.lobe_taps:bp_taps_a",
                     "t_lobe_taps_bp_b": "lookdev.shading.lobe_taps:bp_taps_b",
@@ -324,7 +328,8 @@ SPECULAR_LOBES = (
                  "tap_a": "ggx_tap_a(NE, u_roughness)", "tap_b": "ggx_tap_b(NE, u_roughness)",
                  "fit": "ggx_fit(NE, u_roughness)", "sample_h": "ggx_sample_h(u, u_roughness)",
                  "pdf_h": "ggx_pdf_h(cos_h, sin2_h, u_roughness)",
-                 "weight": "ggx_sample_weight(nl, ne, eh, cos_h, u_roughness)"},
+                 "weight": "ggx_sample_weight(nl, ne, eh, cos_h, u_roughness)",
+                 "widen": "alpha_widen_roughness(u_roughness, k2)"},
             tables={"t_ggx_brdf": "lookdev.shading.ggx:ggx_table",
                     "t_lobe_taps_ggx_a": "lookdev.shading.lobe_taps:ggx_taps_a",
                     "t_lobe_taps_ggx_b": "lookdev.shading.lobe_taps:ggx_taps_b",
@@ -339,7 +344,8 @@ SPECULAR_LOBES = (
                  "tap_a": "beckmann_tap_a(NE, u_roughness)", "tap_b": "beckmann_tap_b(NE, u_roughness)",
                  "fit": "beckmann_fit(NE, u_roughness)", "sample_h": "beckmann_sample_h(u, u_roughness)",
                  "pdf_h": "beckmann_pdf_h(cos_h, sin2_h, u_roughness)",
-                 "weight": "beckmann_sample_weight(nl, ne, eh, cos_h, u_roughness)"},
+                 "weight": "beckmann_sample_weight(nl, ne, eh, cos_h, u_roughness)",
+                 "widen": "alpha_widen_roughness(u_roughness, k2)"},
             tables={"t_beckmann_brdf": "lookdev.shading.beckmann:beckmann_table",
                     "t_lobe_taps_beckmann_a": "lookdev.shading.beckmann:beckmann_taps_a",
                     "t_lobe_taps_beckmann_b": "lookdev.shading.beckmann:beckmann_taps_b",
@@ -356,7 +362,8 @@ SPECULAR = Choice(
     applies=_single_specular, when="the material is single-layer with a specular term",
     ops={"radiance": ("N", "L", "E", "f0"), "ambient": ("NE", "f0"), "env": ("R",), "power": ("NE",),
          "table": ("NE",), "tap_a": ("NE",), "tap_b": ("NE",), "fit": ("NE",), "sample_h": ("u",),
-         "pdf_h": ("cos_h", "sin2_h"), "weight": ("nl", "ne", "eh", "cos_h")}, macro="LOBE", **_LOBE_SOURCES)
+         "pdf_h": ("cos_h", "sin2_h"), "weight": ("nl", "ne", "eh", "cos_h"), "widen": ("k2",)}, macro="LOBE",
+    **_LOBE_SOURCES)
 
 DIFFUSE_IBL = Choice(
     "diffuse_ibl", "enum", "sh", "diffuse image-based lighting: SH irradiance or the exact irradiance table",
@@ -395,6 +402,25 @@ ENV_LIGHTS = Choice(
     applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
     when="the configuration is single-layer with an environment and a specular term")
 
+def _specular_aa_defines(value: str) -> dict:
+    """The filter's constants, declared once in the twin (lookdev/shading/specular_aa.py): SPECULAR_AA_SCREEN_VARIANCE,
+    the pixel filter's sigma^2, and SPECULAR_AA_KAPPA, the clamp of the kernel's roughness^2."""
+    from ..shading.specular_aa import KAPPA, SCREEN_VARIANCE
+
+    return {"SPECULAR_AA_SCREEN_VARIANCE": repr(SCREEN_VARIANCE), "SPECULAR_AA_KAPPA": repr(KAPPA)}
+
+
+SPECULAR_AA = Choice(
+    "specular_aa", "enum", "none",
+    "specular anti-aliasing: widen the lobe by the screen-space variance of the (normal-mapped) shading normal",
+    "SPECULAR_AA",
+    values=(Variant("none", "the lobe as its parameters say"),
+            Variant("geometric", "alpha^2 + min(2 sigma^2 (|dN/dx|^2 + |dN/dy|^2), kappa), for Eq 1 through "
+                    "alpha^2 = 2/(s+2); direct lights and every specular IBL tier (shaders/material/specular_aa.glsl)",
+                    "Tokuyoshi and Kaplanyan 2019; Kaplanyan, Hill, Patney and Lefohn 2016")),
+    applies=_single_specular, when="the material is single-layer with a specular term",
+    extra_defines=_specular_aa_defines)
+
 # scene features: derived by ShaderConfig.specialise from what the scene holds
 HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",
                  "HAS_ENV", derived=True,
@@ -416,8 +442,8 @@ MAPS = Choice("maps", "names", (), "parameters read from texture maps, and the n
               extra_defines=lambda names: {"NORMAL_MAP": str(int("normal" in names))})
 
 ALL_CHOICES = (DIFFUSE, ROUGHNESS_SOURCE, NORMALIZATION, LAYERED, ABSORPTION, BOTTOM_FRESNEL, LAYER_SOLO, SH_BANDS,
-               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, ENV_LIGHTS, DEBUG_VIEW, HAS_ENV, LIGHT_COUNT, HAS_SPECULAR,
-               SPECULAR, MAPS)
+               SH_DIFFUSE, LAYERED_IBL, DIFFUSE_IBL, SPECULAR_IBL, ENV_LIGHTS, SPECULAR_AA, DEBUG_VIEW, HAS_ENV,
+               LIGHT_COUNT, HAS_SPECULAR, SPECULAR, MAPS)
 BY_NAME = {c.name: c for c in ALL_CHOICES}
 
 

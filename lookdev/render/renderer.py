@@ -25,6 +25,7 @@ from .context import headless_context
 from .map_textures import MapTextures, check_scene_maps, frame_maps
 from ..maps.spec import glsl_declarations
 from .resources import EnvironmentResources, MeshBuffers
+from .specular_aa import glsl_declarations as specular_aa_declarations
 from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from ..registry.parameters import BY_NAME as PARAMS
 from ..scene.supersample import jitter_matrix, r2_offsets
@@ -186,8 +187,8 @@ class Renderer:
         decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
         defines = {**dict(spec.defines), "GBUFFER_UV": int(cls.reads_uv(cfg)),
                    "GBUFFER_TANGENT": int(cls.reads_tangent(cfg)), "PART_SELECT": int(part_select)}
-        return ProgramSpec.of(spec.vertex, spec.fragment, defines,
-                              uniform_declarations(decls) + glsl_declarations(cfg.maps))
+        return ProgramSpec.of(spec.vertex, spec.fragment, defines, uniform_declarations(decls)
+                              + glsl_declarations(cfg.maps) + specular_aa_declarations(cfg))
 
     def surface_program(self, cfg: ShaderConfig, part_select: bool = False):
         return self.programs.get(self.surface_spec(cfg, part_select))

@@ -7,6 +7,7 @@
 // Uniforms are read only where ShaderConfig.used_params() declares them (the #if conditions below mirror it).
 #include "material/specular.glsl"
 #include "material/ggx.glsl"
+#include "material/specular_aa.glsl"
 #include "material/ambient_brdf.glsl"
 #include "material/diffuse.glsl"
 #if HAS_ENV
@@ -27,12 +28,20 @@ vec3 material_normalize(vec3 v) {
     return v * inversesqrt(max(dot(v, v), 1e-30));
 }
 
+// The shininess the diffuse roughness reads: the material's own, not the lobe's as specular_aa widens it (the surface
+// pass's prelude names it SPECULAR_AA_SOURCE_SHININESS, lookdev/render/specular_aa.py).
+#ifdef SPECULAR_AA_SOURCE_SHININESS
+#define MATERIAL_DIFFUSE_SHININESS SPECULAR_AA_SOURCE_SHININESS
+#else
+#define MATERIAL_DIFFUSE_SHININESS u_shininess
+#endif
+
 // The diffuse roughness pair (sigma, s_d) of a model that declares it (DIFFUSE_READS_SIGMA, lookdev/registry/models.py):
 // from shininess, Eq 21 sigma = sqrt(2/s); from sigma, Eq 21 inverted s_d = 2/max(sigma^2, 2/S_MAX). A model that
 // does not (Lambert, or one reading its own roughness uniform) gets (0, S_MAX).
 vec2 material_diffuse_roughness() {
 #if DIFFUSE_READS_SIGMA && ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
-    return vec2(diffuse_sigma_from_shininess(u_shininess), u_shininess);
+    return vec2(diffuse_sigma_from_shininess(MATERIAL_DIFFUSE_SHININESS), MATERIAL_DIFFUSE_SHININESS);
 #elif DIFFUSE_READS_SIGMA
     return vec2(u_sigma, 2.0 / max(u_sigma * u_sigma, 2.0 / MATERIAL_S_MAX));
 #else

@@ -36,6 +36,20 @@ void main() {
 #if NORMAL_MAP
     N = normal_map_apply(N, E, pixel);     // on the visible normal; a mapped normal facing away is turned too
 #endif
+#if SPECULAR_AA_MODE == SPECULAR_AA_GEOMETRIC
+    // specular_aa: the lobe's parameter widened by the shading normal's variation over the pixel (its screen-space
+    // derivatives, the normal map's included; material/specular_aa.glsl). Across the mesh's silhouette (a quad
+    // neighbour the geometry pass did not cover: its G-buffer w is 0) the difference is not the surface's: that
+    // axis adds nothing. specular_aa_lobe holds the material's value first, which LOBE_WIDEN reads as the lobe's
+    // parameter (lookdev/render/specular_aa.py); every material call below reads the widened value.
+    float aa_cover = texelFetch(t_gbuffer_normal, pixel, 0).w;
+    vec3 aa_dndx = dFdx(N), aa_dndy = dFdy(N);
+    float aa_cover_dx = dFdx(aa_cover), aa_cover_dy = dFdy(aa_cover);
+    aa_dndx = aa_cover_dx == 0.0 ? aa_dndx : vec3(0.0);
+    aa_dndy = aa_cover_dy == 0.0 ? aa_dndy : vec3(0.0);
+    specular_aa_lobe = SPECULAR_AA_SOURCE;
+    specular_aa_lobe = LOBE_WIDEN(specular_aa_kernel2(aa_dndx, aa_dndy));
+#endif
     vec3 radiance = vec3(0.0);
 #if DEBUG_MODE == DEBUG_NORMAL
     o_color = vec4(N * 0.5 + 0.5, 1.0);

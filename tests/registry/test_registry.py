@@ -116,6 +116,8 @@ def _inputs(params: tuple[str, ...]) -> dict[str, np.ndarray]:
     cos_h = np.concatenate([[1.0, 1e-3, 0.5], rng.uniform(0.0, 1.0, n - 3)])
     base.update(u=np.concatenate([[0.0, 0.5, 0.999], rng.uniform(0.0, 1.0, n - 3)]), cos_h=cos_h,
                 sin2_h=1.0 - cos_h * cos_h, nl=np.maximum(rng.permutation(mu), 1e-4), eh=rng.permutation(mu))
+    # the lobes' widening (specular_aa): kernel roughness^2 from 0 (no widening) over the clamp kappa = 0.18 to 1
+    base.update(k2=np.concatenate([[0.0, 1e-6, 0.18, 1.0], rng.uniform(0.0, 0.18, n - 4)]))
     for name in ("top", "bottom_diffuse", "bottom_specular", "diffuse_part", "specular_part"):
         base[name] = rng.uniform(0.0, 2.0, (n, 3))
     swept = [p for p in params if p in PARAMS and PARAMS[p].kind == "float"]
