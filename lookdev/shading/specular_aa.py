@@ -2,8 +2,9 @@
 
 Tokuyoshi and Kaplanyan 2019, "Improved Geometric Specular Antialiasing" (I3D 2019), after Kaplanyan, Hill, Patney
 and Lefohn 2016, "Filtering Distributions of Normals for Shading Antialiasing" (HPG 2016): the normal's variation
-over the pixel, from its screen-space derivatives, is a Gaussian kernel in the lobe's slope space; its roughness^2
-adds to the lobe's alpha^2 (exact for Beckmann, whose slopes are Gaussian; the papers' approximation for GGX),
+over the pixel, from its screen-space derivatives, is a Gaussian kernel in the lobe's slope space (the pixel
+filter's variance sigma^2 times the Jacobian of the normal's slope over the screen); its roughness^2 adds to the
+lobe's alpha^2 (exact for Beckmann, whose slopes are Gaussian; the papers' approximation for GGX),
 clamped by kappa. The Eq 1 Blinn-Phong lobe is widened through its equivalent roughness alpha^2 = 2 / (s + 2)
 (Walter et al. 2007, section 5.2). The surface pass takes the derivatives of the normal-mapped shading normal.
 """
@@ -12,8 +13,12 @@ from __future__ import annotations
 
 import numpy as np
 
-SCREEN_VARIANCE = 0.25   # sigma^2 of the pixel filter, pixels^2 (Tokuyoshi and Kaplanyan 2019, their listing)
-KAPPA = 0.18             # the clamp of the kernel's roughness^2 (their listing)
+# sigma^2, the variance of the pixel filter per screen axis, pixels^2: the filter the kernel stands for is the one
+# lookdev's supersampling reconstructs with (lookdev/scene/supersample.py: a box one pixel wide, whose variance is
+# width^2 / 12), so that a one-sample image with the widening approaches the supersampled one. Tokuyoshi and
+# Kaplanyan's listing uses 0.25 (a wider filter: more stable in motion, blurrier; docs/antialiasing.md measures both).
+SCREEN_VARIANCE = 1.0 / 12.0
+KAPPA = 0.18             # the clamp of the kernel's roughness^2 (Tokuyoshi and Kaplanyan 2019, their listing)
 
 
 def _dot(a, b):

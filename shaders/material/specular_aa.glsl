@@ -2,13 +2,15 @@
 // Projected-space NDF filtering of Tokuyoshi and Kaplanyan 2019, "Improved Geometric Specular Antialiasing"
 // (I3D 2019, the isotropic filter of their listing), after Kaplanyan, Hill, Patney and Lefohn 2016, "Filtering
 // Distributions of Normals for Shading Antialiasing" (HPG 2016): the normal's variation across the pixel, from its
-// screen-space derivatives, is a Gaussian kernel in the slope space of the lobe; convolving a Beckmann-like lobe with it adds the kernel's roughness^2 to
-// the lobe's alpha^2, clamped (kappa) so that a discontinuity does not turn a mirror into a diffuser.
+// screen-space derivatives, is a Gaussian kernel in the slope space of the lobe; convolving a Beckmann-like lobe
+// with it adds the kernel's roughness^2 to the lobe's alpha^2, clamped (kappa) so that a discontinuity does not
+// turn a mirror into a diffuser.
 // The surface pass (render/surface.frag) takes the derivatives of the shading normal after the normal map, so the
 // map's variation across the pixel is included (its variation inside a texel of a coarser mip level is not).
 
-// SPECULAR_AA_SCREEN_VARIANCE (sigma^2 of the pixel filter, pixels^2) and SPECULAR_AA_KAPPA (the clamp) are defines
-// of the specular_aa choice, from the twin's SCREEN_VARIANCE and KAPPA (lookdev/registry/models.py).
+// SPECULAR_AA_SCREEN_VARIANCE (sigma^2 of the pixel filter, pixels^2: 1/12, the box of lookdev's supersampling) and
+// SPECULAR_AA_KAPPA (the clamp, 0.18) are defines of the specular_aa choice, from the twin's SCREEN_VARIANCE and
+// KAPPA (lookdev/registry/models.py).
 #ifdef SPECULAR_AA_KAPPA
 // The kernel's roughness^2: min(2 sigma^2 (|dN/dx|^2 + |dN/dy|^2), kappa) (Tokuyoshi and Kaplanyan 2019,
 // their listing: the slope-space covariance of the filter's footprint, isotropic by its trace).

@@ -15,19 +15,23 @@ from lookdev.shading import specular_aa as aa
 from tests.shading.test_normal_map import far_scene, square
 
 
-def test_the_published_constants_and_what_they_give():
-    """Tokuyoshi and Kaplanyan 2019: pixel-filter variance 0.25, kappa 0.18; the kernel is 2 x 0.25 x the summed
-    squared derivatives, so a normal turning 0.2 per pixel along x adds 0.02 to alpha^2 (a wrong variance or a
-    missing factor 2 gives 0.01 or 0.04), and a discontinuity adds kappa, never more."""
-    assert (aa.SCREEN_VARIANCE, aa.KAPPA) == (0.25, 0.18)
+def test_the_constants_and_what_they_give():
+    """kappa = 0.18 (Tokuyoshi and Kaplanyan 2019); sigma^2 = the variance of lookdev's pixel filter, a box one
+    pixel wide: 1/12. The kernel is 2 sigma^2 x the summed squared derivatives, so a normal turning 0.3 per pixel
+    along x adds 0.015 to alpha^2 (the paper's 0.25 would give 0.045, a missing factor 2 0.0075), and a
+    discontinuity adds kappa, never more."""
+    from lookdev.scene.supersample import FILTER, FILTER_WIDTH_PX
+
+    assert FILTER == "box" and aa.SCREEN_VARIANCE == FILTER_WIDTH_PX ** 2 / 12.0 and aa.KAPPA == 0.18
     defines = ShaderConfig(specular_aa="geometric").defines()
-    assert float(defines["SPECULAR_AA_SCREEN_VARIANCE"]) == 0.25 and float(defines["SPECULAR_AA_KAPPA"]) == 0.18
+    assert float(defines["SPECULAR_AA_SCREEN_VARIANCE"]) == aa.SCREEN_VARIANCE
+    assert float(defines["SPECULAR_AA_KAPPA"]) == 0.18
     zero = np.zeros(3)
-    assert aa.specular_aa_kernel2([0.2, 0.0, 0.0], zero) == pytest.approx(0.02, abs=1e-15)
-    assert aa.specular_aa_kernel2([0.1, 0.0, 0.0], [0.0, 0.1, 0.1]) == pytest.approx(0.015, abs=1e-15)
+    assert aa.specular_aa_kernel2([0.3, 0.0, 0.0], zero) == pytest.approx(0.015, abs=1e-15)
+    assert aa.specular_aa_kernel2([0.3, 0.0, 0.0], [0.0, 0.3, 0.3]) == pytest.approx(0.045, abs=1e-15)
     assert aa.specular_aa_kernel2([2.0, 0.0, 0.0], [0.0, 2.0, 0.0]) == 0.18
     assert aa.specular_aa_kernel2(zero, zero) == 0.0
-    # s = 2048: alpha^2 = 2/2050; + 0.02 -> s' = 2 / (2/2050 + 0.02) - 2
+    # s = 2048: alpha^2 = 2/2050; + 0.02 -> s' = 2 / (2/2050 + 0.02) - 2; r = 0.5: alpha^2 = 0.5^4
     assert aa.bp_widen_shininess(2048.0, 0.02) == pytest.approx(2.0 / (2.0 / 2050.0 + 0.02) - 2.0, rel=1e-12)
     assert aa.alpha_widen_roughness(0.5, 0.02) == pytest.approx((0.5 ** 4 + 0.02) ** 0.25, rel=1e-12)
     assert aa.bp_widen_shininess(2048.0, 0.0) == 2048.0 and aa.alpha_widen_roughness(0.3, 0.0) == 0.3
@@ -117,8 +121,9 @@ def test_a_flat_surface_shades_as_without_it(gl_ctx, lobe):
 def test_a_normal_mapped_highlight_at_one_sample_moves_towards_its_supersampled_image(gl_ctx, tmp_path, lobe):
     """Bumps about 6 pixels apart at s = 2048 (roughness 0.15) under a light: the one-sample image with the
     widening is within half the error of the one without it against the 64-sample image (without it; measured
-    0.35 of it for Eq 1). Under an environment alone the specular IBL reads the widened lobe too: the image
-    changes, its mean by under 1% (the environment is smooth: there is little aliasing to remove there)."""
+    0.31, 0.29 and 0.27 of it for Eq 1, GGX and Beckmann on llvmpipe). Under an environment alone the specular
+    IBL reads the widened lobe too: the image changes, its mean by under 1% (the environment is smooth: there is
+    little aliasing to remove there)."""
     from lookdev.environment.image import Environment
     from lookdev.maps.spec import MapSpec
 
