@@ -89,16 +89,16 @@ def _renderer(ctx, scene):
 
 @contextlib.contextmanager
 def _screen_variance(value):
-    """The run's programs built with another pixel-filter variance than lookdev's (the define is read from the twin's
-    constant whenever a program is specified: lookdev/registry/models.py)."""
-    from lookdev.shading import specular_aa
+    """Programs built with another pixel-filter variance than lookdev's (the define is read from
+    lookdev/registry/constants.py whenever a program is specified, and is part of its key)."""
+    from lookdev.registry import constants
 
-    old = specular_aa.SCREEN_VARIANCE
-    specular_aa.SCREEN_VARIANCE = old if value is None else value
+    old = constants.SPECULAR_AA_SCREEN_VARIANCE
+    constants.SPECULAR_AA_SCREEN_VARIANCE = old if value is None else value
     try:
         yield
     finally:
-        specular_aa.SCREEN_VARIANCE = old
+        constants.SPECULAR_AA_SCREEN_VARIANCE = old
 
 
 def _images(renderer, scene, size, cfgs) -> tuple[dict, np.ndarray]:

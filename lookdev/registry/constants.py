@@ -4,6 +4,13 @@
     LOOKDEV_PI     pi
     LOOKDEV_EPS    the fp32 epsilon of equations.md section 7: floor of N.E, of max(N.L, N.E), denominator guard
     LOOKDEV_S_MAX  top of the Blinn-Phong shininess range (the `shininess` declaration, lookdev/registry/parameters.py)
+
+The specular_aa filter's constants reach GLSL as defines of that choice (lookdev/registry/models.py), so that a
+program's key holds them:
+
+    SPECULAR_AA_SCREEN_VARIANCE  sigma^2, the pixel filter's variance per screen axis (pixels^2): the box one pixel
+                                 wide of lookdev's supersampling (lookdev/scene/supersample.py), width^2 / 12
+    SPECULAR_AA_KAPPA            the clamp of the kernel's roughness^2 (Tokuyoshi and Kaplanyan 2019)
 """
 
 from __future__ import annotations
@@ -15,6 +22,10 @@ from .parameters import BY_NAME as _PARAMS
 PI = math.pi
 EPS = 1.0e-4
 S_MAX = float(_PARAMS["shininess"].hi)
+# Tokuyoshi and Kaplanyan's listing uses sigma^2 = 0.25 (a wider filter: more stable in motion, blurrier;
+# docs/antialiasing.md measures both)
+SPECULAR_AA_SCREEN_VARIANCE = 1.0 / 12.0
+SPECULAR_AA_KAPPA = 0.18
 
 
 def glsl_constants() -> str:

@@ -403,11 +403,12 @@ ENV_LIGHTS = Choice(
     when="the configuration is single-layer with an environment and a specular term")
 
 def _specular_aa_defines(value: str) -> dict:
-    """The filter's constants, declared once in the twin (lookdev/shading/specular_aa.py): SPECULAR_AA_SCREEN_VARIANCE,
-    the pixel filter's sigma^2, and SPECULAR_AA_KAPPA, the clamp of the kernel's roughness^2."""
-    from ..shading.specular_aa import KAPPA, SCREEN_VARIANCE
+    """The filter's constants, declared once in lookdev/registry/constants.py and read at each call:
+    SPECULAR_AA_SCREEN_VARIANCE, the pixel filter's sigma^2, and SPECULAR_AA_KAPPA, the kernel's clamp."""
+    from . import constants
 
-    return {"SPECULAR_AA_SCREEN_VARIANCE": repr(SCREEN_VARIANCE), "SPECULAR_AA_KAPPA": repr(KAPPA)}
+    return {"SPECULAR_AA_SCREEN_VARIANCE": repr(constants.SPECULAR_AA_SCREEN_VARIANCE),
+            "SPECULAR_AA_KAPPA": repr(constants.SPECULAR_AA_KAPPA)}
 
 
 SPECULAR_AA = Choice(

@@ -14,11 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 # sigma^2, the variance of the pixel filter per screen axis, pixels^2: the filter the kernel stands for is the one
-# lookdev's supersampling reconstructs with (lookdev/scene/supersample.py: a box one pixel wide, whose variance is
-# width^2 / 12), so that a one-sample image with the widening approaches the supersampled one. Tokuyoshi and
-# Kaplanyan's listing uses 0.25 (a wider filter: more stable in motion, blurrier; docs/antialiasing.md measures both).
-SCREEN_VARIANCE = 1.0 / 12.0
-KAPPA = 0.18             # the clamp of the kernel's roughness^2 (Tokuyoshi and Kaplanyan 2019, their listing)
+# lookdev's supersampling reconstructs with (a box one pixel wide: width^2 / 12), so that a one-sample image with the
+# widening approaches the supersampled one; kappa, the clamp (Tokuyoshi and Kaplanyan 2019, their listing)
+from ..registry.constants import SPECULAR_AA_KAPPA as KAPPA
+from ..registry.constants import SPECULAR_AA_SCREEN_VARIANCE as SCREEN_VARIANCE
 
 
 def _dot(a, b):

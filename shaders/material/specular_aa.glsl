@@ -9,8 +9,8 @@
 // map's variation across the pixel is included (its variation inside a texel of a coarser mip level is not).
 
 // SPECULAR_AA_SCREEN_VARIANCE (sigma^2 of the pixel filter, pixels^2: 1/12, the box of lookdev's supersampling) and
-// SPECULAR_AA_KAPPA (the clamp, 0.18) are defines of the specular_aa choice, from the twin's SCREEN_VARIANCE and
-// KAPPA (lookdev/registry/models.py).
+// SPECULAR_AA_KAPPA (the clamp, 0.18) are defines of the specular_aa choice (lookdev/registry/models.py), declared in
+// lookdev/registry/constants.py.
 #ifdef SPECULAR_AA_KAPPA
 // The kernel's roughness^2: min(2 sigma^2 (|dN/dx|^2 + |dN/dy|^2), kappa) (Tokuyoshi and Kaplanyan 2019,
 // their listing: the slope-space covariance of the filter's footprint, isotropic by its trace).
