@@ -117,7 +117,9 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
     """Shader-ball image errors under each environment (module docstring). mc_settings: per_batch, min_batches,
     max_batches, target_noise, bright_texels (optional: the most bright texels summed, montecarlo.SUN_TEXELS)."""
     from ..reference.montecarlo import MonteCarlo, difference_noise, surface_points, techniques_for
-    from .scenes import make_scene, render_image
+    from .scenes import IMAGE_SAMPLES, make_scene, render_image
+
+    samples = IMAGE_SAMPLES          # the count every image below is rendered with, and the one the report states
 
     ctx = renderers.ctx
     results = {row.key: {"key": row.key, "family": row.family, "label": row.label, "equation": row.equation,
@@ -163,7 +165,7 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
                             res = {**metrics(a.mean, ref.mean), "noise_rel": difference_noise(a, ref)}
                     else:
                         scene = make_scene(row.config, env, 0, dict(image_params + row.render_params))
-                        img = render_image(renderer, scene, size)[mask]
+                        img = render_image(renderer, scene, size, samples=samples)[mask]
                         res = {**metrics(img, ref.mean), "noise_rel": ref.noise_rms_rel,
                                "max_rel_corrected": max_beyond_noise(img, ref.mean, ref.stderr)}
                     res["rms_rel_corrected"] = float(np.sqrt(max(res["rms_rel"] ** 2 - res["noise_rel"] ** 2, 0.0)))
@@ -175,7 +177,8 @@ def image_errors(rows: list[Approx], envs: list[str], size: tuple[int, int], ren
         finally:
             mc.release()
     out = [summarise_row(results[row.key]) for row in rows]
-    return {"settings": {"size": list(size), "environments": list(envs), "mesh": renderers.mesh_name,
+    return {"settings": {"size": list(size), "samples_per_pixel": samples, "environments": list(envs),
+                         "mesh": renderers.mesh_name,
                          "points": "shader-ball pixels (surface_points: DEBUG_NORMAL read-back, E = -camera ray)",
                          "montecarlo": dict(mc_settings),
                          "direct rows": "Monte Carlo of the environment with the approximate BRDF against the same "

@@ -176,6 +176,14 @@ def plot_panels(result: dict) -> list[dict]:
     return panels
 
 
+def image_samples_text(result: dict) -> str:
+    """The sample count the image errors were rendered with, as the run recorded it (errors.image_errors)."""
+    n = result["errors"]["images"]["settings"].get("samples_per_pixel")
+    if n is None:
+        return "sample count not recorded"
+    return f"{n} sample{'s' if n != 1 else ''} per pixel" + (" (the pixel centres)" if n == 1 else " (R2 jitter, box)")
+
+
 def markdown(result: dict, plot_name: str) -> str:
     s = result["settings"]
     tm = result["timing"]
@@ -236,7 +244,8 @@ def markdown(result: dict, plot_name: str) -> str:
               f"Direction grid: {result['errors']['grid']['settings']['pairs']} (L, E) pairs "
               f"({result['errors']['grid']['settings']['grid']}), every parameter set of the row; rms = RMS(a - r) / "
               "RMS(r), max = max |a - r| / max |r|, averaged (rms) or maximised (max) over parameter sets; GPU = largest departure of the GPU program from its numpy twin, relative to its peak. Images: "
-              f"shader ball at {s['image_size'][0]}x{s['image_size'][1]} under {', '.join(s['image_environments'])}; "
+              f"shader ball at {s['image_size'][0]}x{s['image_size'][1]}, {image_samples_text(result)}, under "
+              f"{', '.join(s['image_environments'])}; "
               "rms corrected for the Monte Carlo noise (noise column: the largest over environments).", ""]
     grid = {r["key"]: r for r in result["errors"]["grid"]["rows"]}
     images = {r["key"]: r for r in result["errors"]["images"]["rows"]}

@@ -14,6 +14,10 @@ from ..scene.scene import Light, Scene
 from ..render.shaderlib import shared_cache
 
 LIGHT = Light((0.55, 0.75, 0.35))          # one directional light, above and to the right of the camera
+# samples per pixel of the report's shader-ball images: the Monte Carlo reference integrates the surface point at
+# each pixel's centre (lookdev/reference/mc_points.py surface_points), so the image compared with it is the
+# unjittered one (`--samples 1`: sample 0 is the pixel centre, lookdev/scene/supersample.py)
+IMAGE_SAMPLES = 1
 ENVIRONMENTS = ("studio", "courtyard", "sunset", "city")   # city: the sunny one
 
 
@@ -65,9 +69,11 @@ class Renderers:
         return r
 
 
-def render_image(renderer: Renderer, scene: Scene, size: tuple[int, int], config=None) -> np.ndarray:
-    """The linear HDR surface image (h, w, 3) float64, top row first."""
-    renderer.render_hdr(scene, size, config)
+def render_image(renderer: Renderer, scene: Scene, size: tuple[int, int], config=None,
+                 samples: int = IMAGE_SAMPLES) -> np.ndarray:
+    """The linear HDR surface image (h, w, 3) float64, top row first, of `samples` jittered samples per pixel
+    (lookdev/scene/supersample.py; one: the pixel centres)."""
+    renderer.render_samples(scene, size, config, samples)
     return renderer.read_hdr(size).astype(np.float64)
 
 
