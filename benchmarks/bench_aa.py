@@ -77,6 +77,27 @@ def bench_error(ctx, scene, renderer, size) -> dict:
     return out
 
 
+def geometric_edges(renderer, size, crease_deg: float = 30.0) -> np.ndarray:
+    """The pixels on a geometric edge of the last one-sample frame (what FXAA is for), from its G-buffer: where
+    the 3x3 neighbourhood holds both covered and uncovered pixels (a silhouette) or two normals more than
+    `crease_deg` apart (the shader ball's ring edges, occlusions within the mesh); (h, w) bool, top row first."""
+    w, h = size
+    _, _, fbo = renderer.gbuffer(size)
+    g = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f4"), np.float32).reshape(h, w, 4)[::-1]
+    covered, normal = g[..., 3] > 0.5, g[..., :3].astype(np.float64)
+    cos_min = np.cos(np.radians(crease_deg))
+    out = np.zeros((h, w), bool)
+    pad_c = np.pad(covered, 1, mode="edge")
+    pad_n = np.pad(normal, ((1, 1), (1, 1), (0, 0)), mode="edge")
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            c = pad_c[1 + dy: 1 + dy + h, 1 + dx: 1 + dx + w]
+            n = pad_n[1 + dy: 1 + dy + h, 1 + dx: 1 + dx + w]
+            out |= c != covered
+            out |= covered & c & (np.sum(n * normal, axis=-1) < cos_min)
+    return out
+
+
 def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
     from dataclasses import replace
 
@@ -96,6 +117,7 @@ def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
         for mode in frames:
             frame(mode)
             images[mode] = target.read_rgb().astype(np.float64) / 255.0
+        geometric = geometric_edges(renderer, size)      # the one-sample frame's G-buffer (pixel centres)
         for _ in range(repeat):                       # alternated: a change of load falls on both
             for mode in frames:
                 t0 = time.perf_counter()
@@ -108,11 +130,13 @@ def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
     finally:
         target.release()
     edge = np.abs(images["none"] - reference).max(axis=2) > 2.0 / 255.0
-    out = {"edge_pixels": int(edge.sum())}
+    out = {"edge_pixels": int(edge.sum()), "geometric_edge_pixels": int(geometric.sum())}
     for mode, image in images.items():
         out[f"{mode}_edge_rmse"] = rmse(image[edge], reference[edge])
+        out[f"{mode}_geometric_edge_rmse"] = rmse(image[geometric], reference[geometric])
         out[f"{mode}_all_rmse"] = rmse(image, reference)
     out["edge_error_ratio"] = out["fxaa_edge_rmse"] / out["none_edge_rmse"]
+    out["geometric_edge_error_ratio"] = out["fxaa_geometric_edge_rmse"] / out["none_geometric_edge_rmse"]
     out["frame_none_ms"], out["frame_fxaa_ms"] = times["none"], times["fxaa"]
     out["cost_fraction"] = (times["fxaa"] - times["none"]) / times["none"]
     return out
@@ -198,12 +222,15 @@ def main() -> int:
     parser.add_argument("--json", help="also write the figures to this file")
     parser.add_argument("--viewer", action="store_true", help="also the viewer's convergence and idle CPU")
     parser.add_argument("--only-viewer", action="store_true", help="the viewer's figures alone")
+    parser.add_argument("--only-fxaa", action="store_true", help="FXAA's figures alone (item 3)")
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
     ctx, scene, renderer, name = setup(size)
     result = {"renderer": name, "size": list(size), "scene": "shaderball under studio, bp-lambert, aces",
               "filter": "box, one pixel wide (R2 jitter)"}
-    if not args.only_viewer:
+    if args.only_fxaa:
+        result["fxaa"] = bench_fxaa(ctx, scene, renderer, size, args.repeat)
+    elif not args.only_viewer:
         result["error"] = bench_error(ctx, scene, renderer, size)
         result["cost"] = bench_cost(ctx, scene, renderer, size, args.repeat)
         result["fxaa"] = bench_fxaa(ctx, scene, renderer, size, args.repeat)

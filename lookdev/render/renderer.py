@@ -81,6 +81,7 @@ class Renderer:
         self.mark_nonfinite = False
         self._accumulation = None     # the headless sum of jittered samples (lookdev/render/accumulation.py)
         self._ldr = None              # the encoded image FXAA reads (display(fxaa=True))
+        self._fxaa = None             # FXAA's own colour and depth target (fxaa)
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
@@ -451,17 +452,40 @@ class Renderer:
             self.ctx.scissor = None
 
     def fxaa(self, ldr_texture, ldr_fbo, fbo, size) -> None:
-        """FXAA 3.11 (shaders/render/fxaa.frag) of an encoded image (luma in alpha) into `fbo` (the current scissor
-        applies): the image copied, then the pixels on an edge rewritten (the others are discarded, which a
-        software rasteriser skips by blocks)."""
-        self.ctx.copy_framebuffer(fbo, ldr_fbo)
-        program = self._fullscreen_program("render/fxaa.frag", {}, [])
-        fbo.use()
+        """FXAA 3.11 (shaders/render/fxaa.frag) of an encoded image (luma in alpha) into `fbo` (the scissor of
+        `ldr_fbo`, where display() drew it, applies), through a target of its own with a depth buffer: the edge pass
+        copies each pixel and writes its depth, 0 on an edge (render/fxaa_edges.frag); FXAA on the far plane,
+        depth-tested `>`, shades the edge pixels only (a software rasteriser skips the others by blocks before
+        shading; a discarding shader runs to its end there); the result is copied out."""
+        scissor = ldr_fbo.scissor
+        own = self._fxaa_target(size)
+        own.use()
         self.ctx.viewport = (0, 0) + tuple(size)
+        self.ctx.scissor = scissor
         ldr_texture.use(_UNIT_HDR)
+        edges = self._fullscreen_program("render/fxaa_edges.frag", {}, [])
+        edges["t_ldr"].value = _UNIT_HDR
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.depth_func = "1"                 # always: every pixel writes its mark
+        self._fullscreen_vao(edges).render(moderngl.TRIANGLES, vertices=3)
+        program = self._fullscreen_program("render/fxaa.frag", {}, [])
         program["t_ldr"].value = _UNIT_HDR
         program["u_rcp_frame"].value = (1.0 / size[0], 1.0 / size[1])
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
+        self._draw_far_plane(program, ">")       # only where the edge pass wrote 0
+        fbo.use()
+        self.ctx.scissor = scissor
+        self.ctx.copy_framebuffer(fbo, own)
+
+    def _fxaa_target(self, size):
+        """FXAA's own framebuffer: an RGBA8 colour and a depth buffer of `size` (one size, made on first use)."""
+        size = tuple(size)
+        if self._fxaa is None or self._fxaa[0].size != size:
+            if self._fxaa is not None:
+                for item in self._fxaa[::-1]:
+                    item.release()
+            color, depth = self.ctx.texture(size, 4), self.ctx.depth_renderbuffer(size)
+            self._fxaa = (color, depth, self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth))
+        return self._fxaa[2]
 
     def _ldr_target(self, size):
         """(texture, framebuffer): the encoded intermediate image FXAA reads, bilinear, clamped; one size."""

@@ -4,36 +4,24 @@
 // 3x3 neighbourhood has local luma contrast above the edge thresholds is resampled across its edge, by the
 // distance to the edge's ends found along it in 5 steps (1, 1.5, 2, 4, 12 texels), blended with the sub-pixel
 // term (3x3 low pass) for sub-pixel features. Luma is Rec. 601 of the encoded colour, written into alpha by
-// the display pass. The same shader serves
-// the viewer while moving and a one-sample headless render (lookdev/render/renderer.py, aa_motion = fxaa).
-uniform sampler2D t_ldr;        // encoded colour with its luma in alpha (tonemap.frag, LUMA_ALPHA), bilinear, clamped
+// the display pass. The same shader serves the viewer while moving and a one-sample headless render
+// (lookdev/render/renderer.py, aa_motion = fxaa).
+#include "render/fxaa_edge.glsl"
 uniform vec2 u_rcp_frame;       // 1 / image size
 out vec4 o_color;
 
 const float SUBPIX = 0.75;              // the sub-pixel term's amount (FXAA 3.11 default)
-const float EDGE_THRESHOLD = 0.166;     // least local contrast, relative to the brightest neighbour
-const float EDGE_THRESHOLD_MIN = 0.0833;  // least local contrast, absolute (dark areas)
 const int STEPS = 5;
 const float STEP[5] = float[5](1.0, 1.5, 2.0, 4.0, 12.0);
 
-ivec2 g_last;
 float luma_at(vec2 uv) { return textureLod(t_ldr, uv, 0.0).a; }       // the edge search: between texels
-float luma_px(ivec2 p, ivec2 o) { return texelFetch(t_ldr, clamp(p + o, ivec2(0), g_last), 0).a; }
 
+// Drawn depth-tested against the edge pass's marks (render/fxaa_edges.frag): only edge pixels run this.
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
-    g_last = textureSize(t_ldr, 0) - 1;
     vec2 pos = gl_FragCoord.xy * u_rcp_frame;
-    vec4 rgb_m = texelFetch(t_ldr, px, 0);
-    float m = rgb_m.a;
-    float n = luma_px(px, ivec2(0, -1)), s = luma_px(px, ivec2(0, 1));
-    float w = luma_px(px, ivec2(-1, 0)), e = luma_px(px, ivec2(1, 0));
-    float range_max = max(max(max(n, s), max(w, e)), m);
-    float range_min = min(min(min(n, s), min(w, e)), m);
-    float range = range_max - range_min;
-    if (range < max(EDGE_THRESHOLD_MIN, range_max * EDGE_THRESHOLD)) {
-        discard;     // no edge: the renderer's copy of the pixel stays (a block of such pixels skips the rest)
-    }
+    float m, n, s, w, e, range_max, range;
+    fxaa_cross(px, m, n, s, w, e, range_max, range);
     float nw = luma_px(px, ivec2(-1, -1)), se = luma_px(px, ivec2(1, 1));
     float ne = luma_px(px, ivec2(1, -1)), sw = luma_px(px, ivec2(-1, 1));
     // the edge's orientation: second differences across rows against across columns (weighted 1-2-1)
