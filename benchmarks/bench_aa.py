@@ -124,6 +124,7 @@ def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
                 frame(mode)
                 ts[mode].append((time.perf_counter() - t0) * 1e3)
         times = {mode: statistics.median(t) for mode, t in ts.items()}
+        passes = _display_and_fxaa_ms(ctx, renderer, scene, target, size, repeat)
         renderer.render_samples(scene, size, samples=64, offsets=grid_offsets(8))
         renderer.show(renderer.hdr_target(size)[0], scene, target.fbo, size, samples=64)
         reference = target.read_rgb().astype(np.float64) / 255.0
@@ -139,7 +140,28 @@ def bench_fxaa(ctx, scene, renderer, size, repeat: int) -> dict:
     out["geometric_edge_error_ratio"] = out["fxaa_geometric_edge_rmse"] / out["none_geometric_edge_rmse"]
     out["frame_none_ms"], out["frame_fxaa_ms"] = times["none"], times["fxaa"]
     out["cost_fraction"] = (times["fxaa"] - times["none"]) / times["none"]
+    out.update(passes)
     return out
+
+
+def _display_and_fxaa_ms(ctx, renderer, scene, target, size, repeat: int) -> dict:
+    """The display pass alone and FXAA alone (its edge pass, the depth-tested FXAA pass and the copy out) on the
+    last frame's HDR image: medians of `repeat`, alternated."""
+    hdr = renderer.hdr_target(size)[0]
+    exposure = scene.params["exposure"]
+    renderer.display(hdr, target.fbo, size, exposure, scene.tonemap, fxaa=True)     # the encoded image
+    ldr_tex, ldr_fbo = renderer._ldr_target(size)
+    runs = {"display_ms": lambda: renderer.display(hdr, target.fbo, size, exposure, scene.tonemap),
+            "fxaa_alone_ms": lambda: renderer.fxaa(ldr_tex, ldr_fbo, target.fbo, size)}
+    ts = {name: [] for name in runs}
+    for _ in range(repeat):
+        for name, run in runs.items():
+            ctx.finish()
+            t0 = time.perf_counter()
+            run()
+            ctx.finish()
+            ts[name].append((time.perf_counter() - t0) * 1e3)
+    return {name: statistics.median(t) for name, t in ts.items()}
 
 
 def bench_cost(ctx, scene, renderer, size, repeat: int) -> dict:
