@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from . import catalogue, errors, leaveout, map_cost, output, tiers, timing
+from . import catalogue, errors, leaveout, map_cost, output, specular_aa, tiers, timing
 from ..reference import montecarlo
 from .scenes import ENVIRONMENTS, Renderers
 
@@ -36,6 +36,10 @@ class Settings:
                                               "target_noise": 0.005, "bright_texels": 512})
     leaveout_rounds: int = 10
     rows: tuple | None = None          # catalogue keys; None: all
+    # specular_aa's turntable and bias (lookdev/report/specular_aa.py): image size, frames, normal-map size
+    aa_size: tuple = (480, 270)
+    aa_frames: int = 9
+    aa_map: int = 512
 
     @classmethod
     def for_mode(cls, quick: bool) -> "Settings":
@@ -44,7 +48,7 @@ class Settings:
         return cls(quick=True, timing_size=(320, 180), timing_rounds=3, timing_warmup=1, grid=(8, 16),
                    image_size=(96, 54), envs=("studio",),
                    mc={"per_batch": 32, "min_batches": 4, "max_batches": 8, "target_noise": 0.01, "bright_texels": 64},
-                   leaveout_rounds=2,
+                   leaveout_rounds=2, aa_size=(160, 90), aa_frames=3, aa_map=128,
                    rows=("on_full", "lambert", "on_eq25", "on_eq25_shininess", "eon", "layer_exact", "abs_linear",
                          "layer_approx", "norm_exact", "norm_linear", "sh2_lambert", "sh3_lambert", "on_none_sh3",
                          "on_eq28_29_sh3", "libl_linear", "libl_exponential", "dibl_sh_b3_w0", "dibl_irradiance_map",
@@ -56,7 +60,8 @@ class Settings:
                 "timing_warmup_frames": self.timing_warmup, "timing_environment": self.timing_env,
                 "grid_n_theta_n_phi": list(self.grid), "image_size": list(self.image_size),
                 "image_environments": list(self.envs), "montecarlo": dict(self.mc),
-                "leaveout_rounds": self.leaveout_rounds, "rows": list(self.rows) if self.rows else "all"}
+                "leaveout_rounds": self.leaveout_rounds, "rows": list(self.rows) if self.rows else "all",
+                "specular_aa": {"size": list(self.aa_size), "frames": self.aa_frames, "map": self.aa_map}}
 
 
 def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, log=print, executor=None) -> dict:
@@ -103,6 +108,10 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
                                      progress=p, quick=settings.quick),
             "conversion": map_cost.conversion_rows(), "size": list(map_size)}
     p.close()
+    p = bar(1, f"specular anti-aliasing at {settings.aa_size[0]}x{settings.aa_size[1]}")
+    aa = specular_aa.measure(renderers.ctx, tuple(settings.aa_size), settings.aa_frames, map_size=settings.aa_map)
+    p()
+    p.close()
     result = {
         "lookdev_version": __version__,
         "command": "lookdev report" + (" --quick" if settings.quick else ""),
@@ -116,6 +125,7 @@ def run_report(settings: Settings, out_dir: Path, show_progress: bool = True, lo
         "errors": {"grid": grid_res, "images": image_res},
         "leaveout": {"gpu": leave_rows, "cpu": cpu},
         "maps": maps,
+        "specular_aa": aa,
     }
     result["targets"] = targets(result)
     result["seconds"] = time.perf_counter() - t_start
@@ -343,6 +353,8 @@ def markdown(result: dict, plot_name: str) -> str:
               f"{costs['prefiltered_chain']:.1f} ms.", ""]
     if "maps" in result:
         lines += map_cost.markdown(result["maps"])
+    if "specular_aa" in result:
+        lines += specular_aa.markdown(result["specular_aa"])
     return "\n".join(lines) + "\n"
 
 
@@ -371,4 +383,9 @@ def summary_lines(result: dict) -> list[str]:
                      + ("0 (same program as without the feature)" if r["same_program_as_minimal"] else "?"))
     bad = [c["scene"] for c in result["leaveout"]["cpu"]["checks"] if not c["ok"]]
     lines.append("  CPU-side checks: " + ("all as expected" if not bad else "NOT as expected: " + ", ".join(bad)))
+    if "specular_aa" in result:
+        aa = result["specular_aa"]
+        lines.append(f"  specular_aa geometric: flicker excess {aa['turntable']['excess_ratio_geometric_to_none']:.2f} "
+                     "of none's (target <= 0.5), sphere bias "
+                     f"{100 * aa['bias']['sphere']['geometric']['mean_relative_difference']:.3f}% (target < 1%)")
     return lines
