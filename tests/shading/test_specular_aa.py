@@ -147,6 +147,37 @@ def test_a_normal_mapped_highlight_at_one_sample_moves_towards_its_supersampled_
 
 
 @pytest.mark.gpu
+@pytest.mark.parametrize("lobe", ["blinn_phong", "ggx"])
+def test_every_specular_ibl_tier_and_env_lights_read_the_widened_lobe(gl_ctx, tmp_path, lobe):
+    """Under an environment alone, each declared specular_ibl tier (and env_lights) shades the bumpy square
+    differently with the widening: each reads the lobe through its operations, which read the widened value."""
+    from lookdev.environment.image import Environment
+    from lookdev.maps.spec import MapSpec
+    from lookdev.registry.models import BY_NAME
+
+    bumps(tmp_path / "bumps.exr", size=64)
+    env = Environment.synthetic_axes()
+    scene = far_scene(environment="axes")
+    scene.lights = []
+    scene.maps = {"normal": MapSpec("normal", tmp_path / "bumps.exr")}
+    scene.params.set("shininess", 2048.0)
+    scene.params.set("roughness", 0.15)
+    from lookdev.render.renderer import Renderer
+
+    r = Renderer(gl_ctx)            # one renderer: the environment's chains are built once
+    r.set_mesh(square())
+    r.set_environment(env)
+    size = (scene.width, scene.height)
+    tiers = [f"specular_ibl={v}" for v in BY_NAME["specular_ibl"].names] + ["env_lights=true"]
+    for tier in tiers:
+        images = []
+        for m in ("none", "geometric"):
+            r.render_hdr(scene, size, parse_config(f"bp-lambert:specular={lobe},{tier},specular_aa={m}"))
+            images.append(r.read_hdr(size))
+        assert np.isfinite(images[1]).all() and np.abs(images[1] - images[0]).max() > 1e-3, tier
+
+
+@pytest.mark.gpu
 def test_an_oren_nayar_diffuse_keeps_the_material_shininess(gl_ctx, tmp_path):
     """With roughness from the shininess (Eq 21) the diffuse reads the material's s, not the lobe's widened one:
     the diffuse part of a bumpy square is the same with and without the widening."""
