@@ -368,6 +368,14 @@ DIFFUSE_IBL = Choice(
                     "Ramamoorthi and Hanrahan 2001, Eq 1 without truncation")),
     applies=lambda cfg: cfg.has_env, when="the scene has an environment")
 
+def _specular_ibl_applies(cfg) -> bool:
+    """An environment and a lobe to light: the single-layer specular, or a layered material's coat and bottom
+    lobes, each through the one ladder (shaders/material/coat_lobes.glsl, lookdev/shading/coat_lobes.py)."""
+    return cfg.has_env and (cfg.has_specular or cfg.layered)
+
+
+_SPECULAR_IBL_WHEN = "the scene has an environment and the material a specular lobe (single-layer or the coat)"
+
 SPECULAR_IBL = Choice(
     "specular_ibl", "enum", "split_sum_classic",
     "specular image-based lighting: the split sum (the paper's by default), or filtered importance sampling of "
@@ -385,15 +393,13 @@ SPECULAR_IBL = Choice(
             Variant("importance", "ibl_samples samples of the lobe (Eq 1 or GGX), each read from the level its pdf "
                     "asks for", "Colbert and Krivanek 2007, GPU Gems 3 ch. 20; Walter et al. 2007 Eq 35",
                     params=("ibl_samples",))),
-    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
-    when="the configuration is single-layer with an environment and a specular term")
+    applies=_specular_ibl_applies, when=_SPECULAR_IBL_WHEN)
 
 ENV_LIGHTS = Choice(
     "env_lights", "bool", False,
     "the environment's texels that carry a large share of the sharpest lobe in use (a sun, lamps) as exact lights "
     "with the full BRDF, the specular IBL of the rest (lookdev/environment/lights.py)", "ENV_LIGHTS",
-    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
-    when="the configuration is single-layer with an environment and a specular term")
+    applies=_specular_ibl_applies, when=_SPECULAR_IBL_WHEN)
 
 # scene features: derived by ShaderConfig.specialise from what the scene holds
 HAS_ENV = Choice("has_env", "bool", True, "an environment lights the scene (SH diffuse + prefiltered specular)",

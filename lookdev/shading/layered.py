@@ -321,22 +321,28 @@ def layered_direct_terms(cfg, N, L, E, diffuse, shininess, specular_scale, n1, n
 
 
 def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_scale,
-                      n1, n2, coat_shininess, alpha, shape=None):
+                      n1, n2, coat_shininess, alpha, shape=None, lobe=None, lights=None):
     """Section 2 layered IBL (Eq 6-9, the exact-exponential or the refracted forms by LAYERED_IBL_MODE):
-        top             = R(N.E, s_c, F0(n1)) Env_{s_c}(R)                                  (AmbientBRDF, section 1)
-        bottom_specular = k Ab_mirror(N.E) F_b,mirror(N.E) R(N.E, s, 1) Env_s(R)           (Eq 7)
-        bottom_diffuse  = (1 - k F0b) Ab_lambert(N.E) T_d,IBL(N.E) diffuse_ibl              (Eq 9)
+        top             = I(s_c, F0(n1))                         = R(N.E, s_c, F0(n1)) Env_{s_c}(R)   (section 1)
+        bottom_specular = k Ab_mirror(N.E) F_b,mirror(N.E) I(s, 1) = ... R(N.E, s, 1) Env_s(R)       (Eq 7)
+        bottom_diffuse  = (1 - k F0b) Ab_lambert(N.E) T_d,IBL(N.E) diffuse_ibl                        (Eq 9)
     R = reflect(-E, N). F_b,mirror is Eq 4's mirror form (exact) or Eq 5 (constant); R(mu, s, 1) = A + B is the
     lobe integral with the bottom Fresnel factored out. diffuse_ibl: (n, 3) diffuse IBL radiance of the bottom;
     env_specular(R, s) -> (n, 3), the prefiltered radiance along R for the lobe of power s. shape: (n, 3), the
     refracted form's correction of the bottom diffuse for its narrower lobe (coat_ibl.shape_factor, which
-    model.ibl computes from the SH bands), or None. Returns (top, bottom_diffuse, bottom_specular) like
-    layered_direct_terms."""
+    model.ibl computes from the SH bands), or None. lobe(f0, s) -> (n, 3): the specular IBL ladder I at the
+    Blinn-Phong lobe of shininess s (coat_lobes.coat_lobe, the specular_ibl choice); None: the paper's split sum
+    R(N.E, s, f0) Env_s(R) (split_sum_classic). lights(...) -> (top, bottom specular) of env_lights through the
+    coat (coat_lobes.coat_env_lights, called with this function's shininess .. alpha), added; None: no lights.
+    Returns (top, bottom_diffuse, bottom_specular) like layered_direct_terms."""
     n_dot_e = dot(N, E)
     ne = np.maximum(n_dot_e, EPS)
     R = 2.0 * n_dot_e[..., None] * N - E
-    s_c = np.broadcast_to(_f(coat_shininess), ne.shape)
-    top = ambient_specular(cfg, ne, s_c, f0_ior(n1)[..., None]) * env_specular(R, s_c)
+    if lobe is None:
+        def lobe(f0, s):
+            s = np.broadcast_to(_f(s), ne.shape)
+            return ambient_specular(cfg, ne, s, f0) * env_specular(R, s)
+    top = lobe(f0_ior(n1)[..., None], coat_shininess)
     k = _f(specular_scale) if cfg.has_specular else np.zeros(())
     weight = (1.0 - k * f0_interface(n1, n2)) * ibl_top_transmission(cfg, n1, ne)
     bottom_diffuse = ibl_absorption_lambert(cfg, alpha, ne, n1) * weight[..., None] * diffuse_ibl
@@ -344,10 +350,13 @@ def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_
         bottom_diffuse = bottom_diffuse * shape
     bottom_specular = None
     if cfg.has_specular:
-        s = np.broadcast_to(_f(shininess), ne.shape)
         fb = np.broadcast_to(twin_call(cfg, "bottom_fresnel", "mirror", n1=n1, n2=n2, ne=ne), ne.shape)
-        lobe = ambient_specular(cfg, ne, s, np.ones(3)) * env_specular(R, s)
-        bottom_specular = ibl_absorption_mirror(cfg, alpha, ne, n1) * (k * fb)[..., None] * lobe
+        bottom_specular = ibl_absorption_mirror(cfg, alpha, ne, n1) * (k * fb)[..., None] * lobe(np.ones(3), shininess)
+    if lights is not None:
+        top_lights, bottom_lights = lights(shininess, k, n1, n2, coat_shininess, alpha)
+        top = top + top_lights
+        if bottom_specular is not None:
+            bottom_specular = bottom_specular + bottom_lights
     return top, bottom_diffuse, bottom_specular
 
 

@@ -163,21 +163,27 @@ def _coat_shape(cfg, p: dict, N, irradiance_bands: Callable, sh_bands: Callable 
 
 
 def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
-        sh_bands: Callable | None = None) -> np.ndarray:
+        sh_bands: Callable | None = None, chain=None, lights=None) -> np.ndarray:
     """material_ibl: outgoing radiance from the environment. irradiance_bands(N) -> (bands, n, 3) (SH irradiance
     per band, see diffuse_ibl); env_specular(R, s) -> (n, 3), the prefiltered radiance along R for the
     Blinn-Phong lobe of power s (s of shape (n,)). Single layer: diffuse_ibl + AmbientBRDF x env_specular
     (Gotanda 2010); layered: Eq 6-9 / exponential / refracted forms (layered.layered_ibl_terms). sh_bands(N): the
     SH irradiance bands where irradiance_bands is the exact table (diffuse_ibl = irradiance_map; the refracted
-    form's shape factor reads bands 1 and 2), default irradiance_bands. -> (n, 3)"""
+    form's shape factor reads bands 1 and 2), default irradiance_bands. chain: (levels, p0), the prefiltered chain
+    (a list of (h_k, w_k, 3) levels) and its level-0 Phong power: the specular lobes then go through the specular
+    IBL ladder of cfg's specular_ibl (lookdev/shading/lobe_ibl.py; a layered material's coat and bottom lobes by
+    lookdev/shading/coat_lobes.py) instead of the split sum on env_specular; lights: the EnvLights of env_lights
+    (the chain then the remainder's). -> (n, 3)"""
     if not cfg.has_env:
         raise LookdevError("material_ibl exists only in configurations with an environment (HAS_ENV)")
+    if lights is not None and not cfg.canonical().env_lights:
+        raise LookdevError("material_ibl: lights given to a configuration without env_lights")
     with uniform_scope(uniforms(cfg, p)):
-        return _ibl(cfg, p, N, E, irradiance_bands, env_specular, sh_bands)
+        return _ibl(cfg, p, N, E, irradiance_bands, env_specular, sh_bands, chain, lights)
 
 
 def _ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
-         sh_bands: Callable | None = None) -> np.ndarray:
+         sh_bands: Callable | None = None, chain=None, lights=None) -> np.ndarray:
     N, E = _frame(N, E)
     N, E = (np.atleast_2d(v) for v in (N, E))
     rho = param(cfg, p, "base_color")
@@ -186,9 +192,23 @@ def _ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
     diffuse = diffuse_ibl.diffuse_ibl(cfg, N, E, rho, sigma, s_d, irradiance_bands)
     if cfg.layered:
         lp = _layer_params(cfg, p)
+        from .coat_lobes import coat_env_lights, coat_lobe
+
+        ladder = coat_lobe(cfg, p, N, E, *chain) if chain is not None else None
+        through = (lambda *a: coat_env_lights(cfg, p, N, E, lights, *a)) if lights is not None else None
         terms = layered_ibl_terms(cfg, N, E, diffuse, env_specular, s, k, lp["coat_ior"], lp["base_ior"],
-                                  lp["coat_shininess"], lp["alpha"], _coat_shape(cfg, p, N, irradiance_bands, sh_bands))
+                                  lp["coat_shininess"], lp["alpha"], _coat_shape(cfg, p, N, irradiance_bands, sh_bands),
+                                  lobe=ladder, lights=through)
         diffuse_part, specular_part = combine_layers(cfg, *terms)
+    elif chain is not None:
+        from .env_lights import env_lights_specular
+        from .lobe_ibl import lobe_ibl
+
+        def ladder(f0):
+            out = lobe_ibl(cfg, p, N, E, f0, *chain)
+            return out if lights is None else out + env_lights_specular(cfg, p, N, E, lights)
+
+        diffuse_part, specular_part = _single_layer(cfg, p, k, diffuse, ladder)
     else:
         def lobe(f0):
             n_dot_e = dot(N, E)

@@ -7,6 +7,7 @@
 uniform sampler2D t_env_lights;   // (count, 2) RGBA32F: row 0 the directions (environment frame), row 1 irradiances
 uniform int u_env_light_count;
 
+#if !LAYERED   // a layered material shades the lights through its coat (material/coat_lights.glsl)
 vec3 env_lights_specular(vec3 N, vec3 E) {
     vec3 sum = vec3(0.0);
     for (int i = 0; i < u_env_light_count; ++i) {
@@ -16,3 +17,4 @@ vec3 env_lights_specular(vec3 N, vec3 E) {
     }
     return sum * u_env_intensity;
 }
+#endif

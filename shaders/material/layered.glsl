@@ -9,6 +9,7 @@
 #include "environment/env_specular.glsl"
 #include "environment/sh.glsl"
 #include "environment/irradiance_map.glsl"
+#include "material/coat_lobes.glsl"   // the specular IBL ladder at the coat's and the bottom's lobes
 #endif
 
 const float LAYER_EULER_GAMMA = 0.5772156649015329;
@@ -260,18 +261,22 @@ LayerTerms layered_direct_terms(vec3 N, vec3 L, vec3 E, vec3 diffuse, float shin
     return t;
 }
 
-#if HAS_ENV
+#include "material/coat_lights.glsl"
+
+#if HAS_ENV && LAYERED
 // Section 2 layered IBL (Eq 6-9, the exponential or the refracted forms by LAYERED_IBL_MODE; refracted also
 // corrects the bottom diffuse for its narrower lobe, coat_shape_factor); `diffuse_ibl_rad` is the bottom's
-// diffuse_ibl. top = R(N.E, s_c, F0(n1)) Env(R, s_c); bottom specular = k Ab_mirror F_b,mirror R(N.E, s, 1) Env(R, s)
-// (Eq 7); bottom diffuse = (1 - k F0b) Ab_lambert T_d,IBL diffuse_ibl (Eq 9). R = reflect(-E, N).
+// diffuse_ibl. top = the ladder at the coat's lobe, I(s_c, F0(n1)); bottom specular = k Ab_mirror F_b,mirror
+// I(s, 1) (Eq 7); bottom diffuse = (1 - k F0b) Ab_lambert T_d,IBL diffuse_ibl (Eq 9). I(s, f0) is the specular IBL
+// ladder (coat_lobe_ibl, SPECULAR_IBL_MODE): the paper's split sum R(N.E, s, f0) Env(R, s) for split_sum_classic,
+// R = reflect(-E, N). ENV_LIGHTS: the split texels through the coat are added to top and bottom specular
+// (coat_env_lights).
 LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shininess, float k, float n1, float n2,
                              float coat_shininess, vec3 alpha) {
     float n_dot_e = dot(N, E);
     float ne = max(n_dot_e, BP_EPS);
-    vec3 R = 2.0 * n_dot_e * N - E;
     LayerTerms t;
-    t.top = ambient_specular(ne, coat_shininess, vec3(f0_ior(n1))) * env_specular(R, coat_shininess);
+    t.top = coat_lobe_ibl(N, E, vec3(f0_ior(n1)), coat_shininess);
     float weight = (1.0 - k * f0_interface(n1, n2)) * ibl_top_transmission(n1, ne);
     t.bottom_diffuse = ibl_absorption_lambert(alpha, ne, n1) * weight * diffuse_ibl_rad;
 #if LAYERED_IBL_MODE == LAYERED_IBL_REFRACTED && SH_BANDS > 2
@@ -287,8 +292,11 @@ LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shinine
     t.bottom_specular = vec3(0.0);
 #if HAS_SPECULAR
     float fb = BOTTOM_FRESNEL_MIRROR(n1, n2, ne);
-    vec3 lobe = ambient_specular(ne, shininess, vec3(1.0)) * env_specular(R, shininess);
+    vec3 lobe = coat_lobe_ibl(N, E, vec3(1.0), shininess);
     t.bottom_specular = ibl_absorption_mirror(alpha, ne, n1) * (k * fb) * lobe;
+#endif
+#if ENV_LIGHTS
+    coat_env_lights(N, E, shininess, k, n1, n2, coat_shininess, alpha, t);
 #endif
     return t;
 }

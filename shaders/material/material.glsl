@@ -11,7 +11,7 @@
 #include "material/diffuse.glsl"
 #if HAS_ENV
 #include "environment/env_specular.glsl"
-#include "material/specular_ibl.glsl"
+#include "material/coat_lobes.glsl"   // the ladder (material/specular_ibl.glsl), at the layered lobes too
 #if ENV_LIGHTS
 #include "environment/env_lights.glsl"
 #endif

@@ -162,10 +162,11 @@ vec3 specular_ibl_fitted(vec3 N, vec3 E, vec4 fit, vec2 ab, vec3 f0) {
 }
 #endif
 
-#if HAS_SPECULAR && !LAYERED
+#if HAS_SPECULAR || LAYERED
 // The configuration's lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7): one
 // ladder, each technique reading the lobe through its declared operations (lookdev/registry/models.py, SPECULAR; they read
-// the lobe's uniforms, which a program declares only where the single-layer specular exists).
+// the lobe's uniforms, which a program declares only where the single-layer specular exists; a layered program
+// shades its coat and bottom lobes through it, material/coat_lobes.glsl).
 vec3 specular_ibl(vec3 N, vec3 E, vec3 f0) {
     float n_dot_e = dot(N, E);
     float ne = max(n_dot_e, BP_EPS);

@@ -140,12 +140,12 @@ def test_gpu_matches_numpy(gl_ctx, lobe, params):
     assert np.sqrt(np.mean((wrong - gpu) ** 2) / np.mean(ref ** 2)) > 20 * err
 
 
-def test_env_lights_is_a_single_layer_choice():
+def test_env_lights_is_a_choice_of_an_environment_and_a_specular_lobe():
     cfg = parse_config("bp-lambert:env_lights=true")
     assert cfg.env_lights and cfg.defines()["ENV_LIGHTS"] == "1"
     assert not replace(cfg, has_env=False).canonical().env_lights
-    with pytest.raises(LookdevError, match="env_lights"):
-        parse_config("layered-bp-lambert:env_lights=true")
+    # a layered material's lights are shaded through its coat (tests/shading/test_coat_lobes.py)
+    assert parse_config("layered-bp-lambert:env_lights=true").canonical().env_lights
     with pytest.raises(LookdevError, match="env_lights"):
         parse_config("bp-lambert:env_lights=sun")
 

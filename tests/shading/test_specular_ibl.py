@@ -339,9 +339,9 @@ def test_sample_count_out_of_range_is_an_error(bad):
         values.set("ibl_samples", bad)
 
 
-def test_importance_applies_only_to_the_single_layer_specular():
+def test_importance_applies_where_a_lobe_meets_an_environment():
     assert "ibl_samples" in CFG.used_params()
-    assert "ibl_samples" not in replace(CFG, layered=True).used_params()
+    assert "ibl_samples" in replace(CFG, layered=True).used_params()      # the coat's and the bottom's lobes
     assert "ibl_samples" not in replace(CFG, has_env=False).used_params()
     assert "ibl_samples" in replace(CFG, specular="ggx").used_params()      # the GGX lobe samples too
     assert replace(CFG, has_env=False).canonical().specular_ibl == "split_sum_classic"
@@ -349,7 +349,7 @@ def test_importance_applies_only_to_the_single_layer_specular():
 
 @pytest.mark.parametrize("args,message", [
     (["--config", "bp-lambert:specular_ibl=importance", "--set", "ibl_samples=0"], "ibl_samples"),
-    (["--config", "layered-bp-lambert:specular_ibl=importance"], "does not apply"),
+    (["--config", "layered-bp-lambert:specular_ibl=importance", "--env", "none"], "needs an environment"),
     (["--config", "bp-lambert:diffuse_ibl=table"], "diffuse_ibl"),
 ])
 def test_bad_ibl_choices_on_the_command_line(tmp_path, args, message):
