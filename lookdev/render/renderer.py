@@ -224,6 +224,9 @@ class Renderer:
             self.env.irradiance_map  # the same: its build binds its own target
         if self.env is not None and any(c.has_env and c.env_lights for c, _, _ in passes):
             self.env.lights  # the same: the remainder's chain
+        if self.env is not None and any(c.has_env and c.env_lights and c.layered and c.diffuse_ibl == "irradiance_map"
+                                        for c, _, _ in passes):
+            self.env.remainder.irradiance_map  # the same: a layered material's diffuse reads the remainder's
         color, fbo, _ = self.hdr_target(size)
         fbo.use()
         self.ctx.viewport = (0, 0) + size
@@ -291,7 +294,10 @@ class Renderer:
         background, the chain is never built."""
         return "t_env_prefiltered" in self.surface_program(cfg)
 
-    def _bind_environment(self, program, cfg_bands: int | None, values) -> None:
+    def _bind_environment(self, program, cfg_bands: int | None, values, lit_bottom: bool = False) -> None:
+        """lit_bottom: a layered material with env_lights, whose split texels light every term through the coat:
+        its diffuse IBL (SH, irradiance table) reads the remainder's."""
+        diffuse = self.env.remainder if lit_bottom else self.env
         if "t_env_prefiltered" in program:
             # env_lights: the surface's specular reads the remainder's chain beside the split texels
             pre = self.env.lights[1] if "t_env_lights" in program else self.env.prefiltered
@@ -306,12 +312,12 @@ class Renderer:
             program["t_env_lights"].value = _UNIT_ENV_LIGHTS
             program["u_env_light_count"].value = lights.count
         if "t_irradiance" in program:
-            self.env.irradiance_map.texture.use(_UNIT_IRRADIANCE)
+            diffuse.irradiance_map.texture.use(_UNIT_IRRADIANCE)
             program["t_irradiance"].value = _UNIT_IRRADIANCE
         if cfg_bands and "u_sh" in program:
             from ..environment import sh
 
-            coeffs = self.env.sh(cfg_bands, values["env_rotation"])
+            coeffs = diffuse.sh(cfg_bands, values["env_rotation"])
             if values.get("sh_window", 0.0) > 0.0:
                 from ..environment.sh_window import windowed
 
@@ -401,7 +407,7 @@ class Renderer:
             _write_array(program, "u_light_dir", [tuple(float(c) for c in l.unit()) for l in scene.lights])
             _write_array(program, "u_light_weight", [float(l.weight) for l in scene.lights])
         if cfg.has_env:
-            self._bind_environment(program, cfg.sh_bands, values)
+            self._bind_environment(program, cfg.sh_bands, values, cfg.layered and cfg.env_lights)
             for unit, sampler in enumerate(TABLES, start=_UNIT_TABLES):
                 if sampler in program:
                     self.table_texture(sampler).use(unit)

@@ -26,6 +26,7 @@ class EnvironmentResources:
         self._prefiltered: PrefilteredEnvironment | None = None
         self._irradiance = None
         self._lights = None
+        self._remainder = None
         self.sh_projections = 0
 
     def sh(self, bands: int, rotation_deg: float) -> np.ndarray:
@@ -67,6 +68,17 @@ class EnvironmentResources:
         return self._lights
 
     @property
+    def remainder(self) -> "EnvironmentResources":
+        """The derived data (SH, irradiance table) of env_lights' remainder: a layered material's diffuse IBL reads
+        it, its split texels lighting the bottom through the coat (shaders/material/coat_lights.glsl)."""
+        if self._remainder is None:
+            from ..environment.image import Environment
+
+            rest = Environment.from_array(self.lights[0].remainder, f"{self.env.name} (env_lights remainder)")
+            self._remainder = EnvironmentResources(self.ctx, self.programs, rest)
+        return self._remainder
+
+    @property
     def is_prefiltered(self) -> bool:
         return self._prefiltered is not None
 
@@ -78,6 +90,8 @@ class EnvironmentResources:
         if self._lights is not None:
             self._lights[1].release()
             self._lights[2].release()
+        if self._remainder is not None:
+            self._remainder.release()
 
 
 def cached_sh(env, bands: int) -> np.ndarray:

@@ -13,7 +13,9 @@ env_lights (lookdev/environment/lights.py): each split texel w_t of irradiance (
 light shaded through the coat by the section 2 direct assembly (`layered.layered_direct_terms`): the coat's lobe
 f_top(N, w_t, E) N.w_t, and the bottom's lobe with T(N.w_t) T(N.E) and the absorption Ab(w_t, E) along both
 refracted paths; the chain the ladder reads holds the remainder R, so remainder + lights is the environment for
-both lobes. The bottom diffuse keeps its diffuse IBL of the whole environment.
+every lobe. The bottom diffuse sees the lights the same way (diffuse_radiance N.w_t, T(N.w_t) T(N.E), Ab(w_t, E)),
+its diffuse IBL then reads the remainder too (the renderer binds the remainder's SH and irradiance table): a sun
+reaches the bottom along its own refracted path, which no average over directions (<T a>, the bent normal) follows.
 """
 
 from __future__ import annotations
@@ -47,28 +49,32 @@ def _take(x, sel, colour: bool = False):
     return x[sel] if x.ndim == (2 if colour else 1) else x
 
 
-def coat_env_lights(cfg, p: dict, N, E, lights, shininess, k, n1, n2, coat_shininess, alpha):
-    """(top, bottom specular) (n, 3) each of the split texels of `lights` (an EnvLights) through the coat
-    (module docstring): sum_t terms(N, w_t, E) (L_t - R_t) Omega_t x env_intensity, w_t taken to the world by
-    env_rotation; a light below the horizon (N.w_t <= 0) gives nothing. N, E unit (n, 3)."""
+def coat_env_lights(cfg, p: dict, N, E, lights, rho, rough, shininess, k, n1, n2, coat_shininess, alpha):
+    """(top, bottom diffuse, bottom specular) (n, 3) each of the split texels of `lights` (an EnvLights) through
+    the coat (module docstring): sum_t terms(N, w_t, E) (L_t - R_t) Omega_t x env_intensity, w_t taken to the world
+    by env_rotation, the bottom diffuse the configuration's diffuse_radiance(N, w_t, E, rho, sigma, s_d) with
+    rough = (sigma, s_d); a light below the horizon (N.w_t <= 0) gives nothing. N, E unit (n, 3)."""
+    from . import diffuse as diffuse_models
     from .model import param
 
     N = np.atleast_2d(np.asarray(N, np.float64))
     E = np.atleast_2d(np.asarray(E, np.float64))
     n = len(N)
     to_world = latlong.rotation_y(float(param(cfg, p, "env_rotation")))
-    top = np.zeros((n, 3))
-    bottom = np.zeros((n, 3))
+    out = [np.zeros((n, 3)) for _ in range(3)]
     for w, irradiance in zip(lights.directions, lights.irradiance):
         L = np.broadcast_to(to_world @ w, N.shape)
         sel = dot(N, L) > 0.0
         if not sel.any():
             continue
-        t, _, b = layered_direct_terms(cfg, N[sel], L[sel], E[sel], np.zeros((int(sel.sum()), 3)),
-                                       *(_take(v, sel) for v in (shininess, k, n1, n2, coat_shininess)),
-                                       _take(alpha, sel, colour=True))
-        top[sel] += t * irradiance
-        if b is not None:
-            bottom[sel] += b * irradiance
+        Ns, Ls, Es = N[sel], L[sel], E[sel]
+        diffuse = diffuse_models.diffuse_radiance(cfg, Ns, Ls, Es, _take(rho, sel, colour=True),
+                                                  *(_take(r, sel) for r in rough))
+        terms = layered_direct_terms(cfg, Ns, Ls, Es, diffuse,
+                                     *(_take(v, sel) for v in (shininess, k, n1, n2, coat_shininess)),
+                                     _take(alpha, sel, colour=True))
+        for acc, term in zip(out, terms):
+            if term is not None:
+                acc[sel] += term * irradiance
     intensity = param(cfg, p, "env_intensity")
-    return top * intensity, bottom * intensity
+    return tuple(acc * intensity for acc in out)

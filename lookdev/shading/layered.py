@@ -321,7 +321,7 @@ def layered_direct_terms(cfg, N, L, E, diffuse, shininess, specular_scale, n1, n
 
 
 def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_scale,
-                      n1, n2, coat_shininess, alpha, shape=None, lobe=None, lights=None):
+                      n1, n2, coat_shininess, alpha, shape=None, lobe=None):
     """Section 2 layered IBL (Eq 6-9, the exact-exponential or the refracted forms by LAYERED_IBL_MODE):
         top             = I(s_c, F0(n1))                         = R(N.E, s_c, F0(n1)) Env_{s_c}(R)   (section 1)
         bottom_specular = k Ab_mirror(N.E) F_b,mirror(N.E) I(s, 1) = ... R(N.E, s, 1) Env_s(R)       (Eq 7)
@@ -332,9 +332,7 @@ def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_
     refracted form's correction of the bottom diffuse for its narrower lobe (coat_ibl.shape_factor, which
     model.ibl computes from the SH bands), or None. lobe(f0, s) -> (n, 3): the specular IBL ladder I at the
     Blinn-Phong lobe of shininess s (coat_lobes.coat_lobe, the specular_ibl choice); None: the paper's split sum
-    R(N.E, s, f0) Env_s(R) (split_sum_classic). lights(...) -> (top, bottom specular) of env_lights through the
-    coat (coat_lobes.coat_env_lights, called with this function's shininess .. alpha), added; None: no lights.
-    Returns (top, bottom_diffuse, bottom_specular) like layered_direct_terms."""
+    R(N.E, s, f0) Env_s(R) (split_sum_classic). Returns (top, bottom_diffuse, bottom_specular) like layered_direct_terms."""
     n_dot_e = dot(N, E)
     ne = np.maximum(n_dot_e, EPS)
     R = 2.0 * n_dot_e[..., None] * N - E
@@ -352,11 +350,6 @@ def layered_ibl_terms(cfg, N, E, diffuse_ibl, env_specular, shininess, specular_
     if cfg.has_specular:
         fb = np.broadcast_to(twin_call(cfg, "bottom_fresnel", "mirror", n1=n1, n2=n2, ne=ne), ne.shape)
         bottom_specular = ibl_absorption_mirror(cfg, alpha, ne, n1) * (k * fb)[..., None] * lobe(np.ones(3), shininess)
-    if lights is not None:
-        top_lights, bottom_lights = lights(shininess, k, n1, n2, coat_shininess, alpha)
-        top = top + top_lights
-        if bottom_specular is not None:
-            bottom_specular = bottom_specular + bottom_lights
     return top, bottom_diffuse, bottom_specular
 
 

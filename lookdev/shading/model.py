@@ -173,7 +173,8 @@ def ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
     (a list of (h_k, w_k, 3) levels) and its level-0 Phong power: the specular lobes then go through the specular
     IBL ladder of cfg's specular_ibl (lookdev/shading/lobe_ibl.py; a layered material's coat and bottom lobes by
     lookdev/shading/coat_lobes.py) instead of the split sum on env_specular; lights: the EnvLights of env_lights
-    (the chain then the remainder's). -> (n, 3)"""
+    (the chain then the remainder's, and for a layered material irradiance_bands too: its lights reach every
+    term through the coat). -> (n, 3)"""
     if not cfg.has_env:
         raise LookdevError("material_ibl exists only in configurations with an environment (HAS_ENV)")
     if lights is not None and not cfg.canonical().env_lights:
@@ -195,10 +196,12 @@ def _ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
         from .coat_lobes import coat_env_lights, coat_lobe
 
         ladder = coat_lobe(cfg, p, N, E, *chain) if chain is not None else None
-        through = (lambda *a: coat_env_lights(cfg, p, N, E, lights, *a)) if lights is not None else None
-        terms = layered_ibl_terms(cfg, N, E, diffuse, env_specular, s, k, lp["coat_ior"], lp["base_ior"],
-                                  lp["coat_shininess"], lp["alpha"], _coat_shape(cfg, p, N, irradiance_bands, sh_bands),
-                                  lobe=ladder, lights=through)
+        layer = (lp["coat_ior"], lp["base_ior"], lp["coat_shininess"], lp["alpha"])
+        terms = layered_ibl_terms(cfg, N, E, diffuse, env_specular, s, k, *layer,
+                                  _coat_shape(cfg, p, N, irradiance_bands, sh_bands), lobe=ladder)
+        if lights is not None:     # the split texels through the coat, every term (irradiance_bands: the remainder's)
+            more = coat_env_lights(cfg, p, N, E, lights, rho, (sigma, s_d), s, k, *layer)
+            terms = tuple(a + b if a is not None else None for a, b in zip(terms, more))
         diffuse_part, specular_part = combine_layers(cfg, *terms)
     elif chain is not None:
         from .env_lights import env_lights_specular

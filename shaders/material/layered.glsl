@@ -269,8 +269,7 @@ LayerTerms layered_direct_terms(vec3 N, vec3 L, vec3 E, vec3 diffuse, float shin
 // diffuse_ibl. top = the ladder at the coat's lobe, I(s_c, F0(n1)); bottom specular = k Ab_mirror F_b,mirror
 // I(s, 1) (Eq 7); bottom diffuse = (1 - k F0b) Ab_lambert T_d,IBL diffuse_ibl (Eq 9). I(s, f0) is the specular IBL
 // ladder (coat_lobe_ibl, SPECULAR_IBL_MODE): the paper's split sum R(N.E, s, f0) Env(R, s) for split_sum_classic,
-// R = reflect(-E, N). ENV_LIGHTS: the split texels through the coat are added to top and bottom specular
-// (coat_env_lights).
+// R = reflect(-E, N). ENV_LIGHTS: material_ibl adds the split texels through the coat (coat_env_lights).
 LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shininess, float k, float n1, float n2,
                              float coat_shininess, vec3 alpha) {
     float n_dot_e = dot(N, E);
@@ -294,9 +293,6 @@ LayerTerms layered_ibl_terms(vec3 N, vec3 E, vec3 diffuse_ibl_rad, float shinine
     float fb = BOTTOM_FRESNEL_MIRROR(n1, n2, ne);
     vec3 lobe = coat_lobe_ibl(N, E, vec3(1.0), shininess);
     t.bottom_specular = ibl_absorption_mirror(alpha, ne, n1) * (k * fb) * lobe;
-#endif
-#if ENV_LIGHTS
-    coat_env_lights(N, E, shininess, k, n1, n2, coat_shininess, alpha, t);
 #endif
     return t;
 }

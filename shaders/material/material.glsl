@@ -111,6 +111,11 @@ vec3 material_ibl(vec3 N, vec3 E) {
 #if LAYERED
     LayerTerms t = layered_ibl_terms(N, E, diffuse, spec.y, spec.x, u_coat_ior, u_base_ior, u_coat_shininess,
                                      material_coat_absorption());
+#if ENV_LIGHTS
+    // the split texels through the coat, every term (the IBL above reads the remainder; material/coat_lights.glsl)
+    coat_env_lights(N, E, u_base_color, rough, spec.y, spec.x, u_coat_ior, u_base_ior, u_coat_shininess,
+                    material_coat_absorption(), t);
+#endif
     combine_layers(t, diffuse_part, specular_part);
 #elif HAS_SPECULAR
     vec3 lobe = specular_ibl(N, E, u_f0);   // SPECULAR_IBL_MODE over the lobe's declared operations (LOBE_*)
