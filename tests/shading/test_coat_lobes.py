@@ -199,3 +199,63 @@ def test_a_wrong_transmission_on_the_lights_is_caught(gl_ctx, solo, monkeypatch)
         monkeypatch.undo()
         wrong = _specular(cfg, dict(p, coat_absorption=np.zeros(3)), N, E, chain=chain, lights=split)
         assert _rel(wrong, gpu) > 10 * err
+
+
+SIZE = (40, 40)
+
+
+@pytest.mark.gpu
+def test_layered_lights_with_nothing_split_are_the_image_without_them(gl_ctx):
+    """A smooth sky has no light texel: a layered material with env_lights renders the image without it (the
+    remainder is the environment, its SH and irradiance table the environment's, the loop runs zero times)."""
+    from lookdev.environment.image import Environment
+    from lookdev.reference.ibl_measure import render, sphere_renderer, sphere_scene
+
+    rad = sunny(sun=0.0)
+    assert env_lights.split(rad).count == 0
+    r = sphere_renderer(Environment.from_array(rad, "smooth"), gl_ctx, subdivisions=3)
+    for tier in ("layered-bp-lambert:specular_ibl=importance", "layered-bp-oren-nayar:specular_ibl=split_sum,"
+                 "diffuse_ibl=irradiance_map,layered_ibl=refracted,sh_diffuse=bent"):
+        off = render(r, sphere_scene(tier, {"ibl_samples": 32}), SIZE)
+        on = render(r, sphere_scene(tier + ",env_lights=true", {"ibl_samples": 32}), SIZE)
+        assert off.max() > 0.0
+        np.testing.assert_array_equal(on, off)
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("preset", ["lacquer", "skin"])
+def test_a_sun_through_the_coat_meets_the_monte_carlo_reference(gl_ctx, preset):
+    """The whole preset material under a small sunny environment: the best tiers (importance + env_lights +
+    refracted on the irradiance table, bent for the Oren-Nayar bottom) near the Monte Carlo reference of its
+    BRDF, the paper's tiers far off."""
+    import tomllib
+
+    from lookdev.environment.image import Environment
+    from lookdev.reference.ibl_measure import render, shading_points, sphere_renderer, sphere_scene
+    from lookdev.reference.mc_techniques import techniques_for
+    from lookdev.reference.montecarlo import MonteCarlo
+    from lookdev.report.errors import full_params
+    from lookdev.scene.presets import preset_path
+
+    data = tomllib.loads(preset_path(preset).read_text())
+    config, params = data["config"], dict(data["params"])
+    env = Environment.from_array(sunny(h=256, w=512, sun=3.0e3), "sunny")
+    r = sphere_renderer(env, gl_ctx, subdivisions=4)
+    render(r, sphere_scene("bp-lambert", {}), SIZE)
+    points = shading_points(r, sphere_scene("bp-lambert", {}), SIZE)
+    p = full_params(tuple(params.items()))
+    mc_cfg = parse_config(config).specialise(has_env=False, light_count=1, params=p)
+    mc = MonteCarlo(gl_ctx, env, r.programs, bright=512)
+    try:
+        ref, _ = mc.integrate_converged(mc_cfg, p, points.normals, points.eyes, 0.01, 64, 4, 64,
+                                        techniques_for(mc_cfg, p))
+    finally:
+        mc.release()
+    best = (config + ":specular_ibl=importance,env_lights=true,diffuse_ibl=irradiance_map,layered_ibl=refracted"
+            + (",sh_diffuse=bent" if parse_config(config).is_oren_nayar else ""))
+    errors = {}
+    for name, tier in (("best", best), ("paper", config)):
+        got = render(r, sphere_scene(tier, {**params, "ibl_samples": 64}), SIZE)[points.mask]
+        errors[name] = _rel(got, ref.mean)
+    # measured 2.6% (lacquer) and 4.6% (skin: the Oren-Nayar bottom's own diffuse IBL) against 37% and 37%
+    assert errors["best"] < 0.06 and errors["paper"] > 5 * errors["best"], errors
