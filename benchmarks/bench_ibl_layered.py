@@ -58,11 +58,14 @@ def _preset(name: str) -> tuple[str, dict]:
 MATERIALS = [("lacquer", *_preset("lacquer")), ("skin", *_preset("skin")),
              ("layered-bp-lambert defaults", "layered-bp-lambert", {}),
              ("layered-bp-oren-nayar defaults", "layered-bp-oren-nayar", {})]
-# the tiers: (name, choices added to the material's configuration, parameters); "{bent}" is sh_diffuse=bent where
-# the bottom is Oren-Nayar (the `refracted` tier of docs/ibl_tiers.md takes both together)
-_BEST = "diffuse_ibl=irradiance_map,layered_ibl=refracted{bent},env_lights=true"
+# the tiers: (name, choices added to the material's configuration, parameters). layered_ibl=refracted brings
+# sh_diffuse=bent with it for an Oren-Nayar bottom (lookdev/registry/models.py COMPANIONS); "{eq28_29}" sets the
+# paper's sh_diffuse instead, where the bottom is Oren-Nayar, to measure the combination without its companion
+_BEST = "diffuse_ibl=irradiance_map,layered_ibl=refracted,env_lights=true"
 TIERS = [
     ("paper (defaults)", "", {}),
+    ("refracted, irradiance map", "diffuse_ibl=irradiance_map,layered_ibl=refracted", {}),
+    ("refracted, irradiance map, Eq 28-29", "diffuse_ibl=irradiance_map,layered_ibl=refracted{eq28_29}", {}),
     ("split_sum_fitted + lights", "specular_ibl=split_sum_fitted," + _BEST, {}),
     ("split_sum + lights", "specular_ibl=split_sum," + _BEST, {}),
     ("importance 64 + lights", "specular_ibl=importance," + _BEST, {"ibl_samples": 64}),
@@ -74,7 +77,7 @@ def tier_config(material_config: str, choices: str) -> str:
     if not choices:
         return material_config
     oren_nayar = parse_config(material_config).is_oren_nayar
-    choices = choices.format(bent=",sh_diffuse=bent" if oren_nayar else "")
+    choices = choices.format(eq28_29=",sh_diffuse=eq28_29" if oren_nayar else "")
     return material_config + ("," if ":" in material_config else ":") + choices
 
 

@@ -20,7 +20,7 @@ from typing import Any
 
 from ..errors import LookdevError
 from .choice import evaluate, split_macros, twin_namespace
-from .models import ALL_CHOICES, ALWAYS_READ, MAX_LIGHTS  # noqa: F401  (MAX_LIGHTS: re-exported)
+from .models import ALL_CHOICES, ALWAYS_READ, COMPANIONS, MAX_LIGHTS  # noqa: F401  (MAX_LIGHTS: re-exported)
 from .models import BY_NAME as CHOICE_DECLS
 from .parameters import BY_NAME as PARAMS
 
@@ -161,12 +161,24 @@ CONFIGS: dict[str, tuple[ShaderConfig, str]] = {
 DEFAULT_CONFIG = "bp-lambert"
 
 
+def with_choices(cfg: ShaderConfig, changes: dict[str, Any]) -> ShaderConfig:
+    """`cfg` with `changes` (choice -> value, already coerced), and the companions their values declare
+    (lookdev.registry.models.COMPANIONS) where those apply and the changes do not set them themselves."""
+    out = replace(cfg, **changes)
+    for name, value in changes.items():
+        for companion, companion_value in COMPANIONS.get((name, value), ()):
+            if companion not in changes and CHOICE_DECLS[companion].applies(out):
+                out = replace(out, **{companion: companion_value})
+    return out
+
+
 def parse_config(text: str) -> ShaderConfig:
     """`NAME` or `NAME:choice=value,choice=value`, for example `layered-bp-lambert:absorption=linear`.
 
     Every override is checked against its declaration (lookdev.registry.models): an unknown or derived choice, a value
     outside the declared set, an empty or repeated override, and a choice that does not apply to the resulting
-    configuration are errors that name the choice and what it allows."""
+    configuration are errors that name the choice and what it allows. A value's companions come with it
+    (`with_choices`): `layered-bp-oren-nayar:layered_ibl=refracted` reads sh_diffuse=bent unless it says otherwise."""
     name, colon, rest = text.partition(":")
     if name not in CONFIGS:
         raise LookdevError(f"unknown configuration '{name}'; known: {', '.join(CONFIGS)}")
@@ -185,7 +197,7 @@ def parse_config(text: str) -> ShaderConfig:
         if key in changes:
             raise LookdevError(f"configuration choice '{key}' is given twice in '{text}'")
         changes[key] = known[key].coerce(value)
-    cfg = replace(cfg, **changes)
+    cfg = with_choices(cfg, changes)
     for key in changes:
         if not known[key].applies(cfg):
             raise LookdevError(f"configuration choice '{key}' does not apply to '{text}': {known[key].doc}; "

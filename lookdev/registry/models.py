@@ -266,6 +266,12 @@ LAYERED_IBL = Choice(
     applies=_layered, when=_LAYERED, ops={"mirror": ("alpha", "ne", "n1"), "lambert": ("alpha", "ne", "n1")},
     **_LAYER_SOURCES)
 
+# Values that bring another choice with them where it applies, unless the same change sets it too
+# (config.with_choices: the command line's overrides, a viewer lane's combo): the refracted layered IBL reads an
+# Oren-Nayar bottom's diffuse IBL along its bent normal; with the paper's Eq 28-29 it is worse than the default
+# layered IBL on three of five environments (docs/ibl_tiers.md, "Layered materials").
+COMPANIONS = {("layered_ibl", "refracted"): (("sh_diffuse", "bent"),)}
+
 # the debug views: which part of the material the image shows (the normal and N.E views replace the material's
 # output in shaders/render/surface.frag, so the material's view is the sum there)
 _SUM, _PART = "view_sum(diffuse_part, specular_part)", "view_part({})"

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .config import CONFIGS, USER_CHOICES, ShaderConfig, parse_config
+from .config import CONFIGS, USER_CHOICES, ShaderConfig, parse_config, with_choices
 from ..errors import LookdevError
 
 
@@ -49,8 +49,13 @@ class NamedConfig:
         """(choice, value) for each choice that applies and differs from the named configuration's, in
         declaration order."""
         ref = CONFIGS[self.base][0]
-        return tuple((c.name, getattr(self.cfg, c.name)) for c in USER_CHOICES
-                     if self.cfg.applies(c.name) and getattr(self.cfg, c.name) != getattr(ref, c.name))
+        differ = {c.name for c in USER_CHOICES
+                  if self.cfg.applies(c.name) and getattr(self.cfg, c.name) != getattr(ref, c.name)}
+        # a choice at the named configuration's value that another override's companion would change is said too
+        implied = with_choices(ref, {name: getattr(self.cfg, name) for name in differ})
+        differ |= {c.name for c in USER_CHOICES
+                   if self.cfg.applies(c.name) and getattr(self.cfg, c.name) != getattr(implied, c.name)}
+        return tuple((c.name, getattr(self.cfg, c.name)) for c in USER_CHOICES if c.name in differ)
 
     @property
     def text(self) -> str:

@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from ..registry.config import CONFIGS, USER_CHOICES, ShaderConfig
+from ..registry.config import CONFIGS, USER_CHOICES, ShaderConfig, with_choices
 from ..scene import supersample
 from ..errors import LookdevError
 from ..registry.named_config import NamedConfig
@@ -96,7 +96,7 @@ class Lane:
         self.base, self.cfg = base, replace(CONFIGS[base][0], **kept)
 
     def set_choice(self, name: str, value: Any) -> None:
-        self.cfg = replace(self.cfg, **{name: choice_value(name, value)})
+        self.cfg = with_choices(self.cfg, {name: choice_value(name, value)})   # with the value's companions
 
 
 @dataclass
