@@ -216,7 +216,36 @@ def _ibl_rows() -> tuple:
                     f"layered-bp-lambert:layered_ibl=refracted,absorption=exact,bottom_fresnel=exact{tier}", "ibl",
                     image_params=_LAQ, kind="ibl")
              for key, what, tier in (("_sh3", "SH 3", ""), ("", "irradiance map", ",diffuse_ibl=irradiance_map")))]
+        + _whole_layered_rows()
         + _lobe_rows())
+
+
+# the whole layered material (both layers, what the user sees) against the Monte Carlo of its BRDF: the paper's tiers
+# and the best real-time ones (docs/ibl_tiers.md, "Layered materials"; benchmarks/bench_ibl_layered.py)
+_BEST_LAYERED = "diffuse_ibl=irradiance_map,layered_ibl=refracted,specular_ibl=importance,env_lights=true"
+
+
+def _preset(name: str) -> tuple[str, tuple]:
+    """(configuration, parameters) of a bundled preset (lookdev/presets/NAME.toml)."""
+    import tomllib
+
+    from ..scene.presets import preset_path
+
+    data = tomllib.loads(preset_path(name).read_text())
+    return data["config"], tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in data["params"].items())
+
+
+def _whole_layered_rows() -> list:
+    rows = []
+    for name in ("lacquer", "skin"):
+        config, params = _preset(name)
+        for key, what, choices in (("paper", "the paper's tiers", ""),
+                                   ("best", "importance 64 + env_lights, refracted, irradiance map", _BEST_LAYERED)):
+            text = config + (":" + choices if choices else "")
+            rows.append(Approx(f"lwhole_{name}_{key}", "layered IBL (whole material)", f"{name}: {what}",
+                               "section 2 + specular_ibl", text, config, text, "ibl", image_params=params,
+                               kind="ibl", render_params=(("ibl_samples", 64),) if choices else ()))
+    return rows
 
 
 _LAMBERT_MC = "bp-lambert:debug_view=diffuse"

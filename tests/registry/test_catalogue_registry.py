@@ -47,7 +47,11 @@ def test_keys_and_configurations_are_the_published_ones():
     rows = [k for k in keys if not catalogue.BY_KEY[k].group]
     newer = [k for k in rows if k not in PUBLISHED]
     declared = {v.name for v in DIFFUSE.values} | {f"ibl_{v.name}_specular" for v in SPECULAR.values}
-    assert set(newer) <= declared, newer
+    # and the whole layered material's rows (the presets under the paper's and the best tiers), after the bottom's
+    whole = [k for k in keys if catalogue.BY_KEY[k].family == "layered IBL (whole material)"]
+    assert whole == [f"lwhole_{m}_{t}" for m in ("lacquer", "skin") for t in ("paper", "best")]
+    assert keys.index(whole[0]) == keys.index("libl_refracted") + 1
+    assert set(newer) <= declared | set(whole), newer
     assert keys[:len(rows)] == rows and "ibl_bp_lambert" in keys      # then the IBL tier rows
     named = {a.key: a.timed for a in catalogue.ALL}
     assert named["fon"] == "bp-fon" and named["lambert"] == "bp-lambert"
