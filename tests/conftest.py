@@ -27,6 +27,8 @@ FULL_TIER = {
     "test_pytest_plugin.py": "runs pytest sessions in subprocesses",
     "test_reference_render.py": "Monte Carlo references to their noise targets",
     "test_viewer_reference.py": "the viewer's reference lane under Xvfb",
+    "test_viewer_layered_tiers.py": "a layered lane through every specular tier and its reference lane under Xvfb",
+    "test_layered_tiers.py": "renders, a reference, a sheet and a suite of layered tiers in subprocesses",
     "test_prefilter.py": "prefiltered chains against their brute-force lobe averages",
     "test_docs_commands.py": "runs every command of README.md and docs/",
     "test_hostile_meshes.py": "hypothesis-mutated glTF and MTL files, each rendered",
