@@ -13,6 +13,7 @@ import pytest
 
 from lookdev.environment import latlong
 from lookdev.environment import lights as env_lights
+from lookdev.errors import LookdevError
 from lookdev.registry.config import CHOICES, CONFIGS, parse_config, used_param_decls
 from lookdev.registry.param import ParamValues
 from lookdev.registry.parameters import ALL as ALL_PARAMS
@@ -259,3 +260,22 @@ def test_a_sun_through_the_coat_meets_the_monte_carlo_reference(gl_ctx, preset):
         errors[name] = _rel(got, ref.mean)
     # measured 2.6% (lacquer) and 4.6% (skin: the Oren-Nayar bottom's own diffuse IBL) against 37% and 37%
     assert errors["best"] < 0.06 and errors["paper"] > 5 * errors["best"], errors
+
+
+def test_the_single_layer_twin_takes_the_ladder_and_the_lights_too():
+    """model.ibl with a chain: the single layer's k x (the ladder + env_lights_specular), as material_ibl sums."""
+    from lookdev.shading.env_lights import env_lights_specular
+    from lookdev.shading.lobe_ibl import lobe_ibl
+
+    cfg = replace(CONFIGS["bp-lambert"][0], has_env=True, light_count=0, specular_ibl="split_sum",
+                  env_lights=True, debug_view="specular")
+    N, E = _directions(towards=SUN)
+    chain, p0 = _random_chain(), 2000.0
+    lights = env_lights.split(sunny())
+    p = _values(specular_scale=0.7, f0=(0.04, 0.5, 1.0))
+    got = model.ibl(cfg, p, N, E, _no_sh, None, chain=(chain, p0), lights=lights)
+    f0 = np.array([0.04, 0.5, 1.0])
+    want = 0.7 * (lobe_ibl(cfg, p, N, E, f0, chain, p0) + env_lights_specular(cfg, p, N, E, lights))
+    np.testing.assert_allclose(got, want, rtol=1e-12)
+    with pytest.raises(LookdevError, match="without env_lights"):
+        model.ibl(replace(cfg, env_lights=False), p, N, E, _no_sh, None, chain=(chain, p0), lights=lights)
