@@ -25,6 +25,9 @@
 #include "environment/env_specular.glsl"
 
 #include "constants.glsl"
+#if LAYERED && !defined(u_shininess)
+#error "a layered program includes the ladder through material/coat_lobes.glsl (the shininess of each lobe)"
+#endif
 const float SPECULAR_IBL_PI = LOOKDEV_PI;
 // levels above the sample's own footprint (lookdev.shading.specular_ibl.LOD_BIAS): Colbert and Krivanek's +1
 const float SPECULAR_IBL_LOD_BIAS = 1.0;
