@@ -11,7 +11,8 @@
 #if HAS_ENV && ENV_LIGHTS && LAYERED
 #include "environment/env_lights.glsl"
 
-// The split texels' radiance per term, added to t; `diffuse` computes the bottom's diffuse_radiance of a light.
+// The split texels' radiance per term, added to t; rho and rough = (sigma, s_d) give the bottom's diffuse_radiance
+// of each light (material_diffuse_roughness), the rest as layered_direct_terms takes it.
 void coat_env_lights(vec3 N, vec3 E, vec3 rho, vec2 rough, float shininess, float k, float n1, float n2,
                      float coat_shininess, vec3 alpha, inout LayerTerms t) {
     vec3 top = vec3(0.0), bottom = vec3(0.0), under = vec3(0.0);
