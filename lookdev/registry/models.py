@@ -266,6 +266,12 @@ LAYERED_IBL = Choice(
     applies=_layered, when=_LAYERED, ops={"mirror": ("alpha", "ne", "n1"), "lambert": ("alpha", "ne", "n1")},
     **_LAYER_SOURCES)
 
+# Values that bring another choice with them where it applies, unless the same change sets it too
+# (config.with_choices: the command line's overrides, a viewer lane's combo): the refracted layered IBL reads an
+# Oren-Nayar bottom's diffuse IBL along its bent normal; with the paper's Eq 28-29 it is worse than the default
+# layered IBL on three of five environments (docs/ibl_tiers.md, "Layered materials").
+COMPANIONS = {("layered_ibl", "refracted"): (("sh_diffuse", "bent"),)}
+
 # the debug views: which part of the material the image shows (the normal and N.E views replace the material's
 # output in shaders/render/surface.frag, so the material's view is the sum there)
 _SUM, _PART = "view_sum(diffuse_part, specular_part)", "view_part({})"
@@ -375,6 +381,14 @@ DIFFUSE_IBL = Choice(
                     "Ramamoorthi and Hanrahan 2001, Eq 1 without truncation")),
     applies=lambda cfg: cfg.has_env, when="the scene has an environment")
 
+def _specular_ibl_applies(cfg) -> bool:
+    """An environment and a lobe to light: the single-layer specular, or a layered material's coat and bottom
+    lobes, each through the one ladder (shaders/material/coat_lobes.glsl, lookdev/shading/coat_lobes.py)."""
+    return cfg.has_env and (cfg.has_specular or cfg.layered)
+
+
+_SPECULAR_IBL_WHEN = "the scene has an environment and the material a specular lobe (single-layer or the coat)"
+
 SPECULAR_IBL = Choice(
     "specular_ibl", "enum", "split_sum_classic",
     "specular image-based lighting: the split sum (the paper's by default), or filtered importance sampling of "
@@ -392,15 +406,13 @@ SPECULAR_IBL = Choice(
             Variant("importance", "ibl_samples samples of the lobe (Eq 1 or GGX), each read from the level its pdf "
                     "asks for", "Colbert and Krivanek 2007, GPU Gems 3 ch. 20; Walter et al. 2007 Eq 35",
                     params=("ibl_samples",))),
-    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
-    when="the configuration is single-layer with an environment and a specular term")
+    applies=_specular_ibl_applies, when=_SPECULAR_IBL_WHEN)
 
 ENV_LIGHTS = Choice(
     "env_lights", "bool", False,
     "the environment's texels that carry a large share of the sharpest lobe in use (a sun, lamps) as exact lights "
     "with the full BRDF, the specular IBL of the rest (lookdev/environment/lights.py)", "ENV_LIGHTS",
-    applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
-    when="the configuration is single-layer with an environment and a specular term")
+    applies=_specular_ibl_applies, when=_SPECULAR_IBL_WHEN)
 
 def _specular_aa_defines(value: str) -> dict:
     """The filter's constants, declared once in lookdev/registry/constants.py and read at each call:

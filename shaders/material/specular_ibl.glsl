@@ -25,6 +25,9 @@
 #include "environment/env_specular.glsl"
 
 #include "constants.glsl"
+#if LAYERED && !defined(u_shininess)
+#error "a layered program includes the ladder through material/coat_lobes.glsl (the shininess of each lobe)"
+#endif
 const float SPECULAR_IBL_PI = LOOKDEV_PI;
 // levels above the sample's own footprint (lookdev.shading.specular_ibl.LOD_BIAS): Colbert and Krivanek's +1
 const float SPECULAR_IBL_LOD_BIAS = 1.0;
@@ -162,10 +165,11 @@ vec3 specular_ibl_fitted(vec3 N, vec3 E, vec4 fit, vec2 ab, vec3 f0) {
 }
 #endif
 
-#if HAS_SPECULAR && !LAYERED
+#if HAS_SPECULAR || LAYERED
 // The configuration's lobe under the environment (SPECULAR_IBL_MODE), N.E clamped to BP_EPS (section 7): one
 // ladder, each technique reading the lobe through its declared operations (lookdev/registry/models.py, SPECULAR; they read
-// the lobe's uniforms, which a program declares only where the single-layer specular exists).
+// the lobe's uniforms, which a program declares only where the single-layer specular exists; a layered program
+// shades its coat and bottom lobes through it, material/coat_lobes.glsl).
 vec3 specular_ibl(vec3 N, vec3 E, vec3 f0) {
     float n_dot_e = dot(N, E);
     float ne = max(n_dot_e, BP_EPS);
