@@ -24,15 +24,17 @@ average:
 
 the remainder R (no texel of it carries SHARE of the lobe above the lobe's own level: smooth enough for the
 prefiltered chain and for the importance sampler) is prefiltered as the environment is, and each split texel becomes
-a directional light of irradiance (L_t - R_t) Omega_t at its centre direction w_t, shaded with the full BRDF per
-pixel: sum_t f(N, w_t, E) N.w_t (L_t - R_t) Omega_t, the brute force's own sum (lookdev/reference/brute_force.py) over
-those texels. Remainder + lights is the environment exactly; with no light texel the remainder is the environment,
+a light of excess radiance L_t - R_t over the texel, shaded with the full BRDF per pixel: the integral over the
+texel of f(N, w, E) N.w (L_t - R_t), as a point of irradiance (L_t - R_t) Omega_t at w_t where the lobe is wide
+beside the texel, in sub-cells where it is not (lookdev/shading/env_lights.py): the brute force's own sum
+(lookdev/reference/brute_force.py) over those texels. Remainder + lights is the environment exactly; with no light texel the remainder is the environment,
 bit for bit, and the tier's image is the one without env_lights.
 
 Where more than MAX_LIGHTS texels are lights (a studio's softboxes are a thousand texels), they are gathered into
 square blocks of b x b texels, b doubling up to MAX_BLOCK until at most MAX_LIGHTS blocks hold them; a block's light
-carries the summed irradiance of its texels' excess at their luminance-weighted mean direction (exact in flux; the
-direction is off by at most half a block, MAX_BLOCK/2 texels, beside lobes wider than that). Still too many: the
+carries the summed irradiance of its texels' excess at their luminance-weighted mean direction (exact in flux),
+for the lobes wide beside the block, and each texel's own excess (EnvLights.excess) for the lobes that are not,
+which integrate the block texel by texel. Still too many: the
 MAX_LIGHTS blocks of largest flux are split, the other texels stay whole in the remainder.
 """
 
@@ -54,24 +56,43 @@ LUMINANCE = np.array([0.2126, 0.7152, 0.0722])   # ITU-R BT.709 (lookdev.environ
 @dataclass(frozen=True)
 class EnvLights:
     """The split texels: directions (n, 3) in the environment's own frame, irradiances (L_t - R_t) Omega_t (n, 3),
-    the lobe's Phong power p, the light texels' mask (h, w), and the remainder radiance (h, w, 3) float32."""
+    the lobe's Phong power p, the light texels' mask (h, w), the remainder radiance (h, w, 3) float32, and each
+    light's extent: its block of block x block texels from texel `origins` (n, 2) (column, row) and the excess
+    radiance L_t - R_t of each texel of the block, `excess` (n, block * block, 3) row by row (0 where a texel of
+    the block is not split), so that a lobe narrower than the block integrates it texel by texel
+    (lookdev/shading/env_lights.py)."""
 
     directions: np.ndarray
     irradiance: np.ndarray
     power: float
     mask: np.ndarray
     remainder: np.ndarray
+    origins: np.ndarray
+    block: int
+    excess: np.ndarray
 
     @property
     def count(self) -> int:
         return len(self.directions)
 
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(h, w) of the environment the lights were split from."""
+        return self.remainder.shape[:2]
+
     def table(self) -> np.ndarray:
-        """(2, max(count, 1), 4) float32: row 0 the directions, row 1 the irradiances (the t_env_lights texture;
-        one zero texel when there are no lights, the loop then runs zero times)."""
-        out = np.zeros((2, max(self.count, 1), 4), np.float32)
+        """(3 + block^2, max(count, 1), 4) float32, the t_env_lights texture: row 0 the directions, row 1 the
+        irradiances, row 2 (column, row, w, h) of the block's first texel and the environment's size, rows
+        3 + b r + c the excess radiance of the block's texel (c, r); one zero column when there are no lights
+        (the loop then runs zero times)."""
+        b = int(self.block)
+        out = np.zeros((3 + b * b, max(self.count, 1), 4), np.float32)
         out[0, :self.count, :3] = self.directions
         out[1, :self.count, :3] = self.irradiance
+        h, w = self.shape
+        out[2, :self.count, 0:2] = self.origins
+        out[2, :self.count, 2:4] = (w, h)
+        out[3:, :self.count, :3] = np.transpose(self.excess, (1, 0, 2))
         return out
 
 
@@ -151,4 +172,12 @@ def split(radiance: np.ndarray, most: int = MAX_LIGHTS) -> EnvLights:
     directions = directions[keep] / np.maximum(np.linalg.norm(directions[keep], axis=1, keepdims=True), 1e-300)
     final = np.zeros((h, w), bool)
     final[rows[kept], cols[kept]] = True
-    return EnvLights(directions, irradiance[keep], power, final, remainder)
+    # each kept block's extent: its first texel and the excess radiance of each of its texels
+    slot = np.full(len(blocks), -1, np.int64)
+    slot[keep] = np.arange(len(keep))
+    origins = np.stack([(blocks[keep] % w) * block, (blocks[keep] // w) * block], axis=1).astype(np.int64)
+    texel_excess = np.zeros((len(keep), block * block, 3))
+    s = slot[inverse[kept]]
+    within = (rows[kept] % block) * block + cols[kept] % block
+    texel_excess[s, within] = rad[rows[kept], cols[kept]] * (1.0 - scale[kept])
+    return EnvLights(directions, irradiance[keep], power, final, remainder, origins, block, texel_excess)

@@ -4,6 +4,9 @@
     LOOKDEV_PI     pi
     LOOKDEV_EPS    the fp32 epsilon of equations.md section 7: floor of N.E, of max(N.L, N.E), denominator guard
     LOOKDEV_S_MAX  top of the Blinn-Phong shininess range (the `shininess` declaration, lookdev/registry/parameters.py)
+    LOOKDEV_LIGHT_CELLS        env_lights over their extent: cells across the reflected lobe's narrow axis
+    LOOKDEV_LIGHT_MAX_SUBCELLS sub-cells per texel side at most (lookdev/shading/env_lights.py)
+    LOOKDEV_LIGHT_NEAR         the lobe's fraction of its peak beyond which a light is shaded as a point
 """
 
 from __future__ import annotations
@@ -15,11 +18,15 @@ from .parameters import BY_NAME as _PARAMS
 PI = math.pi
 EPS = 1.0e-4
 S_MAX = float(_PARAMS["shininess"].hi)
+LIGHT_CELLS = 6.0
+LIGHT_MAX_SUBCELLS = 8.0
+LIGHT_NEAR = 1.0e-3
 
 
 def glsl_constants() -> str:
     """The text of the generated include "constants.glsl"."""
     lines = ["// generated from lookdev/registry/constants.py: the constants GLSL and numpy share"]
-    lines += [f"const float LOOKDEV_{name} = {value!r};" for name, value in (("PI", PI), ("EPS", EPS),
-                                                                              ("S_MAX", S_MAX))]
+    lines += [f"const float LOOKDEV_{name} = {value!r};" for name, value in (
+        ("PI", PI), ("EPS", EPS), ("S_MAX", S_MAX), ("LIGHT_CELLS", LIGHT_CELLS),
+        ("LIGHT_MAX_SUBCELLS", LIGHT_MAX_SUBCELLS), ("LIGHT_NEAR", LIGHT_NEAR))]
     return "\n".join(lines) + "\n"

@@ -61,7 +61,7 @@ class EnvironmentResources:
         if self._lights is None:
             lights = cached_lights(self.env.radiance)
             table = lights.table()
-            texture = self.ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")
+            texture = self.ctx.texture((table.shape[1], table.shape[0]), 4, table.tobytes(), dtype="f4")
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
             self._lights = (lights, PrefilteredEnvironment(self.ctx, self.programs, lights.remainder), texture)
         return self._lights
@@ -102,11 +102,13 @@ def cached_lights(radiance: np.ndarray):
     def build() -> dict[str, np.ndarray]:
         lights = split(radiance)
         return {"directions": lights.directions, "irradiance": lights.irradiance, "power": np.array(lights.power),
-                "mask": lights.mask, "remainder": lights.remainder}
+                "mask": lights.mask, "remainder": lights.remainder, "origins": lights.origins,
+                "block": np.array(lights.block), "excess": lights.excess}
 
     key = [array_digest(radiance), repr((P_LIGHTS, SHARE, MAX_LIGHTS, MAX_BLOCK)), code_key([env_lights.__file__])]
     a = cached_arrays("lights", key, build)
-    return EnvLights(a["directions"], a["irradiance"], float(a["power"]), a["mask"], a["remainder"])
+    return EnvLights(a["directions"], a["irradiance"], float(a["power"]), a["mask"], a["remainder"], a["origins"],
+                     int(a["block"]), a["excess"])
 
 
 class MeshBuffers:

@@ -23,17 +23,19 @@ from lookdev.reference.ibl_measure import (
     sphere_scene,
 )
 from lookdev.registry.param import ParamValues
+from lookdev.registry.config import twin_call
 from lookdev.shading.env_lights import env_lights_specular
+from lookdev.shading.model import _lobe_scope
 from lookdev.registry.parameters import ALL as ALL_PARAMS
 
 SUN = latlong.dir_from_uv(0.3, 0.42)
 
 
-def sunny(h=64, w=128, sun=2.0e4):
-    """A sky brighter above, and a sun of a few texels near the horizon."""
+def sunny(h=64, w=128, sun=2.0e4, radius=0.05):
+    """A sky brighter above, and a sun of a few texels (angular radius `radius`) near the horizon."""
     d = latlong.texel_directions(h, w)
     sky = 0.3 + 0.5 * np.maximum(d[..., 1:2], 0.0) + 0.1 * d[..., 0:1] * np.array([1.0, 0.6, 0.3])
-    disc = (d @ SUN > np.cos(0.05))[..., None] * sun * np.array([1.0, 0.9, 0.7])
+    disc = (d @ SUN > np.cos(radius))[..., None] * sun * np.array([1.0, 0.9, 0.7])
     return (sky + disc).astype(np.float32)
 
 
@@ -58,7 +60,7 @@ def test_the_split_is_exact():
     # a smooth sky has nothing that carries SHARE of the lobe; the remainder is the environment
     smooth = env_lights.split(sunny(sun=0.0))
     assert smooth.count == 0 and np.array_equal(smooth.remainder, sunny(sun=0.0))
-    assert smooth.table().shape == (2, 1, 4)
+    assert smooth.table().shape == (4, 1, 4)
 
 
 def test_a_lamp_is_a_light_by_its_share_not_its_brightness():
@@ -105,7 +107,7 @@ def test_many_bright_texels_gather_into_at_most_max_lights(most):
 def gpu_lights(ctx, cfg, lights, N, E, values):
     """The GLSL env_lights_specular of cfg at each (N, E) under the lights' table (gpu_eval.eval_glsl)."""
     table = lights.table()
-    tex = ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")
+    tex = ctx.texture((table.shape[1], table.shape[0]), 4, table.tobytes(), dtype="f4")
     tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
     try:
         tex.use(0)
@@ -138,6 +140,34 @@ def test_gpu_matches_numpy(gl_ctx, lobe, params):
     # a wrong rotation is a different image
     wrong = env_lights_specular(cfg, dict(values.values, env_rotation=31.0), N, E, lights)
     assert np.sqrt(np.mean((wrong - gpu) ** 2) / np.mean(ref ** 2)) > 20 * err
+
+
+@pytest.mark.parametrize("lobe,params", [("blinn_phong", {"shininess": 512.0}), ("ggx", {"roughness": 0.1})])
+def test_gpu_matches_numpy_over_gathered_blocks_under_a_narrow_lobe(gl_ctx, lobe, params):
+    """Lights gathered into blocks (at most 3 lights: 2x2 or wider) and lobes narrower than a texel at grazing:
+    the GLSL integrates each block texel by texel in sub-cells as its twin does (and that is not the point of the
+    block's flux: the extent changes the image)."""
+    lights = env_lights.split(sunny(sun=2.0e3, radius=0.12), most=3)
+    assert lights.block >= 2 and lights.count == 3
+    rng = np.random.default_rng(5)
+    N = rng.normal(size=(256, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    to_world = latlong.rotation_y(30.0)
+    sun = to_world @ SUN
+    E = 2.0 * (N @ sun)[:, None] * N - sun + rng.normal(size=(256, 3)) * 0.03
+    E /= np.linalg.norm(E, axis=1, keepdims=True)
+    cfg = ShaderConfig(specular=lobe, env_lights=True, has_env=True, light_count=0)
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update(dict(params, f0=(0.04, 0.5, 1.0), env_rotation=30.0, env_intensity=0.5))
+    gpu = gpu_lights(gl_ctx, cfg, lights, N, E, values.values)
+    ref = env_lights_specular(cfg, values.values, N, E, lights)
+    assert np.all(np.isfinite(gpu)) and ref.max() > 1.0
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    point = sum(twin_call(cfg, "specular", "radiance", _lobe_scope(cfg, values.values, (len(N),)), N=N,
+                          L=np.broadcast_to(to_world @ d, N.shape), E=E, f0=values.values["f0"]) * irr
+                for d, irr in zip(lights.directions, lights.irradiance)) * 0.5
+    assert np.sqrt(np.mean((point - ref) ** 2) / np.mean(ref ** 2)) > 20 * err
 
 
 def test_env_lights_is_a_single_layer_choice():

@@ -100,8 +100,8 @@ def test_importance_converges_without_small_bright_sources(gl_ctx, kind):
 @pytest.mark.parametrize("kind", sorted(envgen.KINDS), ids=lambda k: f"env_{k}")   # "window" names a marker
 def test_importance_with_env_lights_meets_the_brute_force(gl_ctx, kind):
     """Every generated kind (a sun, lamps, a window band, overcast, a hot spot in the dark, a checker): importance
-    sampling of the remainder plus the split texels as lights, at 1024 samples, within 2% of the brute force for
-    the wide lobes (s = 16, 64), and closer than at 16 samples."""
+    sampling of the remainder plus the split texels as lights (each over its texels, lookdev/shading/env_lights.py),
+    at 1024 samples, within 2% of the brute force for s = 16, 64 and 512, and closer than at 16 samples."""
 
     @PROFILE
     @given(seed=SEEDS)
@@ -110,7 +110,7 @@ def test_importance_with_env_lights_meets_the_brute_force(gl_ctx, kind):
         lights = env_lights.split(rad)
         chain, p0 = chain_of(gl_ctx, lights.remainder)
         N, E = points()
-        for value in (16.0, 64.0):
+        for value in (16.0, 64.0, 512.0):
             want = reference(rad, N, E, "blinn_phong", value, 0.04)
             lit = lights_part(lights, N, E, "blinn_phong", value, 0.04)
             errs = [rel(importance(chain, p0, N, E, "blinn_phong", value, 0.04, n) + lit, want) for n in (16, 1024)]
@@ -132,3 +132,23 @@ def test_the_former_level_floor_was_biased(gl_ctx, monkeypatch):
     monkeypatch.setattr(sibl, "importance_read", sibl.chain_sample)
     before = rel(importance(chain, p0, N, E, "blinn_phong", 512.0, 0.04, 1024), want)
     assert now <= 0.01 and before > 3 * now, (now, before)
+
+
+def test_a_lamp_under_a_narrow_lobe_is_shaded_over_its_texels(gl_ctx, monkeypatch):
+    """Lamps of one texel or a few under s = 512 at N.E down to 0.1, where the reflected lobe is a fraction of a
+    texel across: each light integrated over its texels (sub-cells) meets the brute force, within 1% at 1024
+    samples and 5% at 64; shaded as a point of its flux (LIGHT_CELLS = 0: the lobe always counts as wide) it is
+    off by tens of percent at any sample count."""
+    from lookdev.shading import env_lights as shading_lights
+
+    rad = envgen.generate("lamps", 0, SIZE)
+    lights = env_lights.split(rad)
+    chain, p0 = chain_of(gl_ctx, lights.remainder)
+    N, E = points()
+    want = reference(rad, N, E, "blinn_phong", 512.0, 0.04)
+    lit = lights_part(lights, N, E, "blinn_phong", 512.0, 0.04)
+    rest = {n: importance(chain, p0, N, E, "blinn_phong", 512.0, 0.04, n) for n in (64, 1024)}
+    assert rel(rest[1024] + lit, want) <= 0.01 and rel(rest[64] + lit, want) <= 0.05
+    monkeypatch.setattr(shading_lights, "LIGHT_CELLS", 0.0)
+    point = lights_part(lights, N, E, "blinn_phong", 512.0, 0.04)
+    assert rel(rest[1024] + point, want) > 0.2
