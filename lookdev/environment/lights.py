@@ -27,8 +27,8 @@ prefiltered chain and for the importance sampler) is prefiltered as the environm
 a light of excess radiance L_t - R_t over the texel, shaded with the full BRDF per pixel: the integral over the
 texel of f(N, w, E) N.w (L_t - R_t), as a point of irradiance (L_t - R_t) Omega_t at w_t where the lobe is wide
 beside the texel, in sub-cells where it is not (lookdev/shading/env_lights.py): the brute force's own sum
-(lookdev/reference/brute_force.py) over those texels. Remainder + lights is the environment exactly; with no light texel the remainder is the environment,
-bit for bit, and the tier's image is the one without env_lights.
+(lookdev/reference/brute_force.py) over those texels. Remainder + lights is the environment exactly; with no light
+texel the remainder is the environment, bit for bit, and the tier's image is the one without env_lights.
 
 Where more than MAX_LIGHTS texels are lights (a studio's softboxes are a thousand texels), they are gathered into
 square blocks of b x b texels, b doubling up to MAX_BLOCK until at most MAX_LIGHTS blocks hold them; a block's light

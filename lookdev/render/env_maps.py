@@ -46,6 +46,8 @@ class PrefilteredEnvironment:
         rgba = np.concatenate([radiance, np.ones(radiance.shape[:2] + (1,), radiance.dtype)], axis=-1)
         half = np.ascontiguousarray(np.minimum(rgba, HALF_MAX), np.float16)
         self.source = None
+        self._radiance = radiance            # a reference: the importance tier's samples are drawn from it on demand
+        self._env_samples = None
         self.chain = ctx.texture((w, h), 4, half.tobytes(), dtype="f2")
         self.chain.build_mipmaps(0, self.layout.levels - 1)
         self.chain.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
@@ -115,7 +117,23 @@ class PrefilteredEnvironment:
         vao.release()
         return levels
 
+    @property
+    def env_samples(self) -> moderngl.Texture:
+        """The t_env_samples table of specular_ibl = importance (lookdev/environment/sampling.py): the first
+        ibl_samples-at-most luminance samples of level 0 as the chain holds it (half floats), built on first use."""
+        if self._env_samples is None:
+            from ..environment.sampling import env_samples
+            from ..registry.parameters import BY_NAME
+
+            level0 = np.minimum(np.asarray(self._radiance, np.float32), HALF_MAX).astype(np.float16)
+            table = env_samples(level0.astype(np.float64), int(BY_NAME["ibl_samples"].hi)).table()
+            self._env_samples = self.ctx.texture((table.shape[1], table.shape[0]), 4, table.tobytes(), dtype="f4")
+            self._env_samples.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        return self._env_samples
+
     def release(self) -> None:
+        if self._env_samples is not None:
+            self._env_samples.release()
         self.chain.release()
 
 

@@ -39,7 +39,8 @@ TABLES = tables()          # the pre-integrated tables the models declare: sampl
 # the texture-map targets of the G-buffer, then the mapped parameters' textures (two units each: maps.glsl)
 _UNIT_UV, _UNIT_UV_DY, _UNIT_TANGENT = (_UNIT_TABLES + len(TABLES) + i for i in range(3))
 _UNIT_ENV_LIGHTS = _UNIT_TANGENT + 1   # the split texels of env_lights (lookdev/environment/lights.py)
-_UNIT_MAPS = _UNIT_TANGENT + 2
+_UNIT_ENV_SAMPLES = _UNIT_TANGENT + 2  # importance's environment samples (lookdev/environment/sampling.py)
+_UNIT_MAPS = _UNIT_TANGENT + 3
 
 
 @dataclass
@@ -300,6 +301,9 @@ class Renderer:
                                 ("u_env_max_lod", pre.layout.max_lod)):
                 if name in program:
                     program[name].value = value
+            if "t_env_samples" in program:      # drawn from the chain it reads (the remainder with env_lights)
+                pre.env_samples.use(_UNIT_ENV_SAMPLES)
+                program["t_env_samples"].value = _UNIT_ENV_SAMPLES
         if "t_env_lights" in program:
             lights, _, texture = self.env.lights
             texture.use(_UNIT_ENV_LIGHTS)

@@ -10,25 +10,26 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..environment.sampling import LUMINANCE, env_samples
 from ..registry.config import twin_call, uniform_scope
-from .specular import EPS, schlick
+from .specular import EPS
 from .specular_ibl import (
     _tangent_frame,
     chain_sample,
     hammersley,
-    importance_lod,
-    importance_read,
     lod_for_phong,
+    nearest_texel,
     specular_ibl_dominant,
     specular_ibl_fitted,
     specular_ibl_taps,
 )
 
 
-def lobe_ibl(cfg, params: dict, N, E, f0, chain, p0: float) -> np.ndarray:
+def lobe_ibl(cfg, params: dict, N, E, f0, chain, p0: float, env=None) -> np.ndarray:
     """specular_ibl(N, E, f0) of `cfg` (its specular_ibl and specular choices) on the prefiltered `chain` (a list of
     (h_k, w_k, 3) levels, p0 its level-0 Phong power). params: the parameter values (name -> value; the lobe's,
-    ibl_samples; missing ones at their declared defaults). N, E unit (n, 3); f0 (3,) -> (n, 3)."""
+    ibl_samples; missing ones at their declared defaults). N, E unit (n, 3); f0 (3,) -> (n, 3). env: importance's
+    environment samples (an EnvSamples of at least ibl_samples; default: those of the chain's level 0)."""
     from .model import uniforms
 
     cfg = cfg.canonical()
@@ -50,7 +51,8 @@ def lobe_ibl(cfg, params: dict, N, E, f0, chain, p0: float) -> np.ndarray:
         R = 2.0 * n_dot_e[:, None] * N - E
         mode = cfg.specular_ibl
         if mode == "importance":
-            return _importance(cfg, lobe, N, E, f0, ne, R, chain, p0, int(uniforms(cfg, params)["u_ibl_samples"]))
+            return _importance(cfg, lobe, N, E, f0, ne, R, chain, p0, int(uniforms(cfg, params)["u_ibl_samples"]),
+                               env)
         if mode == "split_sum":
             return specular_ibl_taps(N, E, lobe("tap_a", NE=ne), lobe("tap_b", NE=ne), lobe("table", NE=ne), f0,
                                      chain, p0)
@@ -62,13 +64,31 @@ def lobe_ibl(cfg, params: dict, N, E, f0, chain, p0: float) -> np.ndarray:
         return lobe("ambient", NE=ne, f0=f0) * lobe("env", R=R)          # split_sum_classic
 
 
-def _importance(cfg, lobe, N, E, f0, ne, R, chain, p0: float, samples: int) -> np.ndarray:
-    """specular_ibl_importance: Colbert and Krivanek 2007 over the lobe's sample_h, pdf_h and weight operations."""
+def importance_env_samples(chain, samples: int):
+    """The environment samples specular_ibl_importance reads: the first `samples` luminance samples of the chain's
+    level 0 (lookdev/environment/sampling.py), as the renderer's t_env_samples table holds them."""
+    return env_samples(chain[0], samples)
+
+
+def mis_weight(a, b):
+    """The power heuristic (Veach 1997, Eq 9.13, beta = 2) of a technique of n_a p_a against one of n_b p_b."""
+    a2, b2 = np.square(a), np.square(b)
+    return a2 / np.maximum(a2 + b2, 1e-300)
+
+
+def _importance(cfg, lobe, N, E, f0, ne, R, chain, p0: float, samples: int, env=None) -> np.ndarray:
+    """specular_ibl_importance: the lobe's samples (sample_h, pdf_h) and the environment's by luminance
+    (lookdev/environment/sampling.py), combined by multiple importance sampling (Veach 1997; PBRT 4 sec. 13.4,
+    the power heuristic), each sample the texel of the sharp environment (level 0, read as texels), each weighted
+    by the lobe's radiance operation f N.L (Fresnel in it). The same samples estimate the lobe's own integral
+    under L = 1, whose exact value the `ambient` operation gives: ambient x sum(w f L / p) / sum(w f / p), so a
+    constant environment is exact at any sample count (GLSL header)."""
     T, B = _tangent_frame(N)
-    max_lod = float(len(chain) - 1)
     n = len(N)
-    total = np.zeros((n, 3))
-    weight = np.zeros((n, 3))
+    env = importance_env_samples(chain, samples) if env is None else env.first(samples)
+    nb, ne_count = float(samples), float(env.count if env.scale > 0.0 else 0)
+    num = np.zeros((n, 3))
+    den = np.zeros((n, 3))
     for xi in hammersley(samples):
         cos_h = lobe("sample_h", u=np.full(n, xi[1]))
         sin2_h = np.maximum(0.0, 1.0 - cos_h * cos_h)
@@ -79,13 +99,29 @@ def _importance(cfg, lobe, N, E, f0, ne, R, chain, p0: float, samples: int) -> n
         L = 2.0 * eh[:, None] * h - E
         nl = np.sum(N * L, axis=1)
         ok = (nl > 0.0) & (eh > 0.0)
-        p_l = lobe("pdf_h", cos_h=cos_h, sin2_h=sin2_h) / (4.0 * np.where(ok, eh, 1.0))
-        omega = 1.0 / (samples * np.maximum(p_l, 1e-30))
-        lod = importance_lod(omega, p0, max_lod)
-        w = schlick(f0, eh) * lobe("weight", nl=np.where(ok, nl, 1.0), ne=ne, eh=np.where(ok, eh, 1.0),
-                                   cos_h=cos_h)[:, None]
-        w = np.where(ok[:, None], w, 0.0)
-        total += w * importance_read(chain, L, lod)
-        weight += w
-    mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), lobe("env", R=R))
+        p_b = np.maximum(lobe("pdf_h", cos_h=cos_h, sin2_h=sin2_h) / (4.0 * np.where(ok, eh, 1.0)), 1e-30)
+        radiance = nearest_texel(chain[0], L)
+        p_e = (radiance @ LUMINANCE) * env.scale
+        c = lobe("radiance", N=N, L=L, E=E, f0=f0) * (mis_weight(nb * p_b, ne_count * p_e) / (nb * p_b))[:, None]
+        c = np.where(ok[:, None], c, 0.0)
+        num += c * radiance
+        den += c
+    if ne_count > 0:
+        for d, p_e, radiance in zip(env.directions, env.pdf, env.radiance):
+            L = np.broadcast_to(d, N.shape)
+            nl = N @ d
+            h = E + L
+            h = h / np.maximum(np.linalg.norm(h, axis=1, keepdims=True), 1e-30)
+            eh = np.sum(E * h, axis=1)
+            ok = (nl > 0.0) & (eh > 0.0)
+            cos_h = np.clip(np.sum(N * h, axis=1), 0.0, 1.0)
+            p_b = lobe("pdf_h", cos_h=cos_h, sin2_h=np.maximum(0.0, 1.0 - cos_h * cos_h)) / (
+                4.0 * np.where(ok, eh, 1.0))
+            c = lobe("radiance", N=N, L=L, E=E, f0=f0) * (mis_weight(ne_count * p_e, nb * p_b)
+                                                             / (ne_count * p_e))[:, None]
+            c = np.where(ok[:, None], c, 0.0)
+            num += c * radiance
+            den += c
+    # below 1e-30 the GPU's float32 weights underflow: the split sum's lookup stands in, as in the GLSL
+    mean = np.where(den[:, 1:2] > 1e-30, num / np.maximum(den, 1e-30), lobe("env", R=R))
     return lobe("ambient", NE=ne, f0=f0) * mean

@@ -10,10 +10,8 @@ import numpy as np
 
 from ..environment import latlong
 from .ambient_brdf import ambient_specular
-from .ggx import ggx_alpha, ggx_ambient, ggx_bp_power, ggx_d, ggx_visibility
-from .specular import EPS, bp_power, schlick
-
-LOD_BIAS = 1.0   # SPECULAR_IBL_LOD_BIAS: levels above the sample's own footprint (Colbert and Krivanek 2007's +1)
+from .ggx import ggx_ambient, ggx_bp_power
+from .specular import EPS
 
 
 def hammersley(n: int) -> np.ndarray:
@@ -47,37 +45,14 @@ def chain_sample(chain: list[np.ndarray], d: np.ndarray, lod: np.ndarray) -> np.
     return out
 
 
-def importance_lod(omega, p0: float, max_lod: float):
-    """specular_ibl_lod: the chain level of an importance sample of solid angle omega = 1/(n p_L) (Krivanek and
-    Colbert 2008, Eq 20-4: 0.5 log2(Omega_s / Omega_p) + 1), with Omega_p the lobe 2 pi / (p0 + 1) of level 0's
-    Phong power, LOD_BIAS levels wider, clamped to the chain after the bias: the footprint, and so the filter,
-    goes to 0 as n grows, so the estimate is consistent (no level survives n -> infinity)."""
-    p = np.maximum(2.0 * np.pi / np.asarray(omega, np.float64) - 1.0, 1e-6)
-    return np.clip(0.5 * np.log2(p0 / p) + LOD_BIAS, 0.0, max_lod)
-
-
 def nearest_texel(img: np.ndarray, d: np.ndarray) -> np.ndarray:
     """texelFetch of the latlong texel that holds each direction d (n, 3): the piecewise-constant environment
-    (u wraps, v clamps), as specular_ibl_read's level-0 read."""
+    (u wraps, v clamps), as specular_ibl_texel."""
     h, w = img.shape[:2]
     u, v = latlong.uv_from_dir(d)
     i = np.floor(u * w).astype(np.int64) % w
     j = np.clip(np.floor(v * h).astype(np.int64), 0, h - 1)
     return img[j, i]
-
-
-def importance_read(chain: list[np.ndarray], d: np.ndarray, lod: np.ndarray) -> np.ndarray:
-    """specular_ibl_read: the chain at lod for importance samples, where below level 1 level 0 is read as the
-    texel itself (nearest, the piecewise-constant environment the brute force integrates) blended linearly with
-    level 1: as lod -> 0 the read tends to the environment, not to its bilinear reconstruction."""
-    lod = np.asarray(lod, np.float64)
-    out = chain_sample(chain, d, np.maximum(lod, 1.0)) if len(chain) > 1 else nearest_texel(chain[0], d)
-    low = lod < 1.0
-    if np.any(low):
-        f = lod[low][:, None]
-        upper = out[low] if len(chain) > 1 else nearest_texel(chain[0], d[low])
-        out[low] = (1.0 - f) * nearest_texel(chain[0], d[low]) + f * upper
-    return out
 
 
 def specular_ibl_dominant(N, R, s: float) -> np.ndarray:
@@ -112,38 +87,16 @@ def _tangent_frame(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return T, np.cross(N, T)
 
 
-def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: int) -> np.ndarray:
-    """Filtered importance sampling of the Eq 1 lobe (Colbert and Krivanek 2007; Gotanda 2010), see the GLSL file
-    header: AmbientBRDF(N.E, s, F0) x the Fresnel- and N.L-weighted mean of the chain over `samples` half vectors
-    from the normalised Blinn-Phong distribution, each read (importance_read) at the level of its solid angle
-    (importance_lod). N, E unit (n, 3)."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    f0 = np.asarray(f0, np.float64)
-    ne = np.maximum(np.sum(N * E, axis=1), EPS)
-    T, B = _tangent_frame(N)
-    max_lod = float(len(chain) - 1)
-    total = np.zeros((len(N), 3))
-    weight = np.zeros((len(N), 3))
-    for xi in hammersley(samples):
-        cos_h = (1.0 - xi[1]) ** (1.0 / (s + 1.0))
-        sin_h = np.sqrt(max(0.0, 1.0 - cos_h * cos_h))
-        phi = 2.0 * np.pi * xi[0]
-        h = np.cos(phi) * sin_h * T + np.sin(phi) * sin_h * B + cos_h * N
-        eh = np.sum(E * h, axis=1)
-        L = 2.0 * eh[:, None] * h - E
-        nl = np.sum(N * L, axis=1)
-        ok = (nl > 0.0) & (eh > 0.0)
-        p_l = (s + 1.0) / (2.0 * np.pi) * bp_power(cos_h, s) / (4.0 * np.where(ok, eh, 1.0))
-        lod = importance_lod(1.0 / (samples * np.maximum(p_l, 1e-30)), p0, max_lod)
-        w = schlick(f0, eh) * (nl / np.maximum(nl, ne) * eh)[:, None]
-        w = np.where(ok[:, None], w, 0.0)
-        total += w * importance_read(chain, L, lod)
-        weight += w
-    R = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
-    split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
-    mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), split)
-    return ambient_specular(cfg, ne, np.full(len(N), float(s)), f0) * mean
+def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: int, env=None) -> np.ndarray:
+    """Importance sampling of the Eq 1 lobe (Gotanda 2010) with environment sampling, combined by MIS: the
+    ladder's (lookdev/shading/lobe_ibl.py, the GLSL file header) for the Blinn-Phong lobe of shininess s.
+    N, E unit (n, 3); env the environment samples (default: those of the chain's level 0)."""
+    from dataclasses import replace
+
+    from .lobe_ibl import lobe_ibl
+
+    cfg = replace(cfg, specular="blinn_phong", specular_ibl="importance")
+    return lobe_ibl(cfg, {"shininess": float(s), "ibl_samples": int(samples)}, N, E, f0, chain, p0, env)
 
 
 def specular_ibl_split_sum_ggx(N, E, roughness: float, f0, chain, p0: float, dominant: bool = False) -> np.ndarray:
@@ -160,42 +113,15 @@ def specular_ibl_split_sum_ggx(N, E, roughness: float, f0, chain, p0: float, dom
     return ggx_ambient(np.maximum(n_dot_e, EPS), np.full(len(N), float(roughness)), f0) * chain_sample(chain, R, lod)
 
 
-def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int) -> np.ndarray:
-    """Filtered importance sampling of the GGX lobe (Colbert and Krivanek 2007; half vectors from D(h) n.h, Walter
-    et al. 2007 Eq 35, Karis 2013), the twin of specular_ibl_importance_ggx: ggx_ambient x the Fresnel-, V- and
-    N.L-weighted mean of the chain, each sample read (importance_read) at the level of its solid angle
-    4 E.h / (n D n.h) (importance_lod)."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    f0 = np.asarray(f0, np.float64)
-    ne = np.maximum(np.sum(N * E, axis=1), EPS)
-    a = float(ggx_alpha(roughness))
-    T, B = _tangent_frame(N)
-    max_lod = float(len(chain) - 1)
-    total = np.zeros((len(N), 3))
-    weight = np.zeros((len(N), 3))
-    for xi in hammersley(samples):
-        cos2_h = (1.0 - xi[1]) / (1.0 + (a * a - 1.0) * xi[1])
-        cos_h = np.sqrt(cos2_h)
-        sin2_h = max(0.0, 1.0 - cos2_h)
-        phi = 2.0 * np.pi * xi[0]
-        h = np.cos(phi) * np.sqrt(sin2_h) * T + np.sin(phi) * np.sqrt(sin2_h) * B + cos_h * N
-        eh = np.sum(E * h, axis=1)
-        L = 2.0 * eh[:, None] * h - E
-        nl = np.sum(N * L, axis=1)
-        ok = (nl > 0.0) & (eh > 0.0)
-        p_l = ggx_d(cos_h, sin2_h, a) * cos_h / (4.0 * np.where(ok, eh, 1.0))
-        lod = importance_lod(1.0 / (samples * np.maximum(p_l, 1e-30)), p0, max_lod)
-        vis = ggx_visibility(np.maximum(nl, 0.0), ne, a)
-        w = schlick(f0, eh) * (vis * np.maximum(nl, 0.0) * eh / max(cos_h, 1e-30))[:, None]
-        w = np.where(ok[:, None], w, 0.0)
-        total += w * importance_read(chain, L, lod)
-        weight += w
-    R = 2.0 * np.sum(N * E, axis=1)[:, None] * N - E
-    s = float(ggx_bp_power(roughness))
-    split = chain_sample(chain, R, np.full(len(N), lod_for_phong(0.25 * s, p0, max_lod)))  # all samples rejected
-    mean = np.where(weight[:, 1:2] > 0.0, total / np.maximum(weight, 1e-30), split)
-    return ggx_ambient(ne, np.full(len(N), float(roughness)), f0) * mean
+def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int,
+                                env=None) -> np.ndarray:
+    """Importance sampling of the GGX lobe (half vectors from D(h) n.h, Walter et al. 2007 Eq 35) with environment
+    sampling, combined by MIS: the ladder's (lookdev/shading/lobe_ibl.py) for the GGX lobe of that roughness."""
+    from ..registry.config import ShaderConfig
+    from .lobe_ibl import lobe_ibl
+
+    cfg = ShaderConfig(specular="ggx", specular_ibl="importance", has_env=True, light_count=0)
+    return lobe_ibl(cfg, {"roughness": float(roughness), "ibl_samples": int(samples)}, N, E, f0, chain, p0, env)
 
 
 def _towards_r(N, E):

@@ -11,14 +11,20 @@
 //   split_sum_dominant: the same along the lobe's dominant direction (specular_ibl_dominant).
 //   split_sum_fitted: per Fresnel term, the chain along the lobe's mean direction at the level of its spread
 //               (lookdev/shading/lobe_fit.py; specular_ibl_fitted, the lobe's fit table).
-//   importance: filtered importance sampling (Colbert and Krivanek 2007, "GPU-based importance sampling",
-//               GPU Gems 3 ch. 20): u_ibl_samples half vectors h drawn from the lobe's distribution (LOBE_SAMPLE_H:
-//               the normalised Blinn-Phong p_h = (s+1)/(2 pi) (n.h)^s, or D(h) n.h of a microfacet lobe, Walter et
-//               al. 2007 Eq 35-36), L = reflect(-E, h), p_L = p_h / (4 E.h); each L read from the chain level whose
-//               Phong lobe has the sample's solid angle 1/(n p_L); the samples give the lobe-weighted mean radiance,
-//               and the lobe's AmbientBRDF (the same integral under L = 1) its scale, so a constant environment is
-//               exact at any sample count (where every sample falls below the horizon, the split sum's lookup
-//               along R stands in).
+//   importance: importance sampling of the lobe and of the environment, combined by multiple importance sampling
+//               (Veach 1997, the power heuristic; PBRT 4, Pharr, Jakob and Humphreys 2023, sec. 13.4): u_ibl_samples
+//               half vectors h drawn from the lobe's distribution (LOBE_SAMPLE_H: the normalised Blinn-Phong p_h =
+//               (s+1)/(2 pi) (n.h)^s, or D(h) n.h of a microfacet lobe, Walter et al. 2007 Eq 35-36), L =
+//               reflect(-E, h), p_b = p_h / (4 E.h), and as many directions drawn from the environment by
+//               luminance (t_env_samples, lookdev/environment/sampling.py: one table for every pixel, p_e = lum(L) /
+//               sum lum Omega); each sample the texel of the sharp environment (level 0 of the chain, read as
+//               texels: the piecewise-constant environment the brute force integrates), weighted by the lobe's
+//               f N.L (LOBE_RADIANCE) / p. No filtered read, so nothing survives a growing sample count: the
+//               estimate is consistent, and a sun or a lamp of a few texels is found by the environment's
+//               samples where the lobe's miss it. The same weighted samples estimate the lobe under L = 1, whose
+//               exact value LOBE_AMBIENT gives: LOBE_AMBIENT x sum(w f L / p) / sum(w f / p), so a constant
+//               environment is exact at any sample count (where no sample counts, the split sum's lookup along R
+//               stands in).
 #include "material/specular.glsl"
 #include "material/ggx.glsl"
 #include "material/ambient_brdf.glsl"
@@ -26,10 +32,13 @@
 
 #include "constants.glsl"
 const float SPECULAR_IBL_PI = LOOKDEV_PI;
-// levels above the sample's own footprint (lookdev.shading.specular_ibl.LOD_BIAS): Colbert and Krivanek's +1
-const float SPECULAR_IBL_LOD_BIAS = 1.0;
 
 #if SPECULAR_IBL_MODE == SPECULAR_IBL_IMPORTANCE
+// (count, 2) RGBA32F (EnvSamples.table): row 0 (direction in the environment frame, p_e), row 1 (radiance,
+// 1 / sum lum Omega); that scale is 0 where there is nothing to sample
+uniform sampler2D t_env_samples;
+const vec3 SPECULAR_IBL_LUMINANCE = vec3(0.2126, 0.7152, 0.0722);   // ITU-R BT.709 (environment.sampling.LUMINANCE)
+
 // Hammersley point i of n (Colbert and Krivanek 2007 sec. 20.4: a deterministic low-discrepancy set).
 vec2 specular_ibl_hammersley(uint i, uint n) {
     return vec2(float(i) / float(n), float(bitfieldReverse(i)) * 2.3283064365386963e-10);
@@ -48,38 +57,41 @@ vec3 specular_ibl_half(vec3 N, vec3 T, vec3 B, float cos_h, float sin_h, float u
     return cos(phi) * sin_h * T + sin(phi) * sin_h * B + cos_h * N;
 }
 
-// Chain level of a sample of solid angle omega = 1/(n p_L): the Phong power whose lobe 2 pi / (p + 1) is omega,
-// one level wider (Colbert and Krivanek 2007 Eq 20-4 and its +1 bias, with the chain's own level <-> power
-// mapping, lookdev/environment/prefilter.py), clamped to the chain after the bias: the footprint shrinks as 1/n and the level
-// reaches 0, so no filter survives a growing sample count (consistent; importance_lod in the numpy twin).
-float specular_ibl_lod(float omega) {
-    float p = max(2.0 * SPECULAR_IBL_PI / omega - 1.0, 1e-6);
-    return clamp(0.5 * log2(u_env_p0 / p) + SPECULAR_IBL_LOD_BIAS, 0.0, u_env_max_lod);
-}
-
-// The chain at lod for an importance sample: from level 1 up the trilinear read; below it level 0 is the texel
-// itself (texelFetch, the piecewise-constant environment the brute force integrates) blended with level 1, so
-// that as lod -> 0 the read tends to the environment rather than to its bilinear reconstruction
-// (importance_read in the numpy twin).
-vec3 specular_ibl_read(vec3 L, float lod) {
-    if (lod >= 1.0) return env_sample_lod(L, lod);
+// The texel of the sharp environment (the chain's level 0, texelFetch: u wraps, v clamps) along world L, before
+// u_env_intensity (nearest_texel in the numpy twin).
+vec3 specular_ibl_texel(vec3 L) {
     vec2 uv = latlong_uv(env_unrotate(L));
     ivec2 size = textureSize(t_env_prefiltered, 0);
     ivec2 t = ivec2(floor(uv * vec2(size)));
-    t.x = ((t.x % size.x) + size.x) % size.x;   // u wraps
-    t.y = clamp(t.y, 0, size.y - 1);            // v clamps
-    vec3 sharp = texelFetch(t_env_prefiltered, t, 0).rgb * u_env_intensity;
-    return lod <= 0.0 ? sharp : mix(sharp, env_sample_lod(L, 1.0), lod);
+    t.x = ((t.x % size.x) + size.x) % size.x;
+    t.y = clamp(t.y, 0, size.y - 1);
+    return texelFetch(t_env_prefiltered, t, 0).rgb;
 }
 
-// Colbert and Krivanek 2007: filtered importance sampling of the configuration's lobe, see the file header.
+// The power heuristic (Veach 1997, Eq 9.13, beta = 2) of a technique of n_a p_a against one of n_b p_b.
+float specular_ibl_mis(float a, float b) {
+    return a * a / max(a * a + b * b, 1e-30);
+}
+
+// The lobe's density p_b of L (the half vector's p_h / (4 E.h)); 0 where L cannot be drawn.
+float specular_ibl_pdf(vec3 N, vec3 E, vec3 L) {
+    vec3 h = normalize(E + L);
+    float eh = dot(E, h);
+    float cos_h = clamp(dot(N, h), 0.0, 1.0);
+    return eh > 0.0 ? LOBE_PDF_H(cos_h, max(0.0, 1.0 - cos_h * cos_h)) / (4.0 * eh) : 0.0;
+}
+
+// Importance sampling of the lobe and of the environment by MIS, see the file header.
 vec3 specular_ibl_importance(vec3 N, vec3 E, vec3 f0) {
     float ne = max(dot(N, E), BP_EPS);
     vec3 T, B;
     specular_ibl_basis(N, T, B);
     int n = max(u_ibl_samples, 1);
-    vec3 sum = vec3(0.0);
-    vec3 weight = vec3(0.0);
+    float scale = texelFetch(t_env_samples, ivec2(0, 1), 0).w;
+    int m = scale > 0.0 ? min(n, textureSize(t_env_samples, 0).x) : 0;
+    float fn = float(n), fm = float(m);
+    vec3 num = vec3(0.0);
+    vec3 den = vec3(0.0);
     for (int i = 0; i < n; ++i) {
         vec2 xi = specular_ibl_hammersley(uint(i), uint(n));
         float cos_h = LOBE_SAMPLE_H(xi.y);                // the lobe's inverse CDF
@@ -87,16 +99,26 @@ vec3 specular_ibl_importance(vec3 N, vec3 E, vec3 f0) {
         vec3 h = specular_ibl_half(N, T, B, cos_h, sqrt(sin2_h), xi.x);
         float eh = dot(E, h);
         vec3 L = 2.0 * eh * h - E;
-        float nl = dot(N, L);
-        if (nl <= 0.0 || eh <= 0.0) continue;
-        float p_l = LOBE_PDF_H(cos_h, sin2_h) / (4.0 * eh);
-        vec3 w = schlick(f0, eh) * LOBE_WEIGHT(nl, ne, eh, cos_h);
-        sum += w * specular_ibl_read(L, specular_ibl_lod(1.0 / (float(n) * max(p_l, 1e-30))));
-        weight += w;
+        if (dot(N, L) <= 0.0 || eh <= 0.0) continue;
+        float p_b = max(LOBE_PDF_H(cos_h, sin2_h) / (4.0 * eh), 1e-30);
+        vec3 radiance = specular_ibl_texel(L);
+        float p_e = dot(radiance, SPECULAR_IBL_LUMINANCE) * scale;
+        vec3 c = LOBE_RADIANCE(N, L, E, f0) * (specular_ibl_mis(fn * p_b, fm * p_e) / (fn * p_b));
+        num += c * radiance;
+        den += c;
     }
-    // every sample below the horizon (few samples at grazing): the split sum's lookup along R, never black
+    for (int j = 0; j < m; ++j) {
+        vec4 sample_e = texelFetch(t_env_samples, ivec2(j, 0), 0);
+        vec3 L = latlong_unrotate(sample_e.xyz, -u_env_rotation);   // environment frame -> world
+        if (dot(N, L) <= 0.0 || dot(E, normalize(E + L)) <= 0.0) continue;
+        float p_b = specular_ibl_pdf(N, E, L);
+        vec3 c = LOBE_RADIANCE(N, L, E, f0) * (specular_ibl_mis(fm * sample_e.w, fn * p_b) / (fm * sample_e.w));
+        num += c * texelFetch(t_env_samples, ivec2(j, 1), 0).rgb;
+        den += c;
+    }
+    // no sample counts (few samples at grazing): the split sum's lookup along R, never black
     vec3 R = 2.0 * dot(N, E) * N - E;
-    vec3 mean = weight.g > 0.0 ? sum / max(weight, vec3(1e-30)) : LOBE_ENV(R);
+    vec3 mean = den.g > 1e-30 ? num / max(den, vec3(1e-30)) * u_env_intensity : LOBE_ENV(R);
     return LOBE_AMBIENT(ne, f0) * mean;
 }
 #endif

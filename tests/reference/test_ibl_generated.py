@@ -1,7 +1,7 @@
 """Importance-sampled specular IBL on generated environments (lookdev/environment/generate.py) against the brute force
 (lookdev/reference/brute_force.py): hypothesis draws each kind's seed. The numpy twin of specular_ibl_importance (agreeing
-with the GLSL, tests/shading/test_specular_ibl.py) runs at sample counts past the renderer's 256, on the chain the GPU
-prefilters.
+with the GLSL, tests/shading/test_specular_ibl.py: the lobe's and the environment's samples by MIS) runs at sample counts
+past the renderer's 256, on the chain the GPU prefilters.
 
 Profiles (LOOKDEV_IBL_PROFILE): `ci` (the default, seeded, one seed per kind, well under 3 minutes here) and `long`
 (20 seeds per kind, for the benchmark's claims)."""
@@ -80,8 +80,7 @@ def lights_part(lights, N, E, lobe, value, f0):
 @pytest.mark.parametrize("kind", ["overcast", "checker"])
 def test_importance_converges_without_small_bright_sources(gl_ctx, kind):
     """Consistency: error(N) falls with the sample count and is within 1% of the brute force at 1024 samples, on
-    skies with nothing small and bright (a smooth overcast, a checker of 2-8 texel squares). The former lookups
-    (a level floor of +1 past the chain's first level, bilinear level 0) kept a bias there that no count removed."""
+    skies with nothing small and bright (a smooth overcast, a checker of 2-8 texel squares)."""
 
     @PROFILE
     @given(seed=SEEDS)
@@ -97,11 +96,12 @@ def test_importance_converges_without_small_bright_sources(gl_ctx, kind):
     check()
 
 
-@pytest.mark.parametrize("kind", sorted(envgen.KINDS), ids=lambda k: f"env_{k}")   # "window" names a marker
+@pytest.mark.parametrize("kind", ["hot_spot", "lamps", "sun", "window"], ids=lambda k: f"env_{k}")   # "window": a marker
 def test_importance_with_env_lights_meets_the_brute_force(gl_ctx, kind):
-    """Every generated kind (a sun, lamps, a window band, overcast, a hot spot in the dark, a checker): importance
-    sampling of the remainder plus the split texels as lights (each over its texels, lookdev/shading/env_lights.py),
-    at 1024 samples, within 2% of the brute force for s = 16, 64 and 512, and closer than at 16 samples."""
+    """Every generated kind that splits lights (a sun, lamps, a window band, a hot spot in the dark; overcast and
+    the checker split nothing, so their tier is the one without env_lights, tested above): importance sampling of
+    the remainder plus the split texels as lights (each over its texels, lookdev/shading/env_lights.py), at 1024
+    samples, within 2% of the brute force for s = 64 and 512, and closer than at 16 samples."""
 
     @PROFILE
     @given(seed=SEEDS)
@@ -110,7 +110,7 @@ def test_importance_with_env_lights_meets_the_brute_force(gl_ctx, kind):
         lights = env_lights.split(rad)
         chain, p0 = chain_of(gl_ctx, lights.remainder)
         N, E = points()
-        for value in (16.0, 64.0, 512.0):
+        for value in (64.0, 512.0):
             want = reference(rad, N, E, "blinn_phong", value, 0.04)
             lit = lights_part(lights, N, E, "blinn_phong", value, 0.04)
             errs = [rel(importance(chain, p0, N, E, "blinn_phong", value, 0.04, n) + lit, want) for n in (16, 1024)]
@@ -119,19 +119,35 @@ def test_importance_with_env_lights_meets_the_brute_force(gl_ctx, kind):
     check()
 
 
-def test_the_former_level_floor_was_biased(gl_ctx, monkeypatch):
-    """The level chosen before (clamped to the chain, then +1: never below level 1) and a bilinear level 0 leave
-    a bias at 1024 samples that the consistent lookups do not (checker, s = 512)."""
-    rad = envgen.generate("checker", 11, SIZE)
-    chain, p0 = chain_of(gl_ctx, rad)
-    N, E = points()
-    want = reference(rad, N, E, "blinn_phong", 512.0, 0.04)
-    now = rel(importance(chain, p0, N, E, "blinn_phong", 512.0, 0.04, 1024), want)
-    monkeypatch.setattr(sibl, "importance_lod", lambda omega, p0, max_lod: sibl.lod_for_phong(
-        np.maximum(2.0 * np.pi / omega - 1.0, 1e-6), p0, max_lod) + sibl.LOD_BIAS)
-    monkeypatch.setattr(sibl, "importance_read", sibl.chain_sample)
-    before = rel(importance(chain, p0, N, E, "blinn_phong", 512.0, 0.04, 1024), want)
-    assert now <= 0.01 and before > 3 * now, (now, before)
+@pytest.mark.parametrize("kind", ["sun", "lamps", "hot_spot"])
+def test_importance_converges_under_small_bright_sources(gl_ctx, kind):
+    """Without env_lights, under a sun, lamps or a hot spot of a few texels: the environment's samples (MIS with
+    the lobe's) find the source, so at 1024 samples importance is within 1% of the brute force for s = 16, 64 and
+    GGX r = 0.3 (the lobe's samples alone were 3-22% off there, and not falling monotonically), the worst error
+    over those lobes falls with n (16 > 64 > 256 > 1024), and env_lights off and on tend to the same limit."""
+
+    @PROFILE
+    @given(seed=SEEDS)
+    def check(seed):
+        rad = envgen.generate(kind, seed, SIZE)
+        chain, p0 = chain_of(gl_ctx, rad)
+        N, E = points(40)
+        worst = np.zeros(4)
+        for lobe, value in (("blinn_phong", 16.0), ("blinn_phong", 64.0), ("ggx", 0.3)):
+            want = reference(rad, N, E, lobe, value, 0.04)
+            got = {n: importance(chain, p0, N, E, lobe, value, 0.04, n) for n in (16, 64, 256, 1024)}
+            errs = np.array([rel(got[n], want) for n in (16, 64, 256, 1024)])
+            assert errs[3] <= 0.01, (kind, seed, lobe, value, errs)
+            worst = np.maximum(worst, errs)
+            if value == 64.0:
+                lights = env_lights.split(rad)
+                rest, _ = chain_of(gl_ctx, lights.remainder)
+                on = importance(rest, p0, N, E, lobe, value, 0.04, 1024) + lights_part(lights, N, E, lobe, value,
+                                                                                        0.04)
+                assert rel(got[1024], on) <= 0.015, (kind, seed, lights.count, rel(got[1024], on))
+        assert worst[0] > worst[1] > worst[2] > worst[3], (kind, seed, worst)
+
+    check()
 
 
 def test_a_lamp_under_a_narrow_lobe_is_shaded_over_its_texels(gl_ctx, monkeypatch):

@@ -58,9 +58,10 @@ def gpu_specular_ibl(ctx, cfg, radiance, N, E, values):
     pre = PrefilteredEnvironment(ctx, ProgramCache(ctx), radiance)
     try:
         pre.chain.use(0)
+        pre.env_samples.use(1)
         out = eval_glsl(["material/material.glsl"], call, {"N": N, "E": E}, cfg.defines(),
                         uniforms={"t_env_prefiltered": 0, "u_env_p0": pre.layout.p0,
-                                  "u_env_max_lod": pre.layout.max_lod},
+                                  "u_env_max_lod": pre.layout.max_lod, "t_env_samples": 1},
                         params=(used_param_decls(cfg), values), ctx=ctx, tables=True)
         chain = [np.frombuffer(pre.chain.read(level=k), np.float16)
                  .reshape(pre.layout.height >> k, pre.layout.width >> k, 4)[..., :3].astype(np.float64)
