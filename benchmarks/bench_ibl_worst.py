@@ -3,7 +3,8 @@ shared (../shared/data/hdri/*.exr) and generated (lookdev/environment/generate.p
 64, 512; GGX r = 0.1, 0.3, 0.5) and per N.E band, f0 0.04 and 1: the worst case and the median over environments
 and f0, beside each tier's stated bound and whether it holds.
 
-Run: .venv/bin/python benchmarks/bench_ibl_worst.py [--size 48] [--seeds 2] [--gen-size 256] [--doc docs/ibl_tiers.md]
+Run: .venv/bin/python benchmarks/bench_ibl_worst.py [--size 48] [--seeds 2] [--gen-size 256] [--env-width 256]
+     [--sets bundled,shared,generated] [--doc docs/ibl_tiers.md]
 With --doc the table replaces the block between the BEGIN/END markers in that file (written by the command, never
 by hand).
 """
@@ -22,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from lookdev import HDRI_DIR
-from lookdev.environment import generate as envgen  # noqa: E402
+from lookdev.environment import generate as envgen, latlong  # noqa: E402
 from lookdev.environment.image import Environment, load_environment  # noqa: E402
 from lookdev.render.context import headless_context, renderer_string  # noqa: E402
 from lookdev.reference.ibl_measure import (
@@ -60,8 +61,10 @@ F0 = ((0.04, 0.04, 0.04), (1.0, 1.0, 1.0))
 BANDS = ["all"] + [name for name, _, _ in NE_BANDS]
 
 
-def environments(seeds: int, gen_size: int, sets=("bundled", "shared", "generated")) -> list[tuple[str, str, object]]:
-    """(set, name, Environment) of the bundled, shared and generated sets."""
+def environments(seeds: int, gen_size: int, sets=("bundled", "shared", "generated"),
+                 env_width: int = 0) -> list[tuple[str, str, object]]:
+    """(set, name, Environment) of the bundled, shared and generated sets; env_width > 0: the bundled and shared
+    ones box-downsampled (flux-preserving, latlong.downsample) to that width, tiers and reference alike."""
     out = []
     for p in sorted(HDRI_DIR.glob("*.exr")):
         out.append(("bundled", p.stem, p))
@@ -77,6 +80,9 @@ def environments(seeds: int, gen_size: int, sets=("bundled", "shared", "generate
     for group, name, src in [o for o in out if o[0] in sets]:
         if isinstance(src, Path):
             env = load_environment(src)
+            factor = env.radiance.shape[1] // env_width if env_width else 1
+            if factor > 1:
+                env = Environment.from_array(latlong.downsample(env.radiance, factor).astype(np.float32), name)
         else:
             env = Environment.from_array(envgen.generate(src[0], src[1], (gen_size, gen_size // 2)), name)
         loaded.append((group, name, env))
@@ -95,7 +101,7 @@ def run(args) -> tuple[str, dict]:
     size = (args.size, args.size)
     # errors[(tier, lobe)][band] -> list of (value, env, f0)
     errors: dict = {}
-    envs = environments(args.seeds, args.gen_size, tuple(args.sets.split(",")))
+    envs = environments(args.seeds, args.gen_size, tuple(args.sets.split(",")), args.env_width)
     t0 = time.perf_counter()
     for group, name, env in envs:
         renderer = sphere_renderer(env, ctx)
@@ -113,8 +119,10 @@ def run(args) -> tuple[str, dict]:
         print(f"{group} {name}: done at {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
     sets = {g: sum(1 for e in envs if e[0] == g) for g in ("bundled", "shared", "generated")}
     head = (f"`.venv/bin/python benchmarks/bench_ibl_worst.py --size {args.size} --seeds {args.seeds} --gen-size "
-            f"{args.gen_size} --sets {args.sets}`: {renderer_string(ctx)}; sphere at {args.size}x{args.size}; {sets['bundled']} bundled, "
-            f"{sets['shared']} shared, {sets['generated']} generated environments ({args.seeds} seeds per kind at "
+            f"{args.gen_size} --sets {args.sets} --env-width {args.env_width}`: {renderer_string(ctx)}; sphere at "
+            f"{args.size}x{args.size}; {sets['bundled']} bundled, {sets['shared']} shared"
+            f"{f' (at {args.env_width} wide)' if args.env_width else ''}, {sets['generated']} generated environments "
+            f"({args.seeds} seeds per kind at "
             f"{args.gen_size}x{args.gen_size // 2}); f0 0.04 and 1; {time.perf_counter() - t0:.0f} s at load "
             f"{os.getloadavg()[0]:.1f}. Relative RMS in %, worst / median over environments and f0 (the worst's "
             f"environment in brackets); 'holds' against the stated bound (overall, and head-on where one is stated).")
@@ -143,10 +151,12 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=2, help="generated environments per kind")
     ap.add_argument("--gen-size", type=int, default=256, help="width of the generated environments")
     ap.add_argument("--sets", default="bundled,shared,generated", help="comma-separated sets to run")
+    ap.add_argument("--env-width", type=int, default=0,
+                    help="downsample the bundled and shared environments to this width (0: as loaded)")
     ap.add_argument("--doc", type=Path, help="markdown file whose BEGIN/END block the table replaces")
     args = ap.parse_args()
-    if args.size < 8 or args.seeds < 0 or args.gen_size < 16 or args.gen_size % 2:
-        ap.error("--size >= 8, --seeds >= 0, --gen-size even and >= 16")
+    if args.size < 8 or args.seeds < 0 or args.gen_size < 16 or args.gen_size % 2 or args.env_width < 0:
+        ap.error("--size >= 8, --seeds >= 0, --gen-size even and >= 16, --env-width >= 0")
     if args.doc is not None:
         if not args.doc.is_file():
             ap.error(f"--doc {args.doc}: no such file")

@@ -95,8 +95,7 @@ def test_importance_matches_numpy(gl_ctx, s, samples, f0):
 @pytest.mark.parametrize("lobe", ["blinn_phong", "ggx"])
 def test_importance_reads_the_same_chain_with_and_without_env_lights(gl_ctx, lobe):
     """The importance read does not depend on env_lights (it once read half a level sharper with it, so the tier
-    changed where nothing was split off): the same chain gives the same values, at a sample count where the
-    sharpest samples read level 0's texels (specular_ibl_read's nearest path), and the twin agrees."""
+    changed where nothing was split off): the same chain gives the same values, and the twin agrees."""
     N, E = directions()
     values = ParamValues.defaults(ALL_PARAMS)
     values.update({"shininess": 200.0, "roughness": 0.3, "ibl_samples": 256, "f0": (1.0, 1.0, 1.0)})
@@ -111,6 +110,22 @@ def test_importance_reads_the_same_chain_with_and_without_env_lights(gl_ctx, lob
         ref = specular_ibl_importance(cfg, N, E, 200.0, f0, chain, p0, 256)
     err = np.sqrt(np.mean((on - ref) ** 2) / np.mean(ref ** 2))
     assert err < 2e-3, err
+
+
+def test_importance_under_a_rotated_environment(gl_ctx):
+    """The environment's samples are drawn in its own frame and turned to the world by env_rotation, as the lobe's
+    texel reads are: the GLSL at rotation 40 degrees is the twin at the shading frame turned back (and differs
+    from the unrotated image)."""
+    N, E = directions()
+    values = ParamValues.defaults(ALL_PARAMS)
+    values.update({"shininess": 64.0, "ibl_samples": 32, "f0": (0.04, 0.5, 1.0), "env_rotation": 40.0})
+    gpu, chain, p0 = gpu_specular_ibl(gl_ctx, CFG, environment(), N, E, values.values)
+    to_env = latlong.rotation_y(40.0).T
+    ref = specular_ibl_importance(CFG, N @ to_env.T, E @ to_env.T, 64.0, np.array([0.04, 0.5, 1.0]), chain, p0, 32)
+    err = np.sqrt(np.mean((gpu - ref) ** 2) / np.mean(ref ** 2))
+    assert err < 2e-3, err
+    still = specular_ibl_importance(CFG, N, E, 64.0, np.array([0.04, 0.5, 1.0]), chain, p0, 32)
+    assert np.sqrt(np.mean((still - gpu) ** 2) / np.mean(ref ** 2)) > 20 * err
 
 
 @pytest.mark.parametrize("mode", ["split_sum_classic", "split_sum_dominant"])
