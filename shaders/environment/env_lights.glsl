@@ -50,19 +50,22 @@ vec3 env_lights_specular(vec3 N, vec3 E) {
     float width = 2.0 * ne / sqrt(s);                                 // the reflected lobe's narrow axis
     float theta_c = acos(min(1.0, exp(log(LOOKDEV_LIGHT_NEAR) / s)));
     vec3 R = 2.0 * n_dot_e * N - E;
+    vec2 size = texelFetch(t_env_lights, ivec2(0, 2), 0).zw;          // the environment's (w, h)
+    float texel = 2.0 * LATLONG_PI / max(size.x, 1.0);
+    float side = float(b) * texel;
+    // the lobe wide beside a block: every light a point; else those in the lobe's cone over their texels
+    bool narrow = side * LOOKDEV_LIGHT_CELLS > width;
+    float cos_cone = cos(min(LATLONG_PI, sqrt(2.0) * side + 2.0 * theta_c));
+    int k = env_lights_subcells(texel, width);
     vec3 sum = vec3(0.0);
     for (int i = 0; i < u_env_light_count; ++i) {
         // environment frame -> world: the inverse of env_unrotate
         vec3 L = latlong_unrotate(texelFetch(t_env_lights, ivec2(i, 0), 0).xyz, -u_env_rotation);
-        vec4 at = texelFetch(t_env_lights, ivec2(i, 2), 0);            // (column, row, w, h)
-        float texel = 2.0 * LATLONG_PI / at.z;
-        float side = float(b) * texel;
-        float cone = min(LATLONG_PI, sqrt(2.0) * side + 2.0 * theta_c);
-        if (side * LOOKDEV_LIGHT_CELLS <= width || dot(R, L) <= cos(cone)) {
+        if (!narrow || dot(R, L) <= cos_cone) {
             sum += LOBE_RADIANCE(N, L, E, u_f0) * texelFetch(t_env_lights, ivec2(i, 1), 0).rgb;
             continue;
         }
-        int k = env_lights_subcells(texel, width);
+        vec4 at = texelFetch(t_env_lights, ivec2(i, 2), 0);            // (column, row, w, h)
         for (int t = 0; t < b * b; ++t) {
             vec3 excess = texelFetch(t_env_lights, ivec2(i, 3 + t), 0).rgb;
             int r = int(at.y) + t / b;
