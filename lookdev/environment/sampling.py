@@ -20,8 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import latlong
-
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])   # ITU-R BT.709 (lookdev.environment.image.LUMINANCE)
+from .image import LUMINANCE
 
 
 def radical_inverse(i: np.ndarray, base: int) -> np.ndarray:

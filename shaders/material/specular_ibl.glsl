@@ -37,7 +37,7 @@ const float SPECULAR_IBL_PI = LOOKDEV_PI;
 // (count, 2) RGBA32F (EnvSamples.table): row 0 (direction in the environment frame, p_e), row 1 (radiance,
 // 1 / sum lum Omega); that scale is 0 where there is nothing to sample
 uniform sampler2D t_env_samples;
-const vec3 SPECULAR_IBL_LUMINANCE = vec3(0.2126, 0.7152, 0.0722);   // ITU-R BT.709 (environment.sampling.LUMINANCE)
+const vec3 SPECULAR_IBL_LUMINANCE = vec3(0.2126, 0.7152, 0.0722);   // ITU-R BT.709 (environment.image.LUMINANCE)
 
 // Hammersley point i of n (Colbert and Krivanek 2007 sec. 20.4: a deterministic low-discrepancy set).
 vec2 specular_ibl_hammersley(uint i, uint n) {
