@@ -58,13 +58,18 @@ vec3 env_lights_specular(vec3 N, vec3 E) {
     float cos_cone = cos(min(LATLONG_PI, sqrt(2.0) * side + 2.0 * theta_c));
     int k = env_lights_subcells(texel, width);
     vec3 sum = vec3(0.0);
+    // the points: every light where the lobe is wide beside a block (the loop as tight as a point light's)
     for (int i = 0; i < u_env_light_count; ++i) {
         // environment frame -> world: the inverse of env_unrotate
         vec3 L = latlong_unrotate(texelFetch(t_env_lights, ivec2(i, 0), 0).xyz, -u_env_rotation);
-        if (!narrow || dot(R, L) <= cos_cone) {
-            sum += LOBE_RADIANCE(N, L, E, u_f0) * texelFetch(t_env_lights, ivec2(i, 1), 0).rgb;
-            continue;
-        }
+        if (!narrow || dot(R, L) <= cos_cone) sum += LOBE_RADIANCE(N, L, E, u_f0) * texelFetch(t_env_lights,
+                                                                                              ivec2(i, 1), 0).rgb;
+    }
+    if (!narrow) return sum * u_env_intensity;
+    // the lights in the narrow lobe's cone, texel by texel in sub-cells
+    for (int i = 0; i < u_env_light_count; ++i) {
+        vec3 L = latlong_unrotate(texelFetch(t_env_lights, ivec2(i, 0), 0).xyz, -u_env_rotation);
+        if (dot(R, L) <= cos_cone) continue;
         vec4 at = texelFetch(t_env_lights, ivec2(i, 2), 0);            // (column, row, w, h)
         for (int t = 0; t < b * b; ++t) {
             vec3 excess = texelFetch(t_env_lights, ivec2(i, 3 + t), 0).rgb;
