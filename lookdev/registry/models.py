@@ -382,9 +382,10 @@ SPECULAR_IBL = Choice(
             Variant("split_sum_fitted", "the split sum per Fresnel term, each read along its lobe's mean direction "
                     "at the level of its spread (two lookups; lookdev/shading/lobe_fit.py)",
                     "Gotanda 2010; Lagarde and de Rousiers 2014 (dominant direction)"),
-            Variant("importance", "ibl_samples samples of the lobe (Eq 1 or GGX), each read from the level its pdf "
-                    "asks for", "Colbert and Krivanek 2007, GPU Gems 3 ch. 20; Walter et al. 2007 Eq 35",
-                    params=("ibl_samples",))),
+            Variant("importance", "ibl_samples samples of the lobe (Eq 1 or GGX) and as many of the environment "
+                    "by luminance, combined by MIS, each the sharp environment's texel",
+                    "Veach 1997 ch. 9 (MIS, power heuristic); Pharr, Jakob and Humphreys 2023, PBRT 4 sec. 12.5; "
+                    "Walter et al. 2007 Eq 35", params=("ibl_samples",))),
     applies=lambda cfg: cfg.has_env and cfg.has_specular and not cfg.layered,
     when="the configuration is single-layer with an environment and a specular term")
 

@@ -1,6 +1,6 @@
 // Specular image-based lighting of the single-layer lobe, by SPECULAR_IBL_MODE (lookdev/registry/models.py): one ladder for
 // every lobe, which calls the lobe's declared operations (LOBE_AMBIENT, LOBE_ENV, LOBE_POWER, LOBE_TABLE,
-// LOBE_TAP_A/B, LOBE_FIT, LOBE_SAMPLE_H, LOBE_PDF_H, LOBE_WEIGHT) and never tests which lobe it has. The numpy twins
+// LOBE_TAP_A/B, LOBE_FIT, LOBE_RADIANCE, LOBE_SAMPLE_H, LOBE_PDF_H) and never tests which lobe it has. The numpy twins
 // are lookdev/shading/specular_ibl.py and lookdev/shading/lobe_ibl.py. Both return k-free outgoing radiance: the
 // integral over the sphere of L_env(L) f_spec(N, L, E) N.L, with f_spec the configuration's lobe.
 //   split_sum:  per Fresnel term, SPECULAR_IBL_TAPS reads of the chain along the plane of incidence at the level
