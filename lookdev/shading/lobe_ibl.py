@@ -1,9 +1,11 @@
 """The numpy twin of shaders/material/specular_ibl.glsl's one ladder, `specular_ibl(N, E, f0)`: every
-`specular_ibl` technique over the configuration's lobe, read through the lobe's declared operations (lookdev/registry/models.py
-SPECULAR: ambient, env, power, table, tap_a, tap_b, fit, and for importance radiance, sample_h, pdf_h) by the
-registry's twin calls, so no line here names a lobe. The techniques' lobe-free parts are lookdev/shading/specular_ibl.py's (the chain
-sampling, the tapped and fitted reads, the dominant direction, the Hammersley points and the tangent frame);
-for the Blinn-Phong and GGX lobes the result is that module's per-lobe functions' (tests/shading/test_lobe_ibl.py).
+`specular_ibl` technique over the configuration's lobe, read through the lobe's declared operations
+(lookdev/registry/models.py SPECULAR: ambient, env, power, table, tap_a, tap_b, fit, and for importance radiance,
+sample_h, pdf_h) by the registry's twin calls, so no line here names a lobe. The techniques' lobe-free parts are
+lookdev/shading/specular_ibl.py's (the chain sampling, the tapped and fitted reads, the dominant direction, the
+Hammersley points, the texel read and the tangent frame) and lookdev/environment/sampling.py's (the environment's
+samples); for the Blinn-Phong and GGX lobes the result is that module's per-lobe functions' (which, for
+importance, call this ladder; tests/shading/test_lobe_ibl.py).
 """
 
 from __future__ import annotations
