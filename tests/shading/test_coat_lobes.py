@@ -112,15 +112,17 @@ def gpu_material_ibl(ctx, cfg, radiance, N, E, values, split=False, extra=None):
     lights = env_lights.split(radiance) if split else None
     pre = PrefilteredEnvironment(ctx, ProgramCache(ctx), lights.remainder if split else radiance)
     table = (lights or env_lights.split(np.ones((8, 16, 3), np.float32))).table()
-    tex = ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")
+    tex = ctx.texture((table.shape[1], table.shape[0]), 4, table.tobytes(), dtype="f4")
     tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
     try:
         pre.chain.use(0)
         tex.use(1)
+        pre.env_samples.use(2)          # importance's luminance samples of the chain's level 0
         out = eval_glsl(["material/material.glsl"], "material_ibl(N, E)", {"N": N, "E": E}, cfg.defines(),
                         uniforms={"t_env_prefiltered": 0, "u_env_p0": pre.layout.p0,
                                   "u_env_max_lod": pre.layout.max_lod, "t_env_lights": 1,
-                                  "u_env_light_count": lights.count if split else 0, **(extra or {})},
+                                  "u_env_light_count": lights.count if split else 0, "t_env_samples": 2,
+                                  **(extra or {})},
                         params=(used_param_decls(cfg), {k: v.tolist() for k, v in values.items()}), ctx=ctx,
                         tables=True)
         chain = [np.frombuffer(pre.chain.read(level=k), np.float16)
