@@ -23,17 +23,17 @@ from ..errors import LookdevError
 from .context import headless_context
 from .map_textures import MapTextures, check_scene_maps, frame_maps
 from ..maps.spec import glsl_declarations
+from .display_pass import UNIT_HDR as _UNIT_HDR, DisplayPasses
 from .resources import EnvironmentResources, MeshBuffers, cached_table
 from .specular_aa import glsl_declarations as specular_aa_declarations
 from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from ..registry.parameters import BY_NAME as PARAMS
 from ..scene.supersample import jitter_matrix, r2_offsets
-from ..shading.tonemap import tonemap_defines
 from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_TABLES = 0, 2, 3, 4, 5
+_UNIT_ENV, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_TABLES = 0, 3, 4, 5   # _UNIT_HDR = 2 (display_pass.py)
 _UNIT_IRRADIANCE = 1       # the irradiance table of diffuse_ibl = irradiance_map
 TABLES = tables()          # the pre-integrated tables the models declare: sampler -> builder
 # the texture-map targets of the G-buffer, then the mapped parameters' textures (two units each: maps.glsl)
@@ -50,7 +50,7 @@ class PassTimes:
     ms: dict[str, float] = field(default_factory=dict)
 
 
-class Renderer:
+class Renderer(DisplayPasses):
     def __init__(self, ctx=None, programs: ProgramCache | None = None, timer=None):
         """`programs`: the program cache to build from: the viewer's reloading one, or the context's shared cache
         (lookdev.render.shaderlib.shared_cache) that `lookdev eval` and the Monte Carlo integrator use, as the report
@@ -436,77 +436,6 @@ class Renderer:
         if vao is None:
             vao = self._fullscreen[program.glo] = self.ctx.vertex_array(program, [])
         return vao
-
-    def display(self, hdr_texture, fbo, size, exposure: float, tonemap: str,
-                scissor: tuple[int, int, int, int] | None = None, fxaa: bool = False) -> None:
-        """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one),
-        limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given. With `fxaa`, through an
-        encoded intermediate image and FXAA 3.11 (shaders/render/fxaa.frag) into `fbo`."""
-        program = self._fullscreen_program("render/tonemap.frag", {**tonemap_defines(tonemap), "LUMA_ALPHA": int(fxaa)}, [])
-        out = self._ldr_target(size)[1] if fxaa else fbo
-        out.use()
-        self.ctx.viewport = (0, 0) + tuple(size)
-        if scissor is not None:
-            self.ctx.scissor = scissor
-        hdr_texture.use(_UNIT_HDR)
-        program["t_hdr"].value = _UNIT_HDR
-        program["u_exposure"].value = float(exposure)
-        if "u_mark_nonfinite" in program:
-            program["u_mark_nonfinite"].value = int(self.mark_nonfinite)
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
-        if fxaa:
-            self.fxaa(*self._ldr_target(size), fbo, size)
-        if scissor is not None:
-            self.ctx.scissor = None
-
-    def fxaa(self, ldr_texture, ldr_fbo, fbo, size) -> None:
-        """FXAA 3.11 (shaders/render/fxaa.frag) of an encoded image (luma in alpha) into `fbo` (the scissor of
-        `ldr_fbo`, where display() drew it, applies), through a target of its own with a depth buffer: the edge pass
-        copies each pixel and writes its depth, 0 on an edge (render/fxaa_edges.frag); FXAA on the far plane,
-        depth-tested `>`, shades the edge pixels only (a software rasteriser skips the others by blocks before
-        shading; a discarding shader runs to its end there); the result is copied out."""
-        scissor = ldr_fbo.scissor
-        own = self._fxaa_target(size)
-        own.use()
-        self.ctx.viewport = (0, 0) + tuple(size)
-        self.ctx.scissor = scissor
-        ldr_texture.use(_UNIT_HDR)
-        edges = self._fullscreen_program("render/fxaa_edges.frag", {}, [])
-        edges["t_ldr"].value = _UNIT_HDR
-        self.ctx.enable(moderngl.DEPTH_TEST)
-        self.ctx.depth_func = "1"                 # always: every pixel writes its mark
-        self._fullscreen_vao(edges).render(moderngl.TRIANGLES, vertices=3)
-        program = self._fullscreen_program("render/fxaa.frag", {}, [])
-        program["t_ldr"].value = _UNIT_HDR
-        program["u_rcp_frame"].value = (1.0 / size[0], 1.0 / size[1])
-        self._draw_far_plane(program, ">")       # only where the edge pass wrote 0
-        fbo.use()
-        self.ctx.scissor = scissor
-        self.ctx.copy_framebuffer(fbo, own)
-
-    def _fxaa_target(self, size):
-        """FXAA's own framebuffer: an RGBA8 colour and a depth buffer of `size` (one size, made on first use)."""
-        size = tuple(size)
-        if self._fxaa is None or self._fxaa[0].size != size:
-            if self._fxaa is not None:
-                for item in self._fxaa[::-1]:
-                    item.release()
-            color, depth = self.ctx.texture(size, 4), self.ctx.depth_renderbuffer(size)
-            self._fxaa = (color, depth, self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth))
-        return self._fxaa[2]
-
-    def _ldr_target(self, size):
-        """(texture, framebuffer): the encoded intermediate image FXAA reads, bilinear, clamped; one size."""
-        size = tuple(size)
-        if self._ldr is None or self._ldr[0].size != size:
-            if self._ldr is not None:
-                for item in self._ldr[::-1]:
-                    item.release()
-            tex = self.ctx.texture(size, 4)
-            tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            tex.repeat_x = tex.repeat_y = False
-            self._ldr = (tex, self.ctx.framebuffer(color_attachments=[tex]))
-        return self._ldr
 
     def render_samples(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None, samples: int = 1,
                        measure: bool = False, scissor: tuple[int, int, int, int] | None = None, offsets=None):
