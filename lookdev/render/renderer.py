@@ -23,12 +23,13 @@ from ..errors import LookdevError
 from .context import headless_context
 from .map_textures import MapTextures, check_scene_maps, frame_maps
 from ..maps.spec import glsl_declarations
-from .display_pass import UNIT_HDR as _UNIT_HDR, DisplayPasses
+from .accumulation import AccumulationPasses
+from .display_pass import DisplayPasses
 from .resources import EnvironmentResources, MeshBuffers, cached_table
 from .specular_aa import glsl_declarations as specular_aa_declarations
 from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from ..registry.parameters import BY_NAME as PARAMS
-from ..scene.supersample import jitter_matrix, r2_offsets
+from ..scene.supersample import jitter_matrix
 from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
@@ -50,7 +51,7 @@ class PassTimes:
     ms: dict[str, float] = field(default_factory=dict)
 
 
-class Renderer(DisplayPasses):
+class Renderer(AccumulationPasses, DisplayPasses):
     def __init__(self, ctx=None, programs: ProgramCache | None = None, timer=None):
         """`programs`: the program cache to build from: the viewer's reloading one, or the context's shared cache
         (lookdev.render.shaderlib.shared_cache) that `lookdev eval` and the Monte Carlo integrator use, as the report
@@ -436,69 +437,6 @@ class Renderer(DisplayPasses):
         if vao is None:
             vao = self._fullscreen[program.glo] = self.ctx.vertex_array(program, [])
         return vao
-
-    def render_samples(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None, samples: int = 1,
-                       measure: bool = False, scissor: tuple[int, int, int, int] | None = None, offsets=None):
-        """`samples` jittered frames (lookdev/scene/supersample.py) averaged in linear HDR into the HDR target of
-        `size`; return its colour texture. One sample is `render_hdr` itself (the pixel centres, no sum).
-        `offsets`: other sub-pixel offsets than the R2 sequence's (a benchmark's independent reference grid)."""
-        if offsets is None and samples == 1:
-            return self.render_hdr(scene, size, cfg, measure, scissor)
-        acc = self._accumulation
-        if acc is None or acc.size != tuple(size):
-            from .accumulation import Accumulation
-
-            if acc is not None:
-                acc.release()
-            acc = self._accumulation = Accumulation(self.ctx, size)
-        acc.reset(self.ctx, scissor)
-        times: dict[str, float] = {}
-        for offset in r2_offsets(samples) if offsets is None else offsets:
-            self.add_sample(scene, size, cfg, acc, measure, scissor, offset)
-            for name, ms in (self.last_times.ms.items() if measure else ()):
-                times[name] = times.get(name, 0.0) + ms
-        if measure:
-            self.last_times = PassTimes(times)
-        return self.resolve(acc, size, scissor)
-
-    def add_sample(self, scene, size, cfg, acc, measure: bool = False, scissor=None, offset=None) -> None:
-        """Render one jittered frame (the offset of sample `acc.count` of the sequence unless `offset` is given)
-        and add it into the sum `acc` (lookdev/render/accumulation.py); the viewer's lanes call it once a frame."""
-        if offset is None:
-            offset = r2_offsets(acc.count + 1)[-1]
-        hdr = self.render_hdr(scene, size, cfg, measure, scissor, jitter=offset)
-        t0 = self._fence(measure)
-        program = self._fullscreen_program("render/accumulate.frag", {}, [])
-        acc.fbo.use()
-        self.ctx.viewport = (0, 0) + tuple(size)
-        self.ctx.scissor = scissor
-        hdr.use(_UNIT_HDR)
-        program["t_hdr"].value = _UNIT_HDR
-        program["u_weight"].value = 1.0
-        self.ctx.enable(moderngl.BLEND)
-        self.ctx.blend_func = moderngl.ONE, moderngl.ONE
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
-        self.ctx.disable(moderngl.BLEND)
-        self.ctx.blend_func = moderngl.DEFAULT_BLENDING
-        self.ctx.scissor = None
-        acc.count += 1
-        if measure:
-            self.last_times.ms["accumulate"] = (self._fence(measure) - t0) * 1e3
-
-    def resolve(self, acc, size, scissor=None):
-        """The mean of the sum `acc` written into the HDR target of `size` (what `display` and `read_hdr`
-        read); return its colour texture."""
-        color, fbo, _ = self.hdr_target(size)
-        program = self._fullscreen_program("render/accumulate.frag", {}, [])
-        fbo.use()
-        self.ctx.viewport = (0, 0) + tuple(size)
-        self.ctx.scissor = scissor
-        acc.texture.use(_UNIT_HDR)
-        program["t_hdr"].value = _UNIT_HDR
-        program["u_weight"].value = 1.0 / max(acc.count, 1)
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
-        self.ctx.scissor = None
-        return color
 
     def draw(self, scene, fbo, size, cfg: ShaderConfig | None = None, measure: bool = False,
              scissor: tuple[int, int, int, int] | None = None, samples: int | None = None) -> None:
