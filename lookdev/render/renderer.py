@@ -11,7 +11,6 @@ prefiltered chain is built the first time a program or the background samples it
 from __future__ import annotations
 
 import contextlib
-import importlib
 import time
 from dataclasses import dataclass, field, replace
 
@@ -24,22 +23,25 @@ from ..errors import LookdevError
 from .context import headless_context
 from .map_textures import MapTextures, check_scene_maps, frame_maps
 from ..maps.spec import glsl_declarations
-from .resources import EnvironmentResources, MeshBuffers
+from .accumulation import AccumulationPasses
+from .display_pass import DisplayPasses
+from .resources import EnvironmentResources, MeshBuffers, cached_table
+from .specular_aa import glsl_declarations as specular_aa_declarations
 from .shaderlib import ProgramCache, ProgramSpec, material_spec, uniform_declarations
 from ..registry.parameters import BY_NAME as PARAMS
-from ..scene.supersample import jitter_matrix, r2_offsets
-from ..shading.tonemap import tonemap_defines
+from ..scene.supersample import jitter_matrix
 from .uniforms import write_uniforms
 
 NO_ENV_BACKGROUND = (0.18, 0.18, 0.18)   # linear grey behind the mesh when there is no environment
 _ENV_PARAMS = [PARAMS[n] for n in ("env_rotation", "env_intensity", "background_blur")]
-_UNIT_ENV, _UNIT_HDR, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_TABLES = 0, 2, 3, 4, 5
+_UNIT_ENV, _UNIT_NORMAL, _UNIT_POSITION, _UNIT_TABLES = 0, 3, 4, 5   # _UNIT_HDR = 2 (display_pass.py)
 _UNIT_IRRADIANCE = 1       # the irradiance table of diffuse_ibl = irradiance_map
 TABLES = tables()          # the pre-integrated tables the models declare: sampler -> builder
 # the texture-map targets of the G-buffer, then the mapped parameters' textures (two units each: maps.glsl)
 _UNIT_UV, _UNIT_UV_DY, _UNIT_TANGENT = (_UNIT_TABLES + len(TABLES) + i for i in range(3))
 _UNIT_ENV_LIGHTS = _UNIT_TANGENT + 1   # the split texels of env_lights (lookdev/environment/lights.py)
-_UNIT_MAPS = _UNIT_TANGENT + 2
+_UNIT_ENV_SAMPLES = _UNIT_TANGENT + 2  # importance's environment samples (lookdev/environment/sampling.py)
+_UNIT_MAPS = _UNIT_TANGENT + 3
 
 
 @dataclass
@@ -49,7 +51,7 @@ class PassTimes:
     ms: dict[str, float] = field(default_factory=dict)
 
 
-class Renderer:
+class Renderer(AccumulationPasses, DisplayPasses):
     def __init__(self, ctx=None, programs: ProgramCache | None = None, timer=None):
         """`programs`: the program cache to build from: the viewer's reloading one, or the context's shared cache
         (lookdev.render.shaderlib.shared_cache) that `lookdev eval` and the Monte Carlo integrator use, as the report
@@ -80,6 +82,7 @@ class Renderer:
         self.mark_nonfinite = False
         self._accumulation = None     # the headless sum of jittered samples (lookdev/render/accumulation.py)
         self._ldr = None              # the encoded image FXAA reads (display(fxaa=True))
+        self._fxaa = None             # FXAA's own colour and depth target (fxaa)
 
     # -- resources ---------------------------------------------------------------------------------------
     def set_mesh(self, mesh) -> None:
@@ -115,8 +118,7 @@ class Renderer:
         """The texture of a pre-integrated table a model declares (lookdev/registry/models.py `tables`), built on first
         use: float32, one channel per table component."""
         if sampler not in self._tables:
-            module, _, function = TABLES[sampler].partition(":")
-            t = np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)
+            t = cached_table(TABLES[sampler])
             tex = self.ctx.texture((t.shape[1], t.shape[0]), t.shape[2], t.tobytes(), dtype="f4")
             tex.repeat_x = tex.repeat_y = False
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
@@ -186,8 +188,8 @@ class Renderer:
         decls = [p for p in used_param_decls(cfg) if p.name not in cfg.maps]
         defines = {**dict(spec.defines), "GBUFFER_UV": int(cls.reads_uv(cfg)),
                    "GBUFFER_TANGENT": int(cls.reads_tangent(cfg)), "PART_SELECT": int(part_select)}
-        return ProgramSpec.of(spec.vertex, spec.fragment, defines,
-                              uniform_declarations(decls) + glsl_declarations(cfg.maps))
+        return ProgramSpec.of(spec.vertex, spec.fragment, defines, uniform_declarations(decls)
+                              + glsl_declarations(cfg.maps) + specular_aa_declarations(cfg))
 
     def surface_program(self, cfg: ShaderConfig, part_select: bool = False):
         return self.programs.get(self.surface_spec(cfg, part_select))
@@ -224,6 +226,9 @@ class Renderer:
             self.env.irradiance_map  # the same: its build binds its own target
         if self.env is not None and any(c.has_env and c.env_lights for c, _, _ in passes):
             self.env.lights  # the same: the remainder's chain
+        if self.env is not None and any(c.has_env and c.env_lights and c.layered and c.diffuse_ibl == "irradiance_map"
+                                        for c, _, _ in passes):
+            self.env.remainder.irradiance_map  # the same: a layered material's diffuse reads the remainder's
         color, fbo, _ = self.hdr_target(size)
         fbo.use()
         self.ctx.viewport = (0, 0) + size
@@ -291,7 +296,10 @@ class Renderer:
         background, the chain is never built."""
         return "t_env_prefiltered" in self.surface_program(cfg)
 
-    def _bind_environment(self, program, cfg_bands: int | None, values) -> None:
+    def _bind_environment(self, program, cfg_bands: int | None, values, lit_bottom: bool = False) -> None:
+        """lit_bottom: a layered material with env_lights, whose split texels light every term through the coat:
+        its diffuse IBL (SH, irradiance table) reads the remainder's."""
+        diffuse = self.env.remainder if lit_bottom else self.env
         if "t_env_prefiltered" in program:
             # env_lights: the surface's specular reads the remainder's chain beside the split texels
             pre = self.env.lights[1] if "t_env_lights" in program else self.env.prefiltered
@@ -300,18 +308,21 @@ class Renderer:
                                 ("u_env_max_lod", pre.layout.max_lod)):
                 if name in program:
                     program[name].value = value
+            if "t_env_samples" in program:      # drawn from the chain it reads (the remainder with env_lights)
+                pre.env_samples.use(_UNIT_ENV_SAMPLES)
+                program["t_env_samples"].value = _UNIT_ENV_SAMPLES
         if "t_env_lights" in program:
             lights, _, texture = self.env.lights
             texture.use(_UNIT_ENV_LIGHTS)
             program["t_env_lights"].value = _UNIT_ENV_LIGHTS
             program["u_env_light_count"].value = lights.count
         if "t_irradiance" in program:
-            self.env.irradiance_map.texture.use(_UNIT_IRRADIANCE)
+            diffuse.irradiance_map.texture.use(_UNIT_IRRADIANCE)
             program["t_irradiance"].value = _UNIT_IRRADIANCE
         if cfg_bands and "u_sh" in program:
             from ..environment import sh
 
-            coeffs = self.env.sh(cfg_bands, values["env_rotation"])
+            coeffs = diffuse.sh(cfg_bands, values["env_rotation"])
             if values.get("sh_window", 0.0) > 0.0:
                 from ..environment.sh_window import windowed
 
@@ -401,7 +412,7 @@ class Renderer:
             _write_array(program, "u_light_dir", [tuple(float(c) for c in l.unit()) for l in scene.lights])
             _write_array(program, "u_light_weight", [float(l.weight) for l in scene.lights])
         if cfg.has_env:
-            self._bind_environment(program, cfg.sh_bands, values)
+            self._bind_environment(program, cfg.sh_bands, values, cfg.layered and cfg.env_lights)
             for unit, sampler in enumerate(TABLES, start=_UNIT_TABLES):
                 if sampler in program:
                     self.table_texture(sampler).use(unit)
@@ -426,117 +437,6 @@ class Renderer:
         if vao is None:
             vao = self._fullscreen[program.glo] = self.ctx.vertex_array(program, [])
         return vao
-
-    def display(self, hdr_texture, fbo, size, exposure: float, tonemap: str,
-                scissor: tuple[int, int, int, int] | None = None, fxaa: bool = False) -> None:
-        """Exposure + tone mapping + sRGB from `hdr_texture` into `fbo` (a window's or an offscreen one),
-        limited to `scissor` (x, y, w, h in pixels, bottom-left origin) when given. With `fxaa`, through an
-        encoded intermediate image and FXAA 3.11 (shaders/render/fxaa.frag) into `fbo`."""
-        program = self._fullscreen_program("render/tonemap.frag", {**tonemap_defines(tonemap), "LUMA_ALPHA": int(fxaa)}, [])
-        out = self._ldr_target(size)[1] if fxaa else fbo
-        out.use()
-        self.ctx.viewport = (0, 0) + tuple(size)
-        if scissor is not None:
-            self.ctx.scissor = scissor
-        hdr_texture.use(_UNIT_HDR)
-        program["t_hdr"].value = _UNIT_HDR
-        program["u_exposure"].value = float(exposure)
-        if "u_mark_nonfinite" in program:
-            program["u_mark_nonfinite"].value = int(self.mark_nonfinite)
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
-        if fxaa:
-            self.fxaa(*self._ldr_target(size), fbo, size)
-        if scissor is not None:
-            self.ctx.scissor = None
-
-    def fxaa(self, ldr_texture, ldr_fbo, fbo, size) -> None:
-        """FXAA 3.11 (shaders/render/fxaa.frag) of an encoded image (luma in alpha) into `fbo` (the current scissor
-        applies): the image copied, then the pixels on an edge rewritten (the others are discarded, which a
-        software rasteriser skips by blocks)."""
-        self.ctx.copy_framebuffer(fbo, ldr_fbo)
-        program = self._fullscreen_program("render/fxaa.frag", {}, [])
-        fbo.use()
-        self.ctx.viewport = (0, 0) + tuple(size)
-        ldr_texture.use(_UNIT_HDR)
-        program["t_ldr"].value = _UNIT_HDR
-        program["u_rcp_frame"].value = (1.0 / size[0], 1.0 / size[1])
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
-
-    def _ldr_target(self, size):
-        """(texture, framebuffer): the encoded intermediate image FXAA reads, bilinear, clamped; one size."""
-        size = tuple(size)
-        if self._ldr is None or self._ldr[0].size != size:
-            if self._ldr is not None:
-                for item in self._ldr[::-1]:
-                    item.release()
-            tex = self.ctx.texture(size, 4)
-            tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            tex.repeat_x = tex.repeat_y = False
-            self._ldr = (tex, self.ctx.framebuffer(color_attachments=[tex]))
-        return self._ldr
-
-    def render_samples(self, scene, size: tuple[int, int], cfg: ShaderConfig | None = None, samples: int = 1,
-                       measure: bool = False, scissor: tuple[int, int, int, int] | None = None, offsets=None):
-        """`samples` jittered frames (lookdev/scene/supersample.py) averaged in linear HDR into the HDR target of
-        `size`; return its colour texture. One sample is `render_hdr` itself (the pixel centres, no sum).
-        `offsets`: other sub-pixel offsets than the R2 sequence's (a benchmark's independent reference grid)."""
-        if offsets is None and samples == 1:
-            return self.render_hdr(scene, size, cfg, measure, scissor)
-        acc = self._accumulation
-        if acc is None or acc.size != tuple(size):
-            from .accumulation import Accumulation
-
-            if acc is not None:
-                acc.release()
-            acc = self._accumulation = Accumulation(self.ctx, size)
-        acc.reset(self.ctx, scissor)
-        times: dict[str, float] = {}
-        for offset in r2_offsets(samples) if offsets is None else offsets:
-            self.add_sample(scene, size, cfg, acc, measure, scissor, offset)
-            for name, ms in (self.last_times.ms.items() if measure else ()):
-                times[name] = times.get(name, 0.0) + ms
-        if measure:
-            self.last_times = PassTimes(times)
-        return self.resolve(acc, size, scissor)
-
-    def add_sample(self, scene, size, cfg, acc, measure: bool = False, scissor=None, offset=None) -> None:
-        """Render one jittered frame (the offset of sample `acc.count` of the sequence unless `offset` is given)
-        and add it into the sum `acc` (lookdev/render/accumulation.py); the viewer's lanes call it once a frame."""
-        if offset is None:
-            offset = r2_offsets(acc.count + 1)[-1]
-        hdr = self.render_hdr(scene, size, cfg, measure, scissor, jitter=offset)
-        t0 = self._fence(measure)
-        program = self._fullscreen_program("render/accumulate.frag", {}, [])
-        acc.fbo.use()
-        self.ctx.viewport = (0, 0) + tuple(size)
-        self.ctx.scissor = scissor
-        hdr.use(_UNIT_HDR)
-        program["t_hdr"].value = _UNIT_HDR
-        program["u_weight"].value = 1.0
-        self.ctx.enable(moderngl.BLEND)
-        self.ctx.blend_func = moderngl.ONE, moderngl.ONE
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
-        self.ctx.disable(moderngl.BLEND)
-        self.ctx.blend_func = moderngl.DEFAULT_BLENDING
-        self.ctx.scissor = None
-        acc.count += 1
-        if measure:
-            self.last_times.ms["accumulate"] = (self._fence(measure) - t0) * 1e3
-
-    def resolve(self, acc, size, scissor=None):
-        """The mean of the sum `acc` written into the HDR target of `size` (what `display` and `read_hdr`
-        read); return its colour texture."""
-        color, fbo, _ = self.hdr_target(size)
-        program = self._fullscreen_program("render/accumulate.frag", {}, [])
-        fbo.use()
-        self.ctx.viewport = (0, 0) + tuple(size)
-        self.ctx.scissor = scissor
-        acc.texture.use(_UNIT_HDR)
-        program["t_hdr"].value = _UNIT_HDR
-        program["u_weight"].value = 1.0 / max(acc.count, 1)
-        self._fullscreen_vao(program).render(moderngl.TRIANGLES, vertices=3)
-        self.ctx.scissor = None
-        return color
 
     def draw(self, scene, fbo, size, cfg: ShaderConfig | None = None, measure: bool = False,
              scissor: tuple[int, int, int, int] | None = None, samples: int | None = None) -> None:

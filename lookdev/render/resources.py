@@ -26,6 +26,7 @@ class EnvironmentResources:
         self._prefiltered: PrefilteredEnvironment | None = None
         self._irradiance = None
         self._lights = None
+        self._remainder = None
         self.sh_projections = 0
 
     def sh(self, bands: int, rotation_deg: float) -> np.ndarray:
@@ -61,10 +62,21 @@ class EnvironmentResources:
         if self._lights is None:
             lights = cached_lights(self.env.radiance)
             table = lights.table()
-            texture = self.ctx.texture((table.shape[1], 2), 4, table.tobytes(), dtype="f4")
+            texture = self.ctx.texture((table.shape[1], table.shape[0]), 4, table.tobytes(), dtype="f4")
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
             self._lights = (lights, PrefilteredEnvironment(self.ctx, self.programs, lights.remainder), texture)
         return self._lights
+
+    @property
+    def remainder(self) -> "EnvironmentResources":
+        """The derived data (SH, irradiance table) of env_lights' remainder: a layered material's diffuse IBL reads
+        it, its split texels lighting the bottom through the coat (shaders/material/coat_lights.glsl)."""
+        if self._remainder is None:
+            from ..environment.image import Environment
+
+            rest = Environment.from_array(self.lights[0].remainder, f"{self.env.name} (env_lights remainder)")
+            self._remainder = EnvironmentResources(self.ctx, self.programs, rest)
+        return self._remainder
 
     @property
     def is_prefiltered(self) -> bool:
@@ -78,6 +90,28 @@ class EnvironmentResources:
         if self._lights is not None:
             self._lights[1].release()
             self._lights[2].release()
+        if self._remainder is not None:
+            self._remainder.release()
+
+
+def cached_table(builder: str) -> np.ndarray:
+    """A model's pre-integrated table (`module:function`, lookdev/registry/models.py `tables`) as float32, kept in
+    the user's cache between runs (lookdev/environment/cache.py): keyed by the builder's name, numpy's version and
+    the text of every module of the shading and registry wings, which compute it (an edit there is another
+    entry)."""
+    import importlib
+    from pathlib import Path
+
+    from ..environment.cache import cached_arrays, code_key
+
+    module, _, function = builder.partition(":")
+
+    def build() -> dict[str, np.ndarray]:
+        return {"table": np.ascontiguousarray(getattr(importlib.import_module(module), function)(), np.float32)}
+
+    package = Path(__file__).resolve().parents[1]
+    files = sorted(str(p) for wing in ("shading", "registry") for p in (package / wing).glob("*.py"))
+    return cached_arrays("table", [builder, np.__version__, code_key(files)], build)["table"]
 
 
 def cached_sh(env, bands: int) -> np.ndarray:
@@ -102,11 +136,13 @@ def cached_lights(radiance: np.ndarray):
     def build() -> dict[str, np.ndarray]:
         lights = split(radiance)
         return {"directions": lights.directions, "irradiance": lights.irradiance, "power": np.array(lights.power),
-                "mask": lights.mask, "remainder": lights.remainder}
+                "mask": lights.mask, "remainder": lights.remainder, "origins": lights.origins,
+                "block": np.array(lights.block), "excess": lights.excess}
 
     key = [array_digest(radiance), repr((P_LIGHTS, SHARE, MAX_LIGHTS, MAX_BLOCK)), code_key([env_lights.__file__])]
     a = cached_arrays("lights", key, build)
-    return EnvLights(a["directions"], a["irradiance"], float(a["power"]), a["mask"], a["remainder"])
+    return EnvLights(a["directions"], a["irradiance"], float(a["power"]), a["mask"], a["remainder"], a["origins"],
+                     int(a["block"]), a["excess"])
 
 
 class MeshBuffers:

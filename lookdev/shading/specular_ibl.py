@@ -12,8 +12,6 @@ import numpy as np
 
 from ..environment import latlong
 
-LOD_BIAS = 1.0   # SPECULAR_IBL_LOD_BIAS: levels above the sample's own footprint (Colbert and Krivanek 2007's +1)
-
 
 def hammersley(n: int) -> np.ndarray:
     """(n, 2) Hammersley points (i/n, radical inverse of i in base 2), as specular_ibl_hammersley."""
@@ -46,37 +44,14 @@ def chain_sample(chain: list[np.ndarray], d: np.ndarray, lod: np.ndarray) -> np.
     return out
 
 
-def importance_lod(omega, p0: float, max_lod: float):
-    """specular_ibl_lod: the chain level of an importance sample of solid angle omega = 1/(n p_L) (Krivanek and
-    Colbert 2008, Eq 20-4: 0.5 log2(Omega_s / Omega_p) + 1), with Omega_p the lobe 2 pi / (p0 + 1) of level 0's
-    Phong power, LOD_BIAS levels wider, clamped to the chain after the bias: the footprint, and so the filter,
-    goes to 0 as n grows, so the estimate is consistent (no level survives n -> infinity)."""
-    p = np.maximum(2.0 * np.pi / np.asarray(omega, np.float64) - 1.0, 1e-6)
-    return np.clip(0.5 * np.log2(p0 / p) + LOD_BIAS, 0.0, max_lod)
-
-
 def nearest_texel(img: np.ndarray, d: np.ndarray) -> np.ndarray:
     """texelFetch of the latlong texel that holds each direction d (n, 3): the piecewise-constant environment
-    (u wraps, v clamps), as specular_ibl_read's level-0 read."""
+    (u wraps, v clamps), as specular_ibl_texel."""
     h, w = img.shape[:2]
     u, v = latlong.uv_from_dir(d)
     i = np.floor(u * w).astype(np.int64) % w
     j = np.clip(np.floor(v * h).astype(np.int64), 0, h - 1)
     return img[j, i]
-
-
-def importance_read(chain: list[np.ndarray], d: np.ndarray, lod: np.ndarray) -> np.ndarray:
-    """specular_ibl_read: the chain at lod for importance samples, where below level 1 level 0 is read as the
-    texel itself (nearest, the piecewise-constant environment the brute force integrates) blended linearly with
-    level 1: as lod -> 0 the read tends to the environment, not to its bilinear reconstruction."""
-    lod = np.asarray(lod, np.float64)
-    out = chain_sample(chain, d, np.maximum(lod, 1.0)) if len(chain) > 1 else nearest_texel(chain[0], d)
-    low = lod < 1.0
-    if np.any(low):
-        f = lod[low][:, None]
-        upper = out[low] if len(chain) > 1 else nearest_texel(chain[0], d[low])
-        out[low] = (1.0 - f) * nearest_texel(chain[0], d[low]) + f * upper
-    return out
 
 
 def specular_ibl_dominant(N, R, s: float) -> np.ndarray:

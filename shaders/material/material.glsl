@@ -7,11 +7,12 @@
 // Uniforms are read only where ShaderConfig.used_params() declares them (the #if conditions below mirror it).
 #include "material/specular.glsl"
 #include "material/ggx.glsl"
+#include "material/specular_aa.glsl"
 #include "material/ambient_brdf.glsl"
 #include "material/diffuse.glsl"
 #if HAS_ENV
 #include "environment/env_specular.glsl"
-#include "material/specular_ibl.glsl"
+#include "material/coat_lobes.glsl"   // the ladder (material/specular_ibl.glsl), at the layered lobes too
 #if ENV_LIGHTS
 #include "environment/env_lights.glsl"
 #endif
@@ -27,12 +28,20 @@ vec3 material_normalize(vec3 v) {
     return v * inversesqrt(max(dot(v, v), 1e-30));
 }
 
+// The shininess the diffuse roughness reads: the material's own, not the lobe's as specular_aa widens it (the surface
+// pass's prelude names it SPECULAR_AA_SOURCE_SHININESS, lookdev/render/specular_aa.py).
+#ifdef SPECULAR_AA_SOURCE_SHININESS
+#define MATERIAL_DIFFUSE_SHININESS SPECULAR_AA_SOURCE_SHININESS
+#else
+#define MATERIAL_DIFFUSE_SHININESS u_shininess
+#endif
+
 // The diffuse roughness pair (sigma, s_d) of a model that declares it (DIFFUSE_READS_SIGMA, lookdev/registry/models.py):
 // from shininess, Eq 21 sigma = sqrt(2/s); from sigma, Eq 21 inverted s_d = 2/max(sigma^2, 2/S_MAX). A model that
 // does not (Lambert, or one reading its own roughness uniform) gets (0, S_MAX).
 vec2 material_diffuse_roughness() {
 #if DIFFUSE_READS_SIGMA && ROUGHNESS_FROM_MODE == ROUGHNESS_FROM_SHININESS
-    return vec2(diffuse_sigma_from_shininess(u_shininess), u_shininess);
+    return vec2(diffuse_sigma_from_shininess(MATERIAL_DIFFUSE_SHININESS), MATERIAL_DIFFUSE_SHININESS);
 #elif DIFFUSE_READS_SIGMA
     return vec2(u_sigma, 2.0 / max(u_sigma * u_sigma, 2.0 / MATERIAL_S_MAX));
 #else
@@ -111,6 +120,11 @@ vec3 material_ibl(vec3 N, vec3 E) {
 #if LAYERED
     LayerTerms t = layered_ibl_terms(N, E, diffuse, spec.y, spec.x, u_coat_ior, u_base_ior, u_coat_shininess,
                                      material_coat_absorption());
+#if ENV_LIGHTS
+    // the split texels through the coat, every term (the IBL above reads the remainder; material/coat_lights.glsl)
+    coat_env_lights(N, E, u_base_color, rough, spec.y, spec.x, u_coat_ior, u_base_ior, u_coat_shininess,
+                    material_coat_absorption(), t);
+#endif
     combine_layers(t, diffuse_part, specular_part);
 #elif HAS_SPECULAR
     vec3 lobe = specular_ibl(N, E, u_f0);   // SPECULAR_IBL_MODE over the lobe's declared operations (LOBE_*)
