@@ -4,8 +4,8 @@
 sample_h, pdf_h) by the registry's twin calls, so no line here names a lobe. The techniques' lobe-free parts are
 lookdev/shading/specular_ibl.py's (the chain sampling, the tapped and fitted reads, the dominant direction, the
 Hammersley points, the texel read and the tangent frame) and lookdev/environment/sampling.py's (the environment's
-samples); for the Blinn-Phong and GGX lobes the result is that module's per-lobe functions' (which, for
-importance, call this ladder; tests/shading/test_lobe_ibl.py).
+samples); every declared lobe is held to a quadrature and the brute force of its own BRDF
+(tests/shading/test_lobe_ibl.py).
 """
 
 from __future__ import annotations

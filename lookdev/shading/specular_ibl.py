@@ -1,7 +1,9 @@
-"""Specular image-based lighting of the single-layer Eq 1 lobe: the numpy twin of shaders/material/specular_ibl.glsl
-(same names, same clamps). `chain` is the prefiltered environment as a list of float arrays (h_k, w_k, 3), level 0
-first (lookdev/environment/prefilter.py; the GPU chain read back), sampled as the GPU does: bilinear per level (u wraps, v
-clamps), linear between levels.
+"""The lobe-free parts of specular image-based lighting, the numpy twins of shaders/material/specular_ibl.glsl's
+(same names, same clamps): the chain's sampling, the importance sample's level and read, the dominant direction,
+the fitted and tapped reads, the Hammersley points and the tangent frame. The one ladder over a lobe's declared
+operations is lookdev/shading/lobe_ibl.py. `chain` is the prefiltered environment as a list of float arrays
+(h_k, w_k, 3), level 0 first (lookdev/environment/prefilter.py; the GPU chain read back), sampled as the GPU does:
+bilinear per level (u wraps, v clamps), linear between levels.
 """
 
 from __future__ import annotations
@@ -9,9 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..environment import latlong
-from .ambient_brdf import ambient_specular
-from .ggx import ggx_ambient, ggx_bp_power
-from .specular import EPS
 
 
 def hammersley(n: int) -> np.ndarray:
@@ -64,20 +63,6 @@ def specular_ibl_dominant(N, R, s: float) -> np.ndarray:
     return d / np.linalg.norm(d, axis=1, keepdims=True)
 
 
-def specular_ibl_split_sum(cfg, N, E, s: float, f0, chain, p0: float, dominant: bool = False) -> np.ndarray:
-    """The split sum (Gotanda 2010): AmbientBRDF(N.E, s, F0) x the chain along R = reflect(-E, N) at the level of
-    the Phong power s/4 (env_specular); `dominant`: along specular_ibl_dominant(N, R, s) instead."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    n_dot_e = np.sum(N * E, axis=1)
-    R = 2.0 * n_dot_e[:, None] * N - E
-    if dominant:
-        R = specular_ibl_dominant(N, R, s)
-    lod = np.full(len(N), lod_for_phong(0.25 * s, p0, float(len(chain) - 1)))
-    return (ambient_specular(cfg, np.maximum(n_dot_e, EPS), np.full(len(N), float(s)), np.asarray(f0, np.float64))
-            * chain_sample(chain, R, lod))
-
-
 def _tangent_frame(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(T, B) around each unit N as specular_ibl.glsl builds them: T = normalize(up x N), up = +Y unless N is
     nearly +-Y (then +X), B = N x T."""
@@ -85,43 +70,6 @@ def _tangent_frame(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     T = np.cross(up, N)
     T /= np.linalg.norm(T, axis=1, keepdims=True)
     return T, np.cross(N, T)
-
-
-def specular_ibl_importance(cfg, N, E, s: float, f0, chain, p0: float, samples: int, env=None) -> np.ndarray:
-    """Importance sampling of the Eq 1 lobe (Gotanda 2010) with environment sampling, combined by MIS: the
-    ladder's (lookdev/shading/lobe_ibl.py, the GLSL file header) for the Blinn-Phong lobe of shininess s.
-    N, E unit (n, 3); env the environment samples (default: those of the chain's level 0)."""
-    from dataclasses import replace
-
-    from .lobe_ibl import lobe_ibl
-
-    cfg = replace(cfg, specular="blinn_phong", specular_ibl="importance")
-    return lobe_ibl(cfg, {"shininess": float(s), "ibl_samples": int(samples)}, N, E, f0, chain, p0, env)
-
-
-def specular_ibl_split_sum_ggx(N, E, roughness: float, f0, chain, p0: float, dominant: bool = False) -> np.ndarray:
-    """specular_ibl_ggx's split sums: ggx_ambient(N.E, roughness, F0) x the chain along R (or the dominant
-    direction) at the Blinn-Phong power of the same width, s = 2/a^2 - 2 (Walter et al. 2007 section 5.2)."""
-    N = np.asarray(N, np.float64)
-    E = np.asarray(E, np.float64)
-    n_dot_e = np.sum(N * E, axis=1)
-    s = float(ggx_bp_power(roughness))
-    R = 2.0 * n_dot_e[:, None] * N - E
-    if dominant:
-        R = specular_ibl_dominant(N, R, s)
-    lod = np.full(len(N), lod_for_phong(0.25 * s, p0, float(len(chain) - 1)))
-    return ggx_ambient(np.maximum(n_dot_e, EPS), np.full(len(N), float(roughness)), f0) * chain_sample(chain, R, lod)
-
-
-def specular_ibl_importance_ggx(N, E, roughness: float, f0, chain, p0: float, samples: int,
-                                env=None) -> np.ndarray:
-    """Importance sampling of the GGX lobe (half vectors from D(h) n.h, Walter et al. 2007 Eq 35) with environment
-    sampling, combined by MIS: the ladder's (lookdev/shading/lobe_ibl.py) for the GGX lobe of that roughness."""
-    from ..registry.config import ShaderConfig
-    from .lobe_ibl import lobe_ibl
-
-    cfg = ShaderConfig(specular="ggx", specular_ibl="importance", has_env=True, light_count=0)
-    return lobe_ibl(cfg, {"roughness": float(roughness), "ibl_samples": int(samples)}, N, E, f0, chain, p0, env)
 
 
 def _towards_r(N, E):
@@ -151,28 +99,6 @@ def specular_ibl_fitted(N, E, fit, ab, f0, chain, p0: float) -> np.ndarray:
     return np.asarray(f0, np.float64) * ab[:, 0:1] * parts[0] + ab[:, 1:2] * parts[1]
 
 
-def specular_ibl_split_sum_fitted(cfg, N, E, s: float, f0, chain, p0: float) -> np.ndarray:
-    """split_sum_fitted of the Eq 1 lobe: the lobe_fit table and the AmbientBRDF at (N.E, s)."""
-    from .ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup
-    from .lobe_fit import bp_fit_table
-
-    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
-    fit = table_lookup(bp_fit_table(), ne, np.full(len(ne), float(s_to_t(s))))
-    ab = ambient_brdf_lookup(ne, np.full(len(ne), float(s))) * np.asarray(norm_ratio(cfg, s))
-    return specular_ibl_fitted(N, E, fit, ab, f0, chain, p0)
-
-
-def specular_ibl_split_sum_fitted_ggx(N, E, roughness: float, f0, chain, p0: float) -> np.ndarray:
-    """split_sum_fitted of the GGX lobe: the lobe_fit table and the GGX table at (N.E, roughness)."""
-    from .ambient_brdf import table_lookup
-    from .ggx import ggx_brdf
-    from .lobe_fit import ggx_fit_table
-
-    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
-    r = np.full(len(ne), float(roughness))
-    return specular_ibl_fitted(N, E, table_lookup(ggx_fit_table(), ne, r), ggx_brdf(ne, r), f0, chain, p0)
-
-
 def specular_ibl_taps(N, E, tap_a, tap_b, ab, f0, chain, p0: float) -> np.ndarray:
     """The tapped split sum (specular_ibl_taps, lookdev/shading/lobe_taps.py): F0 A taps_A + B taps_B, each the mean
     over k of the chain along d_k = cos(theta_k) N + sin(theta_k) t, theta_k = acos(N.E) - delta_k, t the in-plane
@@ -191,28 +117,3 @@ def specular_ibl_taps(N, E, tap_a, tap_b, ab, f0, chain, p0: float) -> np.ndarra
             total += chain_sample(chain, np.cos(theta)[:, None] * N + np.sin(theta)[:, None] * t, lod)
         parts.append(total / taps)
     return np.asarray(f0, np.float64) * ab[:, 0:1] * parts[0] + ab[:, 1:2] * parts[1]
-
-
-def specular_ibl_split_sum_taps(cfg, N, E, s: float, f0, chain, p0: float) -> np.ndarray:
-    """split_sum of the Eq 1 lobe: the lobe_taps tables and the AmbientBRDF at (N.E, s)."""
-    from .ambient_brdf import ambient_brdf_lookup, norm_ratio, s_to_t, table_lookup
-    from .lobe_taps import bp_taps
-
-    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
-    t = np.full(len(ne), float(s_to_t(s)))
-    tabs = bp_taps()
-    ab = ambient_brdf_lookup(ne, np.full(len(ne), float(s))) * np.asarray(norm_ratio(cfg, s))
-    return specular_ibl_taps(N, E, table_lookup(tabs[0], ne, t), table_lookup(tabs[1], ne, t), ab, f0, chain, p0)
-
-
-def specular_ibl_split_sum_taps_ggx(N, E, roughness: float, f0, chain, p0: float) -> np.ndarray:
-    """split_sum of the GGX lobe: the lobe_taps tables and the GGX table at (N.E, roughness)."""
-    from .ambient_brdf import table_lookup
-    from .ggx import ggx_brdf
-    from .lobe_taps import ggx_taps
-
-    ne = np.maximum(np.sum(np.asarray(N) * np.asarray(E), axis=1), EPS)
-    r = np.full(len(ne), float(roughness))
-    tabs = ggx_taps()
-    return specular_ibl_taps(N, E, table_lookup(tabs[0], ne, r), table_lookup(tabs[1], ne, r), ggx_brdf(ne, r), f0,
-                             chain, p0)

@@ -1,7 +1,8 @@
 """Importance-sampled specular IBL on generated environments (lookdev/environment/generate.py) against the brute force
-(lookdev/reference/brute_force.py): hypothesis draws each kind's seed. The numpy twin of specular_ibl_importance (agreeing
-with the GLSL, tests/shading/test_specular_ibl.py: the lobe's and the environment's samples by MIS) runs at sample counts
-past the renderer's 256, on the chain the GPU prefilters.
+(lookdev/reference/brute_force.py): hypothesis draws each kind's seed. The numpy twin of the importance technique
+(lookdev/shading/lobe_ibl.py, the lobe by its registry name; agreeing with the GLSL, tests/shading/test_specular_ibl.py:
+the lobe's and the environment's samples by MIS) runs at sample counts past the renderer's 256, on the chain the GPU
+prefilters.
 
 Profiles (LOOKDEV_IBL_PROFILE): `ci` (the default, seeded, one seed per kind, well under 3 minutes here) and `long`
 (20 seeds per kind, for the benchmark's claims)."""
@@ -20,7 +21,7 @@ from lookdev.registry.config import ShaderConfig
 from lookdev.registry.param import ParamValues
 from lookdev.render.env_maps import PrefilteredEnvironment
 from lookdev.render.shaderlib import ProgramCache
-from lookdev.shading import specular_ibl as sibl
+from lookdev.shading import lobe_ibl as ladder
 from lookdev.shading.env_lights import env_lights_specular
 from lookdev.registry.parameters import ALL as ALL_PARAMS
 
@@ -65,9 +66,11 @@ def reference(radiance, N, E, lobe, value, f0):
 
 
 def importance(chain, p0, N, E, lobe, value, f0, n):
-    if lobe == "blinn_phong":
-        return sibl.specular_ibl_importance(CFG, N, E, value, np.full(3, f0), chain, p0, n)
-    return sibl.specular_ibl_importance_ggx(N, E, value, np.full(3, f0), chain, p0, n)
+    """The importance technique of the lobe named `lobe` at its roughness parameter `value` (the lobe's declared
+    `roughness` parameter) with n samples."""
+    cfg = replace(CFG, specular=lobe)
+    params = {cfg.variant("specular").roughness: value, "ibl_samples": n}
+    return ladder.lobe_ibl(cfg, params, N, E, np.full(3, f0), chain, p0)
 
 
 def lights_part(lights, N, E, lobe, value, f0):
