@@ -67,7 +67,7 @@ def _oren_nayar(name, doc, cite, ops, forms=None, eq28_max_error=0.0) -> Variant
     the table, in declaration order, DIFFUSE_BEND_BLOCK; sigma = ROUGHNESS_SIGMA: the printed shininess forms are
     the sigma forms at sigma^2 = 2/s). eq28_max_error: max |Eq 28 - Eq 26| per unit rho over N.E, sigma, rho
     (measured against the closed forms; the linear Eq 28 cannot follow the concave albedo)."""
-    ops = {**ops, "bend": f"diffuse_bend(x, {_SIGMA})"}
+    ops = {**ops, "bend": f"diffuse_bend(x, {_SIGMA})", "band2": f"diffuse_band2(x, {_SIGMA})"}
     return Variant(name, doc, cite, ops=ops, form_by="roughness_source" if forms else None, forms=forms or {},
                    compiles_to=_lambert_at_zero_sigma, family="Oren-Nayar", roughness="sigma",
                    reference="" if name == _DIFFUSE_REFERENCE else _DIFFUSE_REFERENCE,
@@ -81,7 +81,8 @@ DIFFUSE_MODELS = (
     Variant("lambert", "Lambert", "equations.md section 1, Eq 8 integrand", family="Lambert",
             reference=_DIFFUSE_REFERENCE, bounds={"eq28": 0.0},
             ops={"radiance": "lambert(N, L, E, rho)", "albedo": "unit_albedo(mu, rho)",
-                 "eq28": "unit_albedo(x, rho)", "bend": "no_bend(x)"}),
+                 "eq28": "unit_albedo(x, rho)", "bend": "no_bend(x)",
+                 "band2": "no_band2(x)"}),
     _oren_nayar("on_full", "full Oren-Nayar (reference)", "Oren & Nayar 1994 Eq 27 + inter-reflection",
                 {"radiance": f"on_full(N, L, E, rho, {_SIGMA})", "albedo": f"on_full_albedo(mu, rho, {_SIGMA})",
                  "eq28": f"on_full_eq28(x, rho, {_SIGMA})"}, eq28_max_error=0.049),
@@ -109,7 +110,8 @@ DIFFUSE_MODELS = (
             roughness="diffuse_roughness", bounds={"eq28": 0.27},   # measured 0.261 (r = 1, grazing)
             ops={"radiance": "burley(N, L, E, rho, u_diffuse_roughness)",
                  "albedo": "burley_albedo(mu, rho, u_diffuse_roughness)",
-                 "eq28": "burley_eq28(x, rho, u_diffuse_roughness)", "bend": "no_bend(x)"},
+                 "eq28": "burley_eq28(x, rho, u_diffuse_roughness)", "bend": "no_bend(x)",
+                 "band2": "no_band2(x)"},
             tables={"t_burley_albedo": "lookdev.shading.burley:albedo_table"}),
 )
 _DIFFUSE_SOURCES = dict(glsl_sources=("material/diffuse.glsl", "material/bent_ibl.glsl"),
@@ -136,7 +138,7 @@ DIFFUSE = Choice(
     ops={"radiance": ("N", "L", "E", "rho", "sigma", "shininess"),
          "albedo": ("mu", "s", "rho", "sigma", "shininess"),
          "eq28": ("x", "rho", "sigma", "shininess"),
-         "bend": ("x", "sigma", "shininess")},
+         "bend": ("x", "sigma", "shininess"), "band2": ("x", "sigma", "shininess")},
     **_DIFFUSE_SOURCES)
 
 ROUGHNESS_SOURCE = Choice(
@@ -224,7 +226,7 @@ SH_BANDS = Choice(
     "sh_bands", "int", 3, "spherical-harmonic bands of the diffuse environment lighting", "SH_BANDS", lo=2, hi=5,
     extra_defines=lambda bands: {"SH_COEFFS": str(bands * bands)}, specialise=_drop_vanishing_bands)
 
-_NO_BEND = {"bend": "no_bend(x)"}
+_NO_BEND = {"bend": "no_bend(x)", "band2": "no_band2(x)"}
 SH_DIFFUSE = Choice(
     "sh_diffuse", "enum", "none", "SH diffuse irradiance for Oren-Nayar (Eq 28 / 28+29 / ...)", "SH_DIFFUSE",
     values=(
@@ -244,11 +246,11 @@ SH_DIFFUSE = Choice(
                 "first moment, a pre-integrated table per model)",
                 "Gotanda 2012 Eq 26; Ramamoorthi and Hanrahan 2001; lookdev/shading/bent_ibl.py",
                 ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)",
-                     "bend": "DIFFUSE_BEND(x, sigma, shininess)"}),
+                     "bend": "DIFFUSE_BEND(x, sigma, shininess)", "band2": "DIFFUSE_BAND2(x, sigma, shininess)"}),
     ),
     applies=_reads_sigma, when=_READS_SIGMA,
     ops={"dc": ("x", "s", "rho", "sigma", "shininess"), "linear": ("x", "sigma", "shininess"),
-         "bend": ("x", "sigma", "shininess")}, **_DIFFUSE_SOURCES)
+         "bend": ("x", "sigma", "shininess"), "band2": ("x", "sigma", "shininess")}, **_DIFFUSE_SOURCES)
 
 # the IBL absorption of the bottom specular (mirror) and diffuse (lambert) when the coat absorbs (ABSORPTION_*)
 LAYERED_IBL = Choice(

@@ -9,9 +9,10 @@ from typing import Callable
 
 import numpy as np
 
+from ..errors import LookdevError
 from ..registry.config import ShaderConfig, twin_call
 from .albedo import on_full_k_fit
-from .bent_ibl import bent_normal
+from .bent_ibl import band2_correction, bent_normal
 from .diffuse import C1_FON, C2_FON, INV_PI, ON_FULL_K0, Array, _dot, _g_fujii, _g_plus, _normalize, _rgb
 
 
@@ -155,14 +156,25 @@ def sh_bend(cfg: ShaderConfig, x, sigma, shininess) -> Array:
     return np.broadcast_to(out, x.shape) * 1.0
 
 
+def sh_band2(cfg: ShaderConfig, x, sigma, shininess) -> Array:
+    """The band-2 correction coefficients (k_N, k_t, k_c) of sh_diffuse = bent (the model's table,
+    lookdev/shading/bent_ibl.py, "Band 2"; else 0), (n, 3)."""
+    x = np.atleast_1d(np.asarray(x, dtype=np.float64))
+    out = twin_call(cfg, "sh_diffuse", "band2", x=x, sigma=sigma, shininess=shininess)
+    return np.broadcast_to(out, x.shape + (3,)) * 1.0
+
+
 def diffuse_ibl(cfg: ShaderConfig, N, E, rho, sigma, shininess,
-                irradiance_bands: Callable[[Array], Array]) -> Array:
+                irradiance_bands: Callable[[Array], Array], sh_bands: Callable[[Array], Array] | None = None) -> Array:
     """Diffuse SH image-based lighting (Gotanda 2012 §3, Eq 26–29): (ρ/π)·max(0, Σ_l w_l·E_l(D)), (n, 3), D = N or
     the view-bent normal of sh_diffuse = bent (`bent_ibl.bent_normal`).
 
     `irradiance_bands(N)` returns the Ramamoorthi–Hanrahan per-band irradiance Σ_m Â_l L_lm Y_lm(N), shape
     (bands, n, 3). Weights: w_0 = `sh_dc_scale` (Eq 28 or the exact Eq 26 albedo), w_1 = `sh_linear_scale`
-    (Eq 29), w_l = 1 for l ≥ 2. "DC" is the L00 band only (the constant part of −c5·L20 is left as is)."""
+    (Eq 29), w_l = 1 for l ≥ 2. "DC" is the L00 band only (the constant part of −c5·L20 is left as is).
+    sh_diffuse = bent with 3 or more SH bands adds the band-2 correction of the transfer's shape
+    (`bent_ibl.band2_correction`), reading SH band 2 from `sh_bands` (the SH irradiance bands, needed where
+    irradiance_bands is the exact table of diffuse_ibl = irradiance_map), default irradiance_bands."""
     N, E = np.broadcast_arrays(_normalize(N), _normalize(E))
     n = len(N)
     x = np.clip(_dot(N, E), 0.0, 1.0)
@@ -171,5 +183,17 @@ def diffuse_ibl(cfg: ShaderConfig, N, E, rho, sigma, shininess,
     weights[0] = sh_dc_scale(cfg, x, _rgb(rho, n), sigma, shininess)
     if len(bands) > 1:
         weights[1] = sh_linear_scale(cfg, x, sigma, shininess)[:, None]
-    irradiance = np.maximum(np.sum(weights * bands, axis=0), 0.0)
-    return _rgb(rho, n) * (INV_PI * irradiance)
+    irradiance = np.sum(weights * bands, axis=0)
+    k = sh_band2(cfg, x, sigma, shininess)
+    if cfg.canonical().sh_bands > 2 and np.any(k != 0.0):
+        source = sh_bands or irradiance_bands
+
+        def band2(d):
+            b = np.asarray(source(d), dtype=np.float64)
+            if len(b) < 3:
+                raise LookdevError("sh_diffuse = bent reads SH band 2: with the exact irradiance table as "
+                                   "irradiance_bands, pass the SH bands as sh_bands")
+            return b[2]
+
+        irradiance = irradiance + band2_correction(N, E, k, band2)
+    return _rgb(rho, n) * (INV_PI * np.maximum(irradiance, 0.0))

@@ -190,7 +190,7 @@ def _ibl(cfg, p: dict, N, E, irradiance_bands: Callable, env_specular: Callable,
     rho = param(cfg, p, "base_color")
     sigma, s_d = diffuse_roughness(cfg, p)
     k, s = _specular_params(cfg, p)
-    diffuse = diffuse_ibl.diffuse_ibl(cfg, N, E, rho, sigma, s_d, irradiance_bands)
+    diffuse = diffuse_ibl.diffuse_ibl(cfg, N, E, rho, sigma, s_d, irradiance_bands, sh_bands)
     if cfg.layered:
         lp = _layer_params(cfg, p)
         from .coat_lobes import coat_env_lights, coat_lobe

@@ -4,7 +4,9 @@
 // D = cos(beta) N + sin(beta) t (t the unit tangential part of E) has the same DC and l = 1 direction, so
 // L_o ~ albedo E(D) rho/pi with one irradiance lookup along D (Ramamoorthi and Hanrahan 2001; the lobe fit of
 // Sloan 2008, "Stupid Spherical Harmonics Tricks"). beta comes from a pre-integrated table per model
-// (t_bend, a block per model: column N.E, row sigma/(1 + sigma) over BEND_U_MAX).
+// (t_bend, a block per model: column N.E, row sigma/(1 + sigma) over BEND_U_MAX), with the band-2 correction
+// (k_N, k_t, k_c) of the transfer's shape beside it in channels 1-3 (bent_ibl.py, "Band 2"; applied by
+// diffuse_ibl in material/diffuse.glsl from the SH band 2).
 #include "constants.glsl"
 #include "material/table.glsl"
 
@@ -22,9 +24,28 @@ float bend_lookup(int model, float x, float sigma) {
     return table_lookup(t_bend, vec2(clamp(x, 0.0, 1.0), y)).x;
 }
 
+// (k_N, k_t, k_c) at (x = N.E, sigma) in block `model` of t_bend, as bend_lookup.
+vec3 band2_lookup(int model, float x, float sigma) {
+    float s = max(sigma, 0.0);
+    float r = clamp(s / (1.0 + s) / BEND_U_MAX, 0.0, 1.0);
+    float rows = float(textureSize(t_bend, 0).y);
+    float y = (float(model * BEND_ROWS) + r * float(BEND_ROWS - 1)) / (rows - 1.0);
+    return table_lookup4(t_bend, vec2(clamp(x, 0.0, 1.0), y)).yzw;
+}
+
 // Lambert, and every sh_diffuse value but bent: no bend.
 float no_bend(float x) {
     return 0.0;
+}
+
+// Lambert, and every sh_diffuse value but bent: no band-2 correction.
+vec3 no_band2(float x) {
+    return vec3(0.0);
+}
+
+// The chosen model's band-2 correction coefficients: its block DIFFUSE_BEND_BLOCK of t_bend.
+vec3 diffuse_band2(float x, float sigma) {
+    return band2_lookup(max(DIFFUSE_BEND_BLOCK, 0), x, sigma);
 }
 
 // The chosen model's bend: its block DIFFUSE_BEND_BLOCK of t_bend (lookdev.registry.models.bent_models: the block of each

@@ -331,9 +331,32 @@ float diffuse_sh_bend(float x, float sigma, float shininess) {
     return SH_DIFFUSE_BEND(x, sigma, shininess);
 }
 
+// The band-2 correction coefficients (k_N, k_t, k_c) of the bent read: the model's table in SH_DIFFUSE_BENT, else 0.
+vec3 diffuse_sh_band2(float x, float sigma, float shininess) {
+    return SH_DIFFUSE_BAND2(x, sigma, shininess);
+}
+
 #if HAS_ENV
 #include "environment/sh.glsl"
 #include "environment/irradiance_map.glsl"
+
+#if SH_BANDS > 2
+// What the bent read misses of the environment's SH band 2 (lookdev/shading/bent_ibl.py band2_correction):
+// k_N E_2(N) + k_t E_2(t) + k_c (E_2(p) - E_2(q)), p, q = (t +- N)/sqrt 2, t the unit tangential part of E; only
+// k_N E_2(N) where E is along N. N, E unit.
+vec3 band2_correction(vec3 N, vec3 E, vec3 k) {
+    vec3 out_n = k.x * sh_irradiance_band(2, N);
+    if (k.y == 0.0 && k.z == 0.0) return out_n;
+    vec3 et = E - dot(N, E) * N;
+    float len = length(et);
+    if (len <= LOOKDEV_EPS) return out_n;
+    vec3 t = et / len;
+    vec3 p = (t + N) * 0.70710678118654752;
+    vec3 q = (t - N) * 0.70710678118654752;
+    return out_n + k.y * sh_irradiance_band(2, t)
+         + k.z * (sh_irradiance_band(2, p) - sh_irradiance_band(2, q));
+}
+#endif
 
 // Diffuse SH image-based lighting (Gotanda 2012 sec 3, Eq 26-29): (rho/pi) max(0, sum_l w_l E_l(D)), with
 // w_0 the Eq 28 / exact Eq 26 DC scale, w_1 Eq 29's S, w_l = 1 for l >= 2 (sec 7: N.E clamped to [0, 1], max(0, E));
@@ -344,11 +367,18 @@ vec3 diffuse_ibl(vec3 N, vec3 E, vec3 rho, float sigma, float shininess) {
     float x = clamp(dot(N, E), 0.0, 1.0);
     float s = x > 0.0 ? min(length(cross(N, E)), 1.0) : 1.0;
     vec3 D = bent_normal(N, E, diffuse_sh_bend(x, sigma, shininess));
+#if SH_BANDS > 2
+    // sh_diffuse = bent: the transfer's band 2 beyond the clamped cosine's (0 for the other values)
+    vec3 band2 = band2_correction(N, E, diffuse_sh_band2(x, sigma, shininess));
+#else
+    vec3 band2 = vec3(0.0);
+#endif
 #if DIFFUSE_IBL_MODE == DIFFUSE_IBL_IRRADIANCE_MAP
     // the exact irradiance (no bands): the model's DC scale multiplies all of it
-    return rho * (DIFFUSE_INV_PI * diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * irradiance_map(D));
+    return rho * (DIFFUSE_INV_PI * max(diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * irradiance_map(D) + band2,
+                                       vec3(0.0)));
 #endif
-    vec3 irradiance = diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * sh_irradiance_band(0, D);
+    vec3 irradiance = diffuse_sh_dc_scale(x, s, rho, sigma, shininess) * sh_irradiance_band(0, D) + band2;
     float linear = diffuse_sh_linear_scale(x, sigma, shininess);
     // bands written out with constant l, so each call folds to its own band (a loop over l made llvmpipe
     // evaluate every band's branch in each iteration: 5 bands cost 2.7x the whole surface pass)

@@ -201,8 +201,9 @@ def test_gpu_matches_numpy_for_every_operation(case, gl_ctx, table_textures):
             assert np.all(np.isfinite(gpu)) and np.all(np.isfinite(ref)), (op, expr, values)
             # the lobes' tap and fit tables (four channels) hold angles and levels that cross zero: their lookups
             # agree to 1e-5 of the largest entry (fp32 texel coordinates on a steep table: 31 x 6e-8 of a texel
-            # times up to a radian per texel near grazing), not relatively near zero
-            floor = 1e-1 if width == 4 else 1e-3
+            # times up to a radian per texel near grazing), not relatively near zero; so do the bend table's band-2
+            # coefficients (sh_diffuse = bent), which cross zero along N.E
+            floor = 1e-1 if width == 4 or op == "band2" else 1e-3
             assert _rel_error(gpu, ref, floor) <= 1e-4, (op, expr, values, _rel_error(gpu, ref, floor))
 
 
