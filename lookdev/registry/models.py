@@ -243,7 +243,7 @@ SH_DIFFUSE = Choice(
         Variant("exact", "DC band scaled by the exact Eq 26 albedo", "Gotanda 2012 Eq 26",
                 ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)", **_NO_BEND}),
         Variant("bent", "the exact Eq 26 albedo times the irradiance along the view-bent normal (the model's "
-                "first moment, a pre-integrated table per model)",
+                "first moment, a pre-integrated table per model), plus its lobe's SH band 2 beyond a cosine's",
                 "Gotanda 2012 Eq 26; Ramamoorthi and Hanrahan 2001; lookdev/shading/bent_ibl.py",
                 ops={"dc": "DIFFUSE_ALBEDO(x, s, rho, sigma, shininess)", "linear": "unit_scale(x)",
                      "bend": "DIFFUSE_BEND(x, sigma, shininess)", "band2": "DIFFUSE_BAND2(x, sigma, shininess)"}),

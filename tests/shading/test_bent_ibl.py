@@ -2,7 +2,7 @@
 the bent irradiance (with its band-2 correction) against the numeric integral of the models' BRDF under an
 environment. The GPU side is checked
 against these twins by tests/shading/test_gpu_diffuse.py (diffuse_ibl of every sh_diffuse value) and tests/registry/test_registry.py
-(every model's bend operation)."""
+(every model's bend and band2 operations), and the rendered irradiance-map path against the brute force here."""
 
 import numpy as np
 import pytest
@@ -168,3 +168,41 @@ def test_bent_is_an_oren_nayar_choice_with_a_clear_error():
         parse_config("bp-lambert:sh_diffuse=bent")
     with pytest.raises(LookdevError, match="sh_diffuse='bend' is not one of .*bent"):
         parse_config("bp-oren-nayar:sh_diffuse=bend")
+
+
+@pytest.mark.gpu
+def test_the_renderer_on_the_irradiance_map_against_the_brute_force(gl_ctx):
+    """The rendered sphere (bp-oren-nayar at skin's sigma, sh_diffuse = bent on the exact irradiance table, the
+    band-2 correction from the environment's SH) against the exact integral of the Eq 25 BRDF over every texel at
+    the normals and eyes it shaded, under the strong band 2 of `_court`: the correction (absent with sh_bands = 2)
+    takes off most of the error. Measured 0.13% against 0.92%."""
+    from lookdev.environment.image import Environment
+    from lookdev.reference.ibl_measure import render, shading_points, sphere_renderer, sphere_scene
+    from lookdev.registry.config import twin_call
+
+    rad = _court()
+    r = sphere_renderer(Environment.from_array(rad.astype(np.float32), "court"), gl_ctx, subdivisions=4)
+    size = (40, 40)
+    sigma = 0.58                                   # bp-oren-nayar reads sigma from shininess (Eq 21)
+    params = {"shininess": 2.0 / sigma ** 2, "base_color": [0.5, 0.5, 0.5], "specular_scale": 0.0}
+    tier = "bp-oren-nayar:sh_diffuse=bent,diffuse_ibl=irradiance_map,debug_view=diffuse"
+    render(r, sphere_scene(tier, params), size)
+    points = shading_points(r, sphere_scene(tier, params), size)
+    h, w, _ = rad.shape
+    dirs = latlong.texel_directions(h, w).reshape(-1, 3)
+    flux = rad.reshape(-1, 3) * np.repeat(latlong.texel_solid_angles(h, w), w)[:, None]
+    N = points.normals / np.linalg.norm(points.normals, axis=1, keepdims=True)
+    E = points.eyes / np.linalg.norm(points.eyes, axis=1, keepdims=True)
+    truth = np.zeros((len(N), 3))
+    cfg = ShaderConfig(diffuse="on_eq25", sh_diffuse="bent")
+    n = len(dirs)
+    for i in range(len(N)):
+        f = twin_call(cfg, "diffuse", "radiance", N=np.broadcast_to(N[i], (n, 3)), L=dirs,
+                      E=np.broadcast_to(E[i], (n, 3)), rho=np.full((n, 3), 0.5), sigma=np.full(n, sigma),
+                      shininess=np.full(n, 1.0))
+        truth[i] = np.sum(f * flux, axis=0)
+    errors = {}
+    for bands in (3, 2):
+        got = render(r, sphere_scene(tier + f",sh_bands={bands}", params), size)[points.mask]
+        errors[bands] = np.sqrt(np.mean((got - truth) ** 2) / np.mean(truth ** 2))
+    assert errors[3] < 0.3 * errors[2] and errors[3] < 0.004, errors
