@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from bench_ibl_worst import environments  # noqa: E402
+from bench_ibl_worst import environments, read_doc_block, write_doc_block  # noqa: E402
 from lookdev.environment import lights as env_lights  # noqa: E402
 from lookdev.registry.config import parse_config  # noqa: E402
 from lookdev.reference.ibl_measure import render, shading_points, sphere_renderer, sphere_scene  # noqa: E402
@@ -158,19 +158,11 @@ def main() -> None:
     args = ap.parse_args()
     if args.size < 8 or args.seeds < 0 or args.gen_size < 16 or args.gen_size % 2 or not 0 < args.noise < 1:
         ap.error("--size >= 8, --seeds >= 0, --gen-size even and >= 16, 0 < --noise < 1")
-    if args.doc is not None:
-        if not args.doc.is_file():
-            ap.error(f"--doc {args.doc}: no such file")
-        text = args.doc.read_text()
-        if BEGIN not in text or END not in text:
-            ap.error(f"{args.doc} has no {BEGIN} ... {END} block")
+    text = read_doc_block(ap, args.doc, BEGIN, END)
     table = run(args)
     print(table)
     if args.doc is not None:
-        a, b = text.index(BEGIN) + len(BEGIN), text.index(END)
-        tmp = args.doc.with_suffix(".tmp")
-        tmp.write_text(text[:a] + "\n" + table + "\n" + text[b:])
-        tmp.replace(args.doc)
+        write_doc_block(args.doc, text, table, BEGIN, END)
 
 
 if __name__ == "__main__":

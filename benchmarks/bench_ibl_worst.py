@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT))
 from lookdev import HDRI_DIR
 from lookdev.environment import generate as envgen, latlong  # noqa: E402
 from lookdev.environment.image import Environment, load_environment  # noqa: E402
+from lookdev.io.atomic import write_text_atomic  # noqa: E402
 from lookdev.render.context import headless_context, renderer_string  # noqa: E402
 from lookdev.reference.ibl_measure import (
     NE_BANDS,
@@ -145,6 +146,24 @@ def run(args) -> tuple[str, dict]:
     return "\n".join(lines), errors
 
 
+def read_doc_block(ap, doc: Path | None, begin: str, end: str) -> str | None:
+    """The text of `--doc`, checked before the run: a file holding the begin ... end block the table replaces."""
+    if doc is None:
+        return None
+    if not doc.is_file():
+        ap.error(f"--doc {doc}: no such file")
+    text = doc.read_text()
+    if begin not in text or end not in text:
+        ap.error(f"{doc} has no {begin} ... {end} block")
+    return text
+
+
+def write_doc_block(doc: Path, text: str, table: str, begin: str, end: str) -> None:
+    """`text` with its begin ... end block replaced by `table`, written over `doc` atomically."""
+    a, b = text.index(begin) + len(begin), text.index(end)
+    write_text_atomic(doc, text[:a] + "\n" + table + "\n" + text[b:])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=48, help="image side in pixels (the sphere covers ~66%%)")
@@ -157,19 +176,11 @@ def main() -> None:
     args = ap.parse_args()
     if args.size < 8 or args.seeds < 0 or args.gen_size < 16 or args.gen_size % 2 or args.env_width < 0:
         ap.error("--size >= 8, --seeds >= 0, --gen-size even and >= 16, --env-width >= 0")
-    if args.doc is not None:
-        if not args.doc.is_file():
-            ap.error(f"--doc {args.doc}: no such file")
-        text = args.doc.read_text()
-        if BEGIN not in text or END not in text:
-            ap.error(f"{args.doc} has no {BEGIN} ... {END} block")
+    text = read_doc_block(ap, args.doc, BEGIN, END)
     table, _ = run(args)
     print(table)
     if args.doc is not None:
-        a, b = text.index(BEGIN) + len(BEGIN), text.index(END)
-        tmp = args.doc.with_suffix(".tmp")
-        tmp.write_text(text[:a] + "\n" + table + "\n" + text[b:])
-        tmp.replace(args.doc)
+        write_doc_block(args.doc, text, table, BEGIN, END)
 
 
 if __name__ == "__main__":
